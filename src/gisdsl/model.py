@@ -1,0 +1,335 @@
+"""The typed, frozen model of a site: what a `.gis` file says, with ranges expanded.
+
+The parser builds it, `check` validates what spans several objects (references, cycles,
+capacities), and every later stage (emit, situations, planners, campaign) reads it. Nothing
+here knows about Lark or PDDL text; names are kept as the strings the user wrote, and the
+derived names of poses and hands follow the domain reference (`<bench>_agentpose<k>`).
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+from typing import Iterator
+
+import attrs
+
+from gisdsl.diagnostics import SourcePosition, UNKNOWN_POSITION
+
+# The five action families of the generic planning problem; every action kind is one of them
+# or derived from manipulate / collaborate.
+FAMILIES = ("connect", "fetch", "discard", "manipulate", "collaborate")
+DERIVABLE_FAMILIES = ("manipulate", "collaborate")
+
+# Default durations of the generic actions (domain reference, section Durative actions).
+DEFAULT_DURATIONS: dict[str, float] = {
+    "navigate": 10.0,
+    "grasp": 1.0,
+    "release": 1.0,
+    "fetch": 1.0,
+    "discard": 1.0,
+    "connect": 1.0,
+    "manipulate": 1.0,
+    "collaborate": 1.0,
+    "update": 0.1,
+}
+GENERIC_ACTIONS = tuple(DEFAULT_DURATIONS)
+
+AGENT_KINDS = ("robot", "human")
+BENCH_KINDS = ("itemsbench", "toolbench", "workbench")
+THING_KINDS = ("item", "tool")
+POSE_KINDS = ("agentpose", "itempose", "toolpose")
+NOTHING = "nothing"
+
+# Names a user may not give: PDDL keywords, the domain's types, predicates and actions.
+RESERVED_NAMES = frozenset(
+    """
+    and or not imply exists forall when at over all start end either object define domain
+    problem requirements types constants predicates functions action durative_action
+    duration condition effect parameters objects init goal metric minimize maximize total_time
+    increase decrease assign scale_up scale_down
+    agent thing location step robot human tool item no_thing agentpose thingpose nothing
+    free not_acting navigate_allowed thing_moveable thing_placeable thing_for_agent
+    process_step_todo process_step_done process_step_connect process_step_fetch_item
+    process_step_discard process_step_manipulate process_step_collaboration travel_time
+    navigate grasp release fetch discard connect manipulate collaborate update
+    """.split()
+)
+
+
+def _pos() -> SourcePosition:
+    return UNKNOWN_POSITION
+
+
+@attrs.frozen
+class Agent:
+    """A mobile manipulator: a robot or a human. Hands are thing poses on the agent."""
+
+    name: str
+    kind: str = attrs.field(validator=attrs.validators.in_(AGENT_KINDS))
+    hands: int = 1
+    starts: tuple[str, ...] = ()  # benches where scenes may place it; () = every bench
+    pos: SourcePosition = attrs.field(factory=_pos, eq=False)
+
+    @property
+    def hand_names(self) -> tuple[str, ...]:
+        return tuple(f"{self.name}_thingpose{k}" for k in range(1, self.hands + 1))
+
+
+@attrs.frozen
+class Bench:
+    """A bench in a room, with agent poses to stand at and item / tool poses to put things."""
+
+    name: str
+    kind: str = attrs.field(validator=attrs.validators.in_(BENCH_KINDS))
+    room: str
+    agentposes: int = 0
+    itemposes: int = 0
+    toolposes: int = 0
+    pos: SourcePosition = attrs.field(factory=_pos, eq=False)
+
+    def poses(self, kind: str) -> tuple[str, ...]:
+        count = {"agentpose": self.agentposes, "itempose": self.itemposes,
+                 "toolpose": self.toolposes}[kind]
+        return tuple(f"{self.name}_{kind}{k}" for k in range(1, count + 1))
+
+    @property
+    def agentpose_names(self) -> tuple[str, ...]:
+        return self.poses("agentpose")
+
+    @property
+    def thingpose_names(self) -> tuple[str, ...]:
+        return self.poses("itempose") + self.poses("toolpose")
+
+
+@attrs.frozen
+class Room:
+    name: str
+    benches: tuple[str, ...] = ()
+    pos: SourcePosition = attrs.field(factory=_pos, eq=False)
+
+
+@attrs.frozen
+class PoseRef:
+    """`bench`, `bench.agentpose2`, `bench.itempose1`: a bench, or one pose of it."""
+
+    bench: str
+    kind: str | None = None  # one of POSE_KINDS, or None for the whole bench
+    index: int | None = None
+    pos: SourcePosition = attrs.field(factory=_pos, eq=False)
+
+    @property
+    def pose_name(self) -> str | None:
+        if self.kind is None or self.index is None:
+            return None
+        return f"{self.bench}_{self.kind}{self.index}"
+
+    def __str__(self) -> str:
+        return self.bench if self.kind is None else f"{self.bench}.{self.kind}{self.index}"
+
+
+@attrs.frozen
+class Thing:
+    """An item (what the process turns into a product) or a tool."""
+
+    name: str
+    kind: str = attrs.field(validator=attrs.validators.in_(THING_KINDS))
+    for_agents: tuple[str, ...] = ()  # () = every agent
+    stored: tuple[str, ...] = ()  # benches whose poses of the right kind may hold it
+    at: PoseRef | None = None  # its place in the main scene
+    fixed: bool = False  # never moveable
+    pos: SourcePosition = attrs.field(factory=_pos, eq=False)
+
+    @property
+    def pose_kind(self) -> str:
+        return "itempose" if self.kind == "item" else "toolpose"
+
+
+@attrs.frozen
+class StepRef:
+    """A reference to a step in an `after` list, already resolved to one item."""
+
+    item: str
+    step: str
+    pos: SourcePosition = attrs.field(factory=_pos, eq=False)
+
+    @property
+    def key(self) -> tuple[str, str]:
+        return (self.item, self.step)
+
+    def __str__(self) -> str:
+        return f"{self.item}.{self.step}"
+
+
+@attrs.frozen
+class ProcessStep:
+    """One step of one item: an action kind with its tool(s), agent(s) and place(s).
+
+    `parents` are the steps that must be done first: the `after` list, or the previous step
+    of the same item block when there is none.
+    """
+
+    item: str
+    name: str
+    action: str
+    with_: tuple[str, ...] = ()  # tools, or "nothing"; two for collaborations
+    by: tuple[str, ...] = ()  # () = every agent that may handle the involved things
+    at: tuple[PoseRef, ...] = ()
+    parents: tuple[StepRef, ...] = ()
+    explicit_after: bool = False
+    pos: SourcePosition = attrs.field(factory=_pos, eq=False)
+
+    @property
+    def key(self) -> tuple[str, str]:
+        return (self.item, self.name)
+
+    @property
+    def parent_keys(self) -> tuple[tuple[str, str], ...]:
+        return tuple(p.key for p in self.parents)
+
+    def __str__(self) -> str:
+        return f"{self.item}.{self.name}"
+
+
+@attrs.frozen
+class ActionKind:
+    """A kind of step: a family, a default duration and a one-line doc.
+
+    `source` says who defined it: `builtin`, a plugin's name, or `file` for an `action`
+    line of the `.gis` file.
+    """
+
+    name: str
+    family: str = attrs.field(validator=attrs.validators.in_(FAMILIES))
+    duration: float = 1.0
+    doc: str = ""
+    source: str = "builtin"
+    pos: SourcePosition | None = attrs.field(default=None, eq=False)
+
+    @property
+    def configuration_predicate(self) -> str:
+        if self.name == "collaborate":
+            return "process_step_collaboration"
+        if self.name == "fetch":
+            return "process_step_fetch_item"
+        return f"process_step_{self.name}"
+
+    @property
+    def derived(self) -> bool:
+        return self.name not in FAMILIES
+
+
+@attrs.frozen
+class Travel:
+    """Distance-based travel: navigate lasts `within_room` or `between_rooms`."""
+
+    within_room: float
+    between_rooms: float
+    pos: SourcePosition = attrs.field(factory=_pos, eq=False)
+
+
+@attrs.frozen
+class Scenario:
+    """A whole site. Tuples keep the order of the file, which keeps the output deterministic."""
+
+    name: str
+    title: str = ""
+    agents: tuple[Agent, ...] = ()
+    rooms: tuple[Room, ...] = ()
+    benches: tuple[Bench, ...] = ()
+    things: tuple[Thing, ...] = ()
+    steps: tuple[ProcessStep, ...] = ()
+    durations: tuple[tuple[str, float, SourcePosition], ...] = ()  # the `durations` block
+    travel: Travel | None = None
+    actions: tuple[ActionKind, ...] = ()  # `action NAME from FAMILY duration D` lines
+    uri: str = "<string>"
+    pos: SourcePosition = attrs.field(factory=_pos, eq=False)
+
+    # ---- look-ups -------------------------------------------------------------------
+    @cached_property
+    def agent(self) -> dict[str, Agent]:
+        return {a.name: a for a in self.agents}
+
+    @cached_property
+    def bench(self) -> dict[str, Bench]:
+        return {b.name: b for b in self.benches}
+
+    @cached_property
+    def thing(self) -> dict[str, Thing]:
+        return {t.name: t for t in self.things}
+
+    @cached_property
+    def step(self) -> dict[tuple[str, str], ProcessStep]:
+        return {s.key: s for s in self.steps}
+
+    @property
+    def items(self) -> tuple[Thing, ...]:
+        return tuple(t for t in self.things if t.kind == "item")
+
+    @property
+    def tools(self) -> tuple[Thing, ...]:
+        return tuple(t for t in self.things if t.kind == "tool")
+
+    @property
+    def step_names(self) -> tuple[str, ...]:
+        """The step objects of the problem: each name once, in order of first use."""
+        return tuple(dict.fromkeys(s.name for s in self.steps))
+
+    @property
+    def start_steps(self) -> tuple[ProcessStep, ...]:
+        return tuple(s for s in self.steps if not s.parents)
+
+    def children(self, key: tuple[str, str]) -> tuple[ProcessStep, ...]:
+        return tuple(s for s in self.steps if key in s.parent_keys)
+
+    def duration(self, action: str, kinds: dict[str, ActionKind] | None = None) -> float:
+        """A `durations` entry wins, then the action kind's own default, then the domain's."""
+        for name, value, _ in self.durations:
+            if name == action:
+                return value
+        if kinds and action in kinds:
+            return kinds[action].duration
+        return DEFAULT_DURATIONS.get(action, 1.0)
+
+    # ---- derived names ---------------------------------------------------------------
+    @property
+    def agentpose_names(self) -> tuple[str, ...]:
+        return tuple(p for b in self.benches for p in b.agentpose_names)
+
+    @property
+    def thingpose_names(self) -> tuple[str, ...]:
+        return tuple(p for b in self.benches for p in b.thingpose_names)
+
+    @property
+    def hand_names(self) -> tuple[str, ...]:
+        return tuple(h for a in self.agents for h in a.hand_names)
+
+    def agents_for(self, thing: str) -> tuple[str, ...]:
+        """The agents that may handle a thing; `nothing` may be held by everyone."""
+        t = self.thing.get(thing)
+        if t is None or not t.for_agents:
+            return tuple(a.name for a in self.agents)
+        return tuple(a for a in t.for_agents if a in self.agent)
+
+    def agentposes_at(self, ref: PoseRef) -> tuple[str, ...]:
+        """`bench` means every agent pose of it; `bench.agentposeK` just that one."""
+        if ref.kind == "agentpose" and ref.index is not None:
+            return (f"{ref.bench}_agentpose{ref.index}",)
+        bench = self.bench.get(ref.bench)
+        return bench.agentpose_names if bench else ()
+
+    def placeable_agentposes(self, thing: Thing) -> tuple[str, ...]:
+        """Where a thing may be put down: the benches it is stored at (or stands at in the
+        main scene) and every workbench (domain reference, `thing_placeable`)."""
+        names = list(thing.stored)
+        if thing.at is not None:
+            names.append(thing.at.bench)
+        names += [b.name for b in self.benches if b.kind == "workbench"]
+        seen = dict.fromkeys(n for n in names if n in self.bench)
+        return tuple(p for n in seen for p in self.bench[n].agentpose_names)
+
+    def walk(self) -> Iterator[object]:
+        yield from self.agents
+        yield from self.rooms
+        yield from self.benches
+        yield from self.things
+        yield from self.steps
