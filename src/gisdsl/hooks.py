@@ -59,9 +59,12 @@ def plugin_manager() -> pluggy.PluginManager:
     """Built-ins first, then entry points, then `check_pending` so a misspelt hook fails loudly."""
     pm = pluggy.PluginManager(PROJECT)
     pm.add_hookspecs(Specs)
-    for module_name in BUILTIN_PLUGINS:
-        pm.register(importlib.import_module(module_name), name=module_name)
     _broken.clear()
+    for module_name in BUILTIN_PLUGINS:
+        try:
+            pm.register(importlib.import_module(module_name), name=module_name)
+        except ImportError as exc:  # a stage under construction must not hide the others
+            _broken.append(f"built-in plugin {module_name} failed to load: {exc}")
     try:
         pm.load_setuptools_entrypoints(PROJECT)
     except Exception as exc:  # a plugin that fails to import must not take gisdsl down

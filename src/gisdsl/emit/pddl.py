@@ -1,0 +1,313 @@
+"""Compile a checked `Scenario` into the GPP: a PDDL 2.1 temporal domain and its problems.
+
+The domain depends only on the site (its derived actions, durations and the update arities
+it needs); every problem of the site (the main one, and each situation of the validation
+method) is emitted against that same domain from the same model, with its own scene, its own
+done set and its own goal. Output is deterministic: facts follow the order of the file.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from typing import Iterable, Mapping
+
+import attrs
+import jinja2
+
+from gisdsl import __version__
+from gisdsl.diagnostics import Diagnostic, GisError
+from gisdsl.emit.scene import Scene, main_scene
+from gisdsl.model import DEFAULT_DURATIONS, NOTHING, ActionKind, ProcessStep, Scenario
+
+StepKey = tuple[str, str]
+
+
+@lru_cache(maxsize=1)
+def _templates() -> jinja2.Environment:
+    return jinja2.Environment(
+        loader=jinja2.PackageLoader("gisdsl.emit", "templates"),
+        trim_blocks=True,
+        lstrip_blocks=True,
+        keep_trailing_newline=True,
+        undefined=jinja2.StrictUndefined,
+        autoescape=False,
+    )
+
+
+def number(value: float) -> str:
+    """`10`, `0.1`, `2.5`: PDDL numbers without float noise."""
+    if float(value).is_integer():
+        return str(int(value))
+    return f"{value:.6f}".rstrip("0").rstrip(".")
+
+
+def scaled(value: float, time_scale: int | None, what: str) -> str:
+    """A duration for the output; with a time scale, a whole number or an error that says
+    which scale would work."""
+    if not time_scale:
+        return number(value)
+    product = value * time_scale
+    if abs(product - round(product)) > 1e-9:
+        raise GisError([Diagnostic("error", 
+            "time-scale", f"--time-scale {time_scale} turns the duration {number(value)} of "
+            f"`{what}` into {number(product)}, which is not a whole number",
+            hint=f"use a time scale that is a multiple of {_whole_scale(value)}")])
+    return str(int(round(product)))
+
+
+def _whole_scale(value: float) -> int:
+    scale = 1
+    while abs(value * scale - round(value * scale)) > 1e-9 and scale < 10**6:
+        scale *= 10
+    return scale
+
+
+# ---- the site's action kinds ---------------------------------------------------------------
+
+def used_kinds(scenario: Scenario, kinds: Mapping[str, ActionKind]) -> list[ActionKind]:
+    """The manipulate and collaborate kinds the domain declares: the two generic ones always,
+    and one copy for each derived kind the process uses, in order of first use."""
+    out = {"manipulate": kinds.get("manipulate") or ActionKind("manipulate", "manipulate"),
+           "collaborate": kinds.get("collaborate") or ActionKind("collaborate", "collaborate")}
+    for step in scenario.steps:
+        kind = kinds.get(step.action)
+        if kind is not None and kind.derived:
+            out.setdefault(kind.name, kind)
+    return list(out.values())
+
+
+def family_of(step: ProcessStep, kinds: Mapping[str, ActionKind]) -> str:
+    kind = kinds.get(step.action)
+    if kind is None:
+        raise GisError([Diagnostic("error", "unknown-action", f"action `{step.action}` of step "
+                                        f"{step} is not defined")])
+    return kind.family
+
+
+def update_arities(scenario: Scenario) -> list[int]:
+    """Only the arities the scenario needs; joins are AND over all parents."""
+    return sorted({len(s.parents) for s in scenario.steps if s.parents})
+
+
+def durations(scenario: Scenario, kinds: Mapping[str, ActionKind], time_scale: int | None) -> dict[str, str]:
+    names = list(DEFAULT_DURATIONS) + [k.name for k in used_kinds(scenario, kinds)]
+    return {n: scaled(scenario.duration(n, kinds), time_scale, n) for n in dict.fromkeys(names)}
+
+
+def domain_name(scenario: Scenario) -> str:
+    return scenario.name
+
+
+def requirements(scenario: Scenario) -> list[str]:
+    req = [":strips", ":typing", ":durative-actions"]
+    if scenario.travel is not None:
+        req.append(":numeric-fluents")
+    return req
+
+
+def compile_domain(scenario: Scenario, kinds: Mapping[str, ActionKind],
+                   time_scale: int | None = None) -> str:
+    """The domain of the site: the eight generic actions, one copy per derived action, and
+    `update_typeK` for exactly the arities the process uses."""
+    all_kinds = used_kinds(scenario, kinds)
+    return _templates().get_template("domain.pddl.j2").render(
+        version=__version__,
+        scenario=scenario.name,
+        domain_name=domain_name(scenario),
+        time_scale=time_scale,
+        requirements=requirements(scenario),
+        manipulations=[k for k in all_kinds if k.family == "manipulate"],
+        collaborations=[k for k in all_kinds if k.family == "collaborate"],
+        update_arities=update_arities(scenario),
+        travel=scenario.travel is not None,
+        durations=durations(scenario, kinds, time_scale),
+    )
+
+
+# ---- configuration facts ---------------------------------------------------------------------
+
+def _agents(scenario: Scenario, step: ProcessStep, things: Iterable[str]) -> tuple[str, ...]:
+    """`by` as written, else every agent that may handle all the involved things."""
+    if step.by:
+        return step.by
+    allowed = [a.name for a in scenario.agents if a.hands > 0]
+    for thing in things:
+        if thing != NOTHING:
+            may = set(scenario.agents_for(thing))
+            allowed = [a for a in allowed if a in may]
+    return tuple(allowed)
+
+
+def _agentposes(scenario: Scenario, step: ProcessStep, index: int = 0) -> tuple[str, ...]:
+    if not step.at:
+        return scenario.agentpose_names
+    ref = step.at[min(index, len(step.at) - 1)]
+    return scenario.agentposes_at(ref)
+
+
+def configuration(scenario: Scenario, step: ProcessStep,
+                  kinds: Mapping[str, ActionKind]) -> list[str]:
+    """One configuration fact for each alternative of a step (who, with what, where)."""
+    family = family_of(step, kinds)
+    pred = kinds[step.action].configuration_predicate
+    i, s = step.item, step.name
+    if family == "connect":
+        return [f"({pred} {i} {s} {ref.pose_name})" for ref in step.at if ref.pose_name]
+    if family == "fetch":
+        return [f"({pred} {i} {s} {a} {p})" for a in _agents(scenario, step, [i])
+                for p in _agentposes(scenario, step)]
+    if family == "discard":
+        return [f"({pred} {i} {s} {p})" for p in _agentposes(scenario, step)]
+    if family == "manipulate":
+        tools = step.with_ or (NOTHING,)
+        return [f"({pred} {i} {s} {t} {a} {p})" for t in tools
+                for a in _agents(scenario, step, [t, i]) for p in _agentposes(scenario, step)]
+    # collaborate: two agents, two poses, two things
+    t1, t2 = (list(step.with_) + [NOTHING, NOTHING])[:2] if len(step.with_) != 1 else (step.with_[0],) * 2
+    if len(step.by) >= 2:
+        pairs = [(step.by[0], step.by[1])]
+    else:
+        anyone = attrs.evolve(step, by=())
+        first = _agents(scenario, anyone, [t1, i])
+        second = _agents(scenario, anyone, [t2, i])
+        pairs = [(a1, a2) for a1 in first for a2 in second if a1 != a2]
+        if len(step.by) == 1:
+            pairs = [p for p in pairs if step.by[0] in p]
+    return [f"({pred} {i} {s} {a1} {a2} {p1} {p2} {t1} {t2})" for a1, a2 in pairs
+            for p1 in _agentposes(scenario, step, 0) for p2 in _agentposes(scenario, step, 1)
+            if p1 != p2]
+
+
+def activation(step: ProcessStep) -> str | None:
+    if not step.parents:
+        return None
+    parents = " ".join(f"{p.item} {p.step}" for p in step.parents)
+    return f"(process_step_precedence_type{len(step.parents)} {parents} {step.item} {step.name})"
+
+
+# ---- problems --------------------------------------------------------------------------------
+
+def frontier(scenario: Scenario, done: frozenset[StepKey]) -> list[ProcessStep]:
+    """The enabled steps: not done, with every parent done."""
+    return [s for s in scenario.steps if s.key not in done and all(p in done for p in s.parent_keys)]
+
+
+def connected_items(scenario: Scenario, done: frozenset[StepKey],
+                    kinds: Mapping[str, ActionKind]) -> dict[str, str]:
+    """Items joined to an assembly by a done connect step, with their target pose."""
+    out = {}
+    for s in scenario.steps:
+        if s.key in done and family_of(s, kinds) == "connect" and s.at and s.at[0].pose_name:
+            out[s.item] = s.at[0].pose_name
+    return out
+
+
+@attrs.frozen
+class Compiled:
+    domain: str
+    problem: str
+
+
+def compile_problem(scenario: Scenario, kinds: Mapping[str, ActionKind], scene: Scene | None = None,
+                    done: Iterable[StepKey] = (), goal: Iterable[StepKey] | None = None,
+                    time_scale: int | None = None, name: str | None = None,
+                    description: str | None = None) -> str:
+    """A problem of the site: constants, a scene, the done steps, the todo frontier and a goal.
+
+    Defaults give the main problem: the main scene, nothing done, every step to finish.
+    """
+    done = frozenset(done)
+    goal_keys = [s.key for s in scenario.steps] if goal is None else list(goal)
+    order = {s.key: n for n, s in enumerate(scenario.steps)}
+    goal_keys = sorted(set(goal_keys), key=lambda k: order.get(k, len(order)))
+    scene = scene if scene is not None else main_scene(scenario)
+    connected = connected_items(scenario, done, kinds)
+
+    objects = [
+        ([a.name for a in scenario.agents if a.kind == "robot"], "robot"),
+        ([a.name for a in scenario.agents if a.kind == "human"], "human"),
+        (list(scenario.agentpose_names), "agentpose"),
+        (list(scenario.thingpose_names) + list(scenario.hand_names), "thingpose"),
+        ([t.name for t in scenario.tools], "tool"),
+        ([t.name for t in scenario.items], "item"),
+        (list(scenario.step_names), "step"),
+        ([NOTHING], "no_thing"),
+    ]
+    objects = [(names, kind) for names, kind in objects if names]
+
+    reach = [f"(at {tp} {ap})" for b in scenario.benches for tp in b.thingpose_names
+             for ap in b.agentpose_names]
+    reach += [f"(at {h} {a.name})" for a in scenario.agents for h in a.hand_names]
+    placeable = [f"(thing_placeable {t.name} {p})" for t in scenario.things
+                 for p in scenario.placeable_agentposes(t)]
+    for_agent = [f"(thing_for_agent {t.name} {a})" for t in scenario.things
+                 for a in scenario.agents_for(t.name)]
+    moveable = [f"(thing_moveable {t.name})" for t in scenario.things
+                if not t.fixed and t.name not in connected]
+    config = [fact for s in scenario.steps for fact in configuration(scenario, s, kinds)]
+    rules = [r for r in (activation(s) for s in scenario.steps) if r]
+    idle = [f"(not_acting {a.name})" for a in scenario.agents]
+    idle += [f"(navigate_allowed {a.name})" for a in scenario.agents]
+
+    occupied = scene.agent_pose
+    agents_at = [f"(at {a} {p})" for a, p in scene.agents]
+    free = [f"(free {p})" for p in scenario.agentpose_names if p not in occupied.values()]
+    holding = dict(scene.things)
+    for item, target in connected.items():
+        holding[item] = target
+    filled = set(holding.values())
+    ordered_things = [t.name for t in scenario.things if t.name in holding]
+    things_at = [f"(at {t} {holding[t]})" for t in ordered_things]
+    empty = [f"(at {NOTHING} {p})" for p in list(scenario.thingpose_names) + list(scenario.hand_names)
+             if p not in filled]
+
+    done_facts = [f"(process_step_done {s.item} {s.name})" for s in scenario.steps if s.key in done]
+    todo_facts = [f"(process_step_todo {s.item} {s.name})" for s in frontier(scenario, done)]
+
+    init = [
+        ("constants: reachability of thing poses and hands", reach),
+        ("constants: where things may be put down, and who may handle them", placeable + for_agent),
+        ("constants: moveable things", moveable),
+        ("constants: process step configurations", config),
+        ("constants: activation rules", rules),
+        ("constants: idle agents", idle),
+        ("scene: agents", agents_at + free),
+        ("scene: things", things_at + empty),
+        ("process-step status: done", done_facts),
+        ("process-step status: todo (the enabled frontier)", todo_facts),
+    ]
+    if scenario.travel is not None:
+        init.append(("travel times", travel_facts(scenario, time_scale)))
+    init = [(section, facts) for section, facts in init if facts]
+
+    return _templates().get_template("problem.pddl.j2").render(
+        version=__version__,
+        description=description or f"main problem of site `{scenario.name}`",
+        time_scale=time_scale,
+        problem_name=name or f"{scenario.name}_main",
+        domain_name=domain_name(scenario),
+        objects=objects,
+        init=init,
+        goal=[f"(process_step_done {i} {s})" for i, s in goal_keys],
+    )
+
+
+def travel_facts(scenario: Scenario, time_scale: int | None) -> list[str]:
+    """`travel_time` of every ordered pair of distinct agent poses, from the room layout."""
+    travel = scenario.travel
+    room_of = {p: b.room for b in scenario.benches for p in b.agentpose_names}
+    facts = []
+    for a in scenario.agentpose_names:
+        for b in scenario.agentpose_names:
+            if a == b:
+                continue
+            value = travel.within_room if room_of[a] == room_of[b] else travel.between_rooms
+            facts.append(f"(= (travel_time {a} {b}) {scaled(value, time_scale, 'travel')})")
+    return facts
+
+
+def compile_scenario(scenario: Scenario, kinds: Mapping[str, ActionKind],
+                     time_scale: int | None = None) -> Compiled:
+    """The domain and the main problem of a site."""
+    return Compiled(compile_domain(scenario, kinds, time_scale),
+                    compile_problem(scenario, kinds, time_scale=time_scale))
