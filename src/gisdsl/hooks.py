@@ -98,28 +98,33 @@ def _dist_version(pm: pluggy.PluginManager, plugin: object) -> tuple[str, str | 
     return plugin_name(pm, plugin), None
 
 
-def action_kinds(strict: bool = True) -> dict[str, ActionKind]:
+def action_kinds() -> dict[str, ActionKind]:
     """Every action kind the installed plugins provide, by name.
 
     Two plugins that register the same name with different meanings clash: an error that
-    names both. A kind with an unknown family is an error that names the plugin.
+    names both (see `plugin_problems`); the first registration is kept.
     """
-    kinds, _ = _collect_action_kinds()
-    return kinds
+    return dict(_collect_action_kinds()[0])
+
+
+def _source(pm: pluggy.PluginManager, plugin: object) -> str:
+    name = plugin_name(pm, plugin)
+    return "builtin" if name in BUILTIN_PLUGINS else _dist_version(pm, plugin)[0]
 
 
 @lru_cache(maxsize=1)
-def _collect_action_kinds() -> tuple[dict[str, ActionKind], tuple]:
+def _collect_action_kinds() -> tuple[dict[str, ActionKind], tuple, dict[str, tuple[str, ...]]]:
+    """(kinds by name, diagnostics, kind names by plugin name), built-ins first."""
     pm = plugin_manager()
     kinds: dict[str, ActionKind] = {}
+    by_plugin: dict[str, list[str]] = {}
     problems = Collector()
-    for impl in pm.hook.gisdsl_action_kinds.get_hookimpls()[::-1]:  # registration order
-        source = _dist_version(pm, impl.plugin)[0]
-        if impl.plugin_name in BUILTIN_PLUGINS:
-            source = "builtin"
+    for impl in pm.hook.gisdsl_action_kinds.get_hookimpls():  # registration order
+        source = _source(pm, impl.plugin)
+        added = by_plugin.setdefault(impl.plugin_name, [])
 
         def register(name: str, family: str, duration: float = 1.0, doc: str = "",
-                     _source: str = source) -> None:
+                     _source: str = source, _added: list = added) -> None:
             if family not in FAMILIES:
                 problems.error("plugin-family", f"plugin `{_source}` registers action `{name}` "
                                f"with unknown family `{family}`",
@@ -137,13 +142,14 @@ def _collect_action_kinds() -> tuple[dict[str, ActionKind], tuple]:
                                hint="uninstall one of them, or rename the action in one plugin")
                 return
             kinds.setdefault(name, kind)
+            _added.append(name)
 
         try:
             impl.function(register=register)
         except Exception as exc:
             problems.error("plugin-broken", f"plugin `{source}` failed in gisdsl_action_kinds: "
                            f"{type(exc).__name__}: {exc}", hint="fix or uninstall the plugin")
-    return kinds, tuple(problems.diagnostics)
+    return kinds, tuple(problems.diagnostics), {k: tuple(v) for k, v in by_plugin.items()}
 
 
 def plugin_problems() -> list:
@@ -155,24 +161,36 @@ def plugin_problems() -> list:
     return diags
 
 
+def _backend_names(pm: pluggy.PluginManager, plugin: object) -> tuple[str, ...]:
+    names: list[str] = []
+    for impl in pm.hook.gisdsl_planner_backends.get_hookimpls():
+        if impl.plugin is plugin:
+            try:
+                impl.function(register=lambda backend, *a, **k: names.append(
+                    getattr(backend, "name", str(backend))))
+            except Exception:
+                pass
+    return tuple(names)
+
+
 def plugins() -> list[PluginInfo]:
     """Every registered plugin with its version, hooks and what it adds (`gisdsl plugins`)."""
     pm = plugin_manager()
-    kinds = action_kinds()
+    by_plugin = _collect_action_kinds()[2]
     out = []
     for plugin in pm.get_plugins():
         name = plugin_name(pm, plugin)
         builtin = name in BUILTIN_PLUGINS
         dist, version = _dist_version(pm, plugin)
-        hooks = tuple(sorted(h.name for h in pm.get_hookcallers(plugin) or ()))
-        source = "builtin" if builtin else dist
         out.append(PluginInfo(
             name=name if builtin else dist,
-            version=version or _gisdsl_version() if builtin else (version or "?"),
+            version=_gisdsl_version() if builtin else (version or "?"),
             builtin=builtin,
-            hooks=hooks,
-            action_kinds=tuple(k.name for k in kinds.values() if k.source == source and builtin == (source == "builtin")),
+            hooks=tuple(sorted(h.name for h in pm.get_hookcallers(plugin) or ())),
+            action_kinds=by_plugin.get(name, ()),
+            backends=_backend_names(pm, plugin),
         ))
+    out.sort(key=lambda p: (not p.builtin, p.name))
     return out
 
 

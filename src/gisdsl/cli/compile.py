@@ -1,0 +1,68 @@
+"""`gisdsl compile`: a `.gis` file to `domain.pddl` and `problem.pddl`."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from gisdsl.cli.output import console, guarded, json_option, print_diagnostics, print_json
+from gisdsl.emit.pddl import compile_scenario, update_arities, used_kinds
+
+
+def load_checked(path: str, strict: bool, as_json: bool):
+    """Parse and check, printing warnings (errors end the command through `guarded`)."""
+    from gisdsl.check import load
+
+    scenario, kinds, warnings = load(path, strict=strict)
+    if warnings and not as_json:
+        print_diagnostics(warnings, {scenario.uri: Path(path).read_text(errors="replace")})
+    return scenario, kinds, warnings
+
+
+@click.command("compile")
+@click.argument("file", type=click.Path(dir_okay=False))
+@click.option("-o", "--output", "out_dir", type=click.Path(file_okay=False),
+              help="Folder for domain.pddl and problem.pddl [default: build/<scenario>/].")
+@click.option("--time-scale", type=click.IntRange(min=1), default=None,
+              help="Multiply every duration by N and write whole numbers (for planners such as "
+                   "Aries that reject 0.1); the scale is written as a comment into both files.")
+@click.option("--strict", is_flag=True, help="Treat warnings as errors.")
+@json_option
+@guarded
+def compile_command(file: str, out_dir: str | None, time_scale: int | None, strict: bool,
+                    as_json: bool) -> None:
+    """Compile FILE into a PDDL 2.1 temporal domain and its main problem."""
+    scenario, kinds, warnings = load_checked(file, strict, as_json)
+    compiled = compile_scenario(scenario, kinds, time_scale)
+    folder = Path(out_dir) if out_dir else Path("build") / scenario.name
+    folder.mkdir(parents=True, exist_ok=True)
+    domain, problem = folder / "domain.pddl", folder / "problem.pddl"
+    domain.write_text(compiled.domain)
+    problem.write_text(compiled.problem)
+    actions = ["navigate", "grasp", "release", "fetch", "discard", "connect"]
+    actions += [k.name for k in used_kinds(scenario, kinds)]
+    actions += [f"update_type{k}" for k in update_arities(scenario)]
+    result = {
+        "ok": True,
+        "scenario": scenario.name,
+        "domain": str(domain),
+        "problem": str(problem),
+        "time_scale": time_scale,
+        "actions": actions,
+        "init_facts": sum(1 for line in compiled.problem.splitlines()
+                          if line.strip().startswith("(") and not line.strip().startswith("(:")),
+        "warnings": [w.as_json() for w in warnings],
+    }
+    if as_json:
+        print_json(result)
+        return
+    out = console()
+    out.print(f"compiled [bold]{scenario.name}[/bold]: {len(actions)} durative actions, "
+              f"{result['init_facts']} facts in the initial state"
+              + (f", time scale {time_scale}" if time_scale else ""))
+    out.print(f"  domain   {domain}")
+    out.print(f"  problem  {problem}")
+
+
+COMMANDS = [compile_command]
