@@ -69,6 +69,9 @@ class Agent:
     hands: int = 1
     starts: tuple[str, ...] = ()  # benches where scenes may place it; () = every bench
     pos: SourcePosition = attrs.field(factory=_pos, eq=False)
+    # where each referenced name was written: (clause, name, position), for located
+    # diagnostics ("unknown bench `palet1`" with the caret under it); filled by the parser
+    ref_pos: tuple[tuple[str, str, SourcePosition], ...] = attrs.field(default=(), eq=False)
 
     @property
     def hand_names(self) -> tuple[str, ...]:
@@ -138,6 +141,9 @@ class Thing:
     at: PoseRef | None = None  # its place in the main scene
     fixed: bool = False  # never moveable
     pos: SourcePosition = attrs.field(factory=_pos, eq=False)
+    # where each referenced name was written: (clause, name, position), for located
+    # diagnostics ("unknown bench `palet1`" with the caret under it); filled by the parser
+    ref_pos: tuple[tuple[str, str, SourcePosition], ...] = attrs.field(default=(), eq=False)
 
     @property
     def pose_kind(self) -> str:
@@ -177,6 +183,9 @@ class ProcessStep:
     parents: tuple[StepRef, ...] = ()
     explicit_after: bool = False
     pos: SourcePosition = attrs.field(factory=_pos, eq=False)
+    # where each referenced name was written: (clause, name, position), for located
+    # diagnostics ("unknown bench `palet1`" with the caret under it); filled by the parser
+    ref_pos: tuple[tuple[str, str, SourcePosition], ...] = attrs.field(default=(), eq=False)
 
     @property
     def key(self) -> tuple[str, str]:
