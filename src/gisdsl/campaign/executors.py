@@ -1,0 +1,223 @@
+"""Where the runs of a campaign are planned: a pool of local worker processes, or Dask.
+
+An executor takes `(key, task)` pairs and yields `(key, Outcome)` pairs as the runs finish,
+in the order they finish. It keeps only a small window of tasks in flight (twice the number
+of workers), so the next task is always queued when a worker frees up, and a campaign of
+84,500 problems never holds more than a few problem texts in memory. Closing the generator
+(or a Ctrl-C while iterating it) cancels what is queued and stops what is running; what was
+already yielded is the caller's to keep.
+
+The solve function runs in the workers and must be picklable (a module-level function such
+as `gisdsl.planners.run_task`). It is wrapped so that an exception in one task becomes an
+`Outcome` with an error, never the end of the campaign; a worker process that dies is
+replaced, and the tasks it may have taken down are retried one at a time to find the guilty
+one, which is recorded as crashed.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import signal
+import traceback
+from collections import deque
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from typing import Any, Callable, Hashable, Iterable, Iterator
+
+import attrs
+
+Solve = Callable[[Any], Any]
+Item = tuple[Hashable, Any]
+
+
+@attrs.frozen
+class Outcome:
+    """What came back from one task: its result, or why there is none."""
+
+    result: Any = None
+    error: str | None = None
+
+    @property
+    def ok(self) -> bool:
+        return self.error is None
+
+
+def attempt(solve: Solve, task: Any) -> Outcome:
+    """Run one task in a worker; an exception becomes an error message, not a crash."""
+    try:
+        return Outcome(result=solve(task))
+    except Exception as exc:  # noqa: BLE001 - any failure of one task is that task's result
+        tail = traceback.format_exception(exc)[-3:]
+        return Outcome(error=f"{type(exc).__name__}: {exc}\n{''.join(tail)}".strip())
+
+
+def default_jobs() -> int:
+    """The cores this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def _worker_init() -> None:
+    # Ctrl-C reaches every process of the terminal's group: the main process decides what
+    # to stop, so a worker ignores it; SIGTERM unwinds normally, so that the task's own
+    # clean-up (killing the planner's process group) runs.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _raise_exit)
+
+
+def _raise_exit(signum, frame):  # pragma: no cover - runs in a worker being stopped
+    raise SystemExit(128 + signum)
+
+
+class LocalExecutor:
+    """A pool of `jobs` worker processes on this machine.
+
+    Workers come from a fork server (started once, from a clean process), not from forking
+    the main process, whose progress bar and database run threads.
+    """
+
+    name = "local"
+
+    def __init__(self, jobs: int | None = None, start_method: str = "forkserver",
+                 preload: tuple[str, ...] = ("gisdsl.planners",)):
+        self.jobs = jobs or default_jobs()
+        self.context = multiprocessing.get_context(start_method)
+        if start_method == "forkserver" and preload:
+            self.context.set_forkserver_preload(list(preload))
+
+    def describe(self) -> str:
+        return f"local, {self.jobs} worker process{'es' * (self.jobs != 1)}"
+
+    def _pool(self) -> ProcessPoolExecutor:
+        return ProcessPoolExecutor(self.jobs, mp_context=self.context, initializer=_worker_init)
+
+    def map(self, solve: Solve, items: Iterable[Item]) -> Iterator[tuple[Hashable, Outcome]]:
+        items = iter(items)
+        window = 2 * self.jobs
+        pool = self._pool()
+        pending: dict[Future, Item] = {}
+        suspects: deque[Item] = deque()  # in flight when a worker died: retried one by one
+        try:
+            while True:
+                limit = 1 if suspects else window
+                while len(pending) < limit:
+                    item = suspects.popleft() if suspects else next(items, None)
+                    if item is None:
+                        break
+                    pending[pool.submit(attempt, solve, item[1])] = item
+                if not pending:
+                    return
+                done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                broken: list[Item] = []
+                for future in done:
+                    item = pending.pop(future)
+                    try:
+                        outcome = future.result()
+                    except BrokenProcessPool:
+                        broken.append(item)
+                        continue
+                    except Exception as exc:  # noqa: BLE001 - e.g. a result that cannot be unpickled
+                        outcome = Outcome(error=f"{type(exc).__name__}: {exc}")
+                    yield item[0], outcome
+                if broken:
+                    # Every future of a broken pool fails; the ones still pending are suspects too.
+                    broken += [pending.pop(f) for f in list(pending)]
+                    _stop(pool)
+                    pool = self._pool()
+                    if limit == 1 and len(broken) == 1:  # it ran alone: it is the guilty one
+                        yield broken[0][0], Outcome(
+                            error="the worker process died while planning this run "
+                                  "(killed, out of memory, or a crash in the interpreter)")
+                    else:
+                        suspects.extendleft(reversed(broken))
+        finally:
+            _stop(pool, pending)
+
+
+def _stop(pool: ProcessPoolExecutor, pending: dict[Future, Item] | None = None) -> None:
+    """Cancel what is queued and end the workers now; a running planner is stopped by the
+    worker's SIGTERM clean-up, so that nothing is left behind."""
+    for future in pending or ():
+        future.cancel()
+    processes = list(getattr(pool, "_processes", {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        if process.is_alive():
+            process.terminate()
+    for process in processes:
+        process.join(timeout=5)
+        if process.is_alive():
+            process.kill()
+            process.join(timeout=1)
+
+
+class DaskExecutor:
+    """dask.distributed: a Client on `address`, or a LocalCluster of `jobs` single-threaded
+    worker processes when no address is given. Workers must have gisdsl installed."""
+
+    name = "dask"
+
+    def __init__(self, address: str | None = None, jobs: int | None = None):
+        self.address = address
+        self.jobs = jobs or default_jobs()
+        self._cluster = None
+
+    def describe(self) -> str:
+        return f"dask, scheduler {self.address}" if self.address else \
+            f"dask, LocalCluster of {self.jobs} worker process{'es' * (self.jobs != 1)}"
+
+    def _client(self):
+        from dask.distributed import Client, LocalCluster
+
+        if self.address:
+            return Client(self.address), None
+        cluster = LocalCluster(n_workers=self.jobs, threads_per_worker=1, processes=True,
+                               dashboard_address=None)
+        return Client(cluster), cluster
+
+    def map(self, solve: Solve, items: Iterable[Item]) -> Iterator[tuple[Hashable, Outcome]]:
+        from dask.distributed import as_completed
+
+        items = iter(items)
+        client, cluster = self._client()
+        window = 2 * max(1, sum(client.nthreads().values()) or self.jobs)
+        pending: dict[Any, Item] = {}
+        queue = as_completed()
+        try:
+            def fill() -> None:
+                while len(pending) < window:
+                    item = next(items, None)
+                    if item is None:
+                        return
+                    future = client.submit(attempt, solve, item[1], pure=False)
+                    pending[future] = item
+                    queue.add(future)
+
+            fill()
+            while pending:
+                future = next(queue)
+                item = pending.pop(future)
+                try:
+                    outcome = future.result()
+                except Exception as exc:  # noqa: BLE001 - KilledWorker and the like
+                    outcome = Outcome(error=f"{type(exc).__name__}: {exc}")
+                future.release()
+                yield item[0], outcome
+                fill()
+        finally:
+            if pending:
+                client.cancel(list(pending))
+            client.close()
+            if cluster is not None:
+                cluster.close()
+
+
+def make_executor(kind: str, jobs: int | None = None, scheduler: str | None = None):
+    if kind == "local":
+        return LocalExecutor(jobs)
+    if kind == "dask":
+        return DaskExecutor(scheduler, jobs)
+    raise ValueError(f"unknown executor {kind!r}: local or dask")

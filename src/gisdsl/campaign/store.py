@@ -1,0 +1,201 @@
+"""The results of campaigns in one SQLite file, so that a campaign survives being killed.
+
+A campaign is its configuration plus the fingerprint of the compiled model; its id is a hash
+of both, so rows of a changed site or of another configuration never mix. Each finished run
+is committed as it arrives (WAL mode): a `kill -9` loses at most the runs that were still
+being planned. Only the main process writes; workers only plan.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import sqlite3
+from pathlib import Path
+from typing import IO, Iterable, Iterator
+
+import attrs
+
+SCHEMA_VERSION = 1
+
+_SCHEMA = """
+CREATE TABLE IF NOT EXISTS campaign (
+    id TEXT PRIMARY KEY,
+    site TEXT NOT NULL,          -- the scenario's name
+    source TEXT NOT NULL,        -- the .gis file the campaign was started from
+    model_hash TEXT NOT NULL,    -- sha256 of the compiled domain and main problem
+    config TEXT NOT NULL,        -- JSON of the configuration (see campaign.run.CampaignConfig)
+    total INTEGER NOT NULL,      -- the number of runs the campaign is made of
+    created TEXT NOT NULL
+);
+CREATE TABLE IF NOT EXISTS run (
+    campaign TEXT NOT NULL REFERENCES campaign(id),
+    situation TEXT NOT NULL,
+    n_ps INTEGER NOT NULL,
+    scene INTEGER NOT NULL,
+    planner TEXT NOT NULL,
+    seed INTEGER NOT NULL,
+    status TEXT NOT NULL,
+    wall_time REAL,
+    makespan REAL,
+    n_actions INTEGER,
+    n_updates INTEGER,
+    val_ok INTEGER,              -- 1 VAL accepted the plan, 0 it rejected it, NULL no plan
+    val_reason TEXT,
+    plan TEXT,
+    message TEXT,                -- why a run failed (the planner's stderr tail, an exception)
+    PRIMARY KEY (campaign, situation, planner)
+);
+CREATE INDEX IF NOT EXISTS run_by_cell ON run (campaign, planner, n_ps);
+"""
+
+RUN_COLUMNS = ("situation", "n_ps", "scene", "planner", "seed", "status", "wall_time",
+               "makespan", "n_actions", "n_updates", "val_ok", "val_reason", "plan", "message")
+
+
+@attrs.frozen
+class Run:
+    """One planner on one situation: what it answered and what VAL said of its plan."""
+
+    situation: str
+    n_ps: int
+    scene: int
+    planner: str
+    seed: int
+    status: str
+    wall_time: float | None = None
+    makespan: float | None = None
+    n_actions: int | None = None
+    n_updates: int | None = None
+    val_ok: bool | None = None
+    val_reason: str | None = None
+    plan: str | None = None
+    message: str | None = None
+
+    @property
+    def key(self) -> tuple[str, str]:
+        return (self.situation, self.planner)
+
+    def as_json(self) -> dict:
+        return attrs.asdict(self)
+
+    @classmethod
+    def from_row(cls, row: sqlite3.Row | tuple) -> "Run":
+        values = dict(zip(RUN_COLUMNS, tuple(row)))
+        if values["val_ok"] is not None:
+            values["val_ok"] = bool(values["val_ok"])
+        return cls(**values)
+
+
+@attrs.frozen
+class CampaignInfo:
+    id: str
+    site: str
+    source: str
+    model_hash: str
+    config: dict
+    total: int
+    created: str
+    stored: int = 0
+
+    @property
+    def complete(self) -> bool:
+        return self.stored >= self.total
+
+    def as_json(self) -> dict:
+        return {**attrs.asdict(self), "complete": self.complete}
+
+
+class Store:
+    """One results file. Open it with `Store(path)`; close it (or use `with`)."""
+
+    def __init__(self, path: str | Path):
+        self.path = Path(path)
+        self.db = sqlite3.connect(self.path, timeout=30.0, isolation_level=None)
+        self.db.execute("PRAGMA journal_mode=WAL")
+        # In WAL mode NORMAL survives a killed process (only a power cut may lose the last
+        # commits), and it keeps a commit per run cheap.
+        self.db.execute("PRAGMA synchronous=NORMAL")
+        self.db.executescript(_SCHEMA)
+        self.db.execute(f"PRAGMA user_version={SCHEMA_VERSION}")
+
+    def close(self) -> None:
+        self.db.close()
+
+    def __enter__(self) -> "Store":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # ---- campaigns ------------------------------------------------------------------
+    def open_campaign(self, info: CampaignInfo) -> CampaignInfo:
+        """Record a campaign unless it is already there; return what the store holds."""
+        self.db.execute(
+            "INSERT OR IGNORE INTO campaign (id, site, source, model_hash, config, total, created)"
+            " VALUES (?, ?, ?, ?, ?, ?, ?)",
+            (info.id, info.site, info.source, info.model_hash,
+             json.dumps(info.config, sort_keys=True), info.total, info.created))
+        found = self.campaign(info.id)
+        assert found is not None
+        return found
+
+    def campaigns(self) -> list[CampaignInfo]:
+        rows = self.db.execute(
+            "SELECT c.id, c.site, c.source, c.model_hash, c.config, c.total, c.created,"
+            " (SELECT COUNT(*) FROM run r WHERE r.campaign = c.id)"
+            " FROM campaign c ORDER BY c.created, c.id").fetchall()
+        return [CampaignInfo(r[0], r[1], r[2], r[3], json.loads(r[4]), r[5], r[6], r[7])
+                for r in rows]
+
+    def campaign(self, ident: str) -> CampaignInfo | None:
+        """A campaign by its id or by a unique prefix of it (as git takes short hashes)."""
+        found = [c for c in self.campaigns() if c.id.startswith(ident)]
+        exact = [c for c in found if c.id == ident]
+        if exact:
+            return exact[0]
+        return found[0] if len(found) == 1 else None
+
+    # ---- runs -----------------------------------------------------------------------
+    def done(self, campaign: str) -> set[tuple[str, str]]:
+        """The (situation, planner) pairs already stored: a resumed campaign skips them."""
+        return {(s, p) for s, p in self.db.execute(
+            "SELECT situation, planner FROM run WHERE campaign = ?", (campaign,))}
+
+    def add(self, campaign: str, run: Run) -> bool:
+        """Commit one run at once; False when it was stored already (never a duplicate)."""
+        values = [getattr(run, c) for c in RUN_COLUMNS]
+        values[RUN_COLUMNS.index("val_ok")] = None if run.val_ok is None else int(run.val_ok)
+        cur = self.db.execute(
+            f"INSERT OR IGNORE INTO run (campaign, {', '.join(RUN_COLUMNS)})"
+            f" VALUES (?{', ?' * len(RUN_COLUMNS)})", (campaign, *values))
+        return cur.rowcount == 1
+
+    def runs(self, campaign: str) -> list[Run]:
+        """Every stored run of a campaign, in a fixed order (n_ps, situation, planner)."""
+        return [Run.from_row(r) for r in self.db.execute(
+            f"SELECT {', '.join(RUN_COLUMNS)} FROM run WHERE campaign = ?"
+            " ORDER BY n_ps, situation, planner", (campaign,))]
+
+    def count(self, campaign: str) -> int:
+        return self.db.execute("SELECT COUNT(*) FROM run WHERE campaign = ?",
+                               (campaign,)).fetchone()[0]
+
+
+def write_csv(runs: Iterable[Run], out: IO[str], campaign: str | None = None) -> int:
+    """The rows as CSV, one run a line, with a header; returns how many were written."""
+    writer = csv.writer(out, lineterminator="\n")
+    head = (("campaign",) if campaign is not None else ()) + RUN_COLUMNS
+    writer.writerow(head)
+    n = 0
+    for run in runs:
+        values = [getattr(run, c) for c in RUN_COLUMNS]
+        writer.writerow(((campaign,) if campaign is not None else ()) + tuple(
+            "" if v is None else v for v in values))
+        n += 1
+    return n
+
+
+def iter_runs(path: str | Path, campaign: str) -> Iterator[Run]:
+    with Store(path) as store:
+        yield from store.runs(campaign)
