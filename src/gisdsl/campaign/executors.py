@@ -47,6 +47,10 @@ def attempt(solve: Solve, task: Any) -> Outcome:
     """Run one task in a worker; an exception becomes an error message, not a crash."""
     try:
         return Outcome(result=solve(task))
+    except SystemExit:
+        if _stopping:  # SIGTERM from the main process: the task has cleaned up, now leave
+            os._exit(143)
+        return Outcome(error="the task called sys.exit()")
     except Exception as exc:  # noqa: BLE001 - any failure of one task is that task's result
         tail = traceback.format_exception(exc)[-3:]
         return Outcome(error=f"{type(exc).__name__}: {exc}\n{''.join(tail)}".strip())
@@ -68,7 +72,12 @@ def _worker_init() -> None:
     signal.signal(signal.SIGTERM, _raise_exit)
 
 
+_stopping = False
+
+
 def _raise_exit(signum, frame):  # pragma: no cover - runs in a worker being stopped
+    global _stopping
+    _stopping = True
     raise SystemExit(128 + signum)
 
 
