@@ -1,0 +1,1 @@
+"""The grammar of the .gis language, shipped as package data (loaded by gisdsl.parse)."""
