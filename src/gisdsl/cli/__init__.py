@@ -6,6 +6,8 @@ Each sub-command lives in its own module; this group only gathers them.
 from __future__ import annotations
 
 import importlib
+import os
+import sys
 
 import click
 
@@ -45,4 +47,16 @@ _load_commands()
 
 
 def main() -> None:
-    cli(prog_name="gisdsl")
+    """The console script. An unexpected failure is a bug in gisdsl: say so in one line
+    (with `GISDSL_DEBUG=1` for the traceback) instead of dumping a traceback on a user."""
+    try:
+        cli(prog_name="gisdsl", standalone_mode=True)
+    except SystemExit:
+        raise
+    except Exception as exc:  # pragma: no cover - only reached through a bug
+        if os.environ.get("GISDSL_DEBUG"):
+            raise
+        click.echo(f"internal error: {type(exc).__name__}: {exc}\n"
+                   "  this is a bug in gisdsl; run again with GISDSL_DEBUG=1 for the traceback "
+                   "and report it", err=True)
+        sys.exit(1)
