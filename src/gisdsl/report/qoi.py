@@ -178,8 +178,7 @@ def summarise(rows: Iterable[RunLike], planners: Sequence[str] | None = None,
             values = [getattr(r, attr) for p in planners for r in by_cell[(p, n)]
                       if _valid(r) and getattr(r, attr) is not None]
             bounds[(key, n)] = (min(values, default=None), max(values, default=None))
-        values = [getattr(r, attr) for r in chosen if _valid(r) and getattr(r, attr) is not None]
-        bounds[(key, None)] = (min(values, default=None), max(values, default=None))
+        bounds[(key, None)] = (None, None)  # equation 5 is per n_ps: no normalised "all"
 
     cells: dict[tuple[str, int | None], Cell] = {}
 

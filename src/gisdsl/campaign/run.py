@@ -1,0 +1,284 @@
+"""A campaign: every situation of a site (or a uniform sample of them) planned by every
+planner of a portfolio, each run stored as soon as it is done.
+
+The domain is compiled once; each situation's problem is written once and shipped, as text,
+with one task per planner. Each run's planner seed comes from the campaign seed and the
+situation id, so the same campaign gives the same rows whichever executor ran it and however
+often it was interrupted and resumed.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import time
+from datetime import datetime, timezone
+from typing import Any, Callable, Hashable, Iterable, Iterator, Protocol, Sequence
+
+import attrs
+
+from gisdsl import __version__
+from gisdsl.campaign.executors import Outcome
+from gisdsl.campaign.store import CampaignInfo, Run, Store
+
+PUBLISHED_NPS = (4, 6, 8, 10, 12)
+PUBLISHED_SCENES = 250
+PUBLISHED_TIMEOUT = 10.0
+DEFAULT_PORTFOLIO = ("kairos", "lpg", "aries")
+
+
+@attrs.frozen
+class CampaignConfig:
+    """Everything that decides the rows of a campaign (and so its id). How the runs are
+    executed (jobs, local or dask) is not part of it: it does not change the rows."""
+
+    planners: tuple[str, ...]
+    nps: tuple[int, ...] = PUBLISHED_NPS
+    scenes: int = PUBLISHED_SCENES
+    seed: int = 1
+    timeout: float = PUBLISHED_TIMEOUT
+    sample: int | None = None
+    memory_mb: int | None = None
+
+    def as_json(self) -> dict:
+        return {"planners": list(self.planners), "nps": list(self.nps), "scenes": self.scenes,
+                "seed": self.seed, "timeout": self.timeout, "sample": self.sample,
+                "memory_mb": self.memory_mb}
+
+    @classmethod
+    def from_json(cls, data: dict) -> "CampaignConfig":
+        return cls(planners=tuple(data["planners"]), nps=tuple(data["nps"]),
+                   scenes=data["scenes"], seed=data["seed"], timeout=data["timeout"],
+                   sample=data.get("sample"), memory_mb=data.get("memory_mb"))
+
+
+def _sha(text: str) -> str:
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def model_hash(domain: str, main_problem: str) -> str:
+    """The fingerprint of the compiled site: its domain and its main problem (scene, things,
+    steps); comments and layout of the `.gis` file do not change it."""
+    return _sha(_sha(domain) + _sha(main_problem))
+
+
+def campaign_id(model: str, config: CampaignConfig) -> str:
+    """16 hex digits of the hash of the model, the configuration and the gisdsl version."""
+    payload = json.dumps({"model": model, "config": config.as_json(), "gisdsl": __version__},
+                         sort_keys=True)
+    return _sha(payload)[:16]
+
+
+def run_seed(campaign_seed: int, situation: str) -> int:
+    """The planner seed of every run on one situation: the same on every machine."""
+    digest = hashlib.sha256(f"{campaign_seed}/{situation}".encode()).digest()
+    return int.from_bytes(digest[:4], "big") & 0x7FFFFFFF
+
+
+class SituationLike(Protocol):
+    id: str
+    scene: int
+    n_ps: int
+
+
+class Source(Protocol):
+    """The situations of a campaign and their problem texts (see `campaign.sources`)."""
+
+    def situations(self) -> Iterable[SituationLike]: ...
+
+    def count(self) -> int: ...
+
+    def problem(self, situation: SituationLike, time_scale: int | None = None) -> str: ...
+
+
+@attrs.frozen
+class RunKey:
+    situation: str
+    n_ps: int
+    scene: int
+    planner: str
+    seed: int
+
+
+@attrs.define
+class Tally:
+    """Runs done so far, solved per planner: what the progress bar shows."""
+
+    total: int
+    done: int = 0
+    solved: dict[str, int] = attrs.field(factory=dict)
+    by_status: dict[str, int] = attrs.field(factory=dict)
+    planner_time: float = 0.0
+
+    def add(self, run: Run) -> None:
+        self.done += 1
+        self.solved[run.planner] = self.solved.get(run.planner, 0) + (run.status == "solved")
+        self.by_status[run.status] = self.by_status.get(run.status, 0) + 1
+        self.planner_time += run.wall_time or 0.0
+
+
+class Progress(Protocol):
+    def start(self, tally: Tally) -> None: ...
+
+    def advance(self, tally: Tally, run: Run) -> None: ...
+
+    def stop(self, tally: Tally) -> None: ...
+
+
+class NoProgress:
+    def start(self, tally: Tally) -> None:
+        pass
+
+    def advance(self, tally: Tally, run: Run) -> None:
+        pass
+
+    def stop(self, tally: Tally) -> None:
+        pass
+
+
+@attrs.frozen
+class RunStats:
+    """What one `Campaign.run` call did (a resumed call only counts its own runs)."""
+
+    total: int
+    skipped: int
+    ran: int
+    wall_time: float
+    planner_time: float
+    jobs: int
+
+    @property
+    def overhead(self) -> float | None:
+        """wall time / (planner time / jobs): 1.0 means the workers did nothing but plan."""
+        if not self.planner_time:
+            return None
+        return self.wall_time / (self.planner_time / self.jobs)
+
+
+class Campaign:
+    """One site, one configuration: its id, its runs, and how to plan the ones not stored.
+
+    `backends` maps planner names to objects with a `whole_numbers` flag (planners that
+    accept only whole-number durations get the time-scaled texts too); `make_task` builds
+    the picklable task a worker hands to the solve function.
+    """
+
+    def __init__(self, source: Source, domain: str, main_problem: str, config: CampaignConfig,
+                 make_task: Callable[..., Any], site: str = "", path: str = "",
+                 scaled_domain: str | None = None, time_scale: int | None = None,
+                 whole_numbers: Sequence[str] = ()):
+        self.source = source
+        self.domain = domain
+        self.config = config
+        self.make_task = make_task
+        self.site = site
+        self.path = path
+        self.scaled_domain = scaled_domain
+        self.time_scale = time_scale
+        self.whole_numbers = frozenset(whole_numbers)
+        self.model_hash = model_hash(domain, main_problem)
+        self.id = campaign_id(self.model_hash, config)
+        self._total: int | None = None
+
+    @property
+    def total(self) -> int:
+        """The number of runs: situations x planners."""
+        if self._total is None:
+            self._total = self.source.count() * len(self.config.planners)
+        return self._total
+
+    def info(self) -> CampaignInfo:
+        created = datetime.now(timezone.utc).replace(microsecond=0).isoformat()
+        return CampaignInfo(self.id, self.site, self.path, self.model_hash,
+                            self.config.as_json(), self.total, created)
+
+    def tasks(self, skip: set[tuple[str, str]] = frozenset()) -> Iterator[tuple[RunKey, Any]]:
+        """A task per (situation, planner) not in `skip`; each problem is written once,
+        and only when a planner still needs it."""
+        need_scaled = bool(self.whole_numbers & set(self.config.planners)) and self.time_scale
+        for situation in self.source.situations():
+            planners = [p for p in self.config.planners if (situation.id, p) not in skip]
+            if not planners:
+                continue
+            problem = self.source.problem(situation)
+            scaled = self.source.problem(situation, self.time_scale) if need_scaled else None
+            seed = run_seed(self.config.seed, situation.id)
+            for planner in planners:
+                key = RunKey(situation.id, situation.n_ps, situation.scene, planner, seed)
+                yield key, self.make_task(
+                    planner=planner, domain=self.domain, problem=problem,
+                    scaled_domain=self.scaled_domain if planner in self.whole_numbers else None,
+                    scaled_problem=scaled if planner in self.whole_numbers else None,
+                    time_scale=self.time_scale if planner in self.whole_numbers else None,
+                    timeout=self.config.timeout, seed=seed, memory_mb=self.config.memory_mb)
+
+    def run(self, store: Store, executor, solve: Callable[[Any], Any],
+            to_run: Callable[[RunKey, Outcome], Run] | None = None,
+            progress: Progress | None = None) -> RunStats:
+        """Plan every run not stored yet, committing each as it arrives. A KeyboardInterrupt
+        passes through after the executor has stopped its workers; stored runs stay."""
+        progress = progress or NoProgress()
+        to_run = to_run or run_from_outcome
+        store.open_campaign(self.info())
+        skip = store.done(self.id)
+        tally = Tally(self.total)
+        for run in store.runs(self.id):
+            tally.add(run)
+        skipped = tally.done
+        tally.planner_time = 0.0
+        start = time.monotonic()
+        progress.start(tally)
+        try:
+            for key, outcome in executor.map(solve, self.tasks(skip)):
+                run = to_run(key, outcome)
+                store.add(self.id, run)
+                tally.add(run)
+                progress.advance(tally, run)
+        finally:
+            progress.stop(tally)
+        return RunStats(self.total, skipped, tally.done - skipped, time.monotonic() - start,
+                        tally.planner_time, getattr(executor, "jobs", 1))
+
+
+def _get(obj: Any, *names: str, default: Any = None) -> Any:
+    for name in names:
+        if hasattr(obj, name):
+            return getattr(obj, name)
+    return default
+
+
+def _text(value: Any) -> str | None:
+    if value is None:
+        return None
+    if isinstance(value, str):
+        return value
+    for name in ("text", "as_text", "to_text"):
+        attr = getattr(value, name, None)
+        if attr is not None:
+            return attr() if callable(attr) else attr
+    return str(value)
+
+
+def run_from_outcome(key: RunKey, outcome: Outcome) -> Run:
+    """A store row from what a worker sent back: a SolveResult, or the error that stood in
+    for one (an exception in the task is a crashed run, with its message)."""
+    if not outcome.ok:
+        return Run(key.situation, key.n_ps, key.scene, key.planner, key.seed, "crashed",
+                   message=outcome.error)
+    r = outcome.result
+    status = _get(r, "status", default="error")
+    status = getattr(status, "value", status)
+    message = _get(r, "message", "error", default=None)
+    if not message and status not in ("solved",):
+        message = _get(r, "stderr_tail", "stderr", default=None) or None
+    return Run(
+        key.situation, key.n_ps, key.scene, key.planner, key.seed, str(status),
+        wall_time=_get(r, "wall_time", "planner_time", "time"),
+        makespan=_get(r, "makespan"),
+        n_actions=_get(r, "n_actions"),
+        n_updates=_get(r, "n_updates"),
+        val_ok=_get(r, "val_ok"),
+        val_reason=_get(r, "val_reason", "val_message"),
+        plan=_text(_get(r, "plan")),
+        message=message,
+    )

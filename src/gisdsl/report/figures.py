@@ -1,0 +1,54 @@
+"""The figure of the published Figure 10: normalised mean makespan (QoI 2) and number of
+actions (QoI 3) per planner and n_ps, in two panels.
+
+Drawn with the Agg backend (no display needed) and saved without the metadata that changes
+from one run to the next, so the same rows give a byte-identical PNG.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+from matplotlib.figure import Figure  # noqa: E402 - after choosing the backend
+
+from gisdsl.report.qoi import Summary  # noqa: E402
+
+PANELS = (("norm_makespan", "QoI 2: normalised mean makespan"),
+          ("norm_actions", "QoI 3: normalised mean number of actions"))
+
+
+def qoi_figure(summary: Summary) -> Figure:
+    """One line per planner over n_ps, in each panel; a gap is an n_ps at which that planner
+    found no valid plan."""
+    fig = Figure(figsize=(10, 4), dpi=100, layout="constrained")
+    axes = fig.subplots(1, 2, sharey=True)
+    markers = "osD^vP*X"
+    for ax, (attr, title) in zip(axes, PANELS):
+        for k, planner in enumerate(summary.planners):
+            ys = [getattr(summary.cell(planner, n), attr) for n in summary.nps]
+            ax.plot(list(summary.nps), [float("nan") if y is None else y for y in ys],
+                    marker=markers[k % len(markers)], color=f"C{k}", label=planner)
+        ax.set_xticks(list(summary.nps), [str(n) for n in summary.nps])
+        ax.set_xlabel("n_ps (steps to do)")
+        ax.set_title(title, fontsize=11)
+        ax.set_ylim(-0.05, 1.05)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("0 = best plan of that n_ps, 1 = worst")
+    if summary.planners:
+        axes[1].legend(loc="best", fontsize=9)
+    return fig
+
+
+def save_png(fig: Figure, path: str | Path) -> Path:
+    """A PNG that depends on the figure only: no software version, no date."""
+    path = Path(path)
+    fig.savefig(path, format="png", metadata={"Software": None})
+    return path
+
+
+def write_qoi_figure(summary: Summary, path: str | Path) -> Path:
+    return save_png(qoi_figure(summary), path)

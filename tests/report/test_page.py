@@ -1,0 +1,54 @@
+"""The report folder: tables, figure and pages, the same bytes for the same rows."""
+
+from __future__ import annotations
+
+from gisdsl.report.page import build_report, write_report
+from gisdsl.report.tables import rich_table, solved_grid
+
+from test_qoi import ROWS
+
+CONFIG = {"planners": ["p", "q"], "nps": [4, 6], "scenes": 2, "seed": 1, "timeout": 10.0,
+          "sample": None, "memory_mb": None}
+
+
+def report(**kw):
+    return build_report(ROWS, ["p", "q"], [4, 6], site="tiny", source="tiny.gis",
+                        campaign="0123456789abcdef", model_hash="f" * 64, config=CONFIG,
+                        total=8, **kw)
+
+
+def test_the_same_rows_give_byte_identical_pages_and_figure(tmp_path):
+    a = write_report(report(), tmp_path / "a")
+    b = write_report(report(), tmp_path / "b")
+    for kind in ("html", "markdown", "figure"):
+        assert a[kind].read_bytes() == b[kind].read_bytes(), kind
+
+
+def test_the_figure_carries_no_software_version(tmp_path):
+    png = write_report(report(), tmp_path)["figure"].read_bytes()
+    assert png.startswith(b"\x89PNG") and b"matplotlib" not in png.lower()
+
+
+def test_the_page_shows_table_1_the_verdict_the_figure_and_the_configuration(tmp_path):
+    md = write_report(report(target=0.9), tmp_path)["markdown"].read_text()
+    assert "| planner | n_ps=4 | n_ps=6 | all |" in md
+    assert "| p | 100.0 [" in md and "| virtual best |" in md
+    assert "does NOT meet the 90.0 % target" in md
+    assert "](qoi_normalised.png)" in md and "| timeout | 10.0 |" in md
+    html = (tmp_path / "index.html").read_text()
+    assert '<tr class="best"><td>virtual best</td>' in html and "does NOT meet" in html
+
+
+def test_a_sampled_campaign_says_how_many_runs_a_narrower_interval_needs(tmp_path):
+    r = build_report(ROWS, ["p", "q"], [4, 6], site="tiny", source="tiny.gis", campaign="c",
+                     model_hash="0" * 64, config={**CONFIG, "sample": 4}, total=8,
+                     population=100, width=0.05)
+    text = "\n".join(r.sample.lines)
+    assert "4 situations sampled uniformly of 100" in text
+    assert "For ±2.5 % you need 1,5" in text
+    assert r.as_json()["sample"]["runs_needed_worst_case"] > 1500
+
+
+def test_the_terminal_table_has_a_row_per_planner_and_the_virtual_best():
+    table = rich_table(solved_grid(report().summary))
+    assert table.row_count == 3 and [c.header for c in table.columns][-1] == "all"

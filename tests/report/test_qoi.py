@@ -1,0 +1,117 @@
+"""The QoIs, the normalisation and the intervals, on hand-made result sets with known answers."""
+
+from __future__ import annotations
+
+import math
+
+import attrs
+import pytest
+from hypothesis import given, strategies as st
+
+from gisdsl.report.qoi import (VIRTUAL_BEST, normalise, runs_for_width, summarise, verdict,
+                               wilson, wilson_width)
+
+
+@attrs.frozen
+class R:
+    situation: str
+    planner: str
+    n_ps: int
+    status: str
+    makespan: float | None = None
+    n_actions: int | None = None
+
+
+def solved(sid, planner, n_ps, makespan, actions):
+    return R(sid, planner, n_ps, "solved", makespan, actions)
+
+
+# Two planners, two n_ps, two situations each.
+ROWS = [
+    solved("a", "p", 4, 10.0, 4), solved("a", "q", 4, 20.0, 6),
+    solved("b", "p", 4, 30.0, 8), R("b", "q", 4, "timeout"),
+    solved("c", "p", 6, 50.0, 10), solved("c", "q", 6, 50.0, 10),
+    R("d", "p", 6, "crashed"), R("d", "q", 6, "invalid", 40.0, 9),
+]
+
+
+def test_qoi_1_is_the_share_of_solved_runs_per_planner_and_n_ps():
+    s = summarise(ROWS, ["p", "q"], [4, 6])
+    assert s.cell("p", 4).share == 1.0 and s.cell("q", 4).share == 0.5
+    assert s.cell("p", 6).share == 0.5 and s.cell("q", 6).share == 0.5
+    assert s.cell("p", None).solved == 3 and s.cell("p", None).runs == 4
+
+
+def test_qoi_2_and_3_are_means_over_valid_plans_only():
+    s = summarise(ROWS, ["p", "q"], [4, 6])
+    assert s.cell("p", 4).mean_makespan == 20.0 and s.cell("p", 4).mean_actions == 6.0
+    assert s.cell("q", 6).mean_makespan == 50.0  # the invalid plan of d does not count
+
+
+def test_normalisation_takes_min_and_max_per_n_ps_over_every_planners_plans():
+    s = summarise(ROWS, ["p", "q"], [4, 6])
+    # n_ps=4: makespans 10, 30 (p) and 20 (q): min 10, max 30.
+    assert s.cell("p", 4).norm_makespan == pytest.approx((20 - 10) / 20)
+    assert s.cell("q", 4).norm_makespan == pytest.approx((20 - 10) / 20)
+    # actions 4, 8 (p), 6 (q): p's mean 6 -> 0.5, q's 6 -> 0.5
+    assert s.cell("q", 4).norm_actions == pytest.approx(0.5)
+
+
+def test_normalisation_is_zero_when_every_plan_is_the_same():
+    s = summarise(ROWS, ["p", "q"], [4, 6])
+    assert s.cell("p", 6).norm_makespan == 0.0 and s.cell("q", 6).norm_actions == 0.0
+    assert normalise(3.0, 3.0, 3.0) == 0.0 and normalise(None, 1, 2) is None
+
+
+def test_the_virtual_best_solves_what_any_planner_solves_with_the_best_plan():
+    s = summarise(ROWS, ["p", "q"], [4, 6])
+    vb4 = s.cell(VIRTUAL_BEST, 4)
+    assert (vb4.runs, vb4.solved, vb4.mean_makespan, vb4.mean_actions) == (2, 2, 20.0, 6.0)
+    assert s.cell(VIRTUAL_BEST, 6).share == 0.5
+    assert s.cell(VIRTUAL_BEST, None).share == 0.75
+
+
+def test_a_planner_without_a_valid_plan_has_no_mean():
+    s = summarise([R("a", "p", 4, "timeout"), solved("a", "q", 4, 5.0, 2)], ["p", "q"], [4])
+    assert s.cell("p", 4).mean_makespan is None and s.cell("p", 4).norm_makespan is None
+    assert s.cell("q", 4).norm_makespan == 0.0
+
+
+def test_the_verdict_names_a_planner_that_meets_the_target_at_every_n_ps():
+    s = summarise(ROWS, ["p", "q"], [4, 6])
+    v = verdict(s, 0.5)
+    assert v.meets and v.planner == "p" and "MEETS" in v.text
+    v = verdict(s, 0.9)
+    assert not v.meets and "does NOT meet" in v.text and not v.portfolio_meets
+
+
+def test_wilson_matches_a_published_value():
+    # Newcombe (1998), table I: 81 successes of 263, interval 0.2553 to 0.3662.
+    low, high = wilson(81, 263)
+    assert (round(low, 4), round(high, 4)) == (0.2553, 0.3662)
+
+
+def test_wilson_of_nothing_observed_is_the_whole_range():
+    assert wilson(0, 0) == (0.0, 1.0)
+    assert wilson(0, 10)[0] == 0.0 and wilson(10, 10)[1] == 1.0
+
+
+@given(st.integers(0, 10_000).flatmap(lambda n: st.tuples(st.integers(0, n), st.just(n))))
+def test_a_wilson_interval_contains_the_estimate_and_lies_in_the_unit_range(case):
+    k, n = case
+    low, high = wilson(k, n)
+    assert 0.0 <= low <= high <= 1.0
+    if n:
+        assert low <= k / n <= high
+
+
+@given(st.floats(0.005, 0.5), st.floats(0.0, 1.0))
+def test_the_runs_needed_give_an_interval_no_wider_than_asked_and_one_fewer_would_not(width, p):
+    n = runs_for_width(width, p)
+    assert wilson_width(p, n) <= width
+    assert n == 1 or wilson_width(p, n - 1) > width
+
+
+def test_a_five_point_interval_at_worst_case_needs_about_1500_runs():
+    n = runs_for_width(0.05)
+    assert 1500 <= n <= 1540 and math.isclose(n, 1.96 ** 2 * 0.25 / 0.025 ** 2, rel_tol=0.02)
