@@ -28,3 +28,43 @@ def dying(task):
 def sleeping(task):
     time.sleep(task)
     return task
+
+
+import attrs
+
+
+@attrs.frozen
+class FakeTask:
+    planner: str
+    domain: str
+    problem: str
+    timeout: float
+    seed: int
+    scaled_domain: str | None = None
+    scaled_problem: str | None = None
+    time_scale: int | None = None
+    memory_mb: int | None = None
+
+
+@attrs.frozen
+class FakeResult:
+    planner: str
+    status: str
+    plan: str | None = None
+    makespan: float | None = None
+    n_actions: int | None = None
+    n_updates: int | None = None
+    wall_time: float = 0.01
+    val_ok: bool | None = None
+    val_reason: str | None = None
+    message: str | None = None
+
+
+def fake_solve(task):
+    """Planner `p` solves everything, `q` times out on n_ps 2, `boom` raises."""
+    if task.planner == "boom":
+        raise ValueError("boom")
+    if task.planner == "q" and "n2" in task.problem:
+        return FakeResult(task.planner, "timeout", wall_time=0.02)
+    return FakeResult(task.planner, "solved", f"0.000: (noop) [1.000] ; {task.seed}", 1.0, 1,
+                      0, 0.01, True, "Plan valid")

@@ -88,6 +88,8 @@ class Source(Protocol):
 
     def count(self) -> int: ...
 
+    def population(self) -> int: ...
+
     def problem(self, situation: SituationLike, time_scale: int | None = None) -> str: ...
 
 
@@ -187,10 +189,15 @@ class Campaign:
             self._total = self.source.count() * len(self.config.planners)
         return self._total
 
+    @property
+    def population(self) -> int:
+        """The situations of the whole site, of which a sampled campaign plans a few."""
+        return self.source.population()
+
     def info(self) -> CampaignInfo:
         created = datetime.now(timezone.utc).replace(microsecond=0).isoformat()
         return CampaignInfo(self.id, self.site, self.path, self.model_hash,
-                            self.config.as_json(), self.total, created)
+                            self.config.as_json(), self.total, created, self.population)
 
     def tasks(self, skip: set[tuple[str, str]] = frozenset()) -> Iterator[tuple[RunKey, Any]]:
         """A task per (situation, planner) not in `skip`; each problem is written once,

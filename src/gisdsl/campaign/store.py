@@ -26,6 +26,7 @@ CREATE TABLE IF NOT EXISTS campaign (
     model_hash TEXT NOT NULL,    -- sha256 of the compiled domain and main problem
     config TEXT NOT NULL,        -- JSON of the configuration (see campaign.run.CampaignConfig)
     total INTEGER NOT NULL,      -- the number of runs the campaign is made of
+    population INTEGER,          -- the situations of the whole site (a sample draws from them)
     created TEXT NOT NULL
 );
 CREATE TABLE IF NOT EXISTS run (
@@ -96,6 +97,7 @@ class CampaignInfo:
     config: dict
     total: int
     created: str
+    population: int | None = None
     stored: int = 0
 
     @property
@@ -132,10 +134,10 @@ class Store:
     def open_campaign(self, info: CampaignInfo) -> CampaignInfo:
         """Record a campaign unless it is already there; return what the store holds."""
         self.db.execute(
-            "INSERT OR IGNORE INTO campaign (id, site, source, model_hash, config, total, created)"
-            " VALUES (?, ?, ?, ?, ?, ?, ?)",
+            "INSERT OR IGNORE INTO campaign (id, site, source, model_hash, config, total, created,"
+            " population) VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
             (info.id, info.site, info.source, info.model_hash,
-             json.dumps(info.config, sort_keys=True), info.total, info.created))
+             json.dumps(info.config, sort_keys=True), info.total, info.created, info.population))
         found = self.campaign(info.id)
         assert found is not None
         return found
@@ -143,9 +145,9 @@ class Store:
     def campaigns(self) -> list[CampaignInfo]:
         rows = self.db.execute(
             "SELECT c.id, c.site, c.source, c.model_hash, c.config, c.total, c.created,"
-            " (SELECT COUNT(*) FROM run r WHERE r.campaign = c.id)"
+            " c.population, (SELECT COUNT(*) FROM run r WHERE r.campaign = c.id)"
             " FROM campaign c ORDER BY c.created, c.id").fetchall()
-        return [CampaignInfo(r[0], r[1], r[2], r[3], json.loads(r[4]), r[5], r[6], r[7])
+        return [CampaignInfo(r[0], r[1], r[2], r[3], json.loads(r[4]), r[5], r[6], r[7], r[8])
                 for r in rows]
 
     def campaign(self, ident: str) -> CampaignInfo | None:
@@ -182,11 +184,13 @@ class Store:
                                (campaign,)).fetchone()[0]
 
 
-def write_csv(runs: Iterable[Run], out: IO[str], campaign: str | None = None) -> int:
-    """The rows as CSV, one run a line, with a header; returns how many were written."""
+def write_csv(runs: Iterable[Run], out: IO[str], campaign: str | None = None,
+              header: bool = True) -> int:
+    """The rows as CSV, one run a line, after a header; returns how many were written."""
     writer = csv.writer(out, lineterminator="\n")
     head = (("campaign",) if campaign is not None else ()) + RUN_COLUMNS
-    writer.writerow(head)
+    if header:
+        writer.writerow(head)
     n = 0
     for run in runs:
         values = [getattr(run, c) for c in RUN_COLUMNS]

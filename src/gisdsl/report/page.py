@@ -113,6 +113,16 @@ def build_report(runs: Sequence[RunLike], planners: Sequence[str], nps: Sequence
                   verdict(summary, target), grids, note)
 
 
+def report_for(info, runs: Sequence[RunLike], target: float = 0.9,
+               width: float = 0.05) -> Report:
+    """The report of a stored campaign (a `campaign.store.CampaignInfo`) from its runs."""
+    config = info.config
+    return build_report(runs, config["planners"], config["nps"], site=info.site,
+                        source=info.source, campaign=info.id, model_hash=info.model_hash,
+                        config=config, total=info.total, target=target, width=width,
+                        population=info.population)
+
+
 @lru_cache(maxsize=1)
 def _templates() -> jinja2.Environment:
     return jinja2.Environment(

@@ -1,0 +1,250 @@
+"""`gisdsl validate`: plan every situation of a site with a portfolio of planners and say
+whether temporal planning can be trusted there under the deadline; `gisdsl results`: what a
+results file holds."""
+
+from __future__ import annotations
+
+import shlex
+import sys
+from pathlib import Path
+
+import click
+
+from gisdsl.cli.output import console, fail, guarded, json_option, print_diagnostics, print_json
+
+EXIT_INTERRUPTED = 130
+
+
+def _int_list(value: str, what: str) -> tuple[int, ...]:
+    try:
+        out = tuple(int(v) for v in value.split(",") if v.strip())
+    except ValueError:
+        raise click.BadParameter(f"{what} is a comma-separated list of whole numbers, "
+                                 f"such as 4,6,8") from None
+    if not out or any(v < 1 for v in out):
+        raise click.BadParameter(f"{what} needs at least one number, each 1 or more")
+    return tuple(dict.fromkeys(out))
+
+
+def _names(value: str | None) -> tuple[str, ...] | None:
+    if value is None:
+        return None
+    out = tuple(dict.fromkeys(v.strip() for v in value.split(",") if v.strip()))
+    if not out:
+        raise click.BadParameter("name at least one planner")
+    return out
+
+
+def resume_command(file: str, config, db: str, executor: str, scheduler: str | None) -> str:
+    """The command line that reaches the same campaign again (same id, so it resumes)."""
+    argv = ["gisdsl", "validate", file, "--planners", ",".join(config.planners),
+            "--nps", ",".join(map(str, config.nps)), "--scenes", str(config.scenes),
+            "--seed", str(config.seed), "--timeout", f"{config.timeout:g}", "--db", db]
+    if config.sample:
+        argv += ["--sample", str(config.sample)]
+    if config.memory_mb:
+        argv += ["--memory", str(config.memory_mb)]
+    if executor != "local":
+        argv += ["--executor", executor] + (["--scheduler", scheduler] if scheduler else [])
+    return shlex.join(argv)
+
+
+def print_report(report, out, report_paths=None) -> None:
+    from gisdsl.report.tables import rich_table
+
+    for grid in report.grids[:3]:
+        out.print(rich_table(grid))
+    if report.sample:
+        for line in report.sample.lines:
+            out.print(line)
+    out.print()
+    style = "bold green" if report.verdict.meets else "bold red"
+    out.print(f"[{style}]{report.verdict.text}[/{style}]")
+    if not report.complete:
+        out.print(f"[yellow]{report.stored} of {report.total} runs stored: the table covers "
+                  "only those.[/yellow]")
+    if report_paths:
+        out.print(f"report: {report_paths['html']}")
+
+
+@click.command("validate")
+@click.argument("file", type=click.Path(dir_okay=False))
+@click.option("--planners", help="Comma-separated planners [default: the available ones "
+                                 "among kairos, lpg, aries].")
+@click.option("--nps", "nps_text", default="4,6,8,10,12", show_default=True,
+              help="The numbers of process steps to do (n_ps) of the situations.")
+@click.option("--scenes", type=click.IntRange(min=1), default=250, show_default=True,
+              help="Random scenes per step-set pair.")
+@click.option("--seed", type=int, default=1, show_default=True,
+              help="Seed of the scenes, of the sample and of every planner run.")
+@click.option("--timeout", type=click.FloatRange(min=0, min_open=True), default=10.0,
+              show_default=True, help="Seconds each planner gets for each problem.")
+@click.option("--jobs", type=click.IntRange(min=1), default=None,
+              help="Planner runs at once [default: the cores].")
+@click.option("--db", default="results.sqlite", show_default=True, type=click.Path(dir_okay=False),
+              help="SQLite file of the results; running the same command again resumes.")
+@click.option("--sample", type=click.IntRange(min=1), default=None,
+              help="Plan K situations drawn uniformly from all scene x pair combinations.")
+@click.option("--width", type=click.FloatRange(0, 1, min_open=True, max_open=True), default=0.05,
+              show_default=True, help="Wanted full width of the 95 % interval of a sample "
+                                      "(0.05 = ±2.5 %): how many runs it needs is printed.")
+@click.option("--executor", type=click.Choice(["local", "dask"]), default="local",
+              show_default=True, help="Worker processes on this machine, or dask.distributed.")
+@click.option("--scheduler", metavar="ADDRESS", default=None,
+              help="Dask scheduler address [default: a LocalCluster of --jobs workers].")
+@click.option("--memory", "memory_mb", type=click.IntRange(min=64), default=None,
+              help="Memory limit of each planner run, in MiB.")
+@click.option("--report", "report_dir", type=click.Path(file_okay=False), default=None,
+              help="Write the HTML and Markdown report and the figure into DIR.")
+@click.option("--target", type=click.FloatRange(0, 1), default=0.9, show_default=True,
+              help="The share of problems that must be solved within the timeout.")
+@click.option("--check", "check_target", is_flag=True,
+              help="Exit with code 1 when the site does not meet the target.")
+@click.option("--quiet", is_flag=True, help="No progress output.")
+@json_option
+@guarded
+def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: int,
+             timeout: float, jobs: int | None, db: str, sample: int | None, width: float,
+             executor: str, scheduler: str | None, memory_mb: int | None,
+             report_dir: str | None, target: float, check_target: bool, quiet: bool,
+             as_json: bool) -> None:
+    """Plan every situation of FILE (or a sample) with each planner and report the share
+    solved within the timeout, the makespans and the plan lengths."""
+    from gisdsl.campaign.executors import make_executor
+    from gisdsl.campaign.progress import progress_for
+    from gisdsl.campaign.sites import choose_planners, load_site, prepare
+    from gisdsl.campaign.store import Store
+    from gisdsl.report.page import report_for, write_report
+
+    nps = _int_list(nps_text, "--nps")
+    if not Path(file).is_file():
+        fail(f"no such file: {file}", as_json=as_json)
+    if scheduler and executor != "dask":
+        fail("--scheduler is an address of a Dask scheduler", hint="add --executor dask",
+             as_json=as_json)
+    try:
+        chosen = choose_planners(_names(planners))
+    except ValueError as exc:
+        fail(str(exc), hint="`gisdsl plugins` lists the planner backends", as_json=as_json)
+
+    scenario, kinds, warnings, source_text = load_site(file)
+    if warnings and not as_json:
+        print_diagnostics(warnings, {scenario.uri: source_text})
+    campaign = prepare(scenario, kinds, planners=chosen, nps=nps, scenes=scenes, seed=seed,
+                       timeout=timeout, sample=sample, memory_mb=memory_mb, path=file)
+    if sample and sample > campaign.population:
+        fail(f"--sample {sample} is more than the {campaign.population} situations of the site",
+             hint=f"use --sample {campaign.population} or less, or leave --sample out",
+             as_json=as_json)
+    runner = make_executor(executor, jobs, scheduler)
+    out = console()
+    err = console(stderr=True)
+    resume = resume_command(file, campaign.config, db, executor, scheduler)
+    with Store(db) as store:
+        already = store.count(campaign.id) if store.campaign(campaign.id) else 0
+        if not as_json and not quiet:
+            err.print(f"campaign {campaign.id}: {campaign.source.count():,} situations x "
+                      f"{len(chosen)} planners = {campaign.total:,} runs "
+                      f"({already:,} stored), {runner.describe()}, results in {db}")
+        progress = progress_for(chosen, enabled=not quiet, stream=sys.stderr)
+        try:
+            stats = campaign.run(store, runner, progress=progress)
+        except KeyboardInterrupt:
+            stored = store.count(campaign.id)
+            click.echo(f"\ninterrupted: {stored} of {campaign.total} runs are stored in {db}. "
+                       f"Resume with:\n  {resume}", err=True)
+            sys.exit(EXIT_INTERRUPTED)
+        report = report_for(store.campaign(campaign.id), store.runs(campaign.id),
+                            target=target, width=width)
+    paths = write_report(report, report_dir) if report_dir else None
+    if as_json:
+        print_json({"ok": True, "db": db, "resume": resume,
+                    "report_dir": str(report_dir) if report_dir else None,
+                    "ran": stats.ran, "skipped": stats.skipped,
+                    "wall_time": stats.wall_time, "planner_time": stats.planner_time,
+                    **report.as_json()})
+    else:
+        print_report(report, out, paths)
+    if check_target and not report.verdict.meets:
+        sys.exit(1)
+
+
+@click.command("results")
+@click.argument("db", type=click.Path(dir_okay=False))
+@click.option("--campaign", "ident", default=None, help="A campaign id (or a unique prefix).")
+@click.option("--csv", "csv_file", type=click.Path(dir_okay=False), default=None,
+              help="Write the runs as CSV into FILE ('-' for the standard output).")
+@click.option("--report", "report_dir", type=click.Path(file_okay=False), default=None,
+              help="Write the campaign's report into DIR.")
+@click.option("--target", type=click.FloatRange(0, 1), default=0.9, show_default=True,
+              help="The share of problems that must be solved.")
+@json_option
+@guarded
+def results(db: str, ident: str | None, csv_file: str | None, report_dir: str | None,
+            target: float, as_json: bool) -> None:
+    """List the campaigns of a results file, or show and export one campaign's runs."""
+    from rich.table import Table
+
+    from gisdsl.campaign.store import Store, write_csv
+    from gisdsl.report.page import report_for, write_report
+
+    if not Path(db).is_file():
+        fail(f"no such results file: {db}", as_json=as_json)
+    with Store(db) as store:
+        campaigns = store.campaigns()
+        chosen = None
+        if ident is not None:
+            chosen = store.campaign(ident)
+            if chosen is None:
+                fail(f"no campaign {ident!r} in {db}" if not any(
+                    c.id.startswith(ident) for c in campaigns) else
+                    f"{ident!r} names more than one campaign", hint="`gisdsl results "
+                    f"{db}` lists the campaigns", as_json=as_json)
+        elif len(campaigns) == 1 and report_dir:
+            chosen = campaigns[0]
+        if report_dir and chosen is None:
+            fail("--report needs one campaign", hint="add --campaign ID", as_json=as_json)
+
+        if csv_file:
+            targets = [chosen] if chosen else campaigns
+            stream = sys.stdout if csv_file == "-" else open(csv_file, "w", newline="")
+            try:
+                written = sum(write_csv(store.runs(c.id), stream, c.id, header=(n == 0))
+                              for n, c in enumerate(targets))
+            finally:
+                if stream is not sys.stdout:
+                    stream.close()
+            if csv_file != "-" and not as_json:
+                click.echo(f"{written} runs written to {csv_file}", err=True)
+
+        if chosen is None:
+            if as_json:
+                print_json({"ok": True, "db": db, "campaigns": [c.as_json() for c in campaigns]})
+            elif csv_file != "-":
+                table = Table(title=f"campaigns in {db}", title_justify="left")
+                for name in ("id", "site", "source", "runs", "planners", "n_ps", "scenes",
+                             "sample", "timeout"):
+                    table.add_column(name, no_wrap=True)
+                for c in campaigns:
+                    cfg = c.config
+                    table.add_row(c.id, c.site, c.source, f"{c.stored}/{c.total}",
+                                  ",".join(cfg["planners"]), ",".join(map(str, cfg["nps"])),
+                                  str(cfg["scenes"]), str(cfg.get("sample") or "all"),
+                                  f"{cfg['timeout']:g}")
+                console().print(table)
+            return
+
+        runs = store.runs(chosen.id)
+        report = report_for(chosen, runs, target=target)
+    paths = write_report(report, report_dir) if report_dir else None
+    if as_json:
+        print_json({"ok": True, "db": db, **report.as_json(),
+                    "runs": [r.as_json() for r in runs]})
+    elif csv_file != "-":
+        out = console()
+        out.print(f"campaign {chosen.id}: {chosen.site} ({chosen.source}), "
+                  f"{chosen.stored} of {chosen.total} runs")
+        print_report(report, out, paths)
+
+
+COMMANDS = [validate, results]

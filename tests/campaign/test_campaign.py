@@ -1,0 +1,125 @@
+"""Orchestration of a campaign with a stand-in site and planner: what is stored, skipped on
+resume, and how failures are counted. The real planners are in test_real_campaign.py."""
+
+from __future__ import annotations
+
+import attrs
+import pytest
+
+from gisdsl.campaign.executors import LocalExecutor, Outcome
+from gisdsl.campaign.run import Campaign, CampaignConfig, RunKey, campaign_id, model_hash, \
+    run_from_outcome, run_seed
+from gisdsl.campaign.store import Store
+
+import fakes
+
+
+@attrs.frozen
+class Sit:
+    id: str
+    scene: int
+    n_ps: int
+
+
+class FakeSource:
+    """Six situations over two n_ps; a problem is just its situation's id."""
+
+    def __init__(self):
+        self.written = []
+
+    def situations(self):
+        return [Sit(f"n{n}-s{s}", s, n) for n in (1, 2) for s in range(3)]
+
+    def count(self):
+        return 6
+
+    def population(self):
+        return 6
+
+    def problem(self, situation, time_scale=None):
+        self.written.append(situation.id)
+        return f"problem {situation.id}"
+
+
+def make_task(**kw):
+    return fakes.FakeTask(**kw)
+
+
+def campaign(planners=("p", "q"), **kw):
+    return Campaign(FakeSource(), "domain", "main", CampaignConfig(planners, nps=(1, 2),
+                    scenes=3, **kw), make_task, site="fake", path="fake.gis")
+
+
+def test_every_situation_is_planned_by_every_planner_and_stored():
+    c = campaign()
+    with Store(":memory:") as store:
+        stats = c.run(store, LocalExecutor(2), fakes.fake_solve)
+        runs = store.runs(c.id)
+    assert stats.ran == 12 and len(runs) == 12
+    assert {r.key for r in runs} == {(f"n{n}-s{s}", p) for n in (1, 2) for s in range(3)
+                                     for p in "pq"}
+    assert all(r.status == "solved" and r.val_ok for r in runs if r.planner == "p")
+
+
+def test_each_problem_is_written_once_for_all_planners():
+    c = campaign()
+    list(c.tasks())
+    assert sorted(c.source.written) == sorted(s.id for s in c.source.situations())
+
+
+def test_a_second_run_skips_what_is_stored_and_plans_the_rest(tmp_path):
+    c = campaign()
+    db = tmp_path / "r.sqlite"
+    with Store(db) as store:
+        store.open_campaign(c.info())
+        first = list(c.tasks())[:5]
+        for key, task in first:
+            store.add(c.id, run_from_outcome(key, Outcome(fakes.fake_solve(task))))
+    with Store(db) as store:
+        stats = c.run(store, LocalExecutor(2), fakes.fake_solve)
+        assert (stats.skipped, stats.ran) == (5, 7) and store.count(c.id) == 12
+
+
+def test_an_exception_in_a_task_is_a_crashed_run_with_its_message():
+    c = campaign(planners=("p", "boom"))
+    with Store(":memory:") as store:
+        c.run(store, LocalExecutor(2), fakes.fake_solve)
+        runs = store.runs(c.id)
+    boom = [r for r in runs if r.planner == "boom"]
+    assert len(runs) == 12 and all(r.status == "crashed" for r in boom)
+    assert "ValueError" in boom[0].message
+
+
+def test_the_seed_of_a_run_comes_from_the_campaign_seed_and_the_situation():
+    keys = [k for k, _ in campaign().tasks()]
+    assert all(k.seed == run_seed(1, k.situation) for k in keys)
+    assert run_seed(1, "a") == run_seed(1, "a") != run_seed(2, "a")
+    assert len({k.seed for k in keys}) == 6
+
+
+def test_a_changed_model_or_configuration_is_a_new_campaign():
+    config = CampaignConfig(("p",))
+    base = campaign_id(model_hash("d", "p"), config)
+    assert base == campaign_id(model_hash("d", "p"), CampaignConfig(("p",)))
+    assert base != campaign_id(model_hash("d2", "p"), config)
+    assert base != campaign_id(model_hash("d", "p2"), config)
+    assert base != campaign_id(model_hash("d", "p"), CampaignConfig(("p",), timeout=5))
+    assert base != campaign_id(model_hash("d", "p"), CampaignConfig(("p",), sample=10))
+
+
+def test_the_store_never_holds_a_run_twice(tmp_path):
+    c = campaign()
+    key, task = next(iter(c.tasks()))
+    run = run_from_outcome(key, Outcome(fakes.fake_solve(task)))
+    with Store(tmp_path / "r.sqlite") as store:
+        store.open_campaign(c.info())
+        assert store.add(c.id, run) and not store.add(c.id, run)
+        assert store.count(c.id) == 1 and store.runs(c.id) == [run]
+
+
+def test_a_campaign_is_found_by_a_prefix_of_its_id(tmp_path):
+    c = campaign()
+    with Store(tmp_path / "r.sqlite") as store:
+        store.open_campaign(c.info())
+        assert store.campaign(c.id[:6]).id == c.id and store.campaign("zz") is None
+        assert store.campaigns()[0].population == 6
