@@ -1,0 +1,435 @@
+"""Step sets: the pairs (D, F) of a situation.
+
+D is what is done, F what is done at the end; both are closed under "all parents" (ideals of
+the DAG), D ⊆ F and |F \\ D| = n_ps. D = ∅ is a pair's start like any other ideal: the main
+problem is (∅, all steps), and the published simple process has 6, 4, 3 and 1 pairs for
+n_ps = 1, 2, 3, 4 only when ∅ counts.
+
+Four ways to get them:
+
+- `exact_pairs`: every pair, output-sensitive (each branch of the search yields a pair);
+- `paper_pairs`: the published algorithms as written (sub-graphs grown by combinations of
+  children, then quadratic pairing), the baseline;
+- `count_pairs` / `pair_counts`: how many pairs, without listing them;
+- `sample_pairs`: k pairs drawn uniformly, from the counts.
+
+All work on the vertices of the graph given; `free_graph` (in `graph`) cuts a problem file's
+graph down to what is still to do.
+"""
+
+from __future__ import annotations
+
+import itertools
+import random
+from collections import deque
+from functools import cached_property
+from typing import Iterable, Iterator, Sequence
+
+import attrs
+import networkx as nx
+
+from gisdsl.situations.graph import StepKey, missing_parents, topological_order
+
+
+@attrs.frozen
+class StepPair:
+    """One (D, F): `done` = D, `final` = F."""
+
+    done: frozenset = attrs.field(converter=frozenset)
+    final: frozenset = attrs.field(converter=frozenset)
+
+    @property
+    def todo(self) -> frozenset:
+        """F \\ D: the steps the situation asks to finish."""
+        return self.final - self.done
+
+    @property
+    def nps(self) -> int:
+        return len(self.final) - len(self.done)
+
+
+class Poset:
+    """A DAG over bit positions: vertex i is bit i, in a topological order of the graph.
+
+    Sets are Python ints, which keeps the searches below fast and their order deterministic.
+    """
+
+    def __init__(self, graph: nx.DiGraph):
+        self.graph = graph
+        self.keys: list = topological_order(graph)
+        self.index = {v: i for i, v in enumerate(self.keys)}
+        self.n = len(self.keys)
+        self.parents = [self._mask(graph.predecessors(v)) for v in self.keys]
+        self.children = [self._mask(graph.successors(v)) for v in self.keys]
+        self.all = (1 << self.n) - 1
+
+    def _mask(self, vertices: Iterable) -> int:
+        m = 0
+        for v in vertices:
+            m |= 1 << self.index[v]
+        return m
+
+    def mask(self, vertices: Iterable) -> int:
+        return self._mask(vertices)
+
+    def keys_of(self, mask: int) -> frozenset:
+        return frozenset(self.keys[i] for i in _bits(mask))
+
+    @cached_property
+    def descendants(self) -> list[int]:
+        """Each vertex's descendants (itself excluded), computed bottom-up."""
+        desc = [0] * self.n
+        for i in reversed(range(self.n)):
+            m = 0
+            for c in _bits(self.children[i]):
+                m |= (1 << c) | desc[c]
+            desc[i] = m
+        return desc
+
+    def closed(self, mask: int) -> bool:
+        return all(self.parents[i] & ~mask == 0 for i in _bits(mask))
+
+
+def _bits(mask: int) -> Iterator[int]:
+    while mask:
+        low = mask & -mask
+        yield low.bit_length() - 1
+        mask ^= low
+
+
+def _poset(graph: nx.DiGraph | Poset) -> Poset:
+    return graph if isinstance(graph, Poset) else Poset(graph)
+
+
+def _check_nps(nps: int) -> None:
+    if nps < 1:
+        raise ValueError(f"n_ps must be at least 1, not {nps}")
+
+
+# ---- exact enumeration -----------------------------------------------------------------
+
+def _ideal_masks(p: Poset, base: int = 0, min_size: int = 0, max_size: int | None = None) -> Iterator[int]:
+    """The sets X with `base` ∪ X parent-closed, X ∩ base = ∅ and min_size ≤ |X| ≤ max_size.
+
+    Branches on each vertex in topological order, "out" before "in"; a vertex left out blocks
+    its descendants. Every branch that is kept ends in an answer: the vertices not blocked
+    form, with `base` and those taken, a parent-closed set again, so every size up to their
+    number can still be reached. Hence the delay between two answers is O(n), however many
+    sets are not ideals. (`base` must itself be parent-closed.)
+    """
+    n, desc, everything = p.n, p.descendants, p.all
+    max_size = n if max_size is None else max_size
+    stack = [(0, 0, 0, base)]  # (next vertex, taken, |taken|, blocked or in base)
+    pop, push = stack.pop, stack.append
+    while stack:
+        i, taken, size, blocked = pop()
+        while i < n and (blocked >> i) & 1:
+            i += 1
+        if i == n:
+            if size >= min_size:
+                yield taken
+            continue
+        bit = 1 << i
+        if size < max_size:  # not blocked: every parent is in `base` or taken
+            push((i + 1, taken | bit, size + 1, blocked))
+        out = blocked | bit | desc[i]
+        # pushed last, popped first. Below i every vertex is taken or blocked (`base` is
+        # blocked from the start), so what is not blocked is what is taken or still available
+        if (everything & ~out).bit_count() >= min_size:
+            push((i + 1, taken, size, out))
+
+
+def ideals(graph: nx.DiGraph | Poset) -> Iterator[frozenset]:
+    """Every parent-closed set of steps, the empty one first."""
+    p = _poset(graph)
+    for m in _ideal_masks(p):
+        yield p.keys_of(m)
+
+
+def _exact_pair_masks(p: Poset, nps: int) -> Iterator[tuple[int, int]]:
+    for done in _ideal_masks(p, max_size=p.n - nps):
+        # F \ D: an ideal of what is left, grown from D's frontier, of exactly n_ps steps
+        for todo in _ideal_masks(p, base=done, min_size=nps, max_size=nps):
+            yield done, done | todo
+
+
+def exact_pairs(graph: nx.DiGraph | Poset, nps: int) -> Iterator[StepPair]:
+    """Every pair (D, F) with D ⊆ F both parent-closed and |F \\ D| = nps, each once.
+
+    For each D (in the order of `ideals`), F \\ D is grown from D's frontier. Never builds a set
+    that is not part of an answer, never pairs sets quadratically.
+    """
+    _check_nps(nps)
+    p = _poset(graph)
+    last, done_keys = None, frozenset()
+    for done, final in _exact_pair_masks(p, nps):
+        if done != last:
+            last, done_keys = done, p.keys_of(done)
+        yield StepPair(done_keys, done_keys | p.keys_of(final & ~done))
+
+
+# ---- the published algorithms ----------------------------------------------------------
+
+VIRTUAL_ROOT = ("", "")  # the start vertex Algorithm 1 grows from when a graph has several
+
+
+def paper_subgraphs(graph: nx.DiGraph, start: StepKey | None = None) -> list[frozenset]:
+    """Algorithm 1 as published: sub-graphs grown from the start vertex, in BFS order.
+
+    A sub-graph is extended at each of its leaves (its vertices with no child inside it) by
+    every non-empty combination of that leaf's children; every new sub-graph goes to the back
+    of the queue. With joins this adds a child before its other parents: the algorithm does
+    not look at parents.
+
+    The start vertex: the graph's only start step, else a virtual root whose children are the
+    start steps. The root itself is not a step, so the first sub-graph is the empty set of
+    steps ("nothing done yet"), which makes the published method agree with `exact_pairs` on
+    every graph without joins (forests included).
+    """
+    if start is None:
+        sources = [v for v in topological_order(graph) if graph.in_degree(v) == 0]
+        start = VIRTUAL_ROOT
+        children = {start: sources}
+    else:
+        children = {}
+
+    def kids(v):
+        return children[v] if v in children else list(graph.successors(v))
+
+    first = frozenset([start])
+    seen = {first}
+    queue = deque([first])
+    found = []
+    while queue:
+        sub = queue.popleft()
+        found.append(sub)
+        for v in sorted(sub, key=str):
+            below = kids(v)
+            if any(c in sub for c in below):
+                continue  # not a leaf of this sub-graph
+            for r in range(1, len(below) + 1):
+                for combination in itertools.combinations(below, r):
+                    grown = sub | frozenset(combination)
+                    if grown not in seen:
+                        seen.add(grown)
+                        queue.append(grown)
+    return [sub - {VIRTUAL_ROOT} for sub in found]
+
+
+def paper_pairs(graph: nx.DiGraph, nps: int, subgraphs: Sequence[frozenset] | None = None) -> Iterator[StepPair]:
+    """Algorithm 2 as published: every two sub-graphs where the second contains the first and
+    has exactly nps more steps (a quadratic scan of all pairs of sub-graphs)."""
+    _check_nps(nps)
+    subs = paper_subgraphs(graph) if subgraphs is None else subgraphs
+    for first in subs:
+        for second in subs:
+            if len(second) == len(first) + nps and first <= second:
+                yield StepPair(first, second)
+
+
+def pairs(graph: nx.DiGraph, nps: int, method: str = "exact") -> Iterator[StepPair]:
+    if method == "exact":
+        return exact_pairs(graph, nps)
+    if method == "paper":
+        return paper_pairs(graph, nps)
+    raise ValueError(f"unknown method {method!r}; use 'exact' or 'paper'")
+
+
+@attrs.frozen
+class Comparison:
+    """Where the published method and the exact one differ, for one n_ps.
+
+    `unreachable`: pairs the published method yields whose D or F holds a step without all its
+    parents (no execution reaches them), with the steps lacking parents; `missed`: exact pairs
+    the published method does not yield.
+    """
+
+    nps: int
+    paper: int
+    exact: int
+    common: int
+    unreachable: tuple[tuple[StepPair, dict], ...]
+    missed: tuple[StepPair, ...]
+
+
+def compare_methods(graph: nx.DiGraph, nps: int, subgraphs: Sequence[frozenset] | None = None) -> Comparison:
+    subs = paper_subgraphs(graph) if subgraphs is None else subgraphs
+    paper = list(dict.fromkeys(paper_pairs(graph, nps, subs)))
+    exact = list(exact_pairs(graph, nps))
+    exact_set, paper_set = set(exact), set(paper)
+    unreachable = []
+    for pair in paper:
+        if pair not in exact_set:
+            lacking = {**missing_parents(graph, pair.done), **missing_parents(graph, pair.final)}
+            unreachable.append((pair, lacking))
+    return Comparison(nps, len(paper), len(exact), len(paper_set & exact_set), tuple(unreachable),
+                      tuple(p for p in exact if p not in paper_set))
+
+
+# ---- counting --------------------------------------------------------------------------
+#
+# A pair is a map f: steps -> {0, 1, 2} (0 in D, 1 in F \ D, 2 outside F) that never decreases
+# along an edge. The dynamic programme assigns f along a topological order; its state is what
+# the assigned steps impose on the steps still to assign: the bits of `low1` must get at least
+# 1, those of `low2` must get 2. Counts are polynomials in x (x^k for |F \ D| = k) packed into
+# one Python int, `bits` bits per coefficient (Kronecker substitution): adding two polynomials
+# is adding two ints, multiplying by x is a shift.
+
+def _dp_order(p: Poset) -> list[int]:
+    """A topological order that keeps few steps "pending" (with an assigned parent but not yet
+    assigned themselves), so that the states stay few: take next the ready step that adds the
+    fewest pending steps, preferring the child of the step just taken (one chain at a time)."""
+    remaining_parents = [m.bit_count() for m in p.parents]
+    ready = [i for i in range(p.n) if remaining_parents[i] == 0]
+    pending = 0
+    order = []
+    last = -1
+    while ready:
+        def cost(i: int) -> tuple:
+            after = (pending & ~(1 << i)) | p.children[i]
+            return (after.bit_count(), 0 if last >= 0 and (p.children[last] >> i) & 1 else 1, i)
+        i = min(ready, key=cost)
+        ready.remove(i)
+        order.append(i)
+        pending = (pending & ~(1 << i)) | p.children[i]
+        last = i
+        for c in _bits(p.children[i]):
+            remaining_parents[c] -= 1
+            if remaining_parents[c] == 0:
+                ready.append(c)
+    return order
+
+
+class PairTable:
+    """The counts of pairs for every n_ps at once, and the uniform ranking of the pairs.
+
+    `polynomial[k]` is the number of pairs with |F \\ D| = k (k = 0 counts the ideals, each
+    paired with itself). `unrank(nps, r)` is the r-th pair of a fixed order (the order of
+    the dynamic programme: lexicographic on f along `order`), which is what uniform sampling
+    needs; it is not the order of `exact_pairs`.
+    """
+
+    def __init__(self, graph: nx.DiGraph | Poset):
+        self.poset = p = _poset(graph)
+        self.order = _dp_order(p)
+        self.bits = 2 * p.n + 2  # a count is at most 3^n < 2^(2n+2)
+        self.coefficient_mask = (1 << self.bits) - 1
+        self._suffix: list[dict[tuple[int, int], int]] | None = None
+
+    @staticmethod
+    def _moves(state: tuple[int, int], bit: int, children: int):
+        low1, low2 = state
+        least = 2 if low2 & bit else 1 if low1 & bit else 0
+        low1 &= ~bit
+        low2 &= ~bit
+        if least == 0:
+            yield 0, (low1, low2)
+        if least <= 1:
+            yield 1, (low1 | children, low2)
+        yield 2, (low1, low2 | children)
+
+    @cached_property
+    def polynomial(self) -> list[int]:
+        p = self.poset
+        states: dict[tuple[int, int], int] = {(0, 0): 1}
+        for i in self.order:
+            bit, children = 1 << i, p.children[i]
+            new: dict[tuple[int, int], int] = {}
+            for state, poly in states.items():
+                for value, nxt in self._moves(state, bit, children):
+                    add = poly << self.bits if value == 1 else poly
+                    new[nxt] = new.get(nxt, 0) + add
+            states = new
+        total = sum(states.values())
+        return [(total >> (self.bits * k)) & self.coefficient_mask for k in range(p.n + 1)]
+
+    def count(self, nps: int) -> int:
+        return self.polynomial[nps] if 0 <= nps <= self.poset.n else 0
+
+    def _suffixes(self) -> list[dict[tuple[int, int], int]]:
+        """suffix[j][state]: the completions of `state` over order[j:], as a polynomial."""
+        if self._suffix is None:
+            p = self.poset
+            layers = [{(0, 0)}]
+            for i in self.order:
+                bit, children = 1 << i, p.children[i]
+                layers.append({nxt for s in layers[-1] for _, nxt in self._moves(s, bit, children)})
+            suffix: list[dict] = [dict() for _ in layers]
+            suffix[-1] = {s: 1 for s in layers[-1]}
+            for j in reversed(range(len(self.order))):
+                i = self.order[j]
+                bit, children = 1 << i, p.children[i]
+                after = suffix[j + 1]
+                here = {}
+                for s in layers[j]:
+                    poly = 0
+                    for value, nxt in self._moves(s, bit, children):
+                        poly += after[nxt] << self.bits if value == 1 else after[nxt]
+                    here[s] = poly
+                suffix[j] = here
+            self._suffix = suffix
+        return self._suffix
+
+    def _coefficient(self, poly: int, k: int) -> int:
+        return (poly >> (self.bits * k)) & self.coefficient_mask if k >= 0 else 0
+
+    def unrank_masks(self, nps: int, rank: int) -> tuple[int, int]:
+        if not 0 <= rank < self.count(nps):
+            raise IndexError(f"rank {rank} out of range for {self.count(nps)} pairs")
+        p, suffix = self.poset, self._suffixes()
+        state, left, done, final = (0, 0), nps, 0, 0
+        for j, i in enumerate(self.order):
+            bit, children = 1 << i, p.children[i]
+            for value, nxt in self._moves(state, bit, children):
+                c = self._coefficient(suffix[j + 1][nxt], left - (value == 1))
+                if rank < c:
+                    break
+                rank -= c
+            else:  # pragma: no cover - the counts guarantee a branch
+                raise AssertionError("inconsistent pair table")
+            if value == 0:
+                done |= bit
+            if value <= 1:
+                final |= bit
+            left -= value == 1
+            state = nxt
+        return done, final
+
+    def unrank(self, nps: int, rank: int) -> StepPair:
+        done, final = self.unrank_masks(nps, rank)
+        return StepPair(self.poset.keys_of(done), self.poset.keys_of(final))
+
+
+def pair_counts(graph: nx.DiGraph | Poset, nps_list: Iterable[int]) -> dict[int, int]:
+    """The number of pairs for each n_ps, without listing any."""
+    table = PairTable(graph)
+    out = {}
+    for nps in nps_list:
+        _check_nps(nps)
+        out[nps] = table.count(nps)
+    return out
+
+
+def count_pairs(graph: nx.DiGraph | Poset, nps: int) -> int:
+    return pair_counts(graph, [nps])[nps]
+
+
+def sample_pairs(graph: nx.DiGraph | Poset, nps: int, k: int, seed: int | str = 0,
+                 replace: bool = False, table: PairTable | None = None) -> list[StepPair]:
+    """k pairs drawn uniformly among all pairs with this n_ps.
+
+    Without replacement (the default) the k pairs are distinct: k ranks drawn by
+    `random.Random(seed).sample` over range(count), then unranked; when k is at least the
+    number of pairs, every pair is returned once. With replacement each draw is independent.
+    """
+    _check_nps(nps)
+    table = table or PairTable(graph)
+    total = table.count(nps)
+    rng = random.Random(f"gisdsl-pairs:{seed}:{nps}")
+    if total == 0:
+        return []
+    if replace:
+        ranks = [rng.randrange(total) for _ in range(k)]
+    else:
+        ranks = sorted(rng.sample(range(total), k)) if k < total else range(total)
+    return [table.unrank(nps, r) for r in ranks]
