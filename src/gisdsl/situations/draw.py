@@ -1,0 +1,123 @@
+"""A picture of the process graph: left to right by depth, one colour per item.
+
+Columns are the depth of a step (the longest path from a start step), rows inside a column are
+ordered by item and then by the mean row of the parents (a few barycentre sweeps), which keeps
+chains straight and crossings few. Start steps have a thick border, done steps are grey.
+Drawn with matplotlib's Agg backend, so it works without a display.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import networkx as nx
+
+from gisdsl.situations.graph import depths, item_colours, to_dot, topological_order
+
+FONT_SIZE = 9
+CHAR_WIDTH = 0.075  # inches per character at FONT_SIZE, roughly
+LINE_HEIGHT = 0.17  # inches per text line
+
+
+def layout(graph: nx.DiGraph) -> dict:
+    """Column (depth) and row of every step."""
+    depth = depths(graph)
+    topo = {v: i for i, v in enumerate(topological_order(graph))}
+    items = list(dict.fromkeys(graph.nodes[v].get("item", v[0]) for v in graph))
+    item_rank = {item: i for i, item in enumerate(items)}
+    columns: dict[int, list] = {}
+    for v in sorted(graph, key=lambda v: (item_rank[graph.nodes[v].get("item", v[0])], topo[v])):
+        columns.setdefault(depth[v], []).append(v)
+    row = {v: float(i) for col in columns.values() for i, v in enumerate(col)}
+    for sweep in range(4):  # barycentre sweeps, forward then backward
+        keys = sorted(columns) if sweep % 2 == 0 else sorted(columns, reverse=True)
+        for d in keys:
+            col = columns[d]
+            near = (lambda v: list(graph.predecessors(v))) if sweep % 2 == 0 else (lambda v: list(graph.successors(v)))
+
+            def centre(v, near=near):
+                others = near(v)
+                return sum(row[o] for o in others) / len(others) if others else row[v]
+            col.sort(key=lambda v: (centre(v), row[v]))
+            for i, v in enumerate(col):
+                row[v] = float(i)
+    height = max(len(c) for c in columns.values()) if columns else 1
+    for col in columns.values():  # centre each column vertically
+        offset = (height - len(col)) / 2
+        for i, v in enumerate(col):
+            row[v] = i + offset
+    return {v: (depth[v], row[v]) for v in graph}
+
+
+def _label(graph: nx.DiGraph, v) -> str:
+    attrs = graph.nodes[v]
+    text = f"{attrs.get('item', v[0])}\n{attrs.get('step', v[1])}"
+    if attrs.get("action"):
+        text += f"\n({attrs['action']})"
+    return text
+
+
+def draw_graph(graph: nx.DiGraph, path: str | Path, title: str | None = None) -> Path:
+    """Write the picture to `path`: .png, .svg or .pdf by matplotlib, .dot as graphviz text."""
+    path = Path(path)
+    if path.suffix.lower() == ".dot":
+        path.write_text(to_dot(graph), encoding="utf-8")
+        return path
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import FancyArrowPatch, FancyBboxPatch, Patch
+
+    place = layout(graph)
+    colours = item_colours(graph)
+    start, done = graph.graph.get("start", frozenset()), graph.graph.get("done", frozenset())
+    labels = {v: _label(graph, v) for v in graph}
+    longest = max((max(len(line) for line in t.split("\n")) for t in labels.values()), default=8)
+    lines = max((t.count("\n") + 1 for t in labels.values()), default=2)
+    box_w, box_h = longest * CHAR_WIDTH + 0.25, lines * LINE_HEIGHT + 0.15
+    gap_x, gap_y = 0.6, 0.25
+    n_cols = max((c for c, _ in place.values()), default=0) + 1
+    n_rows = max((r for _, r in place.values()), default=0) + 1
+    legend_w = 1.2 + CHAR_WIDTH * max((len(i) for i in colours), default=4) if len(colours) <= 30 else 0
+    width = n_cols * (box_w + gap_x) + gap_x + legend_w
+    height = n_rows * (box_h + gap_y) + gap_y + (0.5 if title or graph.graph.get("name") else 0.1)
+
+    fig = plt.figure(figsize=(max(width, 3.0), max(height, 1.5)))
+    ax = fig.add_axes((0, 0, 1, 1))
+    ax.set_xlim(0, max(width, 3.0))
+    ax.set_ylim(max(height, 1.5), 0)  # rows go down
+    ax.axis("off")
+
+    def centre(v):
+        c, r = place[v]
+        return (gap_x + c * (box_w + gap_x) + box_w / 2,
+                (0.5 if title or graph.graph.get("name") else 0.1) + gap_y + r * (box_h + gap_y) + box_h / 2)
+
+    for u, v in graph.edges:
+        (x1, y1), (x2, y2) = centre(u), centre(v)
+        ax.add_patch(FancyArrowPatch((x1 + box_w / 2, y1), (x2 - box_w / 2, y2),
+                                     arrowstyle="-|>", mutation_scale=10, linewidth=0.9,
+                                     color="#555555", shrinkA=0, shrinkB=1,
+                                     connectionstyle="arc3,rad=0.0"))
+    for v in graph:
+        x, y = centre(v)
+        item = graph.nodes[v].get("item", v[0])
+        is_done = v in done
+        ax.add_patch(FancyBboxPatch((x - box_w / 2, y - box_h / 2), box_w, box_h,
+                                    boxstyle="round,pad=0.0,rounding_size=0.08",
+                                    facecolor="#e6e6e6" if is_done else colours[item] + "40",
+                                    edgecolor=colours[item], linewidth=2.6 if v in start else 1.2,
+                                    hatch="//" if is_done else None))
+        ax.text(x, y, labels[v], ha="center", va="center", fontsize=FONT_SIZE,
+                family="DejaVu Sans", linespacing=1.15)
+    heading = title or graph.graph.get("name")
+    if heading:
+        ax.text(gap_x, 0.3, str(heading), fontsize=FONT_SIZE + 3, weight="bold", va="center")
+    if legend_w:
+        handles = [Patch(facecolor=c + "40", edgecolor=c, label=i) for i, c in colours.items()]
+        ax.legend(handles=handles, loc="upper right", fontsize=FONT_SIZE, frameon=False, title="items",
+                  title_fontsize=FONT_SIZE)
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    return path

@@ -1,0 +1,248 @@
+"""Situations: a scene and a pair of step sets, and the problem file of each.
+
+A situation is (scene k, D, F). Its problem is the main problem's, with scene k adjusted to
+D, D done, D's frontier todo and F \\ D the goal; the domain never changes. Situations are
+listed scene-major inside each pair: for every n_ps, for every pair, for every scene.
+
+Identifiers are stable across runs and across methods: `s{scene:03d}-n{nps:02d}-{digest}`,
+where the digest is a hash of D and F (their steps, sorted), so the same situation has the
+same id whether it was listed, sampled or written by another version of the enumeration.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import io
+import json
+import random
+from pathlib import Path
+from typing import Iterable, Iterator, Mapping, Sequence
+
+import attrs
+import networkx as nx
+
+from gisdsl.model import ActionKind, Scenario
+from gisdsl.situations.graph import free_graph
+from gisdsl.situations.scenes import SceneSet
+from gisdsl.situations.stepsets import PairTable, StepPair, paper_pairs, paper_subgraphs, pairs as _pairs
+
+StepKey = tuple[str, str]
+METHODS = ("exact", "paper")
+
+
+def _step_text(key: StepKey) -> str:
+    return f"{key[0]}.{key[1]}"
+
+
+def pair_digest(done: Iterable[StepKey], final: Iterable[StepKey]) -> str:
+    text = " ".join(sorted(map(_step_text, done))) + " | " + " ".join(sorted(map(_step_text, final)))
+    return hashlib.blake2b(text.encode(), digest_size=6).hexdigest()
+
+
+def situation_id(scene: int, done: Iterable[StepKey], final: Iterable[StepKey]) -> str:
+    done, final = frozenset(done), frozenset(final)
+    return f"s{scene:03d}-n{len(final) - len(done):02d}-{pair_digest(done, final)}"
+
+
+@attrs.frozen
+class Situation:
+    """Scene `scene` with D = `done` and F = `final`; `nps` = |F \\ D|."""
+
+    id: str
+    scene: int
+    done: frozenset = attrs.field(converter=frozenset)
+    final: frozenset = attrs.field(converter=frozenset)
+    nps: int
+
+    @classmethod
+    def of(cls, scene: int, pair: StepPair) -> "Situation":
+        return cls(situation_id(scene, pair.done, pair.final), scene, pair.done, pair.final, pair.nps)
+
+    @property
+    def todo(self) -> frozenset:
+        return self.final - self.done
+
+    def as_json(self, order: Sequence[StepKey] | None = None) -> dict:
+        def listed(steps: frozenset) -> list[str]:
+            keys = [k for k in order if k in steps] if order is not None else sorted(steps)
+            return [_step_text(k) for k in keys]
+        return {"id": self.id, "scene": self.scene, "nps": self.nps, "done": listed(self.done),
+                "final": listed(self.final), "todo": listed(self.todo)}
+
+
+# ---- step-set pairs of a graph, lifted over what the problem has already done ---------------
+
+class Campaign:
+    """The situations of one graph: its pairs for each n_ps, times `scenes` scenes.
+
+    The graph may be a problem file's, with steps done already and a goal that is not every
+    step: the pairs are taken over `free_graph` (what is left to do) and its done steps are
+    added to every D and F. For a model's graph nothing is done and every step is in the goal.
+    """
+
+    def __init__(self, graph: nx.DiGraph, nps: Iterable[int], scenes: int, method: str = "exact"):
+        if method not in METHODS:
+            raise ValueError(f"unknown method {method!r}; use one of {', '.join(METHODS)}")
+        self.graph = graph
+        self.nps = sorted(dict.fromkeys(nps))
+        for n in self.nps:
+            if n < 1:
+                raise ValueError(f"n_ps must be at least 1, not {n}")
+        self.scenes = scenes
+        self.method = method
+        self.base = frozenset(graph.graph.get("done", ()))
+        self.free = free_graph(graph)
+        self._table: PairTable | None = None
+        self._paper: dict[int, list[StepPair]] = {}
+        self._subgraphs: list[frozenset] | None = None
+
+    @property
+    def table(self) -> PairTable:
+        if self._table is None:
+            self._table = PairTable(self.free)
+        return self._table
+
+    def _lift(self, pair: StepPair) -> StepPair:
+        return StepPair(self.base | pair.done, self.base | pair.final) if self.base else pair
+
+    def _paper_pairs(self, nps: int) -> list[StepPair]:
+        if nps not in self._paper:
+            if self._subgraphs is None:
+                self._subgraphs = paper_subgraphs(self.free)
+            self._paper[nps] = list(dict.fromkeys(paper_pairs(self.free, nps, self._subgraphs)))
+        return self._paper[nps]
+
+    def pair_count(self, nps: int) -> int:
+        if self.method == "paper":
+            return len(self._paper_pairs(nps))
+        return self.table.count(nps)
+
+    def pair_counts(self) -> dict[int, int]:
+        return {n: self.pair_count(n) for n in self.nps}
+
+    @property
+    def size(self) -> int:
+        """The number of situations (problems) of the whole campaign."""
+        return self.scenes * sum(self.pair_counts().values())
+
+    def pairs(self, nps: int) -> Iterator[StepPair]:
+        source = self._paper_pairs(nps) if self.method == "paper" else _pairs(self.free, nps, "exact")
+        for pair in source:
+            yield self._lift(pair)
+
+    def _pair_at(self, nps: int, rank: int) -> StepPair:
+        if self.method == "paper":
+            return self._lift(self._paper_pairs(nps)[rank])
+        return self._lift(self.table.unrank(nps, rank))
+
+    def __iter__(self) -> Iterator[Situation]:
+        """Every situation: for each n_ps, each pair, each scene."""
+        for nps in self.nps:
+            for pair in self.pairs(nps):
+                for scene in range(self.scenes):
+                    yield Situation.of(scene, pair)
+
+    def sample(self, k: int, seed: int | str = 0) -> list[Situation]:
+        """k distinct situations drawn uniformly over every (scene, pair) of every n_ps.
+
+        The ranks come from `random.Random(seed).sample(range(size), k)`, are sorted, and are
+        unranked into (n_ps, pair, scene) from the counts: no situation is listed to draw them.
+        With k at least the size, every situation is returned.
+        """
+        total = self.size
+        if k >= total:
+            return list(self)
+        rng = random.Random(f"gisdsl-situations:{seed}")
+        blocks = [(n, self.pair_count(n)) for n in self.nps]
+        out = []
+        for rank in sorted(rng.sample(range(total), k)):
+            for nps, count in blocks:
+                block = count * self.scenes
+                if rank < block:
+                    pair_rank, scene = divmod(rank, self.scenes)
+                    out.append(Situation.of(scene, self._pair_at(nps, pair_rank)))
+                    break
+                rank -= block
+        return out
+
+
+def situations(graph: nx.DiGraph, nps: Iterable[int], scenes: int, method: str = "exact") -> Iterator[Situation]:
+    """Every situation of a graph for these n_ps and this many scenes."""
+    return iter(Campaign(graph, nps, scenes, method))
+
+
+def sample_situations(graph: nx.DiGraph, nps: Iterable[int], scenes: int, k: int,
+                      seed: int | str = 0, method: str = "exact") -> list[Situation]:
+    """k situations drawn uniformly, without replacement, over all scene x pair combinations."""
+    return Campaign(graph, nps, scenes, method).sample(k, seed)
+
+
+# ---- problem files ---------------------------------------------------------------------
+
+def problem_name(scenario: Scenario, situation: Situation) -> str:
+    return f"{scenario.name}_{situation.id.replace('-', '_')}"
+
+
+def situation_problem(scenario: Scenario, kinds: Mapping[str, ActionKind], situation: Situation,
+                      scene_set: SceneSet, time_scale: int | None = None) -> str:
+    """The PDDL problem of one situation, against the site's one domain."""
+    from gisdsl.emit.pddl import compile_problem  # the emitter is floor 2, like this module
+
+    scene = scene_set.scene(situation.scene, situation.done)
+    return compile_problem(
+        scenario, kinds, scene=scene, done=situation.done, goal=situation.todo,
+        time_scale=time_scale, name=problem_name(scenario, situation),
+        description=(f"situation {situation.id} of site `{scenario.name}`: scene {situation.scene}, "
+                     f"{len(situation.done)} steps done, {situation.nps} to do"))
+
+
+@attrs.frozen
+class Written:
+    directory: Path
+    domain: Path
+    problems: tuple[Path, ...]
+    manifest_csv: Path
+    manifest_json: Path
+
+
+MANIFEST_FIELDS = ("id", "scene", "nps", "problem", "done", "final", "todo")
+
+
+def write_situations(scenario: Scenario, kinds: Mapping[str, ActionKind], situations: Iterable[Situation],
+                     scene_set: SceneSet, directory: str | Path, time_scale: int | None = None,
+                     meta: Mapping[str, object] | None = None) -> Written:
+    """The domain, one problem per situation (`problems/<id>.pddl`) and a manifest in CSV and
+    JSON (id, scene, n_ps, D, F, F \\ D). Same inputs, same bytes."""
+    from gisdsl.emit.pddl import compile_domain
+
+    directory = Path(directory)
+    (directory / "problems").mkdir(parents=True, exist_ok=True)
+    domain = directory / "domain.pddl"
+    domain.write_text(compile_domain(scenario, kinds, time_scale), encoding="utf-8")
+    order = [s.key for s in scenario.steps]
+    rows, paths = [], []
+    for situation in situations:
+        path = directory / "problems" / f"{situation.id}.pddl"
+        path.write_text(situation_problem(scenario, kinds, situation, scene_set, time_scale), encoding="utf-8")
+        paths.append(path)
+        rows.append({**situation.as_json(order), "problem": f"problems/{path.name}"})
+
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=MANIFEST_FIELDS, lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: " ".join(row[k]) if isinstance(row[k], list) else row[k] for k in MANIFEST_FIELDS})
+    manifest_csv = directory / "manifest.csv"
+    manifest_csv.write_text(buffer.getvalue(), encoding="utf-8")
+
+    manifest = {
+        "site": scenario.name,
+        "domain": domain.name,
+        **dict(meta or {}),
+        "scenes": {str(d.index): d.scene.as_json() for d in scene_set.draws},
+        "situations": [{k: row[k] for k in MANIFEST_FIELDS} for row in rows],
+    }
+    manifest_json = directory / "manifest.json"
+    manifest_json.write_text(json.dumps(manifest, indent=1) + "\n", encoding="utf-8")
+    return Written(directory, domain, tuple(paths), manifest_csv, manifest_json)

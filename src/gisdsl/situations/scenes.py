@@ -1,0 +1,385 @@
+"""Random scenes for the situations, drawn as the published method does, made to agree with D.
+
+The published method allocates each agent and each movable thing at random to one of its
+allowed poses (`starts` and `stored` are its mapping and splitting; `emit.scene` says which
+poses are allowed). A draw is made once per scene index and does not depend on D: scene k of
+every situation is the same draw. For a given D it is then adjusted, which the published
+method does not do:
+
+- an item whose `connect` step is in D stands on that step's target and is not moveable; a
+  target holds the whole assembly, so several connected items may share it, and a thing drawn
+  on a pose that is now a target moves to another of its allowed poses;
+- an item with a `fetch` step not yet in D is in no pose (it is still in its bin);
+- an item whose fetch step is in D, and that is not connected or discarded yet, is in a hand:
+  the first free hand of the agents the fetch step allows, else (every such hand is full) on a
+  free pose where it may be put down;
+- an item whose `discard` step is in D is gone.
+
+Of an item's fetch, connect and discard steps the last one in D (in the process order) says
+where it is. Every random choice comes from `random.Random` seeded with a string made of the
+user's seed and the scene index, never from the global generator, so a scene is the same in
+every run and on every machine.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import random
+from typing import Iterable, Iterator, Mapping, Sequence
+
+import attrs
+
+from gisdsl.diagnostics import Collector
+from gisdsl.emit.scene import Scene, allowed_agentposes, allowed_thingposes, fetched_items, match
+from gisdsl.model import FAMILIES, ActionKind, Scenario, Thing
+from gisdsl.situations.graph import process_graph, topological_order
+
+StepKey = tuple[str, str]
+
+RETRIES = 50  # draws tried per scene index before deciding that no new distinct scene is left
+ENUMERATE_LIMIT = 100_000  # below this many distinct scenes, a short site's scenes are listed
+
+
+def _rng(seed: int | str, *parts: object) -> random.Random:
+    return random.Random(":".join(["gisdsl-scene", str(seed), *map(str, parts)]))
+
+
+def _family(action: str, kinds: Mapping[str, ActionKind] | None) -> str:
+    if kinds and action in kinds:
+        return kinds[action].family
+    return action if action in FAMILIES else "manipulate"
+
+
+# ---- what a scene has to place --------------------------------------------------------
+
+def drawn_things(scenario: Scenario) -> tuple[Thing, ...]:
+    """The things a draw places: every tool and item except those brought in by a fetch step."""
+    fetched = fetched_items(scenario)
+    return tuple(t for t in scenario.things if not (t.kind == "item" and t.name in fetched))
+
+
+def allowed_placements(scenario: Scenario) -> tuple[dict[str, tuple[str, ...]], dict[str, tuple[str, ...]]]:
+    """(agent -> allowed agent poses, thing -> allowed thing poses) of a draw."""
+    agents = {a.name: allowed_agentposes(scenario, a.name) for a in scenario.agents}
+    things = {t.name: allowed_thingposes(scenario, t) for t in drawn_things(scenario)}
+    return agents, things
+
+
+def check_feasible(scenario: Scenario) -> None:
+    """A clear error when no scene exists at all (a bipartite matching decides)."""
+    agents, things = allowed_placements(scenario)
+    problems = Collector()
+    if match(agents) is None:
+        problems.error(
+            "no-scene", f"no scene exists: the {len(agents)} agents cannot stand on distinct "
+            "agent poses of their `starts` benches",
+            scenario.agents[0].pos if scenario.agents else None,
+            hint="add agent poses, or widen the agents' `starts` lists")
+    if match(things) is None:
+        crowded = [t for t in drawn_things(scenario)]
+        problems.error(
+            "no-scene", f"no scene exists: the {len(things)} things do not fit on distinct "
+            "poses of the benches they are stored at", crowded[0].pos if crowded else None,
+            hint="add item or tool poses to those benches, or store the things on more benches")
+    problems.raise_if_errors()
+
+
+# ---- counting and listing placements --------------------------------------------------
+
+def _components(allowed: Mapping[str, Sequence[str]]) -> list[list[str]]:
+    """Keys that compete for poses, directly or through others (union-find over keys and poses)."""
+    parent: dict[tuple[str, str], tuple[str, str]] = {}
+
+    def find(x: tuple[str, str]) -> tuple[str, str]:
+        while parent.setdefault(x, x) != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    for key, poses in allowed.items():
+        for pose in poses:
+            parent[find(("key", key))] = find(("pose", pose))
+    groups: dict[tuple[str, str], list[str]] = {}
+    for key in allowed:
+        groups.setdefault(find(("key", key)), []).append(key)
+    return list(groups.values())
+
+
+def count_placements(allowed: Mapping[str, Sequence[str]], limit: int = 200_000) -> int | None:
+    """How many ways to put every key on one allowed pose, no two on one pose; None when a
+    component is too tangled to count within `limit` states (then the number is large)."""
+    total = 1
+    for keys in _components(allowed):
+        sets = {frozenset(allowed[k]) for k in keys}
+        if len(sets) == 1:  # the usual case: things stored on the same benches
+            total *= math.perm(len(next(iter(sets))), len(keys))
+            continue
+        states = {frozenset(): 1}
+        for k in sorted(keys, key=lambda k: len(allowed[k])):
+            new: dict[frozenset, int] = {}
+            for used, ways in states.items():
+                for pose in allowed[k]:
+                    if pose not in used:
+                        nxt = used | {pose}
+                        new[nxt] = new.get(nxt, 0) + ways
+            states = new
+            if len(states) > limit:
+                return None
+        total *= sum(states.values())
+    return total
+
+
+def all_placements(allowed: Mapping[str, Sequence[str]]) -> Iterator[dict[str, str]]:
+    """Every placement, in a fixed order (backtracking over the keys in order)."""
+    keys = list(allowed)
+
+    def place(j: int, used: frozenset, chosen: dict) -> Iterator[dict[str, str]]:
+        if j == len(keys):
+            yield dict(chosen)
+            return
+        for pose in allowed[keys[j]]:
+            if pose not in used:
+                chosen[keys[j]] = pose
+                yield from place(j + 1, used | {pose}, chosen)
+                del chosen[keys[j]]
+
+    yield from place(0, frozenset(), {})
+
+
+def random_placement(allowed: Mapping[str, Sequence[str]], rng: random.Random,
+                     taken: Iterable[str] = ()) -> dict[str, str] | None:
+    """Each key, in a random order, on a pose drawn uniformly among its allowed poses still
+    free; keys with a single allowed pose go first. When the draw paints itself into a corner
+    it is redrawn, and after a few failures each choice is checked by a matching (slower, but
+    never stuck); None only when no placement exists at all."""
+    taken = set(taken)
+    keys = list(allowed)
+    for _ in range(8):
+        order = keys[:]
+        rng.shuffle(order)
+        order.sort(key=lambda k: len(allowed[k]) > 1)
+        used, placed = set(taken), {}
+        for k in order:
+            free = [p for p in allowed[k] if p not in used]
+            if not free:
+                break
+            placed[k] = rng.choice(free)
+            used.add(placed[k])
+        else:
+            return {k: placed[k] for k in keys}
+    if match(allowed, taken) is None:
+        return None
+    used, placed = set(taken), {}
+    order = keys[:]
+    rng.shuffle(order)
+    for j, k in enumerate(order):
+        rest = {r: allowed[r] for r in order[j + 1:]}
+        free = [p for p in allowed[k] if p not in used]
+        rng.shuffle(free)
+        for p in free:
+            if match(rest, used | {p}) is not None:
+                placed[k] = p
+                used.add(p)
+                break
+    return {k: placed[k] for k in keys}
+
+
+# ---- draws ------------------------------------------------------------------------------
+
+@attrs.frozen
+class SceneDraw:
+    """The scene of one index before D is applied: the agents and the drawn things."""
+
+    index: int
+    agents: tuple[tuple[str, str], ...]
+    things: tuple[tuple[str, str], ...]
+
+    @property
+    def scene(self) -> Scene:
+        return Scene(agents=self.agents, things=self.things)
+
+
+@attrs.frozen
+class SceneSet:
+    """The scenes of a campaign: `draws[k]` is scene k; `distinct` is how many distinct scenes
+    the site has (None when too many to count), `requested` how many were asked for."""
+
+    scenario: Scenario = attrs.field(repr=False)
+    draws: tuple[SceneDraw, ...]
+    seed: int | str
+    requested: int
+    distinct: int | None
+    kinds: Mapping[str, ActionKind] | None = attrs.field(default=None, repr=False)
+
+    def __len__(self) -> int:
+        return len(self.draws)
+
+    @property
+    def short(self) -> bool:
+        """Fewer distinct scenes exist than were asked for."""
+        return len(self.draws) < self.requested
+
+    def scene(self, index: int, done: Iterable[StepKey] = ()) -> Scene:
+        return scene_for(self.scenario, self.draws[index], done, self.seed, self.kinds)
+
+
+def count_scenes(scenario: Scenario) -> int | None:
+    """The number of distinct draws the site allows (agents times things), None if huge."""
+    agents, things = allowed_placements(scenario)
+    a, t = count_placements(agents), count_placements(things)
+    return None if a is None or t is None else a * t
+
+
+def draw_scenes(scenario: Scenario, count: int, seed: int | str = 0,
+                kinds: Mapping[str, ActionKind] | None = None) -> SceneSet:
+    """`count` distinct scenes where the site has that many, else every distinct scene.
+
+    Scene k is drawn from its own stream (seed, k), retried with (seed, k, attempt) when it
+    repeats an earlier scene. When the site has no more distinct scenes than asked for, they
+    are listed and shuffled instead of drawn, which is both faster and sure to find them all.
+    """
+    if count < 0:
+        raise ValueError("the number of scenes cannot be negative")
+    check_feasible(scenario)
+    agents, things = allowed_placements(scenario)
+    agent_order = [a.name for a in scenario.agents]
+    thing_order = [t.name for t in drawn_things(scenario)]
+    distinct = count_scenes(scenario)
+
+    def record(index: int, placed_agents: dict, placed_things: dict) -> SceneDraw:
+        return SceneDraw(index, tuple((a, placed_agents[a]) for a in agent_order),
+                         tuple((t, placed_things[t]) for t in thing_order))
+
+    draws: list[SceneDraw] = []
+    if distinct is not None and distinct <= max(count, 0) and distinct <= ENUMERATE_LIMIT:
+        every = [(a, t) for a in all_placements(agents) for t in all_placements(things)]
+        _rng(seed, "all").shuffle(every)
+        draws = [record(k, a, t) for k, (a, t) in enumerate(every)]
+    else:
+        seen: set[tuple] = set()
+        for k in range(count):
+            for attempt in range(RETRIES):
+                rng = _rng(seed, k) if attempt == 0 else _rng(seed, k, attempt)
+                placed = record(k, random_placement(agents, rng), random_placement(things, rng))
+                if (placed.agents, placed.things) not in seen:
+                    break
+            else:
+                break  # no new scene in RETRIES draws: stop short rather than repeat one
+            seen.add((placed.agents, placed.things))
+            draws.append(placed)
+    return SceneSet(scenario, tuple(draws), seed, count, distinct, kinds)
+
+
+# ---- the scene of a situation -----------------------------------------------------------
+
+@functools.lru_cache(maxsize=16)
+def _moving_steps(scenario: Scenario, families: tuple[tuple[str, str], ...]) -> tuple[tuple[StepKey, str, str, str | None], ...]:
+    """The fetch, connect and discard steps in process order: (key, item, family, target)."""
+    family = dict(families)
+    step = scenario.step
+    out = []
+    for key in topological_order(process_graph(scenario)):
+        s = step.get(key)
+        if s is None:
+            continue
+        f = family.get(s.action) or _family(s.action, None)
+        if f in ("fetch", "connect", "discard"):
+            out.append((key, s.item, f, s.at[0].pose_name if f == "connect" and s.at else None))
+    return tuple(out)
+
+
+def item_whereabouts(scenario: Scenario, done: Iterable[StepKey],
+                     kinds: Mapping[str, ActionKind] | None = None) -> dict[str, tuple[str, str | None]]:
+    """For each item that D has moved: ("absent", None) not fetched yet, ("held", None)
+    fetched and in a hand, ("connected", target) or ("gone", None). Items D leaves where the
+    draw put them are not listed."""
+    done = set(done)
+    families = tuple(sorted((k.name, k.family) for k in (kinds or {}).values()))
+    out: dict[str, tuple[str, str | None]] = {i: ("absent", None) for i in fetched_items(scenario)}
+    for key, item, family, target in _moving_steps(scenario, families):
+        if key not in done:
+            continue
+        if family == "fetch":
+            out[item] = ("held", None)
+        elif family == "connect" and target:
+            out[item] = ("connected", target)
+        elif family == "discard":
+            out[item] = ("gone", None)
+    return out
+
+
+def scene_for(scenario: Scenario, draw: SceneDraw, done: Iterable[StepKey] = (),
+              seed: int | str = 0, kinds: Mapping[str, ActionKind] | None = None) -> Scene:
+    """The scene of a draw once D is done (the rules in the module docstring)."""
+    where = item_whereabouts(scenario, done, kinds)
+    targets = {pose for state, pose in where.values() if state == "connected"}
+    fixed = {t.name for t in scenario.things if t.at is not None and (t.fixed or not t.stored)}
+
+    placed: dict[str, str] = {}
+    displaced: list[str] = []
+    for thing, pose in draw.things:
+        state = where.get(thing)
+        if state is not None:
+            continue  # connected, held or gone: placed below, or not at all
+        if pose in targets:
+            displaced.append(thing)
+        else:
+            placed[thing] = pose
+    problems = Collector()
+    for thing in displaced:
+        if thing in fixed:
+            problems.error("no-situation-scene", f"`{thing}` is fixed on {dict(draw.things)[thing]}, "
+                           "which a done connect step makes the target of an assembly",
+                           scenario.thing[thing].pos,
+                           hint="connect the items to another pose, or do not fix that thing there")
+    problems.raise_if_errors()
+    if displaced:
+        rng = _rng(seed, draw.index, "moved")
+        allowed = {t: tuple(p for p in allowed_thingposes(scenario, scenario.thing[t]) if p not in targets)
+                   for t in displaced}
+        moved = random_placement(allowed, rng, taken=set(placed.values()) | targets)
+        if moved is None:
+            problems.error("no-situation-scene", "the things on the target of an assembly find no "
+                           f"other free pose: {', '.join(displaced)}", scenario.thing[displaced[0]].pos,
+                           hint="store those things on more benches")
+            problems.raise_if_errors()
+        placed.update(moved)
+
+    held = [t.name for t in scenario.items if where.get(t.name, ("",))[0] == "held"]
+    if held:
+        placed.update(_hold(scenario, held, set(placed.values()) | targets, kinds))
+    for item, (state, pose) in where.items():
+        if state == "connected":
+            placed[item] = pose
+    order = [t.name for t in scenario.things]
+    return Scene(agents=draw.agents, things=tuple((t, placed[t]) for t in order if t in placed))
+
+
+def _hold(scenario: Scenario, held: list[str], used: set[str],
+          kinds: Mapping[str, ActionKind] | None) -> dict[str, str]:
+    """Fetched items in the hands of the agents their fetch step allows, first free hand first;
+    what finds no hand lies on a free pose where it may be put down."""
+    fetchers: dict[str, tuple[str, ...]] = {}
+    for step in scenario.steps:
+        if step.item in held and _family(step.action, kinds) == "fetch" and step.item not in fetchers:
+            fetchers[step.item] = step.by or scenario.agents_for(step.item)
+    out: dict[str, str] = {}
+    busy = set(used)
+    for item in held:
+        hands = [h for a in fetchers.get(item, ()) if a in scenario.agent
+                 for h in scenario.agent[a].hand_names]
+        hand = next((h for h in hands if h not in busy), None)
+        if hand is None:
+            thing = scenario.thing[item]
+            benches = {p.rsplit("_agentpose", 1)[0] for p in scenario.placeable_agentposes(thing)}
+            poses = [p for b in scenario.benches if b.name in benches for p in b.poses(thing.pose_kind)]
+            hand = next((p for p in poses if p not in busy), None)
+        if hand is None:
+            problems = Collector()
+            problems.error("no-situation-scene", f"`{item}` is fetched but no hand and no pose is free for it",
+                           scenario.thing[item].pos, hint="add hands to the fetching agents, or poses to a workbench")
+            problems.raise_if_errors()
+        out[item] = hand
+        busy.add(hand)
+    return out
