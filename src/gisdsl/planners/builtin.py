@@ -1,0 +1,380 @@
+"""The planners gisdsl ships with, registered through the same hook as any plugin.
+
+- `kairos` (the default): the native binary of kairos-planner.
+- `lpg`: the static LPG-td 1.4 binary inside up-lpg, run directly (its unified-planning
+  wrapper misreads LPG's `[1.0000])` plan lines).
+- `aries`: the up-aries server binary in its `solve` mode, on the time-scaled PDDL (Aries
+  takes only whole-number durations), converted to unified-planning's protobuf first.
+- every `[planners.NAME]` of gisdsl-planners.toml, as an external command.
+
+Measured on GPP problems, see docs/planners.md.
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import importlib.util
+import os
+import platform
+import re
+import shutil
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+from gisdsl.hooks import hookimpl
+from gisdsl.planners.backend import (Capabilities, Outcome, PrepareError, ProcessBackend,
+                                     SolveResult, Status, read_plan)
+from gisdsl.planners.command import config_backends
+from gisdsl.planners.isolate import Finished
+from gisdsl.planners.plans import Plan
+
+
+def _package_dir(name: str) -> Path | None:
+    """A package's folder without importing it (up_lpg imports unified-planning: slow)."""
+    try:
+        spec = importlib.util.find_spec(name)
+    except (ImportError, ValueError):
+        return None
+    if spec is None or not spec.submodule_search_locations:
+        return None
+    return Path(list(spec.submodule_search_locations)[0])
+
+
+def _dist_version(dist: str) -> str | None:
+    try:
+        return importlib.metadata.version(dist)
+    except importlib.metadata.PackageNotFoundError:
+        return None
+
+
+def _executable(path: Path | str | None) -> str | None:
+    if path is None:
+        return None
+    path = Path(path)
+    return str(path) if path.is_file() and os.access(path, os.X_OK) else None
+
+
+def _first_line(text: str) -> str:
+    return next((line.strip() for line in text.splitlines() if line.strip()), "")
+
+
+class _Cached:
+    """Look the executable and version up once per backend object."""
+
+    _exe: str | None | bool = False
+    _version_text: str | None = None
+
+    def executable(self) -> str | None:
+        if self._exe is False:
+            self._exe = self.locate()
+        return self._exe
+
+    def locate(self) -> str | None:  # pragma: no cover - every backend defines it
+        return None
+
+    @property
+    def version(self) -> str:
+        if self._version_text is None:
+            self._version_text = self.ask_version() if self.executable() else "?"
+        return self._version_text
+
+    def ask_version(self) -> str:
+        return "?"
+
+
+# --------------------------------------------------------------------------- kairos
+
+KAIROS_EXIT = {
+    10: (Status.UNSOLVABLE, "kairos proved that no plan exists"),
+    11: (Status.TIMEOUT, "kairos ran out of time"),
+    12: (Status.MEMORY, "kairos ran out of memory"),
+    13: (Status.ERROR, "kairos does not support a feature of this PDDL"),
+    14: (Status.ERROR, "kairos gave up: no plan found, and none of its engines could prove "
+                       "that there is none"),
+    2: (Status.ERROR, "kairos rejects the input"),
+    1: (Status.CRASHED, "kairos had an internal error"),
+}
+
+
+class KairosBackend(_Cached, ProcessBackend):
+    """`kairos DOMAIN PROBLEM --timeout S --no-anytime --threads 1 --seed N`."""
+
+    name = "kairos"
+    capabilities = Capabilities(whole_durations=False, anytime=True, numeric_fluents=True)
+    description = "Kairos temporal/numeric planner (kairos-planner), native binary"
+
+    def __init__(self, threads: int = 1):
+        self.threads = threads
+
+    def locate(self) -> str | None:
+        beside = _executable(Path(sys.executable).parent / "kairos")
+        if beside:
+            return beside
+        on_path = shutil.which("kairos")
+        if on_path:
+            return on_path
+        try:  # the script the wheel installed, wherever its scripts folder is
+            dist = importlib.metadata.distribution("kairos-planner")
+            for file in dist.files or ():
+                if file.name == "kairos" and "bin" in file.parts:
+                    found = _executable(dist.locate_file(file))
+                    if found:
+                        return found
+        except importlib.metadata.PackageNotFoundError:
+            pass
+        return None
+
+    def missing_reason(self) -> str:
+        if _dist_version("kairos-planner") is None:
+            return "kairos-planner is not installed (pip install kairos-planner)"
+        return "the kairos binary is neither beside the Python interpreter nor on PATH"
+
+    def ask_version(self) -> str:
+        try:
+            done = subprocess.run([self.executable(), "--version"], capture_output=True,
+                                  text=True, timeout=10)
+            m = re.search(r"(\d+\.\d+[\w.]*)", done.stdout)
+            if m:
+                return m.group(1)
+        except (OSError, subprocess.SubprocessError):
+            pass
+        return _dist_version("kairos-planner") or "?"
+
+    def command(self, domain, problem, timeout, seed, workdir, anytime, memory_mb):
+        argv = [self.executable(), str(domain), str(problem), "--timeout", f"{timeout:g}",
+                "--anytime" if anytime else "--no-anytime", "--threads", str(self.threads),
+                "--seed", str(seed)]
+        if memory_mb:
+            argv += ["--memory", str(int(memory_mb))]
+        return argv
+
+    def interpret(self, run: Finished, workdir, timeout, anytime) -> Outcome:
+        if run.returncode == 0:
+            plan = read_plan(run.stdout)
+            if plan is None and not re.search(r"^;\s*makespan\s*=\s*0", run.stdout, re.MULTILINE):
+                return Outcome(Status.ERROR, None, "kairos exited 0 without a plan")
+            return Outcome(Status.SOLVED, plan if plan is not None else Plan(()))
+        status, message = KAIROS_EXIT.get(run.returncode, (Status.CRASHED, "kairos failed"))
+        detail = _kairos_reason(run.stderr)
+        message = f"{message} (exit {run.returncode})" + (f": {detail}" if detail else "")
+        if status is Status.TIMEOUT and anytime:  # anytime: the best plan so far still counts
+            plan = read_plan(run.stdout)
+            if plan is not None:
+                return Outcome(Status.SOLVED, plan, "the best plan when the time ran out")
+        return Outcome(status, None, message)
+
+
+def _kairos_reason(stderr: str) -> str:
+    for line in stderr.splitlines():
+        line = line.strip()
+        if line.startswith(("error:", "note:")):
+            return line[:300]
+    return _first_line(stderr)[:300]
+
+
+# --------------------------------------------------------------------------- lpg
+
+class LpgBackend(_Cached, ProcessBackend):
+    """`lpg -o DOMAIN -f PROBLEM -n 1 -seed N -cputime T -out plan.txt` (up-lpg's binary)."""
+
+    name = "lpg"
+    capabilities = Capabilities(whole_durations=False, anytime=True, numeric_fluents=True)
+    description = "LPG-td 1.4 (the static binary shipped by up-lpg), run directly"
+    plan_file = "plan.txt"
+
+    def locate(self) -> str | None:
+        folder = _package_dir("up_lpg")
+        found = _executable(folder / "lpg") if folder else None
+        return found or shutil.which("lpg-td")
+
+    def missing_reason(self) -> str:
+        if _package_dir("up_lpg") is None:
+            return "up-lpg is not installed (pip install up-lpg), and no lpg-td on PATH"
+        return "the lpg binary inside up_lpg is missing or not executable"
+
+    def ask_version(self) -> str:
+        text = ""
+        try:
+            done = subprocess.run([self.executable()], capture_output=True, text=True, timeout=10)
+            text = done.stdout + done.stderr
+        except (OSError, subprocess.SubprocessError):
+            pass
+        m = re.search(r"LPG-td-([\d.]+)", text)
+        wrapper = _dist_version("up-lpg")
+        version = f"LPG-td {m.group(1)}" if m else "LPG-td"
+        return version + (f" (up-lpg {wrapper})" if wrapper else "")
+
+    def command(self, domain, problem, timeout, seed, workdir, anytime, memory_mb):
+        return [self.executable(), "-o", str(domain), "-f", str(problem),
+                "-n", "1000" if anytime else "1", "-seed", str(seed),
+                "-cputime", f"{timeout:g}", "-out", self.plan_file]
+
+    def _best_plan_text(self, workdir: Path) -> str:
+        # -out FILE: FILE holds the last plan, FILE_K.SOL the K-th (each better than the last)
+        numbered = []
+        for p in workdir.glob(self.plan_file + "_*.SOL"):
+            m = re.search(r"_(\d+)\.SOL$", p.name)
+            if m:
+                numbered.append((int(m.group(1)), p))
+        if numbered:
+            return max(numbered)[1].read_text(errors="replace")
+        exact = workdir / self.plan_file
+        return exact.read_text(errors="replace") if exact.is_file() else ""
+
+    def interpret(self, run: Finished, workdir, timeout, anytime) -> Outcome:
+        out = run.stdout + "\n" + run.stderr
+        text = self._best_plan_text(Path(workdir))
+        if "no solution" not in text:
+            plan = read_plan(text)
+            if plan is not None:
+                return Outcome(Status.SOLVED, plan)
+        if "Goals of the planning problem can not be reached" in out:
+            return Outcome(Status.UNSOLVABLE, None,
+                           "LPG: the goals cannot be reached (relaxed reachability)")
+        if "Max time exceeded" in out:
+            return Outcome(Status.TIMEOUT, None, "LPG: max time exceeded (-cputime)")
+        if "Problem size too large" in out:
+            return Outcome(Status.ERROR, None, "LPG: problem size too large for its compiled-in "
+                           "limits (MAX_PLAN_LENGTH)")
+        if re.search(r"syntax error|parse error|undeclared|unknown", out, re.IGNORECASE):
+            line = next(ln for ln in out.splitlines()
+                        if re.search(r"syntax error|parse error|undeclared|unknown", ln, re.I))
+            return Outcome(Status.ERROR, None, f"LPG rejects the input: {line.strip()[:200]}")
+        if "search limit exceeded" in out:
+            return Outcome(Status.ERROR, None, "LPG gave up after its restarts without a plan")
+        if run.returncode == 0:
+            return Outcome(Status.ERROR, None, "LPG exited 0 without a plan")
+        return Outcome(Status.CRASHED, None, f"LPG exited with code {run.returncode}: "
+                       f"{_last_line(out)}")
+
+
+def _last_line(text: str) -> str:
+    lines = [line.strip() for line in text.splitlines() if line.strip()]
+    return lines[-1][:200] if lines else ""
+
+
+# --------------------------------------------------------------------------- aries
+
+_ARIES_BINARIES = {
+    ("Linux", "x86_64"): "up-aries_linux_amd64",
+    ("Linux", "aarch64"): "up-aries_linux_arm64",
+    ("Darwin", "x86_64"): "up-aries_macos_amd64",
+    ("Darwin", "arm64"): "up-aries_macos_arm64",
+}
+_ARIES_STATUS = {
+    "SOLVED_SATISFICING": (Status.SOLVED, ""),
+    "SOLVED_OPTIMALLY": (Status.SOLVED, "optimal"),
+    "UNSOLVABLE_PROVEN": (Status.UNSOLVABLE, "Aries proved that no plan exists"),
+    "UNSOLVABLE_INCOMPLETELY": (Status.ERROR, "Aries gave up without a plan"),
+    "TIMEOUT": (Status.TIMEOUT, "Aries ran out of time"),
+    "MEMOUT": (Status.MEMORY, "Aries ran out of memory"),
+    "UNSUPPORTED_PROBLEM": (Status.ERROR, "Aries does not support this problem"),
+    "INTERNAL_ERROR": (Status.CRASHED, "Aries had an internal error"),
+}
+_up_lock = threading.Lock()  # unified-planning's global environment is not thread-safe
+
+
+class AriesBackend(_Cached, ProcessBackend):
+    """The up-aries binary: `up-aries solve --timeout T problem.bin`, where problem.bin is
+    the time-scaled PDDL read by unified-planning and written as its protobuf. Aries has no
+    seed option, and runs several search strategies in parallel threads."""
+
+    name = "aries"
+    capabilities = Capabilities(whole_durations=True, anytime=False, numeric_fluents=True)
+    description = ("Aries (up-aries), lifted constraint-based planner; whole-number "
+                   "durations only, so it plans on the time-scaled PDDL")
+
+    def locate(self) -> str | None:
+        folder = _package_dir("up_aries")
+        binary = _ARIES_BINARIES.get((platform.system(), platform.machine()))
+        if folder is None or binary is None:
+            return None
+        return _executable(folder / "bin" / binary)
+
+    def missing_reason(self) -> str:
+        if _package_dir("up_aries") is None:
+            return "up-aries is not installed (pip install up-aries)"
+        if (platform.system(), platform.machine()) not in _ARIES_BINARIES:
+            return f"up-aries has no binary for {platform.system()} {platform.machine()}"
+        return "the up-aries binary is missing or not executable"
+
+    def ask_version(self) -> str:
+        return _dist_version("up-aries") or "?"
+
+    def prepare(self, domain: Path, problem: Path, workdir: Path) -> tuple[Path, Path]:
+        out = workdir / "problem.upp"
+        try:
+            with _up_lock:
+                from unified_planning.grpc.proto_writer import ProtobufWriter
+                from unified_planning.io import PDDLReader
+
+                up_problem = PDDLReader().parse_problem(str(domain), str(problem))
+                out.write_bytes(ProtobufWriter().convert(up_problem).SerializeToString())
+        except Exception as exc:
+            raise PrepareError(f"unified-planning cannot convert the PDDL for Aries: "
+                               f"{type(exc).__name__}: {str(exc)[:300]}") from exc
+        return out, problem
+
+    def warm_up(self) -> None:
+        with _up_lock:
+            import unified_planning.grpc.proto_writer  # noqa: F401
+            import unified_planning.io  # noqa: F401
+
+    def solve(self, domain_path, problem_path, timeout, seed, workdir, *, anytime=False,
+              memory_mb=None) -> SolveResult:
+        # The conversion to protobuf is part of running Aries on PDDL: it counts in the wall
+        # time (the one-off import of unified-planning does not).
+        if self.available()[0]:
+            try:
+                self.warm_up()
+            except Exception:  # a broken unified-planning shows up in prepare()
+                pass
+        return super().solve(domain_path, problem_path, timeout, seed, workdir,
+                             anytime=anytime, memory_mb=memory_mb)
+
+    def command(self, domain, problem, timeout, seed, workdir, anytime, memory_mb):
+        return [self.executable(), "-l", "error", "solve", "--timeout", f"{timeout:g}",
+                str(domain)]
+
+    def interpret(self, run: Finished, workdir, timeout, anytime) -> Outcome:
+        found = re.findall(r"\(([A-Z_]+)\)\s*$", run.stdout, re.MULTILINE)
+        verdict = next((f for f in reversed(found) if f in _ARIES_STATUS), None)
+        if verdict is None:
+            error = _first_line(run.stderr)
+            cause = re.search(r"^\s*\d+:\s*(?!\w+::)(.+)$", run.stderr, re.MULTILINE)
+            if "panicked" in run.stderr:
+                return Outcome(Status.CRASHED, None, f"Aries panicked: {error[:300]}")
+            if error.startswith("Error"):
+                detail = error + (f" ({cause.group(1).strip()[:200]})" if cause else "")
+                if "Real" in run.stderr:
+                    detail += "; Aries takes only whole-number durations: use a time scale"
+                return Outcome(Status.ERROR, None, detail)
+            return Outcome(Status.CRASHED, None, f"Aries exited with code {run.returncode}"
+                           + (f": {error[:300]}" if error else ""))
+        status, message = _ARIES_STATUS[verdict]
+        if status is Status.SOLVED:
+            plan = read_plan(run.stdout)
+            if plan is None:
+                return Outcome(Status.ERROR, None, "Aries reports a plan but printed none")
+            return Outcome(Status.SOLVED, plan, message)
+        return Outcome(status, None, message)
+
+
+# --------------------------------------------------------------------------- registration
+
+def builtin_backends() -> list[ProcessBackend]:
+    return [KairosBackend(), LpgBackend(), AriesBackend()]
+
+
+@hookimpl
+def gisdsl_planner_backends(register) -> None:
+    for backend in builtin_backends():
+        register(backend)
+    for backend in config_backends():
+        register(backend)
+
+
+__all__ = ["KairosBackend", "LpgBackend", "AriesBackend", "builtin_backends"]
