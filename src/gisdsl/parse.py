@@ -381,11 +381,7 @@ def _syntax_diagnostic(exc: UnexpectedInput, text: str, uri: str) -> Diagnostic:
                                                                  brace.line, brace.column + 1)))
 
     # 1. common mistakes recognised by parser state
-    label = None
-    try:
-        label = exc.match_examples(parser().parse, _EXAMPLES, use_accepts=True)
-    except Exception:
-        label = None
+    label = _match_examples(exc)
     if label is not None:
         if label.startswith("missing `{`"):
             return Diagnostic("error", "syntax", f"{label}: found {shown}", pos,
@@ -440,7 +436,7 @@ def _syntax_diagnostic(exc: UnexpectedInput, text: str, uri: str) -> Diagnostic:
         if guess:
             return Diagnostic("error", "syntax", f"unknown keyword `{token}`; did you mean "
                               f"`{guess}`?", pos, hint=f"expected {expected}", related=related)
-        if isinstance(prev, Token) and prev.type == "NAME" or \
+        if isinstance(prev, Token) and prev.type == "NAME" and "COMMA" in expected_set or \
                 isinstance(prev, Tree) and prev.data in ("names", "range"):
             hint = "a missing comma? the names of one list are separated by commas"
         return Diagnostic("error", "syntax", f"unexpected {shown}: expected {expected}", pos,
@@ -471,6 +467,46 @@ def _suggest_keyword(word: str, keywords: Iterable[str]) -> str | None:
     limit = 1 if len(word) <= 4 else 2
     best = min(((OSA.distance(word, k), k) for k in keywords), default=None)
     return best[1] if best is not None and best[0] <= limit else None
+
+
+def _match_examples(exc: UnexpectedInput) -> str | None:
+    """The label of `_EXAMPLES` whose error leaves the parser in the same state.
+
+    Lark's `match_examples` also compares the depth of the parser stack, which depends on how
+    many lines came before; when it finds nothing, the state alone decides.
+    """
+    try:
+        label = exc.match_examples(parser().parse, _EXAMPLES, use_accepts=True)
+        if label is not None:
+            return label
+        state = _state_of(exc)
+        if state is None:
+            return None
+        for label, examples in _example_states().items():
+            if state in examples:
+                return label
+    except Exception:  # the error message must never fail because of the matching
+        return None
+    return None
+
+
+def _state_of(exc: UnexpectedInput):
+    ip = getattr(exc, "interactive_parser", None)
+    return ip.parser_state.position if ip is not None else None
+
+
+@functools.lru_cache(maxsize=1)
+def _example_states() -> dict[str, set]:
+    out: dict[str, set] = {}
+    for label, examples in _EXAMPLES.items():
+        for example in examples:
+            try:
+                parser().parse(example)
+            except UnexpectedInput as ut:
+                state = _state_of(ut)
+                if state is not None:
+                    out.setdefault(label, set()).add(state)
+    return out
 
 
 def _end_position(text: str) -> tuple[int, int]:
@@ -757,7 +793,8 @@ class _Builder:
                 if after:
                     parents = tuple(self.step_refs(after, item))
                     explicit = True
-                elif item in last_step:
+                elif item in last_step and last_step[item] != step:
+                    # (a step declared twice does not follow itself: check reports the duplicate)
                     parents = (StepRef(item, last_step[item], pos),)
                     explicit = False
                 else:

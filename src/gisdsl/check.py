@@ -1,0 +1,942 @@
+"""The semantic pass: what spans several objects of a site (references, cycles, capacities).
+
+`check` reports every error of the pass at once (a `GisError` that also carries the
+warnings), and returns the warnings when there is no error. Warnings are for models that
+parse and reference well but that no planner can solve (an item connected twice, a thing
+with nowhere to be, a step nobody can do). `load` is parse + action kinds + check, the one
+call the later stages make.
+
+Every diagnostic has a stable `code` (listed in `ERROR_CODES` and `WARNING_CODES`, and in
+docs/language.md), a position, and a hint that says how to fix it.
+"""
+
+from __future__ import annotations
+
+import re
+from collections import defaultdict
+from pathlib import Path
+from typing import Iterable, Mapping
+
+import attrs
+import networkx as nx
+from rapidfuzz.distance import OSA
+
+from gisdsl.diagnostics import Diagnostic, GisError, SourcePosition, did_you_mean
+from gisdsl.model import (
+    DEFAULT_DURATIONS,
+    DERIVABLE_FAMILIES,
+    NOTHING,
+    RESERVED_NAMES,
+    ActionKind,
+    Agent,
+    PoseRef,
+    ProcessStep,
+    Scenario,
+    Thing,
+)
+from gisdsl.parse import parse_file, parse_text, read_source
+
+ERROR_CODES = {
+    "unknown-name": "a name that no declaration gives (agent, bench, thing, room, step, family)",
+    "wrong-kind": "a name of another kind than the place needs (a bench where an agent belongs)",
+    "undefined-action": "a step's action that no plugin provides and no `action` line derives",
+    "duplicate-name": "two declarations, or two generated PDDL objects, with one name",
+    "reserved-name": "a name that PDDL or the domain already uses",
+    "cycle": "a step that depends on itself",
+    "no-agent-for-thing": "a thing that no agent with hands may handle",
+    "agent-may-not-handle": "a step's agent that may not handle the thing it must hold",
+    "over-capacity": "more things (or agents) that must stand on a bench than it has poses",
+    "no-poses-of-kind": "a thing stored on a bench without poses of its kind",
+    "pose-out-of-range": "an agent, item or tool pose index the bench does not have",
+    "pose-taken": "two things placed at the same pose in the main scene",
+    "wrong-pose-kind": "a pose of the wrong kind (an item at a tool pose, connect at a bench)",
+    "same-agent-twice": "a collaboration with the same agent twice",
+    "same-tool-twice": "a collaboration in which both agents hold the same tool",
+    "same-pose-twice": "a collaboration in which both agents stand on the same agent pose",
+    "clause-not-allowed": "a clause the action's family does not take (`with` on connect)",
+    "clause-missing": "a clause the action's family needs (connect without `at`)",
+    "clause-count": "a clause with the wrong number of entries (collaborate needs two of each)",
+    "not-derivable": "an `action` line that derives from connect, fetch or discard",
+    "bad-duration": "a duration or travel time that is not positive",
+}
+WARNING_CODES = {
+    "reconnect": "a connect of an item that an earlier step already connected",
+    "connected-item": "a step that must grasp an item an earlier step connected",
+    "fetch-but-placed": "a fetched item that also has `stored` or `at`",
+    "before-fetch": "a step of a fetched item that may run before the fetch",
+    "after-discard": "a step of an item that an earlier step discarded",
+    "thing-nowhere": "a thing with no `stored` and no `at`, not fetched",
+    "no-able-agent": "a step that no agent can do (no hands, not allowed, too few agents)",
+    "fixed-thing": "a step that must grasp a `fixed` thing",
+    "item-not-there": "a step that works on an item at a bench where it cannot be",
+    "unreachable": "a bench without agent poses that things or steps need",
+    "pddl-name": "a name that is not a portable PDDL name (starts with `_`)",
+    "plugin-broken": "an installed plugin failed or clashes (from `gisdsl plugins`)",
+}
+
+CLAUSES = ("at", "with", "by", "after")
+# Predicates a derived action NAME creates (`process_step_NAME`) that the domain already has.
+_TAKEN_PREDICATE_SUFFIX = re.compile(r"(todo|done|connect|fetch_item|discard|manipulate|"
+                                     r"collaboration|precedence_type[0-9]+)")
+_TAKEN_ACTION = re.compile(r"update_type[0-9]+")
+
+
+# ---- public API ------------------------------------------------------------------------------
+
+def load(source: str | Path, strict: bool = False, *, text: str | None = None,
+         kinds: Mapping[str, ActionKind] | None = None,
+         ) -> tuple[Scenario, dict[str, ActionKind], list[Diagnostic]]:
+    """Parse a `.gis` file (or `text`, shown as `source`), build its action kinds, check it.
+
+    Returns (scenario, kinds, warnings); raises `GisError` (with `.sources`) on errors, and
+    with `strict=True` on warnings too. `kinds` defaults to the installed plugins' kinds.
+    """
+    uri = str(source)
+    if text is None:
+        scenario = parse_file(source)
+        shown = read_source(source)
+    else:
+        scenario = parse_text(text, uri)
+        shown = text if isinstance(text, str) else bytes(text).decode("utf-8", "replace")
+    all_kinds, plugin_notes = action_kinds_for(scenario, kinds)
+    try:
+        warnings = check(scenario, all_kinds, strict=strict, _extra=plugin_notes)
+    except GisError as exc:
+        exc.sources = {**(getattr(exc, "sources", None) or {}), uri: shown}
+        raise
+    return scenario, all_kinds, warnings
+
+
+def load_text(text: str, uri: str = "<string>", strict: bool = False,
+              kinds: Mapping[str, ActionKind] | None = None):
+    """`load` for text in memory (tests, editors)."""
+    return load(uri, strict, text=text, kinds=kinds)
+
+
+def action_kinds_for(scenario: Scenario, kinds: Mapping[str, ActionKind] | None = None,
+                     ) -> tuple[dict[str, ActionKind], list[Diagnostic]]:
+    """The kinds a file may use: the plugins' (or `kinds`), then its own `action` lines,
+    which win over a plugin's kind of the same name. Plugin problems come back as warnings."""
+    notes: list[Diagnostic] = []
+    if kinds is None:
+        from gisdsl import hooks
+
+        base = dict(hooks.action_kinds())
+        for d in hooks.plugin_problems():
+            notes.append(attrs.evolve(d, severity="warning"))
+    else:
+        base = dict(kinds)
+    for action in scenario.actions:
+        base[action.name] = action
+    return base, notes
+
+
+def check(scenario: Scenario, kinds: Mapping[str, ActionKind], strict: bool = False,
+          _extra: Iterable[Diagnostic] = ()) -> list[Diagnostic]:
+    """Every semantic error at once (raised as one `GisError`), else the list of warnings."""
+    report = _Report()
+    _Checker(scenario, dict(kinds), report).run()
+    errors, warnings = report.split()
+    warnings += list(_extra)
+    if strict and warnings:
+        errors += [attrs.evolve(w, severity="error",
+                                hint=(w.hint + " " if w.hint else "") + "(an error with --strict)")
+                   for w in warnings]
+        warnings = []
+    if errors:
+        exc = GisError(errors + warnings)
+        text = read_source(scenario.uri) if Path(scenario.uri).is_file() else None
+        exc.sources = {scenario.uri: text} if text is not None else {}
+        raise exc
+    return warnings
+
+
+# ---- collecting ------------------------------------------------------------------------------
+
+class _Report:
+    """Diagnostics keyed by what was written: a step block for four corners that names an
+    unknown tool gives one error that lists the four steps, not four errors."""
+
+    def __init__(self) -> None:
+        self._entries: dict[tuple, list] = {}
+
+    def add(self, severity: str, code: str, message: str, pos: SourcePosition | None,
+            hint: str | None = None, related: Iterable[tuple[str, SourcePosition]] = (),
+            subject: str | None = None) -> None:
+        key = (severity, code, message, pos.uri if pos else None, pos.line if pos else 0,
+               pos.column if pos else 0)
+        entry = self._entries.get(key)
+        if entry is None:
+            self._entries[key] = [severity, code, message, pos, hint, tuple(related), []]
+            entry = self._entries[key]
+        if subject is not None and subject not in entry[6]:
+            entry[6].append(subject)
+
+    def error(self, code, message, pos, hint=None, related=(), subject=None):
+        self.add("error", code, message, pos, hint, related, subject)
+
+    def warning(self, code, message, pos, hint=None, related=(), subject=None):
+        self.add("warning", code, message, pos, hint, related, subject)
+
+    def split(self) -> tuple[list[Diagnostic], list[Diagnostic]]:
+        out = []
+        for severity, code, message, pos, hint, related, subjects in self._entries.values():
+            if "{subject}" in message:
+                message = message.replace("{subject}", _join(subjects))
+            out.append(Diagnostic(severity, code, message, pos, hint, related))
+        out.sort(key=lambda d: (d.pos.line if d.pos else 0, d.pos.column if d.pos else 0))
+        return [d for d in out if d.is_error], [d for d in out if not d.is_error]
+
+
+def _join(subjects: list[str]) -> str:
+    shown = [f"`{s}`" for s in subjects]
+    if len(shown) <= 1:
+        return shown[0] if shown else "it"
+    if len(shown) <= 4:
+        return ", ".join(shown[:-1]) + " and " + shown[-1]
+    return ", ".join(shown[:3]) + f" and {len(shown) - 3} more"
+
+
+def _plural(n: int, word: str) -> str:
+    return f"{n} {word}" + ("s" if n != 1 else "")
+
+
+def _list(names: Iterable[str], limit: int = 6) -> str:
+    names = list(names)
+    shown = ", ".join(f"`{n}`" for n in names[:limit])
+    return shown + (f" and {len(names) - limit} more" if len(names) > limit else "")
+
+
+def ref_position(node, clause: str, name: str) -> SourcePosition:
+    """Where `name` was written in `clause` of `node` (from the parser's `ref_pos`)."""
+    for c, n, pos in getattr(node, "ref_pos", ()):
+        if c == clause and n == name:
+            return pos
+    return node.pos
+
+
+def _match(allowed: Mapping[str, Iterable[str]], taken: Iterable[str] = ()) -> set[str]:
+    """The keys a maximum matching leaves without a pose (empty set: everyone fits)."""
+    taken = set(taken)
+    graph = nx.Graph()
+    keys = [("k", k) for k in allowed]
+    graph.add_nodes_from(keys)
+    for k, poses in allowed.items():
+        graph.add_edges_from((("k", k), ("p", p)) for p in poses if p not in taken)
+    matching = nx.bipartite.hopcroft_karp_matching(graph, top_nodes=keys)
+    return {k for _, k in keys if ("k", k) not in matching}
+
+
+# ---- the checks ------------------------------------------------------------------------------
+
+class _Checker:
+    def __init__(self, scenario: Scenario, kinds: dict[str, ActionKind], report: _Report):
+        self.s = scenario
+        self.kinds = kinds
+        self.r = report
+        # every user declaration by name: (kind word, node); the first one wins
+        self.declared: dict[str, tuple[str, object]] = {}
+        self.fetched = {st.item for st in scenario.steps if self.family(st) == "fetch"}
+
+    # helpers
+    def family(self, step: ProcessStep) -> str | None:
+        """The step's family; None for an undefined (or wrongly derived) action."""
+        kind = self.kinds.get(step.action)
+        if kind is None or (kind.source == "file" and kind.derived
+                            and kind.family not in DERIVABLE_FAMILIES):
+            return None
+        return kind.family
+
+    def known_for(self, thing: Thing) -> bool:
+        """The thing has a `for` list and every name in it is an agent (else that is the error)."""
+        return bool(thing.for_agents) and all(a in self.s.agent for a in thing.for_agents)
+
+    def lookup(self, name: str, want: tuple[str, ...], pos: SourcePosition, what: str,
+               subject: str | None = None, allow_nothing: bool = False) -> object | None:
+        """The declaration of `name` if it is one of `want`; else an unknown/wrong-kind error."""
+        if allow_nothing and name == NOTHING:
+            return NOTHING
+        found = self.declared.get(name)
+        if found is not None and found[0] in want:
+            return found[1]
+        if found is not None:
+            kind_word = found[0]
+            self.r.error("wrong-kind", f"`{name}` is {_article(kind_word)}, not {_article(what)}",
+                         pos, hint=self._candidates_hint(want, what), subject=subject,
+                         related=[(f"{kind_word} `{name}` is declared here", found[1].pos)])
+            return None
+        candidates = [n for n, (k, _) in self.declared.items() if k in want]
+        if allow_nothing:
+            candidates.append(NOTHING)
+        guess = did_you_mean(name, candidates)
+        meant = f"; did you mean `{guess}`?" if guess else ""
+        self.r.error("unknown-name", f"unknown {what} `{name}`{meant}", pos,
+                     hint=self._candidates_hint(want, what, allow_nothing), subject=subject)
+        return None
+
+    def _candidates_hint(self, want, what, allow_nothing=False) -> str:
+        names = [n for n, (k, _) in self.declared.items() if k in want]
+        if allow_nothing:
+            names.append(NOTHING)
+        if not names:
+            return f"declare {_article(what)} first"
+        if len(names) == 1:
+            return f"the only {what} is `{names[0]}`"
+        return f"the {_plural_word(what)} are {_list(names, 8)}"
+
+    # the pass
+    def run(self) -> None:
+        self.declarations()
+        self.reserved_and_pddl_names()
+        self.object_collisions()
+        self.actions()
+        self.agents()
+        self.things()
+        self.capacity()
+        graph = self.steps()
+        self.durations()
+        if graph is not None:
+            self.lifecycle(graph)
+
+    # -- names ---------------------------------------------------------------------------
+    def declarations(self) -> None:
+        s = self.s
+        nodes: list[tuple[str, object]] = (
+            [(a.kind, a) for a in s.agents] + [("room", r) for r in s.rooms]
+            + [("bench", b) for b in s.benches]
+            + [(t.kind, t) for t in s.things]
+        )
+        for kind_word, node in nodes:
+            name = node.name
+            first = self.declared.get(name)
+            if first is None:
+                self.declared[name] = (kind_word, node)
+                continue
+            how = (f"as {_article(first[0])} and as {_article(kind_word)}"
+                   if first[0] != kind_word else f"both times as {_article(kind_word)}")
+            self.r.error("duplicate-name", f"`{name}` is declared twice, {how}", node.pos,
+                         hint="give every agent, room, bench and thing its own name",
+                         related=[(f"the first `{name}`", first[1].pos)])
+        seen_steps: dict[tuple[str, str], ProcessStep] = {}
+        for st in s.steps:
+            if st.key in seen_steps:
+                self.r.error("duplicate-name", "step {subject} is declared twice", st.pos,
+                             hint=f"rename one of them (e.g. `{st.name}b`)", subject=str(st),
+                             related=[("the first one", seen_steps[st.key].pos)])
+            else:
+                seen_steps[st.key] = st
+        seen_actions: dict[str, ActionKind] = {}
+        for a in s.actions:
+            if a.name in seen_actions:
+                self.r.error("duplicate-name", f"action `{a.name}` is derived twice", a.pos,
+                             hint="keep one `action` line per name",
+                             related=[("the first one", seen_actions[a.name].pos)])
+            seen_actions.setdefault(a.name, a)
+
+    def reserved_and_pddl_names(self) -> None:
+        s = self.s
+        named: list[tuple[str, str, SourcePosition]] = [("scenario", s.name, s.pos)]
+        named += [(a.kind, a.name, a.pos) for a in s.agents]
+        named += [("room", r.name, r.pos) for r in s.rooms]
+        named += [("bench", b.name, b.pos) for b in s.benches]
+        named += [(t.kind, t.name, t.pos) for t in s.things]
+        steps_seen = set()
+        for st in s.steps:
+            if st.name not in steps_seen:
+                steps_seen.add(st.name)
+                named.append(("step", st.name, st.pos))
+        for kind_word, name, pos in named:
+            if name in RESERVED_NAMES:
+                self.r.error("reserved-name", f"`{name}` is a reserved name: PDDL or the domain "
+                             f"already uses it, so it cannot name {_article(kind_word)}", pos,
+                             hint=f"rename it, e.g. `{name}1` or `my_{name}`")
+            elif name.startswith("_"):
+                self.r.warning("pddl-name", f"`{name}` starts with `_`, which many PDDL planners "
+                               "do not accept in a name", pos,
+                               hint=f"rename it, e.g. `x{name}`")
+        for a in s.actions:
+            if a.name in RESERVED_NAMES or _TAKEN_ACTION.fullmatch(a.name) \
+                    or _TAKEN_PREDICATE_SUFFIX.fullmatch(a.name):
+                self.r.error("reserved-name", f"`{a.name}` cannot name a derived action: the "
+                             f"domain already has an action or a predicate "
+                             f"`process_step_{a.name}` of that name", a.pos,
+                             hint=f"rename it, e.g. `my_{a.name}`")
+
+    def object_collisions(self) -> None:
+        """Generated PDDL objects (hands, poses) and step names must differ from each other
+        and from agents and things: `pallet1_agentpose1` cannot also be an item."""
+        s = self.s
+        owners: dict[str, tuple[str, SourcePosition]] = {}
+
+        def claim(name: str, what: str, pos: SourcePosition) -> None:
+            first = owners.get(name)
+            if first is None:
+                owners[name] = (what, pos)
+                return
+            if first[0] == what:
+                return  # the same declaration twice is reported by `declarations`
+            self.r.error("duplicate-name", f"the PDDL object `{name}` would be both {first[0]} "
+                         f"and {what}", pos, hint="rename the one you declared; objects of a "
+                         "PDDL problem need distinct names",
+                         related=[(first[0], first[1])])
+
+        for b in s.benches:
+            for kind in ("agentpose", "itempose", "toolpose"):
+                for p in b.poses(kind):
+                    claim(p, f"{_article(kind.replace('pose', ' pose'))} of bench `{b.name}`", b.pos)
+        for a in s.agents:
+            for h in a.hand_names:
+                claim(h, f"a hand of agent `{a.name}`", a.pos)
+        for a in s.agents:
+            claim(a.name, f"the {a.kind} `{a.name}`", a.pos)
+        for t in s.things:
+            claim(t.name, f"the {t.kind} `{t.name}`", t.pos)
+        for st in s.steps:
+            claim(st.name, f"the step name `{st.name}`", st.pos)
+
+    # -- action kinds ----------------------------------------------------------------------
+    def actions(self) -> None:
+        for a in self.s.actions:
+            if a.family not in DERIVABLE_FAMILIES:
+                self.r.error("not-derivable", f"action `{a.name}` derives from `{a.family}`; only "
+                             "manipulate and collaborate can be derived", a.pos,
+                             hint=f"write `action {a.name} from manipulate`, or use `{a.family}` "
+                                  "itself in the steps")
+            if a.duration <= 0:
+                self.r.error("bad-duration", f"action `{a.name}` lasts {a.duration:g}: a duration "
+                             "must be positive", a.pos, hint="write e.g. `duration 1`")
+
+    # -- agents and things -----------------------------------------------------------------
+    def agents(self) -> None:
+        for a in self.s.agents:
+            for b in a.starts:
+                self.lookup(b, ("bench",), ref_position(a, "starts", b), "bench")
+
+    def things(self) -> None:
+        s = self.s
+        handy = [a.name for a in s.agents if a.hands > 0]
+        if s.things and not handy:
+            first = s.things[0]
+            why = "has no agents" if not s.agents else "has no agent with hands"
+            self.r.error("no-agent-for-thing", f"the site {why}: nobody may handle `{first.name}` "
+                         "or any other thing", first.pos,
+                         hint="declare e.g. `robot robot1` (an agent has 1 hand by default)")
+        at_owner: dict[str, Thing] = {}
+        for t in s.things:
+            known = []
+            for a in t.for_agents:
+                agent = self.lookup(a, ("robot", "human"), ref_position(t, "for", a), "agent")
+                if agent is not None:
+                    known.append(agent)
+            if t.for_agents and handy and len(known) == len(t.for_agents) \
+                    and not any(a.hands > 0 for a in known):
+                self.r.error("no-agent-for-thing", f"no agent may handle {t.kind} `{t.name}`: "
+                             f"{_list(a.name for a in known)} {'has' if len(known) == 1 else 'have'}"
+                             " no hands", t.pos,
+                             hint=f"add an agent with hands to its `for` list, or give "
+                                  f"`{known[0].name}` `hands 1`")
+            for b in t.stored:
+                bench = self.lookup(b, ("bench",), ref_position(t, "stored", b), "bench")
+                if bench is not None and not bench.poses(t.pose_kind):
+                    self.r.error("no-poses-of-kind", f"{t.kind} `{t.name}` is stored on `{b}`, "
+                                 f"which has no {t.pose_kind.replace('pose', ' poses')}",
+                                 ref_position(t, "stored", b),
+                                 hint=f"give `{b}` `{t.pose_kind}s N`, or store the {t.kind} "
+                                      "elsewhere", related=[(f"bench `{b}`", bench.pos)])
+            if t.at is not None:
+                ok = self.pose_ref(t.at, want=(t.pose_kind,), what=f"{t.kind} `{t.name}`",
+                                   need_index=True)
+                if ok:
+                    name = t.at.pose_name
+                    if name in at_owner:
+                        other = at_owner[name]
+                        self.r.error("pose-taken", f"`{t.at}` holds `{other.name}` already: "
+                                     f"`{t.name}` cannot stand there too in the main scene",
+                                     t.at.pos, hint="place it at another pose",
+                                     related=[(f"`{other.name}` is placed here", other.at.pos)])
+                    else:
+                        at_owner[name] = t
+        self.at_owner = at_owner
+
+    def pose_ref(self, ref: PoseRef, want: tuple[str | None, ...], what: str,
+                 need_index: bool = False, subject: str | None = None) -> bool:
+        """A pose reference names a known bench, a pose kind it `want`s (None: the whole
+        bench) and an index the bench has."""
+        bench = self.lookup(ref.bench, ("bench",), ref.pos, "bench", subject=subject)
+        if bench is None:
+            return False
+        kinds = [k for k in want if k]
+        expected = " or ".join(_article(k.replace("pose", " pose")) for k in kinds)
+        if None in want:
+            expected = "a bench" + (f" or {expected}" if expected else "")
+        examples = " or ".join([f"`{ref.bench}`"] * (None in want)
+                               + [f"`{ref.bench}.{k}1`" for k in kinds])
+        if ref.kind is None and (need_index or None not in want):
+            self.r.error("wrong-pose-kind", f"{what} needs {expected} of `{ref.bench}`, not the "
+                         "whole bench", ref.pos, hint=f"write {examples}", subject=subject)
+            return False
+        if ref.kind is None:
+            return True
+        if ref.kind not in want:
+            self.r.error("wrong-pose-kind", f"{what} needs {expected}, not "
+                         f"{_article(ref.kind.replace('pose', ' pose'))} (`{ref}`)", ref.pos,
+                         hint=f"write {examples}", subject=subject)
+            return False
+        count = len(bench.poses(ref.kind))
+        if not 1 <= (ref.index or 0) <= count:
+            words = ref.kind.replace("pose", " pose")
+            has = f"has {_plural(count, words)}" if count else f"has no {words}s"
+            fix = (f"use `{ref.bench}.{ref.kind}1`" + (f"..`{ref.kind}{count}`" if count > 1 else "")
+                   + f", or give the bench `{ref.kind}s {ref.index}`" if count else
+                   f"give `{ref.bench}` `{ref.kind}s {max(ref.index or 1, 1)}`")
+            self.r.error("pose-out-of-range", f"`{ref}` is out of range: `{ref.bench}` {has}",
+                         ref.pos, hint=fix, subject=subject,
+                         related=[(f"bench `{ref.bench}`", bench.pos)])
+            return False
+        return True
+
+    def capacity(self) -> None:
+        """The main scene must fit: things on distinct poses of their benches, agents on
+        distinct agent poses of their `starts` benches."""
+        s = self.s
+        benches = s.bench
+        # things that need a pose of their own in the main scene
+        needing = [t for t in s.things
+                   if not (t.kind == "item" and t.name in self.fetched and t.at is None)
+                   and (t.stored or t.at is not None)]
+        taken = {t.at.pose_name for t in needing if t.at is not None and t.at.bench in benches}
+        loose = {t.name: [p for b in t.stored if b in benches for p in benches[b].poses(t.pose_kind)]
+                 for t in needing if t.at is None}
+        reported = False
+        # the plain case first: things stored on one bench only, with a message about it
+        by_bench: dict[tuple[str, str], list[Thing]] = defaultdict(list)
+        for t in needing:
+            if t.at is not None and t.at.bench in benches:
+                by_bench[(t.at.bench, t.pose_kind)].append(t)
+            elif t.at is None and len(set(t.stored)) == 1 and t.stored[0] in benches:
+                by_bench[(t.stored[0], t.pose_kind)].append(t)
+        for (b, kind), things in by_bench.items():
+            count = len(benches[b].poses(kind))
+            if count and len(things) > count:
+                reported = True
+                kind_words = kind.replace("pose", " poses")
+                self.r.error("over-capacity", f"bench `{b}` has {count} {kind_words if count != 1 else kind.replace('pose', ' pose')}, "
+                             f"but {len(things)} {things[0].kind}s must stand on it: "
+                             f"{_list(t.name for t in things)}", benches[b].pos,
+                             hint=f"give `{b}` `{kind}s {len(things)}`, or store some of them "
+                                  "on another bench",
+                             related=[(f"`{t.name}` is stored here", t.pos) for t in things[:3]])
+        if not reported:
+            homeless = _match({k: v for k, v in loose.items() if v}, taken)
+            if homeless:
+                names = [t.name for t in needing if t.name in homeless]
+                where = sorted({b for t in needing if t.name in homeless for b in t.stored})
+                first = s.thing[names[0]]
+                self.r.error("over-capacity", f"the things stored on {_list(where)} do not fit on "
+                             f"their free poses: no place is left for {_list(names)}", first.pos,
+                             hint="add item or tool poses to those benches, or store the things "
+                                  "on more benches")
+        # agents
+        if s.agents:
+            allowed = {}
+            for a in s.agents:
+                if a.starts:
+                    allowed[a.name] = [p for b in a.starts if b in benches
+                                       for p in benches[b].agentpose_names]
+                else:
+                    allowed[a.name] = list(s.agentpose_names)
+            for a in s.agents:
+                if a.starts and not allowed[a.name] and all(b in benches for b in a.starts):
+                    self.r.error("over-capacity", f"agent `{a.name}` starts at {_list(a.starts)}, "
+                                 "which have no agent poses", a.pos,
+                                 hint="give those benches `agentposes N`, or widen `starts`")
+            stuck = _match({k: v for k, v in allowed.items() if v})
+            if stuck:
+                names = [a.name for a in s.agents if a.name in stuck]
+                total = len(s.agentpose_names)
+                self.r.error("over-capacity", f"the agents cannot stand on distinct agent poses "
+                             f"(the site has {_plural(total, 'agent pose')}): no place is left for "
+                             f"{_list(names)}", s.agent[names[0]].pos,
+                             hint="add agent poses to the benches, or widen the agents' `starts`")
+        # a bench nobody can reach
+        for b in s.benches:
+            if b.agentposes:
+                continue
+            users = [t.name for t in s.things
+                     if b.name in t.stored or (t.at is not None and t.at.bench == b.name)]
+            if users:
+                self.r.warning("unreachable", f"bench `{b.name}` has no agent poses, so nobody can "
+                               f"reach {_list(users)} on it", b.pos,
+                               hint=f"give `{b.name}` `agentposes 1`")
+
+    # -- the process -----------------------------------------------------------------------
+    def steps(self) -> nx.DiGraph | None:
+        s = self.s
+        keys = {st.key for st in s.steps}
+        steps_of: dict[str, list[str]] = defaultdict(list)
+        for st in s.steps:
+            if st.name not in steps_of[st.item]:
+                steps_of[st.item].append(st.name)
+        graph = nx.DiGraph()
+        graph.add_nodes_from(keys)
+        for st in s.steps:
+            subject = str(st)
+            self.lookup(st.item, ("item",), ref_position(st, "item", st.item), "item",
+                        subject=subject)
+            self.step_action(st)
+            for parent in st.parents:
+                if parent.key in keys:
+                    graph.add_edge(parent.key, st.key)
+                    continue
+                if parent.item not in steps_of and self.declared.get(parent.item, ("",))[0] != "item":
+                    self.lookup(parent.item, ("item",), parent.pos, "item", subject=subject)
+                    continue
+                names = steps_of.get(parent.item, [])
+                guess = did_you_mean(parent.step, names)
+                meant = f"; did you mean `{parent.item}.{guess}`?" if guess else ""
+                has = f"has the steps {_list(names)}" if names else "has no steps"
+                self.r.error("unknown-name", f"unknown step `{parent}`{meant}", parent.pos,
+                             hint=f"`{parent.item}` {has}", subject=subject)
+        cyclic = False
+        for component in nx.strongly_connected_components(graph):
+            first = next(iter(component))
+            if len(component) == 1 and not graph.has_edge(first, first):
+                continue
+            cyclic = True
+            sub = graph.subgraph(component)
+            cycle = nx.find_cycle(sub, source=min(component))
+            path = [cycle[0][0]] + [v for _, v in cycle]
+            text = " -> ".join(f"{i}.{n}" for i, n in path)
+            closing = s.step[cycle[-1][1]]  # the step whose parent closes the loop
+            parent_key = cycle[-1][0]
+            ref = next((p for p in closing.parents if p.key == parent_key), None)
+            pos = ref.pos if ref is not None else closing.pos
+            implicit = "" if closing.explicit_after else (" (a step without `after` follows the "
+                                                           "previous step of its item)")
+            self.r.error("cycle", f"a step depends on itself: {text}{implicit}", pos,
+                         hint="remove one of these `after` references",
+                         related=[(f"`{i}.{n}`", s.step[(i, n)].pos) for i, n in path[:-1]])
+        return None if cyclic else graph
+
+    def step_action(self, st: ProcessStep) -> None:
+        subject = str(st)
+        kind = self.kinds.get(st.action)
+        pos = ref_position(st, "action", st.action)
+        if kind is not None and self.family(st) is None:
+            return  # the `action` line is wrong, and already reported
+        if kind is None:
+            guess = did_you_mean(st.action, self.kinds)
+            meant = f"; did you mean `{guess}`?" if guess else ""
+            hint = (f"add `action {st.action} from manipulate duration 1`, or install the plugin "
+                    "that provides it (`gisdsl plugins` lists them)")
+            clause = min(CLAUSES, key=lambda c: OSA.distance(st.name, c))
+            if OSA.distance(st.name, clause) <= 2 and len(st.name) >= 2 and st.name not in CLAUSES:
+                hint = (f"`{st.name}` looks like a misspelt `{clause}`: a word that is not a "
+                        f"clause starts a new step `{st.name}` whose action is `{st.action}`")
+            self.r.error("undefined-action", f"action `{st.action}` is not defined: no installed "
+                         f"plugin provides it and no `action` line derives it{meant}", pos,
+                         hint=hint, subject=subject)
+            return
+        family = kind.family
+        allowed = {"connect": ("at",), "fetch": ("by", "at"), "discard": ("at",),
+                   "manipulate": ("with", "by", "at"), "collaborate": ("with", "by", "at")}[family]
+        present = {"with": st.with_, "by": st.by, "at": st.at}
+        for clause, values in present.items():
+            if values and clause not in allowed:
+                where = {"with": f"with {', '.join(st.with_)}", "by": f"by {', '.join(st.by)}",
+                         "at": "at"}[clause]
+                pos = ref_position(st, clause, values[0]) if clause != "at" else st.at[0].pos
+                why = {"connect": "connect takes only `at BENCH.itemposeK` (any agent that may "
+                                  "handle the item does it)",
+                       "discard": "discard takes only `at BENCH[.agentposeK]`",
+                       "fetch": "fetch takes `by AGENT` and `at BENCH[.agentposeK]`"}[family]
+                self.r.error("clause-not-allowed", f"`{where}` does not fit `{st.action}` "
+                             f"(a {family} step)", pos, hint=f"remove it: {why}", subject=subject)
+        agents = [self.lookup(a, ("robot", "human"), ref_position(st, "by", a), "agent",
+                              subject=subject) for a in st.by] if "by" in allowed else []
+        tools = [self.lookup(t, ("tool",), ref_position(st, "with", t), "tool", subject=subject,
+                             allow_nothing=True) for t in st.with_] if "with" in allowed else []
+        item = self.s.thing.get(st.item)
+
+        if family == "connect":
+            if not st.at:
+                self.r.error("clause-missing", f"the connect step {{subject}} needs "
+                             "`at BENCH.itemposeK`: where the item joins the assembly", st.pos,
+                             hint="write e.g. `step1 connect at workbench1.itempose1`",
+                             subject=subject)
+            elif len(st.at) > 1:
+                self.r.error("clause-count", "a connect step joins its item at one item pose, "
+                             f"not {len(st.at)}", st.at[1].pos, hint="keep one `at` pose",
+                             subject=subject)
+            else:
+                self.pose_ref(st.at[0], ("itempose",), "a connect step", need_index=True,
+                              subject=subject)
+            return
+        if family in ("fetch", "discard", "manipulate"):
+            if len(st.at) > 1:
+                self.r.error("clause-count", f"a {family} step happens at one bench or agent "
+                             f"pose, not {len(st.at)}", st.at[1].pos,
+                             hint="keep one `at`; `at BENCH` already means every agent pose of it",
+                             subject=subject)
+            for ref in st.at[:1]:
+                self.pose_ref(ref, (None, "agentpose"), f"a {family} step", subject=subject)
+        if family == "fetch":
+            for a in agents:
+                if a is not None and item is not None and self.known_for(item) \
+                        and a.name not in item.for_agents:
+                    self.r.error("agent-may-not-handle", f"`{a.name}` may not handle item "
+                                 f"`{item.name}`, which the fetch step {{subject}} puts in its hand",
+                                 ref_position(st, "by", a.name), subject=subject,
+                                 hint=f"add `{a.name}` to the item's `for` list, or pick another "
+                                      "agent", related=[(f"item `{item.name}`", item.pos)])
+        if family == "manipulate":
+            for a in agents:
+                for t in tools:
+                    if isinstance(t, Thing) and a is not None and self.known_for(t) \
+                            and a.name not in t.for_agents:
+                        self.r.error("agent-may-not-handle", f"`{a.name}` may not handle tool "
+                                     f"`{t.name}` (it is for {_list(t.for_agents)})",
+                                     ref_position(st, "by", a.name), subject=subject,
+                                     hint=f"add `{a.name}` to the `for` list of `{t.name}`, or "
+                                          f"let {_list(t.for_agents)} do the step",
+                                     related=[(f"tool `{t.name}`", t.pos)])
+        if family == "collaborate":
+            self.collaboration(st, agents, tools)
+
+    def collaboration(self, st: ProcessStep, agents: list, tools: list) -> None:
+        subject = str(st)
+        for clause, values, rule in (("with", st.with_, "`with T1, T2` (a tool or `nothing` each)"),
+                                     ("at", st.at, "`at P1, P2` (a bench or agent pose each)")):
+            if len(values) != 2:
+                pos = st.pos if not values else (ref_position(st, clause, values[0])
+                                                 if clause == "with" else values[0].pos)
+                code = "clause-missing" if not values else "clause-count"
+                self.r.error(code, f"a collaboration needs two of each: `{clause}` has "
+                             f"{len(values)}", pos, hint=f"write {rule}", subject=subject)
+        if st.by and len(st.by) != 2:
+            self.r.error("clause-count", f"a collaboration is done by two agents: `by` has "
+                         f"{len(st.by)}", ref_position(st, "by", st.by[0]),
+                         hint="write `by A1, A2`, or leave `by` out for every pair that may",
+                         subject=subject)
+        if len(st.by) == 2 and st.by[0] == st.by[1]:
+            self.r.error("same-agent-twice", f"a collaboration needs two different agents: "
+                         f"`{st.by[0]}` is named twice", ref_position(st, "by", st.by[0]),
+                         hint="name two different agents in `by`", subject=subject)
+        if len(st.with_) == 2 and st.with_[0] == st.with_[1] != NOTHING:
+            self.r.error("same-tool-twice", f"both agents cannot hold the same tool "
+                         f"`{st.with_[0]}`", ref_position(st, "with", st.with_[0]),
+                         hint="give each agent its own tool, or `nothing`", subject=subject)
+        for ref in st.at[:2]:
+            self.pose_ref(ref, (None, "agentpose"), "a collaboration", subject=subject)
+        if len(st.at) == 2:
+            a, b = st.at
+            same = a.pose_name is not None and a.pose_name == b.pose_name
+            bench = self.s.bench.get(a.bench)
+            lonely = (a.kind is None and b.kind is None and a.bench == b.bench and bench is not None
+                      and bench.agentposes < 2)
+            if same or lonely:
+                self.r.error("same-pose-twice", "the two agents of a collaboration cannot stand on "
+                             f"one agent pose (`{a}` and `{b}`)", b.pos,
+                             hint="name two different agent poses, or a bench with two",
+                             subject=subject)
+        for i, (a, t) in enumerate(zip(agents, tools)):
+            if isinstance(t, Thing) and a is not None and self.known_for(t) \
+                    and a.name not in t.for_agents:
+                self.r.error("agent-may-not-handle", f"`{a.name}` may not handle tool `{t.name}` "
+                             f"(it is for {_list(t.for_agents)})",
+                             ref_position(st, "by", a.name), subject=subject,
+                             hint="swap the tools, or change the tool's `for` list")
+
+    def durations(self) -> None:
+        valid = set(DEFAULT_DURATIONS) | set(self.kinds)
+        seen: dict[str, SourcePosition] = {}
+        for name, value, pos in self.s.durations:
+            if name in seen:
+                self.r.error("duplicate-name", f"the duration of `{name}` is given twice", pos,
+                             hint="keep one entry", related=[("the first one", seen[name])])
+            seen.setdefault(name, pos)
+            if name not in valid:
+                guess = did_you_mean(name, valid)
+                meant = f"; did you mean `{guess}`?" if guess else ""
+                self.r.error("unknown-name", f"unknown action `{name}` in `durations`{meant}", pos,
+                             hint=f"durations name the generic actions ({', '.join(DEFAULT_DURATIONS)})"
+                                  " or an action kind")
+            if value <= 0:
+                self.r.error("bad-duration", f"`{name}` lasts {value:g}: a duration must be "
+                             "positive", pos, hint=f"write e.g. `{name} 1`")
+        t = self.s.travel
+        if t is not None and (t.within_room <= 0 or t.between_rooms <= 0):
+            self.r.error("bad-duration", "travel times must be positive", t.pos,
+                         hint="write e.g. `travel { within room 5  between rooms 15 }`")
+
+    # -- warnings: models no planner can solve ------------------------------------------------
+    def lifecycle(self, graph: nx.DiGraph) -> None:
+        s = self.s
+        steps_by_item: dict[str, list[ProcessStep]] = defaultdict(list)
+        for st in s.steps:
+            steps_by_item[st.item].append(st)
+
+        for t in s.things:
+            fetched = t.kind == "item" and t.name in self.fetched
+            if not fetched and not t.stored and t.at is None:
+                self.r.warning("thing-nowhere", f"{t.kind} `{t.name}` has nowhere to be: no "
+                               "`stored`, no `at`" + (", and no step fetches it"
+                                                       if t.kind == "item" else ""), t.pos,
+                               hint=f"add `stored BENCH` (or `at BENCH.{t.pose_kind}K`)"
+                                    + (", or a fetch step" if t.kind == "item" else ""))
+            if fetched and (t.stored or t.at is not None):
+                fetch = next(st for st in steps_by_item[t.name] if self.family(st) == "fetch")
+                self.r.warning("fetch-but-placed", f"item `{t.name}` is fetched by `{fetch}` but "
+                               "also has `stored`/`at`: it would be in the scene before it is "
+                               "fetched", fetch.pos,
+                               hint="remove `stored`/`at` from the item, or the fetch step",
+                               related=[(f"item `{t.name}`", t.pos)])
+
+        for st in s.steps:
+            family = self.family(st)
+            if family is None:
+                continue
+            item = s.thing.get(st.item)
+            if item is None or item.kind != "item":
+                continue
+            ancestors = [s.step[k] for k in nx.ancestors(graph, st.key)]
+            own = [a for a in ancestors if a.item == st.item]
+            fams = {a.key: self.family(a) for a in own}
+            connects = [a for a in own if fams[a.key] == "connect"]
+            fetches = [a for a in own if fams[a.key] == "fetch"]
+            discards = [a for a in own if fams[a.key] == "discard"]
+            subject = str(st)
+
+            if family == "connect" and connects:
+                self.r.warning("reconnect", f"{{subject}} connects `{st.item}` again: "
+                               f"`{connects[0]}` already connected it, and a connected item "
+                               "cannot be grasped any more", st.pos, subject=subject,
+                               hint="remove one of the connect steps, or make it a manipulate step",
+                               related=[(f"`{connects[0]}`", connects[0].pos)])
+            if family == "discard" and connects:
+                self.r.warning("connected-item", f"{{subject}} discards `{st.item}`, but "
+                               f"`{connects[0]}` connected it: it cannot be grasped any more",
+                               st.pos, subject=subject, hint="discard it before connecting it",
+                               related=[(f"`{connects[0]}`", connects[0].pos)])
+            if discards and not any(nx.has_path(graph, d.key, f.key) for d in discards
+                                    for f in fetches):
+                self.r.warning("after-discard", f"{{subject}} works on `{st.item}` after "
+                               f"`{discards[0]}` discarded it", st.pos, subject=subject,
+                               hint="fetch the item again first, or drop the discard step",
+                               related=[(f"`{discards[0]}`", discards[0].pos)])
+            if item.name in self.fetched and family != "fetch" and not fetches \
+                    and not item.stored and item.at is None:
+                self.r.warning("before-fetch", f"{{subject}} may run before `{st.item}` is fetched: "
+                               "no fetch step of the item comes before it", st.pos, subject=subject,
+                               hint="add the fetch step to its `after` list")
+            if item.fixed and family in ("connect", "discard") and not fetches:
+                self.r.warning("fixed-thing", f"item `{st.item}` is `fixed`: nobody can grasp it "
+                               f"for {{subject}}", st.pos, subject=subject,
+                               hint="remove `fixed` from the item, or this step",
+                               related=[(f"item `{st.item}`", item.pos)])
+            if family in ("manipulate", "collaborate"):
+                for t in st.with_:
+                    tool = s.thing.get(t)
+                    if tool is not None and tool.kind == "tool" and tool.fixed:
+                        self.r.warning("fixed-thing", f"tool `{t}` is `fixed`: nobody can pick it "
+                                       f"up for {{subject}}", ref_position(st, "with", t),
+                                       subject=subject, hint="remove `fixed` from the tool")
+                if st.at:
+                    self.item_there(st, item, connects)
+            for ref in st.at:
+                bench = s.bench.get(ref.bench)
+                if bench is not None and bench.agentposes == 0:
+                    self.r.warning("unreachable", f"{{subject}} happens at `{ref.bench}`, which has "
+                                   "no agent poses: nobody can stand there", ref.pos,
+                                   subject=subject, hint=f"give `{ref.bench}` `agentposes 1`")
+            self.able_agents(st, family, item)
+
+    def item_there(self, st: ProcessStep, item: Thing, connects: list[ProcessStep]) -> None:
+        """A manipulation works on an item at a thing pose of the bench it happens at."""
+        s = self.s
+        bench_name = st.at[0].bench
+        bench = s.bench.get(bench_name)
+        if bench is None:
+            return
+        subject = str(st)
+        targets = {c.at[0].bench for c in connects if c.at}
+        if targets:
+            if bench_name not in targets:
+                where = ", ".join(f"`{b}`" for b in sorted(targets))
+                self.r.warning("item-not-there", f"{{subject}} works on `{item.name}` at "
+                               f"`{bench_name}`, but `{connects[0]}` connected it at {where}",
+                               st.at[0].pos, subject=subject,
+                               hint=f"do the step at {where}",
+                               related=[(f"`{connects[0]}`", connects[0].pos)])
+            return
+        if item.fixed:
+            places = {item.at.bench} if item.at is not None else set(item.stored)
+        else:
+            places = set(item.stored) | ({item.at.bench} if item.at is not None else set())
+            places |= {b.name for b in s.benches if b.kind == "workbench"}
+        places = {p for p in places if p in s.bench and s.bench[p].itemposes > 0}
+        if bench_name not in places:
+            self.r.warning("item-not-there", f"{{subject}} works on `{item.name}` at "
+                           f"`{bench_name}`, where the item can never lie", st.at[0].pos,
+                           subject=subject,
+                           hint="do it at a workbench with item poses, at a bench the item is "
+                                "stored on, or after connecting it there")
+
+    def able_agents(self, st: ProcessStep, family: str, item: Thing) -> None:
+        """Someone must be able to do the step: an agent with a hand that may hold what the
+        step needs held."""
+        s = self.s
+        subject = str(st)
+        pool = [s.agent[a] for a in st.by if a in s.agent] if st.by else list(s.agents)
+        if st.by and len(pool) != len(st.by):
+            return  # an unknown agent is already an error
+        if not pool:
+            return
+
+        def may(agent: Agent, thing: str) -> bool:
+            if thing == NOTHING:
+                return True
+            t = s.thing.get(thing)
+            return t is None or not t.for_agents or agent.name in t.for_agents
+
+        held = {"connect": [item.name], "fetch": [item.name], "discard": [item.name]}.get(family)
+        if st.by:
+            # who may hold what is an error of its own (agent-may-not-handle); here: hands
+            if family == "collaborate" and len(set(st.by)) < 2:
+                return
+            able = [a for a in pool if a.hands > 0]
+        elif family == "manipulate":
+            able = [a for a in pool if a.hands > 0 and may(a, item.name)
+                    and any(may(a, t) for t in (st.with_ or (NOTHING,)))]
+        elif family == "collaborate":
+            able = [a for a in pool if a.hands > 0]
+        else:
+            able = [a for a in pool if a.hands > 0 and all(may(a, t) for t in held)]
+        needed = 2 if family == "collaborate" else 1
+        if len({a.name for a in able}) >= needed:
+            return
+        handless = [a.name for a in pool if a.hands == 0]
+        if handless and len(handless) == len(pool):
+            what = ("hold " + _list(t for t in st.with_ if t != NOTHING)
+                    if family in ("manipulate", "collaborate") and any(t != NOTHING for t in st.with_)
+                    else f"hold `{item.name}`" if held else "use a hand")
+            why = f"{_list(handless)} {'has' if len(handless) == 1 else 'have'} no hands to {what}"
+        elif family == "collaborate":
+            why = "a collaboration needs two agents with hands"
+        else:
+            why = "no agent with hands may handle what it must hold"
+        self.r.warning("no-able-agent", f"no agent can do {{subject}}: {why}",
+                       ref_position(st, "by", st.by[0]) if st.by else st.pos, subject=subject,
+                       hint="give the agent `hands 1`, or let another agent do the step")
+
+
+def _plural_word(word: str) -> str:
+    return word + ("es" if word.endswith(("ch", "s", "sh", "x")) else "s")
+
+
+def _article(word: str) -> str:
+    return ("an " if word[:1] in "aeiou" else "a ") + word
+
+
+__all__ = ["check", "load", "load_text", "action_kinds_for", "ref_position", "ERROR_CODES",
+           "WARNING_CODES"]
