@@ -808,30 +808,31 @@ class _Checker:
             subject = str(st)
 
             if family == "connect" and connects:
-                self.r.warning("reconnect", f"{{subject}} connects `{st.item}` again: "
-                               f"`{connects[0]}` already connected it, and a connected item "
-                               "cannot be grasped any more", st.pos, subject=subject,
+                self.r.warning("reconnect", f"a second connect of the same item in {{subject}}: "
+                               f"its step `{connects[0].name}` already connected it, and a "
+                               "connected item cannot be grasped any more", st.pos, subject=subject,
                                hint="remove one of the connect steps, or make it a manipulate step",
                                related=[(f"`{connects[0]}`", connects[0].pos)])
             if family == "discard" and connects:
-                self.r.warning("connected-item", f"{{subject}} discards `{st.item}`, but "
-                               f"`{connects[0]}` connected it: it cannot be grasped any more",
+                self.r.warning("connected-item", f"a discard of a connected item in {{subject}}: its "
+                               f"step `{connects[0].name}` connected it, so it cannot be grasped "
+                               "any more",
                                st.pos, subject=subject, hint="discard it before connecting it",
                                related=[(f"`{connects[0]}`", connects[0].pos)])
             if discards and not any(nx.has_path(graph, d.key, f.key) for d in discards
                                     for f in fetches):
-                self.r.warning("after-discard", f"{{subject}} works on `{st.item}` after "
-                               f"`{discards[0]}` discarded it", st.pos, subject=subject,
+                self.r.warning("after-discard", f"work on a discarded item in {{subject}}: its step "
+                               f"`{discards[0].name}` discarded it before", st.pos, subject=subject,
                                hint="fetch the item again first, or drop the discard step",
                                related=[(f"`{discards[0]}`", discards[0].pos)])
             if item.name in self.fetched and family != "fetch" and not fetches \
                     and not item.stored and item.at is None:
-                self.r.warning("before-fetch", f"{{subject}} may run before `{st.item}` is fetched: "
-                               "no fetch step of the item comes before it", st.pos, subject=subject,
+                self.r.warning("before-fetch", "the item of {subject} may not be there yet: no "
+                               "fetch step of the item comes before it", st.pos, subject=subject,
                                hint="add the fetch step to its `after` list")
             if item.fixed and family in ("connect", "discard") and not fetches:
-                self.r.warning("fixed-thing", f"item `{st.item}` is `fixed`: nobody can grasp it "
-                               f"for {{subject}}", st.pos, subject=subject,
+                self.r.warning("fixed-thing", "the item of {subject} is `fixed`: nobody can "
+                               "grasp it", st.pos, subject=subject,
                                hint="remove `fixed` from the item, or this step",
                                related=[(f"item `{st.item}`", item.pos)])
             if family in ("manipulate", "collaborate"):
@@ -863,8 +864,8 @@ class _Checker:
         if targets:
             if bench_name not in targets:
                 where = ", ".join(f"`{b}`" for b in sorted(targets))
-                self.r.warning("item-not-there", f"{{subject}} works on `{item.name}` at "
-                               f"`{bench_name}`, but `{connects[0]}` connected it at {where}",
+                self.r.warning("item-not-there", f"the item of {{subject}} is not at `{bench_name}`: "
+                               f"its step `{connects[0].name}` connected it at {where}",
                                st.at[0].pos, subject=subject,
                                hint=f"do the step at {where}",
                                related=[(f"`{connects[0]}`", connects[0].pos)])
@@ -876,8 +877,8 @@ class _Checker:
             places |= {b.name for b in s.benches if b.kind == "workbench"}
         places = {p for p in places if p in s.bench and s.bench[p].itemposes > 0}
         if bench_name not in places:
-            self.r.warning("item-not-there", f"{{subject}} works on `{item.name}` at "
-                           f"`{bench_name}`, where the item can never lie", st.at[0].pos,
+            self.r.warning("item-not-there", f"the item of {{subject}} can never lie at "
+                           f"`{bench_name}`", st.at[0].pos,
                            subject=subject,
                            hint="do it at a workbench with item poses, at a bench the item is "
                                 "stored on, or after connecting it there")
