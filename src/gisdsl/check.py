@@ -137,12 +137,12 @@ def check(scenario: Scenario, kinds: Mapping[str, ActionKind], strict: bool = Fa
     report = _Report()
     _Checker(scenario, dict(kinds), report).run()
     errors, warnings = report.split()
-    warnings += list(_extra)
     if strict and warnings:
         errors += [attrs.evolve(w, severity="error",
                                 hint=(w.hint + " " if w.hint else "") + "(an error with --strict)")
                    for w in warnings]
         warnings = []
+    warnings += list(_extra)  # problems of the installed plugins, not of the file
     if errors:
         exc = GisError(errors + warnings)
         text = read_source(scenario.uri) if Path(scenario.uri).is_file() else None

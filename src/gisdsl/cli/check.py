@@ -1,0 +1,133 @@
+"""`gisdsl check FILE`: parse and check a site, print its diagnostics and a one-screen summary."""
+
+from __future__ import annotations
+
+import sys
+from collections import Counter
+from typing import Mapping
+
+import click
+from rich.table import Table
+
+from gisdsl.cli.output import EXIT_BAD_INPUT, console, guarded, json_option, print_diagnostics, print_json
+from gisdsl.diagnostics import GisError
+from gisdsl.model import ActionKind, Scenario
+
+MAX_LISTED = 8  # start steps shown before "and N more", to keep the summary on one screen
+
+
+def summary(scenario: Scenario, kinds: Mapping[str, ActionKind]) -> dict:
+    """The counts a reader checks first: who, where, what, how many steps, where they start."""
+    used = Counter(st.action for st in scenario.steps)
+    benches = Counter(b.kind for b in scenario.benches)
+    return {
+        "name": scenario.name,
+        "title": scenario.title,
+        "agents": {"robots": sum(a.kind == "robot" for a in scenario.agents),
+                   "humans": sum(a.kind == "human" for a in scenario.agents),
+                   "total": len(scenario.agents)},
+        "rooms": len(scenario.rooms),
+        "benches": {"itemsbench": benches["itemsbench"], "toolbench": benches["toolbench"],
+                    "workbench": benches["workbench"], "total": len(scenario.benches)},
+        "agentposes": sum(b.agentposes for b in scenario.benches),
+        "itemposes": sum(b.itemposes for b in scenario.benches),
+        "toolposes": sum(b.toolposes for b in scenario.benches),
+        "hands": sum(a.hands for a in scenario.agents),
+        "items": len(scenario.items),
+        "tools": len(scenario.tools),
+        "steps": len(scenario.steps),
+        "action_kinds": {
+            name: {"family": kinds[name].family if name in kinds else None,
+                   "source": kinds[name].source if name in kinds else None,
+                   "steps": count}
+            for name, count in used.items()
+        },
+        "start_steps": [str(st) for st in scenario.start_steps],
+    }
+
+
+def _rows(info: dict) -> list[tuple[str, str]]:
+    agents, benches = info["agents"], info["benches"]
+    kinds = ", ".join(f"{name} ({k['family'] or '?'}, {k['steps']})"
+                      for name, k in info["action_kinds"].items()) or "-"
+    starts = info["start_steps"]
+    shown = ", ".join(starts[:MAX_LISTED]) + (f" and {len(starts) - MAX_LISTED} more"
+                                              if len(starts) > MAX_LISTED else "")
+    bench_kinds = ", ".join(f"{benches[k]} {k}" for k in ("itemsbench", "toolbench", "workbench")
+                            if benches[k])
+    return [
+        ("scenario", f"{info['name']}" + (f" - {info['title']}" if info["title"] else "")),
+        ("agents", f"{agents['total']} ({_n(agents['robots'], 'robot')}, "
+                   f"{_n(agents['humans'], 'human')}), {_n(info['hands'], 'hand')}"),
+        ("rooms", str(info["rooms"])),
+        ("benches", f"{benches['total']}" + (f" ({bench_kinds})" if bench_kinds else "")),
+        ("poses", f"{_n(info['agentposes'], 'agent pose')}, {_n(info['itemposes'], 'item pose')}, "
+                  f"{_n(info['toolposes'], 'tool pose')}"),
+        ("things", f"{_n(info['items'], 'item')}, {_n(info['tools'], 'tool')}"),
+        ("process steps", str(info["steps"])),
+        ("action kinds", kinds),
+        ("start steps", f"{len(starts)}: {shown}" if starts else "0"),
+    ]
+
+
+def _n(count: int, word: str) -> str:
+    return f"{count} {word}" + ("s" if count != 1 else "")
+
+
+def print_summary(info: dict) -> None:
+    """A rich table on a terminal, plain `key: value` lines when piped."""
+    out = console()
+    rows = _rows(info)
+    if out.is_terminal:
+        table = Table(title=f"gisdsl check: {info['name']}", show_header=False)
+        table.add_column("what", style="bold")
+        table.add_column("value")
+        for key, value in rows:
+            table.add_row(key, value)
+        out.print(table)
+        return
+    width = max(len(k) for k, _ in rows)
+    for key, value in rows:
+        click.echo(f"{key.ljust(width)}  {value}")
+
+
+@click.command("check")
+@click.argument("file", type=click.Path(dir_okay=True))
+@click.option("--strict", is_flag=True, help="Treat warnings as errors (exit 2).")
+@json_option
+@guarded
+def check(file: str, strict: bool, as_json: bool) -> None:
+    """Parse and check FILE: every error at once, the warnings, and a summary of the site.
+
+    Exit code 0 when the site checks clean (warnings allowed unless --strict), 2 on errors.
+    """
+    from gisdsl.check import load
+    from gisdsl.parse import parse_file, read_source
+
+    try:
+        scenario, kinds, warnings = load(file, strict=strict)
+    except GisError as exc:
+        if not as_json:
+            raise  # `guarded` prints the located diagnostics and exits 2
+        info = None
+        try:  # a site that parses but does not check still gets its summary
+            parsed = parse_file(file)
+            from gisdsl.check import action_kinds_for
+
+            info = summary(parsed, action_kinds_for(parsed)[0])
+        except GisError:
+            pass
+        print_json({"ok": False, "scenario": info["name"] if info else None, "summary": info,
+                    "diagnostics": [d.as_json() for d in exc.diagnostics]})
+        sys.exit(EXIT_BAD_INPUT)
+    info = summary(scenario, kinds)
+    if as_json:
+        print_json({"ok": True, "scenario": scenario.name, "summary": info,
+                    "diagnostics": [d.as_json() for d in warnings]})
+        return
+    if warnings:
+        print_diagnostics(warnings, {scenario.uri: read_source(file)})
+    print_summary(info)
+
+
+COMMANDS = [check]
