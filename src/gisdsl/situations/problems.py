@@ -47,13 +47,17 @@ def situation_id(scene: int, done: Iterable[StepKey], final: Iterable[StepKey]) 
 
 @attrs.frozen
 class Situation:
-    """Scene `scene` with D = `done` and F = `final`; `nps` = |F \\ D|."""
+    """Scene `scene` with D = `done` and F = `final`; `n_ps` = |F \\ D|."""
 
     id: str
     scene: int
     done: frozenset = attrs.field(converter=frozenset)
     final: frozenset = attrs.field(converter=frozenset)
-    nps: int
+    n_ps: int
+
+    @property
+    def nps(self) -> int:
+        return self.n_ps
 
     @classmethod
     def of(cls, scene: int, pair: StepPair) -> "Situation":
@@ -67,13 +71,13 @@ class Situation:
         def listed(steps: frozenset) -> list[str]:
             keys = [k for k in order if k in steps] if order is not None else sorted(steps)
             return [_step_text(k) for k in keys]
-        return {"id": self.id, "scene": self.scene, "nps": self.nps, "done": listed(self.done),
+        return {"id": self.id, "scene": self.scene, "n_ps": self.n_ps, "done": listed(self.done),
                 "final": listed(self.final), "todo": listed(self.todo)}
 
 
 # ---- step-set pairs of a graph, lifted over what the problem has already done ---------------
 
-class Campaign:
+class SituationSet:
     """The situations of one graph: its pairs for each n_ps, times `scenes` scenes.
 
     The graph may be a problem file's, with steps done already and a goal that is not every
@@ -169,13 +173,13 @@ class Campaign:
 
 def situations(graph: nx.DiGraph, nps: Iterable[int], scenes: int, method: str = "exact") -> Iterator[Situation]:
     """Every situation of a graph for these n_ps and this many scenes."""
-    return iter(Campaign(graph, nps, scenes, method))
+    return iter(SituationSet(graph, nps, scenes, method))
 
 
 def sample_situations(graph: nx.DiGraph, nps: Iterable[int], scenes: int, k: int,
                       seed: int | str = 0, method: str = "exact") -> list[Situation]:
     """k situations drawn uniformly, without replacement, over all scene x pair combinations."""
-    return Campaign(graph, nps, scenes, method).sample(k, seed)
+    return SituationSet(graph, nps, scenes, method).sample(k, seed)
 
 
 # ---- problem files ---------------------------------------------------------------------
@@ -200,13 +204,13 @@ def situation_problem(scenario: Scenario, kinds: Mapping[str, ActionKind], situa
 @attrs.frozen
 class Written:
     directory: Path
-    domain: Path
+    domain: Path | None
     problems: tuple[Path, ...]
     manifest_csv: Path
     manifest_json: Path
 
 
-MANIFEST_FIELDS = ("id", "scene", "nps", "problem", "done", "final", "todo")
+MANIFEST_FIELDS = ("id", "scene", "n_ps", "problem", "done", "final", "todo")
 
 
 def write_situations(scenario: Scenario, kinds: Mapping[str, ActionKind], situations: Iterable[Situation],
@@ -228,6 +232,12 @@ def write_situations(scenario: Scenario, kinds: Mapping[str, ActionKind], situat
         paths.append(path)
         rows.append({**situation.as_json(order), "problem": f"problems/{path.name}"})
 
+    scenes = {str(d.index): d.scene.as_json() for d in scene_set.draws}
+    return _write_manifest(directory, scenario.name, domain, rows, scenes, meta, paths)
+
+
+def _write_manifest(directory: Path, site: str, domain: Path | None, rows: list[dict], scenes: dict,
+                    meta: Mapping[str, object] | None, paths: list[Path]) -> Written:
     buffer = io.StringIO()
     writer = csv.DictWriter(buffer, fieldnames=MANIFEST_FIELDS, lineterminator="\n")
     writer.writeheader()
@@ -235,14 +245,106 @@ def write_situations(scenario: Scenario, kinds: Mapping[str, ActionKind], situat
         writer.writerow({k: " ".join(row[k]) if isinstance(row[k], list) else row[k] for k in MANIFEST_FIELDS})
     manifest_csv = directory / "manifest.csv"
     manifest_csv.write_text(buffer.getvalue(), encoding="utf-8")
-
     manifest = {
-        "site": scenario.name,
-        "domain": domain.name,
+        "site": site,
+        "domain": domain.name if domain else None,
         **dict(meta or {}),
-        "scenes": {str(d.index): d.scene.as_json() for d in scene_set.draws},
+        "scenes": scenes,
         "situations": [{k: row[k] for k in MANIFEST_FIELDS} for row in rows],
     }
     manifest_json = directory / "manifest.json"
     manifest_json.write_text(json.dumps(manifest, indent=1) + "\n", encoding="utf-8")
     return Written(directory, domain, tuple(paths), manifest_csv, manifest_json)
+
+
+# ---- situations of a hand-written problem file ----------------------------------------------
+
+def _compact(expr) -> str:
+    if isinstance(expr, list):
+        return "(" + " ".join(_compact(e) for e in expr) + ")"
+    return str(expr)
+
+
+def rewrite_problem(text: str, situation: Situation, graph: nx.DiGraph, uri: str = "<string>") -> str:
+    """A problem file with D done, D's frontier todo and F \\ D the goal; its own scene kept,
+    except that an item whose connect step is in D moves onto that step's target and stops
+    being moveable (the rules of `scenes`, as far as a problem file tells them)."""
+    from gisdsl.situations.graph import frontier, read_sexpr, topological_order
+
+    forms = read_sexpr(text, uri)
+    problem = next(f for f in forms if isinstance(f, list) and f[:1] == ["define"]
+                   and isinstance(f[1], list) and f[1][:1] == ["problem"])
+    order = topological_order(graph)
+    done_facts = [["process_step_done", *k] for k in order if k in situation.done]
+    todo_facts = [["process_step_todo", *k] for k in order if k in frontier(graph, situation.done)]
+    goal_facts = [["process_step_done", *k] for k in order if k in situation.todo]
+
+    parts = []
+    for part in problem[1:]:
+        if isinstance(part, list) and part[:1] == ["problem"]:
+            part = ["problem", f"{part[1]}_{situation.id.replace('-', '_')}" if len(part) > 1 else situation.id]
+        elif isinstance(part, list) and part[:1] == [":init"]:
+            facts = [f for f in part[1:] if not (isinstance(f, list) and f[:1] in (["process_step_done"],
+                                                                                  ["process_step_todo"]))]
+            facts = _connect_in_init(facts, situation.done)
+            part = [":init", *facts, *done_facts, *todo_facts]
+        elif isinstance(part, list) and part[:1] == [":goal"]:
+            part = [":goal", ["and", *goal_facts]]
+        parts.append(part)
+
+    lines = [f"; gisdsl: situation {situation.id} of {Path(uri).name}", "(define " + _compact(parts[0])]
+    for part in parts[1:]:
+        if isinstance(part, list) and part[:1] == [":init"]:
+            lines.append("  (:init")
+            lines += [f"    {_compact(f)}" for f in part[1:]]
+            lines.append("  )")
+        elif isinstance(part, list) and part[:1] == [":goal"]:
+            lines.append("  (:goal (and")
+            lines += [f"    {_compact(f)}" for f in part[1][1:]]
+            lines.append("  ))")
+        else:
+            lines.append(f"  {_compact(part)}")
+    lines.append(")")
+    return "\n".join(lines) + "\n"
+
+
+def _connect_in_init(facts: list, done: frozenset) -> list:
+    targets = {}
+    for f in facts:
+        if isinstance(f, list) and f[:1] == ["process_step_connect"] and len(f) >= 4 and (f[1], f[2]) in done:
+            targets[str(f[1])] = str(f[3])
+    if not targets:
+        return facts
+    kept, left = [], set()
+    for f in facts:
+        if isinstance(f, list) and len(f) == 3 and f[0] == "at" and f[1] in targets:
+            left.add(str(f[2]))
+            continue
+        if isinstance(f, list) and f[:1] == ["thing_moveable"] and len(f) == 2 and f[1] in targets:
+            continue
+        if isinstance(f, list) and f[:2] == ["at", "nothing"] and len(f) == 3 and f[2] in targets.values():
+            continue
+        kept.append(f)
+    occupied = {str(f[2]) for f in kept if isinstance(f, list) and len(f) == 3 and f[0] == "at"}
+    kept += [["at", "nothing", p] for p in sorted(left - set(targets.values())) if p not in occupied]
+    kept += [["at", item, target] for item, target in targets.items()]
+    return kept
+
+
+def write_problem_file_situations(path: Path, graph: nx.DiGraph, situations: Iterable[Situation],
+                                  directory: str | Path, meta: Mapping[str, object] | None = None) -> Written:
+    """The situations of a problem file: one rewritten copy per situation and the manifest;
+    the domain is the user's own and is not written."""
+    directory = Path(directory)
+    (directory / "problems").mkdir(parents=True, exist_ok=True)
+    text = path.read_text(encoding="utf-8")
+    from gisdsl.situations.graph import topological_order
+
+    order = topological_order(graph)
+    rows, paths = [], []
+    for situation in situations:
+        out = directory / "problems" / f"{situation.id}.pddl"
+        out.write_text(rewrite_problem(text, situation, graph, str(path)), encoding="utf-8")
+        paths.append(out)
+        rows.append({**situation.as_json(order), "problem": f"problems/{out.name}"})
+    return _write_manifest(directory, str(graph.graph.get("name") or path.stem), None, rows, {}, meta, paths)

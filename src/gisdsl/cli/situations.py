@@ -1,0 +1,241 @@
+"""`gisdsl situations`: how many situational problems a site has, and their files;
+`gisdsl graph`: the picture of its process.
+
+Both read a `.gis` site or a GPP problem file (`.pddl`), so that hand-written PDDL gets the
+same treatment.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import click
+
+from gisdsl.cli.output import console, fail, guarded, json_option, print_diagnostics, print_json
+
+
+def _int_list(value: str, what: str) -> tuple[int, ...]:
+    try:
+        out = tuple(int(v) for v in value.split(",") if v.strip())
+    except ValueError:
+        raise click.BadParameter(f"{what} is a comma-separated list of whole numbers, such as 4,6,8") from None
+    if not out or any(v < 1 for v in out):
+        raise click.BadParameter(f"{what} needs at least one number, each 1 or more")
+    return tuple(dict.fromkeys(out))
+
+
+def _is_pddl(path: str) -> bool:
+    return Path(path).suffix.lower() == ".pddl"
+
+
+def load_site(path: str, as_json: bool):
+    """(scenario, kinds) of a `.gis` file, with its warnings printed."""
+    try:
+        from gisdsl.check import load
+    except ModuleNotFoundError as exc:  # the semantic pass is not installed: parse only
+        if exc.name != "gisdsl.check":
+            raise
+        from gisdsl.hooks import action_kinds
+        from gisdsl.parse import parse_file
+
+        scenario = parse_file(path)
+        kinds = {**action_kinds(), **{a.name: a for a in scenario.actions}}
+        return scenario, kinds
+    scenario, kinds, warnings = load(path)
+    if warnings and not as_json:
+        print_diagnostics(warnings, {scenario.uri: Path(path).read_text(errors="replace")})
+    return scenario, kinds
+
+
+def load_graph(path: str, as_json: bool):
+    """(graph, scenario, kinds); scenario and kinds are None for a problem file."""
+    from gisdsl.situations.graph import process_graph, read_problem_graph
+
+    if not Path(path).is_file():
+        fail(f"no such file: {path}", as_json=as_json)
+    if _is_pddl(path):
+        return read_problem_graph(path), None, None
+    scenario, kinds = load_site(path, as_json)
+    return process_graph(scenario), scenario, kinds
+
+
+def _steps(keys, order) -> str:
+    return ", ".join(f"{k[0]}.{k[1]}" for k in order if k in keys) or "∅"
+
+
+@click.command("situations")
+@click.argument("file", type=click.Path(dir_okay=False))
+@click.option("--nps", "nps_text", default="4,6,8,10,12", show_default=True,
+              help="The numbers of steps to do (n_ps), comma-separated.")
+@click.option("--scenes", type=click.IntRange(min=1), default=250, show_default=True,
+              help="Random scenes per step-set pair.")
+@click.option("--seed", type=int, default=1, show_default=True, help="Seed of the scenes and of --sample.")
+@click.option("--method", type=click.Choice(["exact", "paper"]), default="exact", show_default=True,
+              help="exact: every pair of parent-closed sets; paper: the published algorithms as written.")
+@click.option("--sample", type=click.IntRange(min=1), default=None,
+              help="Only K situations, drawn uniformly from all scene x pair combinations.")
+@click.option("-o", "--output", "out_dir", type=click.Path(file_okay=False), default=None,
+              help="Write domain.pddl, problems/<id>.pddl and manifest.csv / manifest.json into DIR.")
+@click.option("--count-only", is_flag=True,
+              help="Only count the pairs (no scenes are drawn; --scenes multiplies the counts).")
+@click.option("--compare", is_flag=True,
+              help="List where the published method and the exact one differ.")
+@click.option("--time-scale", type=click.IntRange(min=1), default=None,
+              help="Multiply every duration by N in the written problems (as `gisdsl compile`).")
+@json_option
+@guarded
+def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sample: int | None,
+               out_dir: str | None, count_only: bool, compare: bool, time_scale: int | None,
+               as_json: bool) -> None:
+    """Count the situations of FILE (a .gis site or a GPP problem file) for each n_ps, and
+    with -o write one problem per situation plus the domain and a manifest."""
+    from rich.table import Table
+
+    from gisdsl.situations.graph import topological_order
+    from gisdsl.situations.problems import SituationSet, write_problem_file_situations, write_situations
+    from gisdsl.situations.scenes import draw_scenes
+    from gisdsl.situations.stepsets import compare_methods
+
+    nps = _int_list(nps_text, "--nps")
+    if count_only and out_dir:
+        fail("--count-only writes nothing", hint="leave out --count-only to write the problems with -o",
+             as_json=as_json)
+    started = time.perf_counter()
+    graph, scenario, kinds = load_graph(file, as_json)
+    order = topological_order(graph)
+
+    scene_set, scene_note = None, None
+    if scenario is None:
+        scene_count = 1
+        scene_note = "a problem file keeps its own scene: one scene per pair"
+    elif count_only:
+        scene_count = scenes
+    else:
+        scene_set = draw_scenes(scenario, scenes, seed, kinds)
+        scene_count = len(scene_set)
+        if scene_set.short:
+            scene_note = (f"the site has only {scene_count} distinct scenes; asked for {scenes}")
+    space = SituationSet(graph, nps, scene_count, method)
+    counts = space.pair_counts()
+    total = space.size
+    if sample and sample > total:
+        fail(f"--sample {sample} is more than the {total} situations", hint=f"use --sample {total} or less",
+             as_json=as_json)
+    elapsed = time.perf_counter() - started
+
+    comparisons = [compare_methods(space.free, n) for n in nps] if compare else []
+    written = None
+    if out_dir:
+        chosen = space.sample(sample, seed) if sample else list(space)
+        meta = {"method": method, "seed": seed, "nps": list(nps), "scenes_requested": scenes,
+                "scenes": scene_count, "sample": sample, "population": total}
+        if scenario is None:
+            written = write_problem_file_situations(Path(file), graph, chosen, out_dir, meta)
+        else:
+            written = write_situations(scenario, kinds, chosen, scene_set, out_dir, time_scale, meta)
+
+    if as_json:
+        print_json({
+            "ok": True, "file": file, "method": method, "seed": seed, "steps": graph.number_of_nodes(),
+            "scenes": scene_count, "scenes_requested": scenes,
+            "distinct_scenes": scene_set.distinct if scene_set else None,
+            "pairs": {str(n): c for n, c in counts.items()},
+            "problems": {str(n): c * scene_count for n, c in counts.items()},
+            "total": total, "sample": sample, "seconds": round(elapsed, 4),
+            "note": scene_note,
+            "written": None if written is None else {
+                "directory": str(written.directory), "problems": len(written.problems),
+                "manifest_csv": str(written.manifest_csv), "manifest_json": str(written.manifest_json)},
+            "compare": [{
+                "n_ps": c.nps, "paper": c.paper, "exact": c.exact, "common": c.common,
+                "unreachable": [{"done": [f"{k[0]}.{k[1]}" for k in order if k in p.done],
+                                 "final": [f"{k[0]}.{k[1]}" for k in order if k in p.final],
+                                 "lacking": {f"{v[0]}.{v[1]}": [f"{q[0]}.{q[1]}" for q in ps]
+                                             for v, ps in lacking.items()}}
+                                for p, lacking in c.unreachable],
+                "missed": [{"done": [f"{k[0]}.{k[1]}" for k in order if k in p.done],
+                            "final": [f"{k[0]}.{k[1]}" for k in order if k in p.final]} for p in c.missed],
+            } for c in comparisons],
+        })
+        return
+
+    out = console()
+    title = f"{graph.graph.get('name') or file}: {graph.number_of_nodes()} steps, method {method}"
+    table = Table(title=title)
+    table.add_column("n_ps", justify="right")
+    table.add_column("step-set pairs", justify="right")
+    table.add_column(f"problems (x {scene_count} scenes)", justify="right")
+    for n, c in counts.items():
+        table.add_row(str(n), f"{c:,}", f"{c * scene_count:,}")
+    table.add_row("total", f"{sum(counts.values()):,}", f"{total:,}", style="bold")
+    out.print(table)
+    if scene_note:
+        out.print(f"[yellow]note: {scene_note}[/yellow]")
+    if sample:
+        out.print(f"sample: {sample:,} of {total:,} situations, drawn uniformly (seed {seed})")
+    out.print(f"counted in {elapsed:.3f} s")
+    for c in comparisons:
+        out.print()
+        out.print(f"[bold]n_ps = {c.nps}[/bold]: paper {c.paper:,} pairs, exact {c.exact:,}, "
+                  f"{c.common:,} in both")
+        if c.unreachable:
+            out.print(f"  {len(c.unreachable):,} pairs of the published method hold a step without "
+                      "all its parents (no execution reaches them):")
+            for pair, lacking in c.unreachable[:10]:
+                why = "; ".join(f"{v[0]}.{v[1]} without {', '.join(f'{q[0]}.{q[1]}' for q in ps)}"
+                                for v, ps in lacking.items())
+                out.print(f"    D = {{{_steps(pair.done, order)}}}  F \\ D = {{{_steps(pair.todo, order)}}}")
+                out.print(f"      [red]{why}[/red]")
+            if len(c.unreachable) > 10:
+                out.print(f"    ... and {len(c.unreachable) - 10:,} more (--json lists them all)")
+        if c.missed:
+            out.print(f"  {len(c.missed):,} exact pairs the published method does not yield")
+        if not c.unreachable and not c.missed:
+            out.print("  [green]the two methods agree[/green]")
+    if written is not None:
+        out.print(f"wrote {len(written.problems):,} problems, {written.domain.name} and the manifest "
+                  f"into {written.directory}")
+
+
+@click.command("graph")
+@click.argument("file", type=click.Path(dir_okay=False))
+@click.option("-o", "--output", "out_file", type=click.Path(dir_okay=False), default=None,
+              help="Draw into FILE: .png, .svg or .pdf (matplotlib), or .dot (graphviz text).")
+@json_option
+@guarded
+def graph(file: str, out_file: str | None, as_json: bool) -> None:
+    """The dependency graph of the process steps of FILE (a .gis site or a GPP problem file):
+    listed by depth, or drawn left to right with -o."""
+    from gisdsl.situations.draw import draw_graph
+    from gisdsl.situations.graph import depths, topological_order
+
+    if out_file and Path(out_file).suffix.lower() not in (".png", ".svg", ".pdf", ".dot"):
+        fail(f"cannot draw into {out_file}", hint="name a .png, .svg, .pdf or .dot file", as_json=as_json)
+    g, _, _ = load_graph(file, as_json)
+    depth = depths(g)
+    order = topological_order(g)
+    if out_file:
+        draw_graph(g, out_file)
+    if as_json:
+        print_json({
+            "ok": True, "name": g.graph.get("name"), "output": out_file,
+            "steps": [{"item": v[0], "step": v[1], "action": g.nodes[v].get("action"), "depth": depth[v],
+                       "parents": [f"{p[0]}.{p[1]}" for p in g.predecessors(v)]} for v in order],
+            "edges": [[f"{u[0]}.{u[1]}", f"{v[0]}.{v[1]}"] for u, v in g.edges],
+            "start": [f"{k[0]}.{k[1]}" for k in order if k in g.graph.get("start", ())],
+            "finish": [f"{k[0]}.{k[1]}" for k in order if k in g.graph.get("finish", ())],
+            "done": [f"{k[0]}.{k[1]}" for k in order if k in g.graph.get("done", ())],
+        })
+        return
+    out = console()
+    out.print(f"[bold]{g.graph.get('name') or file}[/bold]: {g.number_of_nodes()} steps, "
+              f"{g.number_of_edges()} edges, depth {max(depth.values(), default=0) + 1}")
+    for d in range(max(depth.values(), default=-1) + 1):
+        layer = [v for v in order if depth[v] == d]
+        out.print(f"  {d}: " + ", ".join(f"{v[0]}.{v[1]}" for v in layer))
+    if out_file:
+        out.print(f"drew {out_file}")
+
+
+COMMANDS = [situations, graph]
