@@ -152,6 +152,11 @@ class Backend(abc.ABC):
         """Plan for the files; never hang past `timeout` plus a little grace. The plan is in
         the units of the files given (run_task scales it back and validates it)."""
 
+    @property
+    def whole_numbers(self) -> bool:
+        """Shorthand for `capabilities.whole_durations` (the campaign asks for it)."""
+        return bool(self.capabilities.whole_durations)
+
     def describe(self) -> dict:
         ok, reason = self.available()
         return {"name": self.name, "available": ok, "reason": reason,
@@ -303,7 +308,7 @@ def _collect(key: tuple) -> _Registry:
     found: dict[str, Backend] = {}
     source_of: dict[str, str] = {}
     problems: list[Diagnostic] = []
-    for impl in pm.hook.gisdsl_planner_backends.get_hookimpls()[::-1]:  # registration order
+    for impl in pm.hook.gisdsl_planner_backends.get_hookimpls():  # registration order
         source = "builtin" if impl.plugin_name in BUILTIN_PLUGINS else _plugin_source(pm, impl)
 
         def register(backend: Backend, _source: str = source) -> None:

@@ -76,7 +76,24 @@ def _kill_group(pgid: int, sig: int) -> bool:
 
 
 def _group_alive(pgid: int) -> bool:
-    return _kill_group(pgid, 0)
+    """Does the group still have a live (not zombie) member? Zombies count as gone: an
+    orphan's zombie waits for init, which may be slow to reap it."""
+    if not _kill_group(pgid, 0):
+        return False
+    proc = Path("/proc")
+    if not proc.is_dir():  # pragma: no cover - not Linux: trust kill(0)
+        return True
+    for entry in proc.iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+        except OSError:
+            continue
+        fields = stat[stat.rfind(")") + 2:].split()  # after "pid (comm) "
+        if len(fields) > 2 and fields[2] == str(pgid) and fields[0] not in ("Z", "X"):
+            return True
+    return False
 
 
 def _end_group(proc: subprocess.Popen, pgid: int) -> None:

@@ -1,0 +1,89 @@
+"""A planner process can neither hang nor outlive its run: the hard limit kills the whole
+process group, whatever the planner does with SIGTERM."""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import psutil
+import pytest
+
+from gisdsl.planners.isolate import grace_for, run_isolated
+from planner_testkit import fake_command
+
+
+def _alive(pid: int) -> bool:
+    try:
+        return psutil.Process(pid).status() != psutil.STATUS_ZOMBIE
+    except psutil.NoSuchProcess:
+        return False
+
+
+def _group_members(pgid: int) -> list[int]:
+    members = []
+    for proc in psutil.process_iter(["pid", "status"]):
+        try:
+            if proc.info["status"] != psutil.STATUS_ZOMBIE and psutil.os.getpgid(proc.pid) == pgid:
+                members.append(proc.pid)
+        except (psutil.Error, ProcessLookupError, OSError):
+            continue
+    return members
+
+
+def test_a_planner_that_sleeps_forever_is_killed_with_its_children(tmp_path):
+    pidfile = tmp_path / "pids"
+    t0 = time.monotonic()
+    run = run_isolated(fake_command("sleep", str(pidfile)), tmp_path, limit=0.5)
+    elapsed = time.monotonic() - t0
+    assert run.killed_at_limit
+    assert elapsed < 0.5 + 1.0 + 1.0  # the limit, SIGTERM's grace, slack
+    leader, child = map(int, pidfile.read_text().split())
+    assert leader != child
+    deadline = time.monotonic() + 2
+    while (_alive(leader) or _alive(child)) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not _alive(leader) and not _alive(child)
+    assert _group_members(leader) == []
+
+
+def test_children_left_running_by_a_finished_planner_are_killed(tmp_path):
+    script = ("import subprocess, sys; p = subprocess.Popen([sys.executable, '-c', "
+              "'import time; time.sleep(100)']); print(p.pid)")
+    run = run_isolated([sys.executable, "-c", script], tmp_path, limit=10)
+    assert run.returncode == 0 and not run.killed_at_limit
+    orphan = int(run.stdout.split()[0])
+    deadline = time.monotonic() + 2
+    while _alive(orphan) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not _alive(orphan)
+
+
+def test_output_goes_to_files_so_a_chatty_planner_cannot_block(tmp_path):
+    script = "import sys; sys.stdout.write('x' * 5_000_000); sys.stderr.write('e' * 100_000)"
+    run = run_isolated([sys.executable, "-c", script], tmp_path, limit=20)
+    assert len(run.stdout) == 5_000_000 and len(run.stderr) == 100_000
+    assert len(run.stdout_tail) < 2100
+
+
+def test_arguments_are_passed_as_a_list_without_a_shell(tmp_path):
+    run = run_isolated([sys.executable, "-c", "import sys; print(sys.argv[1])", "$HOME; rm -rf /"],
+                       tmp_path, limit=10)
+    assert run.stdout.strip() == "$HOME; rm -rf /"
+
+
+def test_the_memory_limit_stops_a_planner_that_allocates_without_end(tmp_path):
+    run = run_isolated(fake_command("memory"), tmp_path, limit=20, memory_mb=200)
+    assert not run.killed_at_limit
+    assert "MemoryError" in run.stderr
+
+
+def test_a_missing_program_raises_oserror_for_the_backend_to_report(tmp_path):
+    with pytest.raises(FileNotFoundError):
+        run_isolated(["/nonexistent/planner"], tmp_path, limit=1)
+
+
+def test_the_grace_beyond_a_planners_own_timeout_is_small():
+    assert grace_for(1) == pytest.approx(1.05)
+    assert grace_for(10) == pytest.approx(1.5)
+    assert grace_for(600) == 5.0
