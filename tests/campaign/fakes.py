@@ -44,6 +44,7 @@ class FakeTask:
     scaled_problem: str | None = None
     time_scale: int | None = None
     memory_mb: int | None = None
+    label: str = ""
 
 
 @attrs.frozen
@@ -68,3 +69,7 @@ def fake_solve(task):
         return FakeResult(task.planner, "timeout", wall_time=0.02)
     return FakeResult(task.planner, "solved", f"0.000: (noop) [1.000] ; {task.seed}", 1.0, 1,
                       0, 0.01, True, "Plan valid")
+
+
+def always_dying(task):
+    os._exit(9)

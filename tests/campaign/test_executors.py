@@ -51,3 +51,10 @@ def test_attempt_turns_an_exception_into_an_error():
 def test_a_dask_local_cluster_answers_like_the_local_pool():
     assert {k: o.result for k, o in run_all(DaskExecutor(None, 2), fakes.raising, range(8)).items()} == \
         {k: o.result for k, o in run_all(LocalExecutor(2), fakes.raising, range(8)).items()}
+
+
+def test_workers_that_can_never_finish_a_task_stop_the_campaign_instead_of_crashing_every_run():
+    from gisdsl.campaign.executors import WorkersFailing
+
+    with pytest.raises(WorkersFailing):
+        run_all(LocalExecutor(2), fakes.always_dying, range(10))

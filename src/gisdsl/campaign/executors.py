@@ -19,6 +19,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 import signal
+import time
 import traceback
 from collections import deque
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -37,6 +38,8 @@ class Outcome:
 
     result: Any = None
     error: str | None = None
+    elapsed: float = 0.0  # seconds the worker spent in the solve function
+
 
     @property
     def ok(self) -> bool:
@@ -45,15 +48,18 @@ class Outcome:
 
 def attempt(solve: Solve, task: Any) -> Outcome:
     """Run one task in a worker; an exception becomes an error message, not a crash."""
+    start = time.perf_counter()
     try:
-        return Outcome(result=solve(task))
+        result = solve(task)
+        return Outcome(result=result, elapsed=time.perf_counter() - start)
     except SystemExit:
         if _stopping:  # SIGTERM from the main process: the task has cleaned up, now leave
             os._exit(143)
         return Outcome(error="the task called sys.exit()")
     except Exception as exc:  # noqa: BLE001 - any failure of one task is that task's result
         tail = traceback.format_exception(exc)[-3:]
-        return Outcome(error=f"{type(exc).__name__}: {exc}\n{''.join(tail)}".strip())
+        return Outcome(error=f"{type(exc).__name__}: {exc}\n{''.join(tail)}".strip(),
+                       elapsed=time.perf_counter() - start)
 
 
 def default_jobs() -> int:
@@ -79,6 +85,10 @@ def _raise_exit(signum, frame):  # pragma: no cover - runs in a worker being sto
     global _stopping
     _stopping = True
     raise SystemExit(128 + signum)
+
+
+class WorkersFailing(RuntimeError):
+    """The worker processes die without finishing any task: the campaign cannot run here."""
 
 
 class LocalExecutor:
@@ -109,6 +119,8 @@ class LocalExecutor:
         pool = self._pool()
         pending: dict[Future, Item] = {}
         suspects: deque[Item] = deque()  # in flight when a worker died: retried one by one
+        answered = False  # has any task come back? Until then a dying worker may be no task's fault
+        held: list[tuple[Hashable, Outcome]] = []
         try:
             while True:
                 limit = 1 if suspects else window
@@ -130,6 +142,9 @@ class LocalExecutor:
                         continue
                     except Exception as exc:  # noqa: BLE001 - e.g. a result that cannot be unpickled
                         outcome = Outcome(error=f"{type(exc).__name__}: {exc}")
+                    answered = True
+                    while held:
+                        yield held.pop(0)
                     yield item[0], outcome
                 if broken:
                     # Every future of a broken pool fails; the ones still pending are suspects too.
@@ -137,9 +152,18 @@ class LocalExecutor:
                     _stop(pool)
                     pool = self._pool()
                     if limit == 1 and len(broken) == 1:  # it ran alone: it is the guilty one
-                        yield broken[0][0], Outcome(
+                        guilty = (broken[0][0], Outcome(
                             error="the worker process died while planning this run "
-                                  "(killed, out of memory, or a crash in the interpreter)")
+                                  "(killed, out of memory, or a crash in the interpreter)"))
+                        if answered:
+                            yield guilty
+                        else:  # no task ever came back: maybe no worker can even start
+                            held.append(guilty)
+                            if len(held) >= 3:
+                                raise WorkersFailing(
+                                    "every worker process died before finishing a single task; "
+                                    "is the main module importable (an `if __name__ == "
+                                    "'__main__':` guard)?")
                     else:
                         suspects.extendleft(reversed(broken))
         finally:

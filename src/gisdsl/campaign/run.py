@@ -111,6 +111,7 @@ class Tally:
     solved: dict[str, int] = attrs.field(factory=dict)
     by_status: dict[str, int] = attrs.field(factory=dict)
     planner_time: float = 0.0
+    task_time: float = 0.0
 
     def add(self, run: Run) -> None:
         self.done += 1
@@ -146,7 +147,8 @@ class RunStats:
     skipped: int
     ran: int
     wall_time: float
-    planner_time: float
+    planner_time: float  # the planners' own wall times, summed
+    task_time: float  # the workers' time in the solve function (planner, files, VAL), summed
     jobs: int
 
     @property
@@ -155,6 +157,14 @@ class RunStats:
         if not self.planner_time:
             return None
         return self.wall_time / (self.planner_time / self.jobs)
+
+    @property
+    def campaign_overhead(self) -> float | None:
+        """wall time / (task time / jobs): what the campaign itself adds (dispatch, problem
+        writing, storing), leaving out what each task spends around its planner (VAL)."""
+        if not self.task_time:
+            return None
+        return self.wall_time / (self.task_time / self.jobs)
 
 
 class Campaign:
@@ -217,7 +227,8 @@ class Campaign:
                     scaled_domain=self.scaled_domain if planner in self.whole_numbers else None,
                     scaled_problem=scaled if planner in self.whole_numbers else None,
                     time_scale=self.time_scale if planner in self.whole_numbers else None,
-                    timeout=self.config.timeout, seed=seed, memory_mb=self.config.memory_mb)
+                    timeout=self.config.timeout, seed=seed, memory_mb=self.config.memory_mb,
+                    label=situation.id)
 
     def run(self, store: Store, executor, solve: Callable[[Any], Any],
             to_run: Callable[[RunKey, Outcome], Run] | None = None,
@@ -240,52 +251,32 @@ class Campaign:
                 run = to_run(key, outcome)
                 store.add(self.id, run)
                 tally.add(run)
+                tally.task_time += outcome.elapsed
                 progress.advance(tally, run)
         finally:
             progress.stop(tally)
         return RunStats(self.total, skipped, tally.done - skipped, time.monotonic() - start,
-                        tally.planner_time, getattr(executor, "jobs", 1))
-
-
-def _get(obj: Any, *names: str, default: Any = None) -> Any:
-    for name in names:
-        if hasattr(obj, name):
-            return getattr(obj, name)
-    return default
-
-
-def _text(value: Any) -> str | None:
-    if value is None:
-        return None
-    if isinstance(value, str):
-        return value
-    for name in ("text", "as_text", "to_text"):
-        attr = getattr(value, name, None)
-        if attr is not None:
-            return attr() if callable(attr) else attr
-    return str(value)
+                        tally.planner_time, tally.task_time, getattr(executor, "jobs", 1))
 
 
 def run_from_outcome(key: RunKey, outcome: Outcome) -> Run:
-    """A store row from what a worker sent back: a SolveResult, or the error that stood in
-    for one (an exception in the task is a crashed run, with its message)."""
+    """A store row from what a worker sent back: a `planners.SolveResult`, or the error that
+    stood in for one (an exception in the task is a crashed run, with its message)."""
     if not outcome.ok:
         return Run(key.situation, key.n_ps, key.scene, key.planner, key.seed, "crashed",
                    message=outcome.error)
     r = outcome.result
-    status = _get(r, "status", default="error")
-    status = getattr(status, "value", status)
-    message = _get(r, "message", "error", default=None)
-    if not message and status not in ("solved",):
-        message = _get(r, "stderr_tail", "stderr", default=None) or None
+    status = str(getattr(r.status, "value", r.status))
+    message = r.message or None
+    if status != "solved" and not message:
+        message = getattr(r, "stderr_tail", None) or None
+    plan = r.plan
     return Run(
-        key.situation, key.n_ps, key.scene, key.planner, key.seed, str(status),
-        wall_time=_get(r, "wall_time", "planner_time", "time"),
-        makespan=_get(r, "makespan"),
-        n_actions=_get(r, "n_actions"),
-        n_updates=_get(r, "n_updates"),
-        val_ok=_get(r, "val_ok"),
-        val_reason=_get(r, "val_reason", "val_message"),
-        plan=_text(_get(r, "plan")),
+        key.situation, key.n_ps, key.scene, key.planner, key.seed, status,
+        wall_time=r.wall_time, makespan=r.makespan if plan is not None else None,
+        n_actions=r.n_actions if plan is not None else None,
+        n_updates=r.n_updates if plan is not None else None,
+        val_ok=r.val_ok, val_reason=r.val_reason,
+        plan=plan if plan is None or isinstance(plan, str) else plan.to_text(),
         message=message,
     )

@@ -1,0 +1,116 @@
+"""From a `.gis` file to a campaign: the site's situations and problems (the situations
+stage), its domain (the emitter) and the planner tasks (the planners stage), wired together.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Iterable, Mapping, Sequence
+
+from gisdsl.campaign.run import DEFAULT_PORTFOLIO, Campaign, CampaignConfig
+from gisdsl.model import ActionKind, Scenario
+
+
+def load_site(path: str | Path):
+    """(scenario, kinds, warnings, source text); errors raise GisError, as `check` does."""
+    from gisdsl.check import load
+
+    scenario, kinds, warnings = load(path)
+    return scenario, kinds, warnings, Path(path).read_text(errors="replace")
+
+
+def choose_planners(names: Sequence[str] | None) -> tuple[str, ...]:
+    """The planners named (every one must exist and be runnable here), or the available ones
+    of the default portfolio. ValueError says what is wrong."""
+    from gisdsl.planners import backends
+
+    known = backends()
+    if names is None:
+        chosen = tuple(p for p in DEFAULT_PORTFOLIO if p in known and known[p].available()[0])
+        if not chosen:
+            raise ValueError(f"none of the default planners ({', '.join(DEFAULT_PORTFOLIO)}) "
+                             "is available here")
+        return chosen
+    for name in names:
+        if name not in known:
+            raise ValueError(f"unknown planner {name!r}; known: {', '.join(sorted(known))}")
+        ok, reason = known[name].available()
+        if not ok:
+            raise ValueError(f"planner {name!r} is not available here: {reason}")
+    return tuple(names)
+
+
+def whole_number_planners(planners: Iterable[str]) -> tuple[str, ...]:
+    from gisdsl.planners import backends
+
+    known = backends()
+    return tuple(p for p in planners
+                 if p in known and getattr(known[p].capabilities, "whole_durations", False))
+
+
+class SiteSource:
+    """The situations of a site for one configuration: `scenes` random scenes (fewer when
+    the site has fewer distinct ones) times the step-set pairs of each n_ps, or a uniform
+    sample of `sample` of them."""
+
+    def __init__(self, scenario: Scenario, kinds: Mapping[str, ActionKind], nps: Sequence[int],
+                 scenes: int, seed: int, sample: int | None = None):
+        from gisdsl.situations.graph import process_graph
+        from gisdsl.situations.problems import SituationSet
+        from gisdsl.situations.scenes import draw_scenes
+
+        self.scenario, self.kinds = scenario, kinds
+        self.scene_set = draw_scenes(scenario, scenes, seed, kinds)
+        self.set = SituationSet(process_graph(scenario), nps, len(self.scene_set))
+        self.sample, self.seed = sample, seed
+        self._drawn = None
+
+    @property
+    def scenes_short(self) -> bool:
+        return self.scene_set.short
+
+    def situations(self):
+        if self.sample is None:
+            return iter(self.set)
+        if self._drawn is None:
+            self._drawn = self.set.sample(self.sample, self.seed)
+        return iter(self._drawn)
+
+    def count(self) -> int:
+        size = self.set.size
+        return size if self.sample is None else min(self.sample, size)
+
+    def population(self) -> int:
+        return self.set.size
+
+    def problem(self, situation, time_scale: int | None = None) -> str:
+        from gisdsl.situations.problems import situation_problem
+
+        return situation_problem(self.scenario, self.kinds, situation, self.scene_set, time_scale)
+
+
+def make_task(**fields):
+    from gisdsl.planners import PlanTask
+
+    return PlanTask(**fields)
+
+
+def prepare(scenario: Scenario, kinds: Mapping[str, ActionKind], *, planners: Sequence[str],
+            nps: Sequence[int], scenes: int, seed: int, timeout: float,
+            sample: int | None = None, memory_mb: int | None = None, path: str = "") -> Campaign:
+    """The campaign of a site: the domain compiled once (and its whole-number copy when a
+    planner needs one), the situations, and the task builder."""
+    from gisdsl.emit.pddl import compile_domain, compile_problem
+    from gisdsl.planners import whole_scale
+
+    config = CampaignConfig(tuple(planners), tuple(sorted(dict.fromkeys(nps))), scenes, seed,
+                            float(timeout), sample, memory_mb)
+    domain = compile_domain(scenario, kinds)
+    main = compile_problem(scenario, kinds)
+    whole = whole_number_planners(planners)
+    scale = whole_scale(domain, main) if whole else 1
+    scaled = compile_domain(scenario, kinds, time_scale=scale) if scale > 1 else None
+    source = SiteSource(scenario, kinds, config.nps, scenes, seed, sample)
+    return Campaign(source, domain, main, config, make_task, site=scenario.name, path=str(path),
+                    scaled_domain=scaled, time_scale=scale if scale > 1 else None,
+                    whole_numbers=whole if scale > 1 else ())
