@@ -230,11 +230,13 @@ class Campaign:
                     timeout=self.config.timeout, seed=seed, memory_mb=self.config.memory_mb,
                     label=situation.id)
 
-    def run(self, store: Store, executor, solve: Callable[[Any], Any],
+    def run(self, store: Store, executor, solve: Callable[[Any], Any] | None = None,
             to_run: Callable[[RunKey, Outcome], Run] | None = None,
             progress: Progress | None = None) -> RunStats:
         """Plan every run not stored yet, committing each as it arrives. A KeyboardInterrupt
         passes through after the executor has stopped its workers; stored runs stay."""
+        if solve is None:
+            from gisdsl.planners import run_task as solve
         progress = progress or NoProgress()
         to_run = to_run or run_from_outcome
         store.open_campaign(self.info())
