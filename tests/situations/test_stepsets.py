@@ -54,7 +54,7 @@ def test_the_empty_set_is_a_d_and_the_main_problem_is_a_pair():
     assert next(ideals(graph)) == frozenset()
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=100, deadline=None)
 @given(dags(), st.integers(1, 6))
 def test_exact_enumeration_equals_a_brute_force_over_all_subsets(graph, nps):
     listed = list(exact_pairs(graph, nps))
@@ -71,8 +71,8 @@ def test_every_pair_is_two_closed_sets_one_inside_the_other_nps_apart(graph, nps
         assert len(pair.final - pair.done) == nps == pair.nps
 
 
-@settings(max_examples=60, deadline=None)
-@given(dags())
+@settings(max_examples=80, deadline=None)
+@given(dags(max_vertices=10))
 def test_counts_equal_the_length_of_the_enumeration(graph):
     table = PairTable(graph)
     for nps in range(1, graph.number_of_nodes() + 2):

@@ -194,8 +194,8 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
         if not c.unreachable and not c.missed:
             out.print("  [green]the two methods agree[/green]")
     if written is not None:
-        out.print(f"wrote {len(written.problems):,} problems, {written.domain.name} and the manifest "
-                  f"into {written.directory}")
+        domain = f", {written.domain.name}" if written.domain else " (the domain is the file's own)"
+        out.print(f"wrote {len(written.problems):,} problems{domain} and the manifest into {written.directory}")
 
 
 @click.command("graph")

@@ -1,0 +1,151 @@
+"""`gisdsl situations` and `gisdsl graph` on .gis sites and on problem files."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from gisdsl.cli import cli
+from gisdsl.emit.pddl import compile_problem
+from gisdsl.hooks import action_kinds
+
+from situation_sites import grippers
+
+ROOT = Path(__file__).resolve().parents[2]
+GRIPPERS_GIS = """scenario custom_grippers "Custom grippers assembled by a robot and a human"
+robot robot1
+human human1 hands 1 starts pallet1, workbench1
+room assembly_hall {
+    itemsbench pallet1     { agentposes 1  itemposes 6 }
+    itemsbench pallet2     { agentposes 1  itemposes 2 }
+    toolbench  toolsbench1 { agentposes 1  toolposes 2 }
+    workbench  workbench1  { agentposes 2  itemposes 2  toolposes 1 }
+    workbench  workbench2  { agentposes 1  itemposes 1 }
+}
+tool tool_for_human for human1 stored toolsbench1
+tool tool_for_robot for robot1 stored toolsbench1
+item base for robot1 stored pallet2 at pallet2.itempose1
+item profile_big[1..2] stored pallet1
+item corner[1..4] for human1 stored pallet1
+process {
+    base { step1 connect at workbench2.itempose1 }
+    profile_big[1..2] { step1 connect at workbench2.itempose1 after base.step1 }
+    corner[1..4] {
+        step1 connect at workbench2.itempose1 after profile_big[1..2].step1
+        step2 screw with tool_for_human by human1 at workbench2
+    }
+    base { step2 press_button with nothing by robot1 at workbench2 after corner[1..4].step2 }
+}
+"""
+
+
+@pytest.fixture
+def site(tmp_path) -> Path:
+    path = tmp_path / "custom_grippers.gis"
+    path.write_text(GRIPPERS_GIS)
+    return path
+
+
+def run(*args):
+    return CliRunner().invoke(cli, [str(a) for a in args], catch_exceptions=False)
+
+
+def test_situations_prints_the_pairs_and_the_size_of_the_campaign(site):
+    result = run("situations", site, "--nps", "4,6,8,10,12", "--scenes", "250")
+    assert result.exit_code == 0, result.output
+    assert "276" in result.output and "69,000" in result.output
+    assert "110,500" in result.output  # 442 pairs x 250 scenes
+
+
+def test_situations_json_gives_counts_per_nps(site):
+    result = run("situations", site, "--nps", "4,12", "--scenes", "10", "--json")
+    data = json.loads(result.output)
+    assert data["pairs"] == {"4": 276, "12": 1} and data["total"] == 2770 and data["scenes"] == 10
+
+
+def test_situations_writes_every_problem_and_the_manifest(site, tmp_path):
+    out = tmp_path / "out"
+    result = run("situations", site, "--nps", "10", "--scenes", "2", "-o", out)
+    assert result.exit_code == 0, result.output
+    assert len(list((out / "problems").glob("*.pddl"))) == 14  # 7 pairs x 2 scenes
+    assert (out / "domain.pddl").is_file() and (out / "manifest.csv").is_file()
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["method"] == "exact" and len(manifest["situations"]) == 14
+
+
+def test_situations_sample_writes_k_problems_and_the_same_seed_the_same_bytes(site, tmp_path):
+    outputs = []
+    for name in ("a", "b"):
+        out = tmp_path / name
+        assert run("situations", site, "--nps", "4,6", "--scenes", "20", "--sample", "7", "--seed", "3",
+                   "-o", out).exit_code == 0
+        outputs.append({p.name: p.read_bytes() for p in (out / "problems").iterdir()})
+    assert len(outputs[0]) == 7 and outputs[0] == outputs[1]
+
+
+def test_compare_lists_the_pairs_only_the_published_method_yields(site):
+    result = run("situations", site, "--nps", "4", "--compare", "--count-only")
+    assert result.exit_code == 0
+    assert "without all its parents" in result.output and "corner1.step1 without profile_big2.step1" in result.output
+    data = json.loads(run("situations", site, "--nps", "4", "--compare", "--count-only", "--json").output)
+    assert data["compare"][0]["exact"] == 276 and data["compare"][0]["missed"] == []
+
+
+def test_the_paper_method_counts_its_own_pairs(site):
+    data = json.loads(run("situations", site, "--nps", "4", "--method", "paper", "--count-only", "--json").output)
+    assert data["pairs"]["4"] == 3390
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--nps", "0"], "--nps"),
+    (["--nps", "four"], "--nps"),
+    (["--count-only", "-o", "x"], "--count-only writes nothing"),
+    (["--sample", "100000000"], "more than"),
+])
+def test_bad_input_ends_with_exit_code_2_and_a_message(site, args, words):
+    result = CliRunner().invoke(cli, ["situations", str(site), *args])
+    assert result.exit_code == 2
+    assert words in result.output
+
+
+def test_a_missing_file_ends_with_exit_code_2():
+    result = CliRunner().invoke(cli, ["situations", "no/such.gis"])
+    assert result.exit_code == 2 and "no such file" in result.output
+
+
+def test_situations_of_a_problem_file_rewrite_its_status_and_goal(tmp_path):
+    path = tmp_path / "main.pddl"
+    path.write_text(compile_problem(grippers(), action_kinds()))
+    out = tmp_path / "out"
+    result = run("situations", path, "--nps", "11", "-o", out)
+    assert result.exit_code == 0, result.output
+    assert "one scene per pair" in result.output
+    assert len(list((out / "problems").glob("*.pddl"))) == 2
+
+
+def test_graph_lists_the_steps_by_depth_and_draws_them(site, tmp_path):
+    result = run("graph", site)
+    assert result.exit_code == 0
+    assert "2: corner1.step1, corner2.step1, corner3.step1, corner4.step1" in result.output
+    for suffix in (".png", ".dot"):
+        assert run("graph", site, "-o", tmp_path / f"g{suffix}").exit_code == 0
+        assert (tmp_path / f"g{suffix}").stat().st_size > 100
+    assert CliRunner().invoke(cli, ["graph", str(site), "-o", str(tmp_path / "g.jpg")]).exit_code == 2
+
+
+def test_graph_of_a_problem_file_equals_the_graph_of_its_site(site, tmp_path):
+    path = tmp_path / "main.pddl"
+    path.write_text(compile_problem(grippers(), action_kinds()))
+    from_site = json.loads(run("graph", site, "--json").output)
+    from_file = json.loads(run("graph", path, "--json").output)
+    assert from_site["steps"] == from_file["steps"] and sorted(from_site["edges"]) == sorted(from_file["edges"])
+
+
+@pytest.mark.skipif(not (ROOT / "examples" / "custom_grippers.gis").is_file(), reason="example not written yet")
+def test_the_grippers_example_has_the_process_of_the_language_reference():
+    result = run("situations", ROOT / "examples" / "custom_grippers.gis", "--count-only", "--json")
+    assert result.exit_code == 0, result.output
+    assert json.loads(result.output)["steps"] >= 12
