@@ -270,20 +270,20 @@ class Scenario:
     def step(self) -> dict[tuple[str, str], ProcessStep]:
         return {s.key: s for s in self.steps}
 
-    @property
+    @cached_property
     def items(self) -> tuple[Thing, ...]:
         return tuple(t for t in self.things if t.kind == "item")
 
-    @property
+    @cached_property
     def tools(self) -> tuple[Thing, ...]:
         return tuple(t for t in self.things if t.kind == "tool")
 
-    @property
+    @cached_property
     def step_names(self) -> tuple[str, ...]:
         """The step objects of the problem: each name once, in order of first use."""
         return tuple(dict.fromkeys(s.name for s in self.steps))
 
-    @property
+    @cached_property
     def start_steps(self) -> tuple[ProcessStep, ...]:
         return tuple(s for s in self.steps if not s.parents)
 
@@ -300,15 +300,15 @@ class Scenario:
         return DEFAULT_DURATIONS.get(action, 1.0)
 
     # ---- derived names ---------------------------------------------------------------
-    @property
+    @cached_property
     def agentpose_names(self) -> tuple[str, ...]:
         return tuple(p for b in self.benches for p in b.agentpose_names)
 
-    @property
+    @cached_property
     def thingpose_names(self) -> tuple[str, ...]:
         return tuple(p for b in self.benches for p in b.thingpose_names)
 
-    @property
+    @cached_property
     def hand_names(self) -> tuple[str, ...]:
         return tuple(h for a in self.agents for h in a.hand_names)
 
@@ -316,15 +316,23 @@ class Scenario:
         """The agents that may handle a thing; `nothing` may be held by everyone."""
         t = self.thing.get(thing)
         if t is None or not t.for_agents:
-            return tuple(a.name for a in self.agents)
+            return self.agent_names
         return tuple(a for a in t.for_agents if a in self.agent)
+
+    @cached_property
+    def agent_names(self) -> tuple[str, ...]:
+        return tuple(a.name for a in self.agents)
+
+    @cached_property
+    def bench_agentposes(self) -> dict[str, tuple[str, ...]]:
+        """The agent pose names of each bench, computed once (emit asks for them per step)."""
+        return {b.name: b.agentpose_names for b in self.benches}
 
     def agentposes_at(self, ref: PoseRef) -> tuple[str, ...]:
         """`bench` means every agent pose of it; `bench.agentposeK` just that one."""
         if ref.kind == "agentpose" and ref.index is not None:
             return (f"{ref.bench}_agentpose{ref.index}",)
-        bench = self.bench.get(ref.bench)
-        return bench.agentpose_names if bench else ()
+        return self.bench_agentposes.get(ref.bench, ())
 
     def placeable_agentposes(self, thing: Thing) -> tuple[str, ...]:
         """Where a thing may be put down: the benches it is stored at (or stands at in the
@@ -333,8 +341,8 @@ class Scenario:
         if thing.at is not None:
             names.append(thing.at.bench)
         names += [b.name for b in self.benches if b.kind == "workbench"]
-        seen = dict.fromkeys(n for n in names if n in self.bench)
-        return tuple(p for n in seen for p in self.bench[n].agentpose_names)
+        poses = self.bench_agentposes
+        return tuple(p for n in dict.fromkeys(names) for p in poses.get(n, ()))
 
     def walk(self) -> Iterator[object]:
         yield from self.agents

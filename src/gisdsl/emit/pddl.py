@@ -153,15 +153,15 @@ def configuration(scenario: Scenario, step: ProcessStep,
     i, s = step.item, step.name
     if family == "connect":
         return [f"({pred} {i} {s} {ref.pose_name})" for ref in step.at if ref.pose_name]
+    poses = _agentposes(scenario, step)
     if family == "fetch":
-        return [f"({pred} {i} {s} {a} {p})" for a in _agents(scenario, step, [i])
-                for p in _agentposes(scenario, step)]
+        return [f"({pred} {i} {s} {a} {p})" for a in _agents(scenario, step, [i]) for p in poses]
     if family == "discard":
-        return [f"({pred} {i} {s} {p})" for p in _agentposes(scenario, step)]
+        return [f"({pred} {i} {s} {p})" for p in poses]
     if family == "manipulate":
         tools = step.with_ or (NOTHING,)
         return [f"({pred} {i} {s} {t} {a} {p})" for t in tools
-                for a in _agents(scenario, step, [t, i]) for p in _agentposes(scenario, step)]
+                for a in _agents(scenario, step, [t, i]) for p in poses]
     # collaborate: two agents, two poses, two things
     t1, t2 = (list(step.with_) + [NOTHING, NOTHING])[:2] if len(step.with_) != 1 else (step.with_[0],) * 2
     if len(step.by) >= 2:
@@ -173,9 +173,9 @@ def configuration(scenario: Scenario, step: ProcessStep,
         pairs = [(a1, a2) for a1 in first for a2 in second if a1 != a2]
         if len(step.by) == 1:
             pairs = [p for p in pairs if step.by[0] in p]
+    second_poses = _agentposes(scenario, step, 1)
     return [f"({pred} {i} {s} {a1} {a2} {p1} {p2} {t1} {t2})" for a1, a2 in pairs
-            for p1 in _agentposes(scenario, step, 0) for p2 in _agentposes(scenario, step, 1)
-            if p1 != p2]
+            for p1 in poses for p2 in second_poses if p1 != p2]
 
 
 def activation(step: ProcessStep) -> str | None:
@@ -278,7 +278,7 @@ def compile_problem(scenario: Scenario, kinds: Mapping[str, ActionKind], scene: 
     ]
     if scenario.travel is not None:
         init.append(("travel times", travel_facts(scenario, time_scale)))
-    init = [(section, facts) for section, facts in init if facts]
+    init = [(section, "\n    ".join(facts)) for section, facts in init if facts]
 
     return _templates().get_template("problem.pddl.j2").render(
         version=__version__,
