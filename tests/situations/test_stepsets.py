@@ -36,9 +36,10 @@ def dags(draw, max_vertices: int = 12, forest: bool = False):
 
 def brute_force_pairs(graph: nx.DiGraph, nps: int) -> set[StepPair]:
     vertices = list(graph)
-    closed = [frozenset(s) for r in range(len(vertices) + 1)
-              for s in itertools.combinations(vertices, r) if is_closed(graph, s)]
-    return {StepPair(d, f) for d in closed for f in closed if d <= f and len(f) - len(d) == nps}
+    by_size = [[frozenset(s) for s in itertools.combinations(vertices, r) if is_closed(graph, s)]
+               for r in range(len(vertices) + 1)]
+    return {StepPair(d, f) for r in range(len(vertices) + 1 - nps)
+            for d in by_size[r] for f in by_size[r + nps] if d <= f}
 
 
 def test_the_published_simple_process_has_6_4_3_and_1_pairs():
