@@ -42,6 +42,19 @@ from gisdsl.model import (
 
 GRAMMAR_FILE = "gis.lark"
 
+# The codes of the diagnostics this module raises (the semantic ones are in gisdsl.check).
+PARSE_CODES = {
+    "syntax": "the text does not fit the language (said in words: what was expected)",
+    "bad-range": "a range that counts down or names too many things",
+    "duplicate-clause": "a clause written twice in one line (`hands 1 hands 2`)",
+    "duplicate-block": "a second `travel` block",
+    "unknown-name": "an `action` line whose family is neither manipulate nor collaborate",
+    "too-large": "a file, range or count beyond what a site can need",
+    "encoding": "bytes that are not UTF-8 text, or a NUL byte (a binary file)",
+    "io": "a file that is missing, a directory, or unreadable",
+    "internal": "a bug of gisdsl, still reported as a located error",
+}
+
 # A range or a count above this is a typo (or a hostile file), not a site: `x[1..100000000]`
 # would otherwise expand to a hundred million names before any check could say so.
 MAX_NAMES = 10_000
@@ -323,6 +336,16 @@ def _tree_words(tree: Tree) -> list[str]:
 
 def _syntax_diagnostic(exc: UnexpectedInput, text: str, uri: str) -> Diagnostic:
     """One located message that says what was expected in words, and what was meant."""
+    d = _describe_syntax_error(exc, text, uri)
+    if d.hint is None:
+        hint = ("the file seems cut off: finish the last line and close every `{`"
+                if "ends too early" in d.message else
+                "docs/language.md shows every line of the language with an example")
+        d = Diagnostic(d.severity, d.code, d.message, d.pos, hint, d.related)
+    return d
+
+
+def _describe_syntax_error(exc: UnexpectedInput, text: str, uri: str) -> Diagnostic:
     ip = getattr(exc, "interactive_parser", None)
     value_stack = list(ip.parser_state.value_stack) if ip is not None else []
     hint = None
@@ -545,7 +568,7 @@ class _Builder:
     def number(self, token: Token) -> float:
         return float(str(token))
 
-    def whole(self, token: Token, what: str) -> int:
+    def whole(self, token: Token, what: str, limit: bool = True) -> int:
         value = str(token)
         if "." in value and float(value) != int(float(value)):
             self.problems.error("syntax", f"{what} must be a whole number, not `{value}`",
@@ -553,7 +576,7 @@ class _Builder:
                                 f"`{int(float(value)) + 1}`")
             return int(float(value))
         number = int(float(value))
-        if number > MAX_NAMES:
+        if limit and number > MAX_NAMES:
             self.problems.error("too-large", f"{what} `{number}` is larger than gisdsl accepts "
                                 f"({MAX_NAMES})", self.pos(token),
                                 hint="a site this large is a typo; check the number")
@@ -572,7 +595,8 @@ class _Builder:
             return [(str(node), self.pos(node))]
         base, lo_tok, _, hi_tok = node.children
         pos = self.pos(node)
-        lo, hi = self.whole(lo_tok, "a range bound"), self.whole(hi_tok, "a range bound")
+        lo = self.whole(lo_tok, "a range bound", limit=False)
+        hi = self.whole(hi_tok, "a range bound", limit=False)
         if lo > hi:
             self.problems.error("bad-range", f"the range `{base}[{lo}..{hi}]` is empty: it counts "
                                 "down", pos, hint=f"write `{base}[{hi}..{lo}]`")
@@ -764,32 +788,14 @@ class _Builder:
                           f"derived from {family} by an `action` line", "file", self.pos(tree))
 
     def item_block(self, tree: Tree, last_step: dict[str, str]) -> list[ProcessStep]:
+        """The steps of a block, for each item of it in turn (`a[1..2] { s1 .. s2 .. }` gives
+        a1.s1, a1.s2, a2.s1, a2.s2); clauses are read once, so an error is reported once."""
         names_tree, *step_trees = tree.children
         items = self.names(names_tree)
+        specs = [self.step_spec(st) for st in step_trees]
         out = []
-        for st in step_trees:
-            step_tok, action_tok, *clauses = st.children
-            step = str(step_tok)
-            with_: list[tuple[str, SourcePosition]] = []
-            by: list[tuple[str, SourcePosition]] = []
-            at: list[PoseRef] = []
-            after: list = []
-            seen: dict = {}
-            owner = f"step `{step}`"
-            for clause in clauses:
-                data = clause.data
-                if data == "with_clause" and self.once(seen, "with", clause, owner):
-                    with_ = self.names(clause.children[0])
-                elif data == "by_clause" and self.once(seen, "by", clause, owner):
-                    by = self.names(clause.children[0])
-                elif data == "at_clause" and self.once(seen, "at", clause, owner):
-                    at = [p for ref in clause.children for p in self.pose_refs(ref)]
-                elif data == "after_clause" and self.once(seen, "after", clause, owner):
-                    after = list(clause.children)
-            pos = self.pos(step_tok)
-            refs = [("with", n, p) for n, p in with_] + [("by", n, p) for n, p in by]
-            refs.append(("action", str(action_tok), self.pos(action_tok)))
-            for item, item_pos in items:
+        for item, item_pos in items:
+            for step, action, with_, by, at, after, pos, refs in specs:
                 if after:
                     parents = tuple(self.step_refs(after, item))
                     explicit = True
@@ -801,14 +807,42 @@ class _Builder:
                     parents, explicit = (), False
                 last_step[item] = step
                 out.append(ProcessStep(
-                    item=item, name=step, action=str(action_tok),
+                    item=item, name=step, action=action,
                     with_=tuple(n for n, _ in with_), by=tuple(n for n, _ in by), at=tuple(at),
                     parents=parents, explicit_after=explicit, pos=pos,
                     ref_pos=(("item", item, item_pos), *refs)))
+        if items:
+            self.step_refs([r for spec in specs for r in spec[5]], items[0][0], report=True)
         return out
 
-    def step_refs(self, refs: list[Tree], item: str) -> list[StepRef]:
-        """`step1` (the same item), `base.step1`, `corner[1..4].step2` (each item of the range)."""
+    def step_spec(self, st: Tree):
+        step_tok, action_tok, *clauses = st.children
+        step = str(step_tok)
+        with_: list[tuple[str, SourcePosition]] = []
+        by: list[tuple[str, SourcePosition]] = []
+        at: list[PoseRef] = []
+        after: list = []
+        seen: dict = {}
+        owner = f"step `{step}`"
+        for clause in clauses:
+            data = clause.data
+            if data == "with_clause" and self.once(seen, "with", clause, owner):
+                with_ = self.names(clause.children[0])
+            elif data == "by_clause" and self.once(seen, "by", clause, owner):
+                by = self.names(clause.children[0])
+            elif data == "at_clause" and self.once(seen, "at", clause, owner):
+                at = [p for ref in clause.children for p in self.pose_refs(ref)]
+            elif data == "after_clause" and self.once(seen, "after", clause, owner):
+                after = list(clause.children)
+        refs = [("with", n, p) for n, p in with_] + [("by", n, p) for n, p in by]
+        refs.append(("action", str(action_tok), self.pos(action_tok)))
+        return step, str(action_tok), with_, by, at, after, self.pos(step_tok), refs
+
+    def step_refs(self, refs: list[Tree], item: str, report: bool = False) -> list[StepRef]:
+        """`step1` (the same item), `base.step1`, `corner[1..4].step2` (each item of the range).
+
+        Errors (a range without a step, a bad range) are reported once, on the `report` call.
+        """
         out = []
         for ref in refs:
             pos = self.pos(ref)
@@ -816,13 +850,27 @@ class _Builder:
             if len(children) == 1 or children[1] is None:
                 only = children[0]
                 if isinstance(only, Tree):
-                    self.problems.error("syntax", "an `after` reference to a range needs a step",
-                                        pos, hint=f"write `{_tree_words(Tree('names', [only]))[0].strip('`')}.step1`")
+                    if report:
+                        base, lo, _, hi = only.children
+                        self.problems.error("syntax", "an `after` reference to a range needs a "
+                                            "step", pos, hint=f"write `{base}[{lo}..{hi}].step1`")
                     continue
                 out.append(StepRef(item, str(only), pos))
+            elif report:
+                self.name(children[0])  # a bad range is reported here, once
             else:
-                out += [StepRef(name, str(children[1]), pos) for name, _ in self.name(children[0])]
+                out += [StepRef(name, str(children[1]), pos)
+                        for name, _ in self.name_quiet(children[0])]
         return out
+
+    def name_quiet(self, node) -> list[tuple[str, SourcePosition]]:
+        """`name` without reporting: the `report` pass of step_refs does that once."""
+        saved = self.problems
+        self.problems = Collector()
+        try:
+            return self.name(node)
+        finally:
+            self.problems = saved
 
 
 def _unquote(token: Token) -> str:
@@ -830,4 +878,4 @@ def _unquote(token: Token) -> str:
     return re.sub(r"\\(.)", lambda m: m.group(1) if m.group(1) in '"\\' else m.group(0), inner)
 
 
-__all__ = ["parse_text", "parse_file", "parser", "grammar_text", "read_source", "MAX_NAMES", "MAX_BYTES"]
+__all__ = ["parse_text", "parse_file", "PARSE_CODES", "parser", "grammar_text", "read_source", "MAX_NAMES", "MAX_BYTES"]
