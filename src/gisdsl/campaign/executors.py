@@ -19,6 +19,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 import signal
+import threading
 import time
 import traceback
 from collections import deque
@@ -70,12 +71,31 @@ def default_jobs() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def _worker_init() -> None:
+def _worker_init(main_pid: int | None = None) -> None:
     # Ctrl-C reaches every process of the terminal's group: the main process decides what
     # to stop, so a worker ignores it; SIGTERM unwinds normally, so that the task's own
     # clean-up (killing the planner's process group) runs.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, _raise_exit)
+    if main_pid is not None:
+        threading.Thread(target=_watch_main, args=(main_pid,), daemon=True,
+                         name="gisdsl-watch-main").start()
+
+
+def _watch_main(main_pid: int, every: float = 0.5) -> None:  # pragma: no cover - in a worker
+    """End this worker when the main process is gone (killed with SIGKILL: nothing told the
+    workers, and a worker holds its own end of the task queue, so it would wait forever)."""
+    import psutil
+
+    try:
+        main = psutil.Process(main_pid)
+    except psutil.Error:
+        main = None
+    while main is not None and main.is_running() and main.status() != psutil.STATUS_ZOMBIE:
+        time.sleep(every)
+    os.kill(os.getpid(), signal.SIGTERM)  # unwinds the running task: its planner is killed
+    time.sleep(5)
+    os._exit(143)
 
 
 _stopping = False
@@ -111,7 +131,8 @@ class LocalExecutor:
         return f"local, {self.jobs} worker process{'es' * (self.jobs != 1)}"
 
     def _pool(self) -> ProcessPoolExecutor:
-        return ProcessPoolExecutor(self.jobs, mp_context=self.context, initializer=_worker_init)
+        return ProcessPoolExecutor(self.jobs, mp_context=self.context, initializer=_worker_init,
+                                   initargs=(os.getpid(),))
 
     def map(self, solve: Solve, items: Iterable[Item]) -> Iterator[tuple[Hashable, Outcome]]:
         items = iter(items)
