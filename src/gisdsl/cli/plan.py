@@ -1,0 +1,206 @@
+"""`gisdsl plan FILE.gis` (or `--domain D --problem P`): solve, validate with VAL, show the
+plan; `gisdsl planners`: which planner backends are here, and what they can do.
+
+Exit codes of `plan`: 0 a valid plan, 1 no valid plan (the status says why: a planner
+failure is a result), 2 bad input (a missing file, an unknown planner).
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import click
+from rich.table import Table
+
+from gisdsl.cli.output import console, fail, guarded, json_option, print_diagnostics, print_json
+
+EXIT_NO_PLAN = 1
+
+
+def _read(path: str, what: str, as_json: bool) -> str:
+    p = Path(path)
+    if not p.is_file():
+        fail(f"{what} `{path}` does not exist" if not p.exists() else f"{what} `{path}` is not a file",
+             as_json=as_json)
+    try:
+        return p.read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        fail(f"cannot read {what} `{path}`: {exc}", as_json=as_json)
+    raise AssertionError  # pragma: no cover - fail() exits
+
+
+def _compile(file: str, needs_whole: bool, time_scale: int | None, as_json: bool):
+    """(domain, problem, scaled (domain, problem) or None, action families) of a .gis file;
+    the scaled copy only for a planner that takes whole-number durations."""
+    if not Path(file).exists():
+        fail(f"file `{file}` does not exist", as_json=as_json)
+    try:
+        from gisdsl.check import load
+        from gisdsl.emit.pddl import compile_domain, compile_problem
+    except ImportError as exc:
+        fail(f"compiling a .gis file needs the compiler, which is not available: {exc}",
+             hint="plan for hand-written PDDL with --domain D --problem P", as_json=as_json)
+    from gisdsl.planners.timescale import whole_scale
+
+    scenario, kinds, warnings = load(file)
+    if warnings and not as_json:
+        print_diagnostics(list(warnings))
+    domain = compile_domain(scenario, kinds)
+    problem = compile_problem(scenario, kinds)
+    scaled = None
+    if needs_whole:
+        scale = time_scale or whole_scale(domain, problem)
+        if scale > 1:
+            scaled = (compile_domain(scenario, kinds, time_scale=scale),
+                      compile_problem(scenario, kinds, time_scale=scale))
+    families = {name: kind.family for name, kind in kinds.items()}
+    return domain, problem, scaled, families
+
+
+def _agent_and_args(action, families) -> tuple[str, list[str]]:
+    from gisdsl.planners.gantt import action_family, agents_of
+
+    agents = agents_of(action, action_family(action, families))
+    return ", ".join(agents), list(action.args[len(agents):])
+
+
+def _n(count: int, word: str) -> str:
+    return f"{count} {word}" + ("s" if count != 1 else "")
+
+
+def print_result(result, families=None) -> None:
+    out = console()
+    head = f"{result.planner} {result.version}".strip()
+    if result.status.is_solved:
+        val = {True: f"valid ({result.validator})", None: "not validated"}.get(result.val_ok, "?")
+        out.print(f"{head}: [bold green]solved[/] in {result.wall_time:.2f} s, makespan "
+                  f"{result.makespan:.3f}, {_n(result.n_actions, 'action')} + "
+                  f"{_n(result.n_updates, 'activation')}; plan {val}" + (f"; time scale {result.time_scale}"
+                                                  if result.time_scale else ""))
+    else:
+        out.print(f"{head}: [bold red]{result.status.value}[/] after {result.wall_time:.2f} s"
+                  + (f": {result.message}" if result.message else ""))
+    if result.plan is None or not result.plan.actions:
+        return
+    table = Table(show_header=True, header_style="bold", box=None)
+    for column, justify in (("start", "right"), ("duration", "right"), ("agent", "left"),
+                            ("action", "left"), ("arguments", "left")):
+        table.add_column(column, justify=justify)
+    for action in result.plan.actions:
+        agent, args = _agent_and_args(action, families)
+        style = "dim" if action.is_update else None
+        duration = "" if action.duration is None else f"{action.duration:.3f}"
+        table.add_row(f"{action.start:.3f}", duration, agent, action.name, " ".join(args),
+                      style=style)
+    out.print(table)
+
+
+@click.command("plan")
+@click.argument("file", required=False, type=click.Path())
+@click.option("--domain", "domain_path", type=click.Path(), help="A hand-written PDDL domain.")
+@click.option("--problem", "problem_path", type=click.Path(), help="A hand-written PDDL problem.")
+@click.option("--planner", default="kairos", show_default=True, help="A backend of `gisdsl planners`.")
+@click.option("--timeout", type=click.FloatRange(min=0.1), default=10.0, show_default=True,
+              help="Seconds for the planner (a hard kill follows shortly after).")
+@click.option("--seed", type=int, default=1, show_default=True, help="Random seed for the planner.")
+@click.option("--time-scale", type=click.IntRange(min=1), default=None,
+              help="Scale for planners that take whole-number durations only (default: the "
+                   "smallest power of ten that makes every duration whole).")
+@click.option("--anytime", is_flag=True,
+              help="Let an anytime planner improve its plan until the timeout (default: first plan).")
+@click.option("--memory", "memory_mb", type=click.IntRange(min=16), default=None,
+              help="Memory limit of the planner, in MB.")
+@click.option("--gantt", "gantt_path", type=click.Path(dir_okay=False),
+              help="Draw the plan as a Gantt chart (png, svg or pdf).")
+@click.option("--output", "-o", "plan_out", type=click.Path(dir_okay=False),
+              help="Write the plan as IPC plan lines (6 decimals) to this file.")
+@json_option
+@guarded
+def plan(file, domain_path, problem_path, planner, timeout, seed, time_scale, anytime,
+         memory_mb, gantt_path, plan_out, as_json) -> None:
+    """Solve FILE.gis (or --domain D --problem P) with a planner and check the plan with VAL."""
+    from gisdsl.planners import PlanTask, UnknownPlanner, get_backend, run_task
+
+    if file and (domain_path or problem_path):
+        fail("give either FILE.gis or --domain and --problem, not both", as_json=as_json)
+    if not file and not (domain_path and problem_path):
+        fail("nothing to plan for: give FILE.gis, or --domain D and --problem P",
+             hint="gisdsl plan examples/product_a.gis", as_json=as_json)
+    try:
+        backend = get_backend(planner)
+    except UnknownPlanner as exc:
+        fail(str(exc), hint="`gisdsl planners` lists them", as_json=as_json)
+    needs_whole = backend.capabilities.whole_durations
+    families, scaled = None, None
+    if file:
+        domain, problem, scaled, families = _compile(file, needs_whole, time_scale, as_json)
+        source = file
+    else:
+        domain = _read(domain_path, "domain", as_json)
+        problem = _read(problem_path, "problem", as_json)
+        source = f"{domain_path} {problem_path}"
+    task = PlanTask(planner, domain, problem, timeout=timeout, seed=seed, memory_mb=memory_mb,
+                    anytime=anytime, scaled_domain=scaled[0] if scaled else None,
+                    scaled_problem=scaled[1] if scaled else None,
+                    time_scale=time_scale if needs_whole else None)
+    result = run_task(task)
+    if plan_out and result.plan is not None:
+        Path(plan_out).write_text(result.plan.to_text())
+    drawn = None
+    if gantt_path and result.plan is not None and result.plan.actions:
+        from gisdsl.planners.gantt import draw_gantt
+
+        drawn = draw_gantt(result.plan, gantt_path, families=families,
+                           title=f"{Path(file).stem if file else Path(problem_path).stem}: "
+                                 f"{result.planner}, makespan {result.makespan:.3f}")
+    if as_json:
+        print_json({"ok": result.solved, "source": source, "result": result.as_json(),
+                    "gantt": str(drawn) if drawn else None})
+    else:
+        print_result(result, families)
+        if drawn:
+            console().print(f"gantt chart: {drawn}")
+    if not result.solved:
+        sys.exit(EXIT_NO_PLAN)
+
+
+def _capabilities(caps: dict) -> str:
+    words = []
+    if caps.get("whole_durations"):
+        words.append("whole-number durations only")
+    if caps.get("anytime"):
+        words.append("anytime")
+    if caps.get("numeric_fluents"):
+        words.append("numeric fluents")
+    return ", ".join(words) or "-"
+
+
+@click.command("planners")
+@json_option
+@guarded
+def planners(as_json: bool) -> None:
+    """The planner backends: available or not (and why), version, capabilities."""
+    from gisdsl.planners import DEFAULT_PLANNER, backends, planner_problems
+
+    infos = [b.describe() for b in backends().values()]
+    problems = planner_problems()
+    if as_json:
+        print_json({"default": DEFAULT_PLANNER, "planners": infos,
+                    "problems": [d.as_json() for d in problems]})
+        return
+    out = console()
+    table = Table(show_header=True, header_style="bold")
+    for column in ("planner", "available", "version", "capabilities"):
+        table.add_column(column)
+    table.add_column("where / why not", overflow="fold")
+    for info in infos:
+        name = info["name"] + (" (default)" if info["name"] == DEFAULT_PLANNER else "")
+        table.add_row(name, "[green]yes[/]" if info["available"] else "[red]no[/]",
+                      info["version"] or "-", _capabilities(info["capabilities"]), info["reason"])
+    out.print(table)
+    if problems:
+        print_diagnostics(problems)
+
+
+COMMANDS = [plan, planners]

@@ -1,0 +1,155 @@
+"""A Gantt chart of a temporal plan: one lane per agent, actions coloured by family, the
+activation events (`update_type*`) marked on a lane of their own.
+
+Drawn with matplotlib's Agg canvas directly (no pyplot, no global backend switch), so it
+works headless and in worker threads.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Mapping
+
+from gisdsl.planners.plans import Plan, PlanAction
+
+# Families of the domain reference; derived actions take the colour of their family.
+FAMILY_COLOURS = {
+    "navigate": "#9e9e9e",
+    "grasp": "#1f77b4",
+    "release": "#17becf",
+    "fetch": "#2ca02c",
+    "discard": "#8c564b",
+    "connect": "#ff7f0e",
+    "manipulate": "#9467bd",
+    "collaborate": "#d62728",
+    "update": "#222222",
+}
+GENERIC = ("navigate", "grasp", "release", "fetch", "discard", "connect", "manipulate",
+           "collaborate")
+ACTIVATIONS_LANE = "activations"
+
+
+def action_family(action: PlanAction, families: Mapping[str, str] | None = None) -> str:
+    """navigate, grasp, ..., update; a derived action maps to manipulate or collaborate (from
+    `families`, e.g. the action kinds of a site, or else by its shape)."""
+    if action.is_update:
+        return "update"
+    if families and action.name in families:
+        return families[action.name]
+    if action.name in GENERIC:
+        return action.name
+    # a derived collaboration has collaborate's 11 parameters (two agents first)
+    return "collaborate" if len(action.args) == 11 else "manipulate"
+
+
+def agents_of(action: PlanAction, family: str) -> tuple[str, ...]:
+    """The agents performing an action: none for an activation, two for a collaboration,
+    else the first argument."""
+    if family == "update":
+        return ()
+    if family == "collaborate":
+        return tuple(action.args[:2])
+    return tuple(action.args[:1])
+
+
+def _short_pose(pose: str) -> str:
+    """`workbench1_agentpose2` -> `workbench1/2`: bar labels stay short."""
+    head, sep, k = pose.rpartition("_agentpose")
+    return f"{head}/{k}" if sep and head else pose
+
+
+def _label(action: PlanAction, family: str) -> str:
+    a = action.args
+    if family == "navigate" and len(a) >= 3:
+        return f"to {_short_pose(a[2])}"
+    if family in ("grasp", "release") and len(a) >= 3:
+        return f"{action.name} {a[2]}"
+    if family in ("fetch", "discard", "connect") and len(a) >= 4:
+        return f"{action.name} {a[2]}.{a[3]}"
+    if family == "manipulate" and len(a) >= 5:
+        return f"{action.name} {a[2]}.{a[4]}"
+    if family == "collaborate" and len(a) >= 7:
+        return f"{action.name} {a[4]}.{a[6]}"
+    return action.name
+
+
+def draw_gantt(plan: Plan, path: str | os.PathLike, title: str | None = None,
+               families: Mapping[str, str] | None = None) -> Path:
+    """Write the chart to `path` (png, svg or pdf, by its suffix) and return the path."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    rows: list[tuple[PlanAction, str, tuple[str, ...]]] = []
+    lanes: list[str] = []
+    for action in plan.actions:
+        family = action_family(action, families)
+        agents = agents_of(action, family)
+        rows.append((action, family, agents))
+        for agent in agents:
+            if agent not in lanes:
+                lanes.append(agent)
+    has_updates = any(f == "update" for _, f, _ in rows)
+    all_lanes = lanes + ([ACTIVATIONS_LANE] if has_updates else [])
+    y_of = {lane: i for i, lane in enumerate(reversed(all_lanes))}
+
+    makespan = plan.makespan or 1.0
+    fig = Figure(figsize=(max(8.0, min(24.0, 4 + 0.12 * len(rows))), 1.2 + 0.7 * max(1, len(all_lanes))),
+                 dpi=110)
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot(1, 1, 1)
+    used: list[str] = []
+    # the width of one character of a 7 pt label, in time units (the axes take ~70 % of it)
+    char_width = makespan * 1.02 * (7 * 0.6 / 72) / (fig.get_figwidth() * 0.7)
+    update_labels: dict[int, int] = {}  # activations at (about) the same time stack up
+    for action, family, agents in rows:
+        colour = FAMILY_COLOURS.get(family, "#7f7f7f")
+        if family not in used:
+            used.append(family)
+        if family == "update":
+            y = y_of[ACTIVATIONS_LANE]
+            ax.plot([action.start], [y], marker="D", color=colour, markersize=6, linestyle="none")
+            ax.axvline(action.start, color=colour, alpha=0.15, linewidth=0.8, zorder=0)
+            if len(action.args) >= 2:
+                slot = round(action.start / max(makespan / 60, 1e-9))
+                k = update_labels.get(slot, 0)
+                update_labels[slot] = k + 1
+                ax.annotate(f"{action.args[-2]}.{action.args[-1]}", (action.start, y),
+                            xytext=(4, 5 + 9 * k), textcoords="offset points", fontsize=7)
+            continue
+        width = action.duration or 0.0
+        for agent in agents:
+            y = y_of[agent]
+            ax.broken_barh([(action.start, max(width, makespan / 400))], (y - 0.35, 0.7),
+                           facecolors=colour, edgecolor="white", linewidth=0.6,
+                           hatch="//" if action.name not in GENERIC else None)
+            label = _label(action, family)
+            if len(label) * char_width <= width:
+                ax.text(action.start + width / 2, y, label, ha="center",
+                        va="center", fontsize=7, color="white", clip_on=True)
+    ax.set_yticks(range(len(all_lanes)))
+    ax.set_yticklabels(list(reversed(all_lanes)))
+    ax.set_ylim(-0.7, len(all_lanes) - 0.3)
+    ax.set_xlim(0, makespan * 1.02)
+    ax.set_xlabel("time")
+    ax.grid(axis="x", alpha=0.3)
+    ax.set_title(title or f"makespan {makespan:.3f}, {plan.n_actions} actions, "
+                          f"{plan.n_updates} activations", fontsize=10)
+    handles = [Patch(facecolor=FAMILY_COLOURS.get(f, "#7f7f7f"), label=f) for f in used if f != "update"]
+    if has_updates:
+        handles.append(Line2D([], [], marker="D", color=FAMILY_COLOURS["update"], linestyle="none",
+                              label="activation (update)"))
+    if any(a.name not in GENERIC and f not in ("update",) for a, f, _ in rows):
+        handles.append(Patch(facecolor="white", edgecolor="black", hatch="//", label="derived action"))
+    if handles:
+        ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8,
+                  frameon=False)
+    fig.tight_layout()
+    out = Path(path)
+    fig.savefig(out)
+    return out
+
+
+__all__ = ["draw_gantt", "action_family", "agents_of", "FAMILY_COLOURS"]
