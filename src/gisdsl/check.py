@@ -162,9 +162,11 @@ class _Report:
 
     def add(self, severity: str, code: str, message: str, pos: SourcePosition | None,
             hint: str | None = None, related: Iterable[tuple[str, SourcePosition]] = (),
-            subject: str | None = None) -> None:
-        key = (severity, code, message, pos.uri if pos else None, pos.line if pos else 0,
-               pos.column if pos else 0)
+            subject: str | None = None, merge: str | None = None) -> None:
+        """`merge` replaces the message in the key: diagnostics whose messages differ only in
+        their subject (a cycle per item of a block) become one."""
+        key = (severity, code, merge if merge is not None else message,
+               pos.uri if pos else None, pos.line if pos else 0, pos.column if pos else 0)
         entry = self._entries.get(key)
         if entry is None:
             self._entries[key] = [severity, code, message, pos, hint, tuple(related), []]
@@ -172,11 +174,11 @@ class _Report:
         if subject is not None and subject not in entry[6]:
             entry[6].append(subject)
 
-    def error(self, code, message, pos, hint=None, related=(), subject=None):
-        self.add("error", code, message, pos, hint, related, subject)
+    def error(self, code, message, pos, hint=None, related=(), subject=None, merge=None):
+        self.add("error", code, message, pos, hint, related, subject, merge)
 
-    def warning(self, code, message, pos, hint=None, related=(), subject=None):
-        self.add("warning", code, message, pos, hint, related, subject)
+    def warning(self, code, message, pos, hint=None, related=(), subject=None, merge=None):
+        self.add("warning", code, message, pos, hint, related, subject, merge)
 
     def split(self) -> tuple[list[Diagnostic], list[Diagnostic]]:
         out = []
@@ -613,8 +615,9 @@ class _Checker:
             pos = ref.pos if ref is not None else closing.pos
             implicit = "" if closing.explicit_after else (" (a step without `after` follows the "
                                                            "previous step of its item)")
-            self.r.error("cycle", f"a step depends on itself: {text}{implicit}", pos,
-                         hint="remove one of these `after` references",
+            self.r.error("cycle", "a step depends on itself: {subject}" + implicit, pos,
+                         hint="remove one of these `after` references", subject=text,
+                         merge="cycle" + implicit,
                          related=[(f"`{i}.{n}`", s.step[(i, n)].pos) for i, n in path[:-1]])
         return None if cyclic else graph
 
