@@ -322,7 +322,7 @@ class _Checker:
         seen_steps: dict[tuple[str, str], ProcessStep] = {}
         for st in s.steps:
             if st.key in seen_steps:
-                self.r.error("duplicate-name", "step {subject} is declared twice", st.pos,
+                self.r.error("duplicate-name", "a step declared twice: {subject}", st.pos,
                              hint=f"rename one of them (e.g. `{st.name}b`)", subject=str(st),
                              related=[("the first one", seen_steps[st.key].pos)])
             else:
@@ -830,12 +830,12 @@ class _Checker:
                                related=[(f"`{discards[0]}`", discards[0].pos)])
             if item.name in self.fetched and family != "fetch" and not fetches \
                     and not item.stored and item.at is None:
-                self.r.warning("before-fetch", "the item of {subject} may not be there yet: no "
+                self.r.warning("before-fetch", "the item may not be there yet for {subject}: no "
                                "fetch step of the item comes before it", st.pos, subject=subject,
                                hint="add the fetch step to its `after` list")
             if item.fixed and family in ("connect", "discard") and not fetches:
-                self.r.warning("fixed-thing", "the item of {subject} is `fixed`: nobody can "
-                               "grasp it", st.pos, subject=subject,
+                self.r.warning("fixed-thing", "the item is `fixed`, so nobody can grasp it for "
+                               "{subject}", st.pos, subject=subject,
                                hint="remove `fixed` from the item, or this step",
                                related=[(f"item `{st.item}`", item.pos)])
             if family in ("manipulate", "collaborate"):
@@ -867,7 +867,7 @@ class _Checker:
         if targets:
             if bench_name not in targets:
                 where = ", ".join(f"`{b}`" for b in sorted(targets))
-                self.r.warning("item-not-there", f"the item of {{subject}} is not at `{bench_name}`: "
+                self.r.warning("item-not-there", f"the item is not at `{bench_name}` for {{subject}}: "
                                f"its step `{connects[0].name}` connected it at {where}",
                                st.at[0].pos, subject=subject,
                                hint=f"do the step at {where}",
@@ -880,8 +880,8 @@ class _Checker:
             places |= {b.name for b in s.benches if b.kind == "workbench"}
         places = {p for p in places if p in s.bench and s.bench[p].itemposes > 0}
         if bench_name not in places:
-            self.r.warning("item-not-there", f"the item of {{subject}} can never lie at "
-                           f"`{bench_name}`", st.at[0].pos,
+            self.r.warning("item-not-there", f"the item can never lie at `{bench_name}` for "
+                           "{subject}", st.at[0].pos,
                            subject=subject,
                            hint="do it at a workbench with item poses, at a bench the item is "
                                 "stored on, or after connecting it there")

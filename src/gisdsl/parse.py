@@ -409,7 +409,7 @@ def _describe_syntax_error(exc: UnexpectedInput, text: str, uri: str) -> Diagnos
         if label.startswith("missing `{`"):
             return Diagnostic("error", "syntax", f"{label}: found {shown}", pos,
                               hint="a block is written `NAME { ... }`")
-        if label.startswith("missing a name after the comma") and token.type != "NAME":
+        if label.startswith("missing a name after the comma") and token.type not in ("NAME", "NUMBER"):
             return Diagnostic("error", "syntax", f"{label}: found {shown}", pos,
                               hint="remove the trailing comma, or add the missing name")
 

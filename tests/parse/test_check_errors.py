@@ -74,7 +74,7 @@ def test_an_item_named_like_a_generated_pose_collides():
 
 def test_a_step_declared_twice_is_reported_once_for_all_items_of_the_block():
     d = only_error("duplicate_step")
-    assert d.message == "step `bolt1.step2` and `bolt2.step2` is declared twice"
+    assert d.message == "a step declared twice: `bolt1.step2` and `bolt2.step2`"
 
 
 def test_a_reserved_name_is_rejected():
