@@ -32,7 +32,7 @@ def test_the_figure_carries_no_software_version(tmp_path):
 def test_the_page_shows_table_1_the_verdict_the_figure_and_the_configuration(tmp_path):
     md = write_report(report(target=0.9), tmp_path)["markdown"].read_text()
     assert "| planner | n_ps=4 | n_ps=6 | all |" in md
-    assert "| p | 100.0 [" in md and "| virtual best |" in md
+    assert "| p | 100 [" in md and "| virtual best |" in md
     assert "does NOT meet the 90.0 % target" in md
     assert "](qoi_normalised.png)" in md and "| timeout | 10.0 |" in md
     html = (tmp_path / "index.html").read_text()

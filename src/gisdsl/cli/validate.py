@@ -52,8 +52,10 @@ def resume_command(file: str, config, db: str, executor: str, scheduler: str | N
 def print_report(report, out, report_paths=None) -> None:
     from gisdsl.report.tables import rich_table
 
-    for grid in report.grids[:3]:
-        out.print(rich_table(grid))
+    for grid in report.grids:
+        table = rich_table(grid)
+        # Piped into a file, a table is as wide as it needs: nothing wraps a log line.
+        out.print(table, width=None if out.is_terminal else max(out.width, 200))
     if report.sample:
         for line in report.sample.lines:
             out.print(line)

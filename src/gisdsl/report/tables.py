@@ -28,7 +28,12 @@ class Grid:
 
 
 def pct(x: float | None) -> str:
-    return "–" if x is None else f"{100 * x:.1f}"
+    """`93.2`; the ends of the range as `0` and `100`, which keeps Table 1 narrow."""
+    if x is None:
+        return "–"
+    if x in (0.0, 1.0):
+        return str(int(100 * x))
+    return f"{100 * x:.1f}"
 
 
 def solved_cell(cell: Cell) -> str:
