@@ -600,13 +600,16 @@ class _Checker:
                 self.r.error("unknown-name", f"unknown step `{parent}`{meant}", parent.pos,
                              hint=f"`{parent.item}` {has}", subject=subject)
         cyclic = False
-        for component in nx.strongly_connected_components(graph):
-            first = next(iter(component))
+        order = {st.key: i for i, st in reversed(list(enumerate(s.steps)))}  # first declaration
+        components = sorted(nx.strongly_connected_components(graph),
+                            key=lambda c: min(order[k] for k in c))
+        for component in components:
+            first = min(component, key=order.__getitem__)
             if len(component) == 1 and not graph.has_edge(first, first):
                 continue
             cyclic = True
             sub = graph.subgraph(component)
-            cycle = nx.find_cycle(sub, source=min(component))
+            cycle = nx.find_cycle(sub, source=first)
             path = [cycle[0][0]] + [v for _, v in cycle]
             text = " -> ".join(f"{i}.{n}" for i, n in path)
             closing = s.step[cycle[-1][1]]  # the step whose parent closes the loop

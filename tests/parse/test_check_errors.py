@@ -92,8 +92,9 @@ def test_a_derived_action_may_not_shadow_a_domain_predicate():
 def test_a_step_that_depends_on_itself_prints_the_cycle():
     d = only_error("cycle")
     assert d.code == "cycle"
-    assert d.message == ("a step depends on itself: `bolt1.step1 -> bolt1.step2 -> plate.step1 "
-                         "-> bolt1.step1`")
+    assert d.message == ("a step depends on itself: `plate.step1 -> bolt1.step1 -> bolt1.step2 "
+                         "-> plate.step1`")
+    assert (d.pos.line, d.pos.column) == (20, 57)  # the `after` that closes the loop
 
 
 def test_a_self_reference_is_a_cycle_of_one_step():
