@@ -798,6 +798,7 @@ class _Checker:
                                hint="remove `stored`/`at` from the item, or the fetch step",
                                related=[(f"item `{t.name}`", t.pos)])
 
+        order = {st.key: i for i, st in reversed(list(enumerate(s.steps)))}
         for st in s.steps:
             family = self.family(st)
             if family is None:
@@ -805,7 +806,7 @@ class _Checker:
             item = s.thing.get(st.item)
             if item is None or item.kind != "item":
                 continue
-            ancestors = [s.step[k] for k in nx.ancestors(graph, st.key)]
+            ancestors = [s.step[k] for k in sorted(nx.ancestors(graph, st.key), key=order.get)]
             own = [a for a in ancestors if a.item == st.item]
             fams = {a.key: self.family(a) for a in own}
             connects = [a for a in own if fams[a.key] == "connect"]

@@ -45,6 +45,12 @@ def test_an_example_checks_clean_with_the_installed_plugins(path):
     assert [w for w in warnings if not w.code.startswith("plugin")] == []
 
 
+def test_product_a_needs_no_plugin():
+    builtin = {name: kind for name, kind in KINDS.items() if not kind.derived}
+    _, kinds, warnings = load(EXAMPLES / "product_a.gis", kinds=builtin)
+    assert warnings == [] and set(kinds) == set(builtin)
+
+
 def test_every_error_code_has_a_bad_fixture():
     seen = {code for path in BAD for code, _, _ in expectations(path)}
     missing = (set(ERROR_CODES) | {"syntax", "bad-range", "duplicate-clause"}) - seen
