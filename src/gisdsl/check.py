@@ -368,15 +368,15 @@ class _Checker:
         """Generated PDDL objects (hands, poses) and step names must differ from each other
         and from agents and things: `pallet1_agentpose1` cannot also be an item."""
         s = self.s
-        owners: dict[str, tuple[str, SourcePosition]] = {}
+        owners: dict[str, tuple[str, SourcePosition, bool]] = {}
 
-        def claim(name: str, what: str, pos: SourcePosition) -> None:
+        def claim(name: str, what: str, pos: SourcePosition, declared: bool = False) -> None:
             first = owners.get(name)
             if first is None:
-                owners[name] = (what, pos)
+                owners[name] = (what, pos, declared)
                 return
-            if first[0] == what:
-                return  # the same declaration twice is reported by `declarations`
+            if first[0] == what or (declared and first[2]):
+                return  # two declarations with one name are reported by `declarations`
             self.r.error("duplicate-name", f"the PDDL object `{name}` would be both {first[0]} "
                          f"and {what}", pos, hint="rename the one you declared; objects of a "
                          "PDDL problem need distinct names",
@@ -390,9 +390,9 @@ class _Checker:
             for h in a.hand_names:
                 claim(h, f"a hand of agent `{a.name}`", a.pos)
         for a in s.agents:
-            claim(a.name, f"the {a.kind} `{a.name}`", a.pos)
+            claim(a.name, f"the {a.kind} `{a.name}`", a.pos, declared=True)
         for t in s.things:
-            claim(t.name, f"the {t.kind} `{t.name}`", t.pos)
+            claim(t.name, f"the {t.kind} `{t.name}`", t.pos, declared=True)
         for st in s.steps:
             claim(st.name, f"the step name `{st.name}`", st.pos)
 
@@ -458,7 +458,6 @@ class _Checker:
                                      related=[(f"`{other.name}` is placed here", other.at.pos)])
                     else:
                         at_owner[name] = t
-        self.at_owner = at_owner
 
     def pose_ref(self, ref: PoseRef, want: tuple[str | None, ...], what: str,
                  need_index: bool = False, subject: str | None = None) -> bool:
