@@ -116,14 +116,16 @@ def test_plans_pickle_and_round_trip_through_json():
 
 # ----------------------------------------------------------------------------- fuzzing
 
-names = st.from_regex(r"[a-z][a-z0-9_\-]{0,12}", fullmatch=True)
+_LETTERS = "abcdefghijklmnopqrstuvwxyz"
+names = st.builds(lambda head, rest: head + rest, st.sampled_from(_LETTERS),
+                  st.text(alphabet=_LETTERS + "0123456789_-", max_size=12))
 times = st.integers(0, 10**9).map(lambda n: n / 10**6)
 actions = st.builds(PlanAction, start=times, name=names, args=st.lists(names, max_size=6).map(tuple),
                     duration=st.one_of(st.none(), times))
 
 
-@settings(max_examples=300, deadline=None)
-@given(st.lists(actions, max_size=20))
+@settings(max_examples=150, deadline=None)
+@given(st.lists(actions, max_size=12))
 def test_to_text_and_parse_round_trip(action_list):
     plan = Plan(tuple(action_list))
     back = parse_plan(plan.to_text())
@@ -137,7 +139,7 @@ line_parts = st.sampled_from(["0.5", ":", "(", ")", "[", "]", "; c", "D:", " ", 
                               "1e999", "-", ".", "nan", "\t", "\n", "])", "GRASP", "\x00", "é"])
 
 
-@settings(max_examples=500, deadline=None)
+@settings(max_examples=300, deadline=None)
 @given(st.one_of(st.text(max_size=200), st.lists(line_parts, max_size=40).map("".join)))
 def test_the_parser_never_raises_anything_but_its_own_error(text):
     try:

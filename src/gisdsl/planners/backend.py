@@ -177,7 +177,9 @@ class Outcome:
 
 
 MEMORY_PATTERNS = ("std::bad_alloc", "MemoryError", "out of memory", "Cannot allocate memory",
-                   "memory exhausted", "memory allocation failed")
+                   "memory exhausted", "memory allocation failed", "out of dynamic memory",
+                   "memory allocation of", "failed to spawn thread")
+# the last three: LPG's flex scanner, Rust (Aries) under an address-space limit
 
 
 def common_outcome(run: Finished, timeout: float) -> Outcome | None:

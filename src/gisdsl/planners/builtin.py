@@ -21,7 +21,7 @@ import shutil
 import subprocess
 import sys
 import threading
-import time
+from functools import lru_cache
 from pathlib import Path
 
 from gisdsl.hooks import hookimpl
@@ -177,6 +177,27 @@ def _kairos_reason(stderr: str) -> str:
 
 # --------------------------------------------------------------------------- lpg
 
+# Measured: LPG-td 1.4 plans with 8-argument predicates (process_step_collaboration) and
+# segfaults on the 10-argument process_step_precedence_type4.
+LPG_SAFE_ARITY = 8
+
+
+def max_predicate_arity(domain_text: str) -> int:
+    """The largest number of parameters of a predicate declared in the domain."""
+    text = re.sub(r";[^\n]*", "", domain_text)
+    start = text.lower().find("(:predicates")
+    if start < 0:
+        return 0
+    depth, end = 0, start
+    for end in range(start, len(text)):
+        depth += {"(": 1, ")": -1}.get(text[end], 0)
+        if depth == 0:
+            break
+    block = text[start + len("(:predicates"):end]
+    return max((len(re.findall(r"\?[^\s()]+", decl)) for decl in re.findall(r"\(([^()]*)\)", block)),
+               default=0)
+
+
 class LpgBackend(_Cached, ProcessBackend):
     """`lpg -o DOMAIN -f PROBLEM -n 1 -seed N -cputime T -out plan.txt` (up-lpg's binary)."""
 
@@ -211,6 +232,19 @@ class LpgBackend(_Cached, ProcessBackend):
         return [self.executable(), "-o", str(domain), "-f", str(problem),
                 "-n", "1000" if anytime else "1", "-seed", str(seed),
                 "-cputime", f"{timeout:g}", "-out", self.plan_file]
+
+    def solve(self, domain_path, problem_path, timeout, seed, workdir, *, anytime=False,
+              memory_mb=None) -> SolveResult:
+        result = super().solve(domain_path, problem_path, timeout, seed, workdir,
+                               anytime=anytime, memory_mb=memory_mb)
+        if result.status is Status.CRASHED and "SIGSEGV" in result.message:
+            arity = max_predicate_arity(Path(domain_path).read_text(errors="replace"))
+            if arity > LPG_SAFE_ARITY:
+                result = result.with_plan(None, message=(
+                    f"{result.message}: LPG-td crashes on predicates of more than "
+                    f"{LPG_SAFE_ARITY} arguments, and this domain has one of {arity} (a step "
+                    f"with {(arity - 2) // 2} parents needs update_type{(arity - 2) // 2})"))
+        return result
 
     def _best_plan_text(self, workdir: Path) -> str:
         # -out FILE: FILE holds the last plan, FILE_K.SOL the K-th (each better than the last)
@@ -277,6 +311,14 @@ _ARIES_STATUS = {
 _up_lock = threading.Lock()  # unified-planning's global environment is not thread-safe
 
 
+@lru_cache(maxsize=1)
+def _pddl_reader():
+    """One reader per process: building its grammar costs more than a parse."""
+    from unified_planning.io import PDDLReader
+
+    return PDDLReader()
+
+
 class AriesBackend(_Cached, ProcessBackend):
     """The up-aries binary: `up-aries solve --timeout T problem.bin`, where problem.bin is
     the time-scaled PDDL read by unified-planning and written as its protobuf. Aries has no
@@ -309,9 +351,8 @@ class AriesBackend(_Cached, ProcessBackend):
         try:
             with _up_lock:
                 from unified_planning.grpc.proto_writer import ProtobufWriter
-                from unified_planning.io import PDDLReader
 
-                up_problem = PDDLReader().parse_problem(str(domain), str(problem))
+                up_problem = _pddl_reader().parse_problem(str(domain), str(problem))
                 out.write_bytes(ProtobufWriter().convert(up_problem).SerializeToString())
         except Exception as exc:
             raise PrepareError(f"unified-planning cannot convert the PDDL for Aries: "
@@ -321,7 +362,8 @@ class AriesBackend(_Cached, ProcessBackend):
     def warm_up(self) -> None:
         with _up_lock:
             import unified_planning.grpc.proto_writer  # noqa: F401
-            import unified_planning.io  # noqa: F401
+
+            _pddl_reader()
 
     def solve(self, domain_path, problem_path, timeout, seed, workdir, *, anytime=False,
               memory_mb=None) -> SolveResult:
