@@ -788,14 +788,14 @@ class _Builder:
                           f"derived from {family} by an `action` line", "file", self.pos(tree))
 
     def item_block(self, tree: Tree, last_step: dict[str, str]) -> list[ProcessStep]:
-        """The steps of a block, for each item of it in turn (`a[1..2] { s1 .. s2 .. }` gives
-        a1.s1, a1.s2, a2.s1, a2.s2); clauses are read once, so an error is reported once."""
+        """The steps of a block, each step line for every item in turn (`a[1..2] { s1 .. s2 .. }`
+        gives a1.s1, a2.s1, a1.s2, a2.s2); clauses are read once, so an error is reported once."""
         names_tree, *step_trees = tree.children
         items = self.names(names_tree)
         specs = [self.step_spec(st) for st in step_trees]
         out = []
-        for item, item_pos in items:
-            for step, action, with_, by, at, after, pos, refs in specs:
+        for step, action, with_, by, at, after, pos, refs in specs:
+            for item, item_pos in items:
                 if after:
                     parents = tuple(self.step_refs(after, item))
                     explicit = True

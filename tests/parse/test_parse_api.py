@@ -75,7 +75,7 @@ def test_a_range_expands_wherever_a_name_list_stands():
 
 def test_each_item_of_a_block_gets_its_own_copy_of_the_steps():
     sc = parse_text(site("process { x[1..2] { s1 connect at w.itempose1\n s2 manipulate at w } }"))
-    assert [str(s) for s in sc.steps] == ["x1.s1", "x1.s2", "x2.s1", "x2.s2"]
+    assert [str(s) for s in sc.steps] == ["x1.s1", "x2.s1", "x1.s2", "x2.s2"]  # line by line
     assert parents(sc, "x2", "s2") == ["x2.s1"]
 
 
