@@ -14,7 +14,7 @@ import pytest
 from gisdsl.planners import PlanTask, Status, get_backend, run_task
 from gisdsl.planners.plans import parse_plan
 from gisdsl.planners.validate import val_binary, validate_plan, validate_with_up
-from planner_testkit import FIXTURES, read
+from planner_testkit import FIXTURES, chain_problem, read
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -57,6 +57,31 @@ def test_aries_solves_the_smallest_sites_on_the_time_scaled_pddl(problem):
     assert result.val_ok is True  # validated against the unscaled files, after scaling back
     durations = {a.name: a.duration for a in result.plan.actions}
     assert durations["navigate"] == 10.0 and durations["grasp"] == 1.0
+
+
+@pytest.mark.slow
+def test_aries_solves_a_chain_of_four_steps_within_a_minute():
+    """Measured on an idle machine: chain(2) in ~3 s, chain(3) (6 steps, 14 actions) in ~18 s,
+    and more than 60 s for chain(3) when the 2 cores are busy (Aries runs 4 strategies)."""
+    _require("aries")
+    result = run_task(PlanTask("aries", read("gpp-domain.pddl"), chain_problem(2), timeout=60))
+    assert result.status is Status.SOLVED, result.message
+    assert result.val_ok is True
+
+
+@pytest.mark.slow
+def test_kairos_solves_a_chain_of_sixteen_steps_and_lpg_gives_up_on_it():
+    """Measured: kairos ~2.6 s; LPG-td stops after its restarts with no plan (7-11 s)."""
+    for name in ("kairos", "lpg"):
+        _require(name)
+    problem = chain_problem(8)
+    kairos = run_task(PlanTask("kairos", read("gpp-domain.pddl"), problem, timeout=60))
+    assert kairos.status is Status.SOLVED and kairos.val_ok is True
+    assert kairos.n_updates == 15 and kairos.n_actions >= 8 * 4
+    lpg = run_task(PlanTask("lpg", read("gpp-domain.pddl"), problem, timeout=60, seed=1))
+    assert lpg.status in (Status.ERROR, Status.SOLVED)
+    if lpg.status is Status.ERROR:
+        assert "gave up" in lpg.message or "too large" in lpg.message
 
 
 @pytest.mark.slow

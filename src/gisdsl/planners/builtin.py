@@ -177,8 +177,10 @@ def _kairos_reason(stderr: str) -> str:
 
 # --------------------------------------------------------------------------- lpg
 
-# Measured: LPG-td 1.4 plans with 8-argument predicates (process_step_collaboration) and
-# segfaults on the 10-argument process_step_precedence_type4.
+# Measured: LPG-td 1.4 plans with the 8-argument process_step_collaboration, and segfaults on
+# examples/custom_grippers.gis, which declares the 10- and 12-argument activation rules of
+# steps with 4 and 5 parents (it runs once those are removed; a tiny problem with a
+# 10-argument rule does not crash it, so the limit is not the arity alone).
 LPG_SAFE_ARITY = 8
 
 
@@ -240,10 +242,11 @@ class LpgBackend(_Cached, ProcessBackend):
         if result.status is Status.CRASHED and "SIGSEGV" in result.message:
             arity = max_predicate_arity(Path(domain_path).read_text(errors="replace"))
             if arity > LPG_SAFE_ARITY:
+                parents = (arity - 2) // 2
                 result = result.with_plan(None, message=(
-                    f"{result.message}: LPG-td crashes on predicates of more than "
-                    f"{LPG_SAFE_ARITY} arguments, and this domain has one of {arity} (a step "
-                    f"with {(arity - 2) // 2} parents needs update_type{(arity - 2) // 2})"))
+                    f"{result.message}; this domain declares a predicate of {arity} arguments "
+                    f"(the activation rule of a step with {parents} parents), and LPG-td 1.4 "
+                    f"was seen to segfault on sites with such wide rules (docs/planners.md)"))
         return result
 
     def _best_plan_text(self, workdir: Path) -> str:
