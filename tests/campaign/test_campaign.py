@@ -123,3 +123,16 @@ def test_a_campaign_is_found_by_a_prefix_of_its_id(tmp_path):
         store.open_campaign(c.info())
         assert store.campaign(c.id[:6]).id == c.id and store.campaign("zz") is None
         assert store.campaigns()[0].population == 6
+
+
+def test_quick_runs_are_held_back_and_handed_out_last_without_losing_one():
+    from gisdsl.campaign.run import Tally, balanced
+    from gisdsl.campaign.store import Run
+
+    tally = Tally(100)
+    tally.add(Run("x", 1, 0, "slow", 1, "solved", wall_time=10.0))
+    tally.add(Run("y", 1, 0, "quick", 1, "solved", wall_time=0.1))
+    keys = [RunKey(f"s{i}", 1, 0, p, 1) for i in range(10) for p in ("slow", "quick")]
+    order = [k for k, _ in balanced(((k, None) for k in keys), tally, jobs=2)]
+    assert sorted(order, key=keys.index) == keys
+    assert [k.planner for k in order] == ["slow"] * 10 + ["quick"] * 10

@@ -12,6 +12,7 @@ from __future__ import annotations
 import hashlib
 import json
 import time
+from collections import deque
 from datetime import datetime, timezone
 from typing import Any, Callable, Hashable, Iterable, Iterator, Protocol, Sequence
 
@@ -112,12 +113,23 @@ class Tally:
     by_status: dict[str, int] = attrs.field(factory=dict)
     planner_time: float = 0.0
     task_time: float = 0.0
+    timed: dict[str, tuple[int, float]] = attrs.field(factory=dict)  # planner: (runs, time)
 
     def add(self, run: Run) -> None:
         self.done += 1
         self.solved[run.planner] = self.solved.get(run.planner, 0) + (run.status == "solved")
         self.by_status[run.status] = self.by_status.get(run.status, 0) + 1
         self.planner_time += run.wall_time or 0.0
+        n, t = self.timed.get(run.planner, (0, 0.0))
+        self.timed[run.planner] = (n + 1, t + (run.wall_time or 0.0))
+
+    def mean_time(self, planner: str) -> float | None:
+        n, t = self.timed.get(planner, (0, 0.0))
+        return t / n if n else None
+
+    @property
+    def slowest(self) -> float:
+        return max((t / n for n, t in self.timed.values() if n), default=0.0)
 
 
 class Progress(Protocol):
@@ -242,14 +254,16 @@ class Campaign:
         store.open_campaign(self.info())
         skip = store.done(self.id)
         tally = Tally(self.total)
-        for run in store.runs(self.id):
-            tally.add(run)
+        for planner, status, n in store.tally(self.id):
+            tally.done += n
+            tally.solved[planner] = tally.solved.get(planner, 0) + n * (status == "solved")
+            tally.by_status[status] = tally.by_status.get(status, 0) + n
         skipped = tally.done
-        tally.planner_time = 0.0
         start = time.monotonic()
         progress.start(tally)
         try:
-            for key, outcome in executor.map(solve, self.tasks(skip)):
+            jobs = getattr(executor, "jobs", 1)
+            for key, outcome in executor.map(solve, balanced(self.tasks(skip), tally, jobs)):
                 run = to_run(key, outcome)
                 store.add(self.id, run)
                 tally.add(run)
@@ -259,6 +273,34 @@ class Campaign:
             progress.stop(tally)
         return RunStats(self.total, skipped, tally.done - skipped, time.monotonic() - start,
                         tally.planner_time, tally.task_time, getattr(executor, "jobs", 1))
+
+
+def balanced(tasks: Iterable[tuple[RunKey, Any]], tally: Tally, jobs: int,
+             quick: float = 0.25, most: int = 1000) -> Iterator[tuple[RunKey, Any]]:
+    """Hold back some runs of the quick planners and hand them out last.
+
+    Without this, the last run of a slow planner keeps one worker busy while the others
+    have nothing left to do; with a reserve of quick runs (a planner whose mean time so far
+    is under `quick` times the slowest one's), the workers finish together. The reserve is
+    worth about two slow runs per worker and never holds more than `most` tasks, so memory
+    stays flat; the rows do not change, only the order in which they arrive.
+    """
+    reserve: deque[tuple[RunKey, Any, float]] = deque()
+    held = 0.0
+    for key, task in tasks:
+        mean, slowest = tally.mean_time(key.planner), tally.slowest
+        if mean is not None and slowest > 0 and mean < quick * slowest:
+            reserve.append((key, task, mean))
+            held += mean
+            while reserve and (held > 2 * jobs * slowest or len(reserve) > most):
+                k, t, m = reserve.popleft()
+                held -= m
+                yield k, t
+            continue
+        yield key, task
+    while reserve:
+        k, t, _ = reserve.popleft()
+        yield k, t
 
 
 def run_from_outcome(key: RunKey, outcome: Outcome) -> Run:

@@ -113,6 +113,8 @@ class Store:
 
     def __init__(self, path: str | Path):
         self.path = Path(path)
+        if str(path) != ":memory:":
+            self.path.parent.mkdir(parents=True, exist_ok=True)
         self.db = sqlite3.connect(self.path, timeout=30.0, isolation_level=None)
         self.db.execute("PRAGMA journal_mode=WAL")
         # In WAL mode NORMAL survives a killed process (only a power cut may lose the last
@@ -173,11 +175,19 @@ class Store:
             f" VALUES (?{', ?' * len(RUN_COLUMNS)})", (campaign, *values))
         return cur.rowcount == 1
 
-    def runs(self, campaign: str) -> list[Run]:
-        """Every stored run of a campaign, in a fixed order (n_ps, situation, planner)."""
+    def runs(self, campaign: str, plans: bool = True) -> list[Run]:
+        """Every stored run of a campaign, in a fixed order (n_ps, situation, planner);
+        `plans=False` leaves the plan texts out (what the tables need is much smaller)."""
+        columns = [c if plans or c != "plan" else "NULL" for c in RUN_COLUMNS]
         return [Run.from_row(r) for r in self.db.execute(
-            f"SELECT {', '.join(RUN_COLUMNS)} FROM run WHERE campaign = ?"
+            f"SELECT {', '.join(columns)} FROM run WHERE campaign = ?"
             " ORDER BY n_ps, situation, planner", (campaign,))]
+
+    def tally(self, campaign: str) -> list[tuple[str, str, int]]:
+        """(planner, status, runs) of the stored runs: what a resumed progress bar starts at."""
+        return self.db.execute(
+            "SELECT planner, status, COUNT(*) FROM run WHERE campaign = ?"
+            " GROUP BY planner, status ORDER BY planner, status", (campaign,)).fetchall()
 
     def count(self, campaign: str) -> int:
         return self.db.execute("SELECT COUNT(*) FROM run WHERE campaign = ?",

@@ -145,9 +145,13 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
     with Store(db) as store:
         already = store.count(campaign.id) if store.campaign(campaign.id) else 0
         if not as_json and not quiet:
-            err.print(f"campaign {campaign.id}: {campaign.source.count():,} situations x "
+            of = f" (sampled from {campaign.population:,})" if sample else ""
+            err.print(f"campaign {campaign.id}: {campaign.source.count():,} situations{of} x "
                       f"{len(chosen)} planners = {campaign.total:,} runs "
                       f"({already:,} stored), {runner.describe()}, results in {db}")
+            if getattr(campaign.source, "scenes_short", False):
+                err.print(f"note: the site has only {len(campaign.source.scene_set)} distinct "
+                          f"scenes, fewer than --scenes {scenes}: every one of them is used")
         progress = progress_for(chosen, enabled=not quiet, stream=sys.stderr)
         try:
             stats = campaign.run(store, runner, progress=progress)
@@ -156,7 +160,7 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
             click.echo(f"\ninterrupted: {stored} of {campaign.total} runs are stored in {db}. "
                        f"Resume with:\n  {resume}", err=True)
             sys.exit(EXIT_INTERRUPTED)
-        report = report_for(store.campaign(campaign.id), store.runs(campaign.id),
+        report = report_for(store.campaign(campaign.id), store.runs(campaign.id, plans=False),
                             target=target, width=width)
     paths = write_report(report, report_dir) if report_dir else None
     if as_json:
@@ -236,7 +240,7 @@ def results(db: str, ident: str | None, csv_file: str | None, report_dir: str | 
                 console().print(table)
             return
 
-        runs = store.runs(chosen.id)
+        runs = store.runs(chosen.id, plans=as_json)
         report = report_for(chosen, runs, target=target)
     paths = write_report(report, report_dir) if report_dir else None
     if as_json:
