@@ -31,12 +31,16 @@ import networkx as nx
 from gisdsl.situations.graph import StepKey, missing_parents, topological_order
 
 
+def _frozen(steps: Iterable) -> frozenset:
+    return steps if type(steps) is frozenset else frozenset(steps)
+
+
 @attrs.frozen
 class StepPair:
     """One (D, F): `done` = D, `final` = F."""
 
-    done: frozenset = attrs.field(converter=frozenset)
-    final: frozenset = attrs.field(converter=frozenset)
+    done: frozenset = attrs.field(converter=_frozen)
+    final: frozenset = attrs.field(converter=_frozen)
 
     @property
     def todo(self) -> frozenset:
@@ -46,6 +50,8 @@ class StepPair:
     @property
     def nps(self) -> int:
         return len(self.final) - len(self.done)
+
+    n_ps = nps
 
 
 class Poset:
@@ -117,25 +123,26 @@ def _ideal_masks(p: Poset, base: int = 0, min_size: int = 0, max_size: int | Non
     number can still be reached. Hence the delay between two answers is O(n), however many
     sets are not ideals. (`base` must itself be parent-closed.)
     """
-    n, desc, everything = p.n, p.descendants, p.all
-    max_size = n if max_size is None else max_size
+    desc, everything = p.descendants, p.all
+    max_size = p.n if max_size is None else max_size
     stack = [(0, 0, 0, base)]  # (next vertex, taken, |taken|, blocked or in base)
     pop, push = stack.pop, stack.append
     while stack:
         i, taken, size, blocked = pop()
-        while i < n and (blocked >> i) & 1:
-            i += 1
-        if i == n:
+        # the vertices still free to take: from i on, not blocked (those below i are decided)
+        free = everything & ~blocked & ~((1 << i) - 1)
+        if size == max_size or not free:  # a leaf: nothing more can or may be taken
             if size >= min_size:
                 yield taken
             continue
-        bit = 1 << i
-        if size < max_size:  # not blocked: every parent is in `base` or taken
-            push((i + 1, taken | bit, size + 1, blocked))
-        out = blocked | bit | desc[i]
-        # pushed last, popped first. Below i every vertex is taken or blocked (`base` is
-        # blocked from the start), so what is not blocked is what is taken or still available
-        if (everything & ~out).bit_count() >= min_size:
+        if size + free.bit_count() == min_size:  # a leaf too: everything left must be taken
+            yield taken | free
+            continue
+        low = free & -free
+        i = low.bit_length() - 1
+        push((i + 1, taken | low, size + 1, blocked))  # in: every parent is in `base` or taken
+        out = blocked | low | desc[i]
+        if size + (free & ~out).bit_count() >= min_size:  # pushed last, popped first: out before in
             push((i + 1, taken, size, out))
 
 
@@ -161,11 +168,18 @@ def exact_pairs(graph: nx.DiGraph | Poset, nps: int) -> Iterator[StepPair]:
     """
     _check_nps(nps)
     p = _poset(graph)
-    last, done_keys = None, frozenset()
+    names: dict[int, frozenset] = {}  # the steps of a mask; F repeats across many D
+
+    def keys(mask: int) -> frozenset:
+        found = names.get(mask)
+        if found is None:
+            if len(names) > 100_000:
+                names.clear()
+            found = names[mask] = p.keys_of(mask)
+        return found
+
     for done, final in _exact_pair_masks(p, nps):
-        if done != last:
-            last, done_keys = done, p.keys_of(done)
-        yield StepPair(done_keys, done_keys | p.keys_of(final & ~done))
+        yield StepPair(keys(done), keys(final))
 
 
 # ---- the published algorithms ----------------------------------------------------------
