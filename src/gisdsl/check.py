@@ -217,16 +217,25 @@ def ref_position(node, clause: str, name: str) -> SourcePosition:
     return node.pos
 
 
-def _match(allowed: Mapping[str, Iterable[str]], taken: Iterable[str] = ()) -> set[str]:
-    """The keys a maximum matching leaves without a pose (empty set: everyone fits)."""
-    taken = set(taken)
-    graph = nx.Graph()
-    keys = [("k", k) for k in allowed]
-    graph.add_nodes_from(keys)
-    for k, poses in allowed.items():
-        graph.add_edges_from((("k", k), ("p", p)) for p in poses if p not in taken)
-    matching = nx.bipartite.hopcroft_karp_matching(graph, top_nodes=keys)
-    return {k for _, k in keys if ("k", k) not in matching}
+def _fits(groups: Mapping[frozenset[str], list], free: Mapping[str, int]) -> list:
+    """What does not fit when each member of a group takes one free place on one bench of its
+    group: a max flow source -> group -> bench -> sink (groups, not members, keep it small).
+    Returns the members left over, the last ones of each short group."""
+    graph = nx.DiGraph()
+    for i, (home, members) in enumerate(groups.items()):
+        graph.add_edge("source", ("group", i), capacity=len(members))
+        for b in home:
+            graph.add_edge(("group", i), ("bench", b))
+    for b, n in free.items():
+        graph.add_edge(("bench", b), "sink", capacity=max(n, 0))
+    if "sink" not in graph:
+        return [m for members in groups.values() for m in members]
+    _, flow = nx.maximum_flow(graph, "source", "sink")
+    left = []
+    for i, members in enumerate(groups.values()):
+        placed = flow["source"][("group", i)]
+        left += members[placed:]
+    return left
 
 
 # ---- the checks ------------------------------------------------------------------------------
@@ -505,9 +514,6 @@ class _Checker:
         needing = [t for t in s.things
                    if not (t.kind == "item" and t.name in self.fetched and t.at is None)
                    and (t.stored or t.at is not None)]
-        taken = {t.at.pose_name for t in needing if t.at is not None and t.at.bench in benches}
-        loose = {t.name: [p for b in t.stored if b in benches for p in benches[b].poses(t.pose_kind)]
-                 for t in needing if t.at is None}
         reported = False
         # the plain case first: things stored on one bench only, with a message about it
         by_bench: dict[tuple[str, str], list[Thing]] = defaultdict(list)
@@ -520,44 +526,63 @@ class _Checker:
             count = len(benches[b].poses(kind))
             if count and len(things) > count:
                 reported = True
-                kind_words = kind.replace("pose", " poses")
-                self.r.error("over-capacity", f"bench `{b}` has {count} {kind_words if count != 1 else kind.replace('pose', ' pose')}, "
+                words = kind.replace("pose", " pose")
+                self.r.error("over-capacity", f"bench `{b}` has {_plural(count, words)}, "
                              f"but {len(things)} {things[0].kind}s must stand on it: "
                              f"{_list(t.name for t in things)}", benches[b].pos,
                              hint=f"give `{b}` `{kind}s {len(things)}`, or store some of them "
                                   "on another bench",
                              related=[(f"`{t.name}` is stored here", t.pos) for t in things[:3]])
+        # things stored on several benches: they must fit together (a flow over the benches)
         if not reported:
-            homeless = _match({k: v for k, v in loose.items() if v}, taken)
-            if homeless:
-                names = [t.name for t in needing if t.name in homeless]
-                where = sorted({b for t in needing if t.name in homeless for b in t.stored})
-                first = s.thing[names[0]]
-                self.r.error("over-capacity", f"the things stored on {_list(where)} do not fit on "
-                             f"their free poses: no place is left for {_list(names)}", first.pos,
-                             hint="add item or tool poses to those benches, or store the things "
-                                  "on more benches")
-        # agents
+            for kind in ("itempose", "toolpose"):
+                taken: dict[str, set[str]] = defaultdict(set)
+                for t in needing:
+                    ref = t.at
+                    if ref is not None and ref.bench in benches and ref.kind == kind \
+                            and 1 <= (ref.index or 0) <= len(benches[ref.bench].poses(kind)):
+                        taken[ref.bench].add(ref.pose_name)
+                groups: dict[frozenset[str], list[Thing]] = defaultdict(list)
+                for t in needing:
+                    if t.at is None and t.pose_kind == kind:
+                        home = frozenset(b for b in t.stored if b in benches)
+                        if home:
+                            groups[home].append(t)
+                if not any(len(g) > 1 for g in groups):
+                    continue  # one bench each: the count above is exact
+                free = {b: len(benches[b].poses(kind)) - len(taken[b])
+                        for g in groups for b in g}
+                homeless = _fits(groups, free)
+                if homeless:
+                    names = [t.name for t in homeless]
+                    where = sorted({b for t in homeless for b in t.stored})
+                    self.r.error("over-capacity", f"the things stored on {_list(where)} do not "
+                                 f"fit on their free poses: no place is left for {_list(names)}",
+                                 homeless[0].pos, hint="add item or tool poses to those benches, "
+                                 "or store the things on more benches")
+        # agents, on distinct agent poses of their `starts` benches (or of any bench)
         if s.agents:
-            allowed = {}
             for a in s.agents:
-                if a.starts:
-                    allowed[a.name] = [p for b in a.starts if b in benches
-                                       for p in benches[b].agentpose_names]
-                else:
-                    allowed[a.name] = list(s.agentpose_names)
-            for a in s.agents:
-                if a.starts and not allowed[a.name] and all(b in benches for b in a.starts):
+                if a.starts and all(b in benches for b in a.starts) \
+                        and not any(benches[b].agentposes for b in a.starts):
                     self.r.error("over-capacity", f"agent `{a.name}` starts at {_list(a.starts)}, "
                                  "which have no agent poses", a.pos,
                                  hint="give those benches `agentposes N`, or widen `starts`")
-            stuck = _match({k: v for k, v in allowed.items() if v})
+            groups = defaultdict(list)
+            nowhere = []
+            for a in s.agents:
+                home = frozenset(b for b in (a.starts or benches) if b in benches
+                                 and benches[b].agentposes)
+                if home:
+                    groups[home].append(a)
+                elif not a.starts:
+                    nowhere.append(a)  # (an agent whose `starts` have no poses is reported above)
+            stuck = nowhere + _fits(groups, {b: benches[b].agentposes for g in groups for b in g})
             if stuck:
-                names = [a.name for a in s.agents if a.name in stuck]
                 total = len(s.agentpose_names)
                 self.r.error("over-capacity", f"the agents cannot stand on distinct agent poses "
                              f"(the site has {_plural(total, 'agent pose')}): no place is left for "
-                             f"{_list(names)}", s.agent[names[0]].pos,
+                             f"{_list(a.name for a in stuck)}", stuck[0].pos,
                              hint="add agent poses to the benches, or widen the agents' `starts`")
         # a bench nobody can reach
         for b in s.benches:
@@ -797,7 +822,31 @@ class _Checker:
                                hint="remove `stored`/`at` from the item, or the fetch step",
                                related=[(f"item `{t.name}`", t.pos)])
 
-        order = {st.key: i for i, st in reversed(list(enumerate(s.steps)))}
+        # The connect, fetch and discard steps before each step, as bit sets over `events`
+        # filled in topological order: linear in the graph, where ancestors per step would
+        # be quadratic on a long process.
+        events = [st for st in s.steps if self.family(st) in ("connect", "fetch", "discard")]
+        bit = {}
+        for i, e in enumerate(events):
+            bit.setdefault(e.key, 1 << i)
+        item_mask: dict[str, int] = defaultdict(int)
+        for e in events:
+            item_mask[e.item] |= bit[e.key]
+        before: dict[tuple[str, str], int] = {}
+        for key in nx.topological_sort(graph):
+            mask = 0
+            for parent in graph.predecessors(key):
+                mask |= before[parent] | bit.get(parent, 0)
+            before[key] = mask
+
+        def earlier(mask: int) -> list[ProcessStep]:
+            out = []
+            while mask:
+                low = mask & -mask
+                out.append(events[low.bit_length() - 1])
+                mask ^= low
+            return out
+
         for st in s.steps:
             family = self.family(st)
             if family is None:
@@ -805,12 +854,10 @@ class _Checker:
             item = s.thing.get(st.item)
             if item is None or item.kind != "item":
                 continue
-            ancestors = [s.step[k] for k in sorted(nx.ancestors(graph, st.key), key=order.get)]
-            own = [a for a in ancestors if a.item == st.item]
-            fams = {a.key: self.family(a) for a in own}
-            connects = [a for a in own if fams[a.key] == "connect"]
-            fetches = [a for a in own if fams[a.key] == "fetch"]
-            discards = [a for a in own if fams[a.key] == "discard"]
+            own = earlier(before.get(st.key, 0) & item_mask[st.item])
+            connects = [a for a in own if self.family(a) == "connect"]
+            fetches = [a for a in own if self.family(a) == "fetch"]
+            discards = [a for a in own if self.family(a) == "discard"]
             subject = str(st)
 
             if family == "connect" and connects:
@@ -825,8 +872,7 @@ class _Checker:
                                "any more",
                                st.pos, subject=subject, hint="discard it before connecting it",
                                related=[(f"`{connects[0]}`", connects[0].pos)])
-            if discards and not any(nx.has_path(graph, d.key, f.key) for d in discards
-                                    for f in fetches):
+            if discards and not any(before[f.key] & bit[d.key] for d in discards for f in fetches):
                 self.r.warning("after-discard", f"work on a discarded item in {{subject}}: its step "
                                f"`{discards[0].name}` discarded it before", st.pos, subject=subject,
                                hint="fetch the item again first, or drop the discard step",
