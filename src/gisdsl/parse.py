@@ -878,4 +878,5 @@ def _unquote(token: Token) -> str:
     return re.sub(r"\\(.)", lambda m: m.group(1) if m.group(1) in '"\\' else m.group(0), inner)
 
 
-__all__ = ["parse_text", "parse_file", "PARSE_CODES", "parser", "grammar_text", "read_source", "MAX_NAMES", "MAX_BYTES"]
+__all__ = ["parse_text", "parse_file", "read_source", "parser", "grammar_text", "PARSE_CODES",
+           "MAX_NAMES", "MAX_BYTES"]

@@ -9,7 +9,8 @@ from typing import Mapping
 import click
 from rich.table import Table
 
-from gisdsl.cli.output import EXIT_BAD_INPUT, console, guarded, json_option, print_diagnostics, print_json
+from gisdsl.cli.output import (EXIT_BAD_INPUT, console, guarded, json_option, print_diagnostics,
+                               print_json)
 from gisdsl.diagnostics import GisError
 from gisdsl.model import ActionKind, Scenario
 
