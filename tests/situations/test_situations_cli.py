@@ -144,8 +144,36 @@ def test_graph_of_a_problem_file_equals_the_graph_of_its_site(site, tmp_path):
     assert from_site["steps"] == from_file["steps"] and sorted(from_site["edges"]) == sorted(from_file["edges"])
 
 
-@pytest.mark.skipif(not (ROOT / "examples" / "custom_grippers.gis").is_file(), reason="example not written yet")
-def test_the_grippers_example_has_the_process_of_the_language_reference():
-    result = run("situations", ROOT / "examples" / "custom_grippers.gis", "--count-only", "--json")
+EXAMPLE = ROOT / "examples" / "custom_grippers.gis"
+needs_example = pytest.mark.skipif(not EXAMPLE.is_file(), reason="examples/custom_grippers.gis is not there")
+
+
+@needs_example
+def test_the_grippers_example_counts_equal_its_enumeration_and_its_problem_file_gives_its_graph(tmp_path):
+    from gisdsl.check import load
+    from gisdsl.situations.graph import process_graph, read_problem_graph, same_graph
+    from gisdsl.situations.stepsets import exact_pairs, pair_counts
+
+    scenario, kinds, _ = load(EXAMPLE)
+    graph = process_graph(scenario)
+    data = json.loads(run("situations", EXAMPLE, "--count-only", "--json").output)
+    assert data["pairs"]["12"] == len(list(exact_pairs(graph, 12)))
+    assert data["pairs"] == {str(n): c for n, c in pair_counts(graph, [4, 6, 8, 10, 12]).items()}
+    path = tmp_path / "main.pddl"
+    path.write_text(compile_problem(scenario, kinds))
+    assert same_graph(read_problem_graph(path), graph)
+
+
+@pytest.mark.slow
+@needs_example
+def test_the_grippers_example_problems_of_a_small_nps_parse_in_unified_planning(tmp_path):
+    from unified_planning.io import PDDLReader
+
+    out = tmp_path / "out"
+    result = run("situations", EXAMPLE, "--nps", "24", "--scenes", "2", "-o", out)
     assert result.exit_code == 0, result.output
-    assert json.loads(result.output)["steps"] >= 12
+    problems = sorted((out / "problems").glob("*.pddl"))
+    assert len(problems) == 2 * json.loads(run("situations", EXAMPLE, "--nps", "24", "--count-only",
+                                                "--json").output)["pairs"]["24"]
+    for path in problems[:2]:
+        assert PDDLReader().parse_problem(str(out / "domain.pddl"), str(path)).goals

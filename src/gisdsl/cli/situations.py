@@ -15,6 +15,12 @@ import click
 from gisdsl.cli.output import console, fail, guarded, json_option, print_diagnostics, print_json
 
 
+# Algorithm 1's family grows exponentially with the joins, Algorithm 2 is quadratic in it: past
+# these sizes the published method takes minutes to hours, and the command says so instead.
+SUBGRAPH_LIMIT = 300_000
+PAIRING_LIMIT = 50_000_000
+
+
 def _int_list(value: str, what: str) -> tuple[int, ...]:
     try:
         out = tuple(int(v) for v in value.split(",") if v.strip())
@@ -92,10 +98,10 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
     with -o write one problem per situation plus the domain and a manifest."""
     from rich.table import Table
 
-    from gisdsl.situations.graph import topological_order
+    from gisdsl.situations.graph import free_graph, topological_order
     from gisdsl.situations.problems import SituationSet, write_problem_file_situations, write_situations
     from gisdsl.situations.scenes import draw_scenes
-    from gisdsl.situations.stepsets import compare_methods
+    from gisdsl.situations.stepsets import TooManySubgraphs, compare_methods, paper_subgraphs, unclosed_subgraphs
 
     nps = _int_list(nps_text, "--nps")
     if count_only and out_dir:
@@ -104,6 +110,22 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
     started = time.perf_counter()
     graph, scenario, kinds = load_graph(file, as_json)
     order = topological_order(graph)
+    loaded = time.perf_counter() - started
+
+    subgraphs, pairable = None, True
+    if method == "paper" or compare:
+        try:
+            subgraphs = paper_subgraphs(free_graph(graph), limit=SUBGRAPH_LIMIT)
+        except TooManySubgraphs as exc:
+            fail(f"{exc}, and its Algorithm 2 compares every two of them",
+                 hint="use --method exact (the default): it gives every pair an execution reaches",
+                 as_json=as_json)
+        pairable = len(subgraphs) ** 2 * len(nps) <= PAIRING_LIMIT
+        if method == "paper" and not pairable:
+            fail(f"the published Algorithm 2 would compare {len(subgraphs) ** 2 * len(nps):,} pairs of "
+                 f"its {len(subgraphs):,} sub-graphs here, which takes hours",
+                 hint="use --method exact (the default); --compare still lists the sub-graphs no "
+                      "execution reaches", as_json=as_json)
 
     scene_set, scene_note = None, None
     if scenario is None:
@@ -116,15 +138,16 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
         scene_count = len(scene_set)
         if scene_set.short:
             scene_note = (f"the site has only {scene_count} distinct scenes; asked for {scenes}")
-    space = SituationSet(graph, nps, scene_count, method)
+    space = SituationSet(graph, nps, scene_count, method, subgraphs=subgraphs)
     counts = space.pair_counts()
     total = space.size
     if sample and sample > total:
         fail(f"--sample {sample} is more than the {total} situations", hint=f"use --sample {total} or less",
              as_json=as_json)
-    elapsed = time.perf_counter() - started
+    elapsed = time.perf_counter() - started - loaded
 
-    comparisons = [compare_methods(space.free, n) for n in nps] if compare else []
+    comparisons = [compare_methods(space.free, n, subgraphs) for n in nps] if compare and pairable else []
+    unclosed = unclosed_subgraphs(space.free, subgraphs) if compare and not pairable else None
     written = None
     if out_dir:
         chosen = space.sample(sample, seed) if sample else list(space)
@@ -142,7 +165,7 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
             "distinct_scenes": scene_set.distinct if scene_set else None,
             "pairs": {str(n): c for n, c in counts.items()},
             "problems": {str(n): c * scene_count for n, c in counts.items()},
-            "total": total, "sample": sample, "seconds": round(elapsed, 4),
+            "total": total, "sample": sample, "seconds": round(elapsed, 4), "load_seconds": round(loaded, 4),
             "note": scene_note,
             "written": None if written is None else {
                 "directory": str(written.directory), "problems": len(written.problems),
@@ -157,6 +180,11 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
                 "missed": [{"done": [f"{k[0]}.{k[1]}" for k in order if k in p.done],
                             "final": [f"{k[0]}.{k[1]}" for k in order if k in p.final]} for p in c.missed],
             } for c in comparisons],
+            "unclosed_subgraphs": None if unclosed is None else {
+                "subgraphs": len(subgraphs), "unclosed": len(unclosed),
+                "examples": [{"steps": [f"{k[0]}.{k[1]}" for k in order if k in sub],
+                              "lacking": {f"{v[0]}.{v[1]}": [f"{q[0]}.{q[1]}" for q in ps]
+                                          for v, ps in lacking.items()}} for sub, lacking in unclosed[:100]]},
         })
         return
 
@@ -174,7 +202,19 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
         out.print(f"[yellow]note: {scene_note}[/yellow]")
     if sample:
         out.print(f"sample: {sample:,} of {total:,} situations, drawn uniformly (seed {seed})")
-    out.print(f"counted in {elapsed:.3f} s")
+    out.print(f"counted in {elapsed:.3f} s (the file loaded in {loaded:.3f} s)")
+    if unclosed is not None:
+        out.print()
+        out.print(f"the published Algorithm 1 grows {len(subgraphs):,} sub-graphs; pairing them all (Algorithm 2) "
+                  f"would compare {len(subgraphs) ** 2 * len(nps):,} pairs, so only the sub-graphs are compared:")
+        out.print(f"  {len(unclosed):,} of them hold a step without all its parents: no execution reaches "
+                  f"them, nor any pair that has one of them as D or F; {len(subgraphs) - len(unclosed):,} "
+                  "are parent-closed (the exact method's sets)")
+        for sub, lacking in unclosed[:10]:
+            why = "; ".join(f"{v[0]}.{v[1]} without {', '.join(f'{q[0]}.{q[1]}' for q in ps)}"
+                            for v, ps in lacking.items())
+            out.print(f"    {{{_steps(sub, order)}}}")
+            out.print(f"      [red]{why}[/red]")
     for c in comparisons:
         out.print()
         out.print(f"[bold]n_ps = {c.nps}[/bold]: paper {c.paper:,} pairs, exact {c.exact:,}, "

@@ -85,7 +85,8 @@ class SituationSet:
     added to every D and F. For a model's graph nothing is done and every step is in the goal.
     """
 
-    def __init__(self, graph: nx.DiGraph, nps: Iterable[int], scenes: int, method: str = "exact"):
+    def __init__(self, graph: nx.DiGraph, nps: Iterable[int], scenes: int, method: str = "exact",
+                 subgraphs: Sequence[frozenset] | None = None):
         if method not in METHODS:
             raise ValueError(f"unknown method {method!r}; use one of {', '.join(METHODS)}")
         self.graph = graph
@@ -99,7 +100,7 @@ class SituationSet:
         self.free = free_graph(graph)
         self._table: PairTable | None = None
         self._paper: dict[int, list[StepPair]] = {}
-        self._subgraphs: list[frozenset] | None = None
+        self._subgraphs = list(subgraphs) if subgraphs is not None else None  # Algorithm 1, when given
 
     @property
     def table(self) -> PairTable:

@@ -187,7 +187,15 @@ def exact_pairs(graph: nx.DiGraph | Poset, nps: int) -> Iterator[StepPair]:
 VIRTUAL_ROOT = ("", "")  # the start vertex Algorithm 1 grows from when a graph has several
 
 
-def paper_subgraphs(graph: nx.DiGraph, start: StepKey | None = None) -> list[frozenset]:
+class TooManySubgraphs(ValueError):
+    """Algorithm 1 grew more sub-graphs than the caller allowed."""
+
+    def __init__(self, limit: int):
+        super().__init__(f"the published Algorithm 1 grows more than {limit:,} sub-graphs here")
+        self.limit = limit
+
+
+def paper_subgraphs(graph: nx.DiGraph, start: StepKey | None = None, limit: int | None = None) -> list[frozenset]:
     """Algorithm 1 as published: sub-graphs grown from the start vertex, in BFS order.
 
     A sub-graph is extended at each of its leaves (its vertices with no child inside it) by
@@ -199,6 +207,9 @@ def paper_subgraphs(graph: nx.DiGraph, start: StepKey | None = None) -> list[fro
     start steps. The root itself is not a step, so the first sub-graph is the empty set of
     steps ("nothing done yet"), which makes the published method agree with `exact_pairs` on
     every graph without joins (forests included).
+
+    The family grows exponentially with the joins (260,934 sub-graphs for the 25 steps of the
+    grippers example); `limit` stops it with `TooManySubgraphs`.
     """
     if start is None:
         sources = [v for v in topological_order(graph) if graph.in_degree(v) == 0]
@@ -227,6 +238,8 @@ def paper_subgraphs(graph: nx.DiGraph, start: StepKey | None = None) -> list[fro
                     if grown not in seen:
                         seen.add(grown)
                         queue.append(grown)
+                        if limit is not None and len(seen) > limit:
+                            raise TooManySubgraphs(limit)
     return [sub - {VIRTUAL_ROOT} for sub in found]
 
 
@@ -264,6 +277,17 @@ class Comparison:
     common: int
     unreachable: tuple[tuple[StepPair, dict], ...]
     missed: tuple[StepPair, ...]
+
+
+def unclosed_subgraphs(graph: nx.DiGraph, subgraphs: Sequence[frozenset]) -> list[tuple[frozenset, dict]]:
+    """The published sub-graphs that hold a step without all its parents, with what they lack
+    (cheap where pairing them all is not: every pair with one of them as D or F is unreachable)."""
+    out = []
+    for sub in subgraphs:
+        lacking = missing_parents(graph, sub)
+        if lacking:
+            out.append((sub, lacking))
+    return out
 
 
 def compare_methods(graph: nx.DiGraph, nps: int, subgraphs: Sequence[frozenset] | None = None) -> Comparison:
