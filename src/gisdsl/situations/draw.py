@@ -89,28 +89,51 @@ def draw_graph(graph: nx.DiGraph, path: str | Path, title: str | None = None) ->
     ax.set_ylim(max(height, 1.5), 0)  # rows go down
     ax.axis("off")
 
-    def centre(v):
-        c, r = place[v]
-        return (gap_x + c * (box_w + gap_x) + box_w / 2,
-                (0.5 if title or graph.graph.get("name") else 0.1) + gap_y + r * (box_h + gap_y) + box_h / 2)
+    # rows taken in each column, for routing long edges through the gaps between boxes
+    taken: dict[int, list[float]] = {}
+    for v, (c, r) in place.items():
+        taken.setdefault(c, []).append(r)
+    top = 0.5 if title or graph.graph.get("name") else 0.1
+
+    def row_y(r: float) -> float:
+        return top + gap_y + r * (box_h + gap_y) + box_h / 2
+
+    def column_x(c: int) -> float:
+        return gap_x + c * (box_w + gap_x) + box_w / 2
+
+    def free_row(c: int, r: float) -> float:
+        """r itself if no box of column c covers it, else the nearest gap above or below."""
+        half = box_h / 2 / (box_h + gap_y) + 0.02
+        clashes = [t for t in taken.get(c, ()) if abs(t - r) < half]
+        if not clashes:
+            return r
+        t = clashes[0]
+        below, above = t + 0.5, t - 0.5
+        return below if abs(below - r) <= abs(above - r) else above
 
     for u, v in graph.edges:
-        (x1, y1), (x2, y2) = centre(u), centre(v)
-        ax.add_patch(FancyArrowPatch((x1 + box_w / 2, y1), (x2 - box_w / 2, y2),
-                                     arrowstyle="-|>", mutation_scale=10, linewidth=0.9,
-                                     color="#555555", shrinkA=0, shrinkB=1,
-                                     connectionstyle="arc3,rad=0.0"))
+        (cu, ru), (cv, rv) = place[u], place[v]
+        points = [(column_x(cu) + box_w / 2, row_y(ru))]
+        for c in range(cu + 1, cv):  # a long edge: through the gaps of the columns it crosses
+            r = free_row(c, ru + (rv - ru) * (c - cu) / (cv - cu))
+            points += [(column_x(c) - box_w / 2 - 0.05, row_y(r)), (column_x(c) + box_w / 2 + 0.05, row_y(r))]
+        points.append((column_x(cv) - box_w / 2, row_y(rv)))
+        if len(points) > 2:
+            xs, ys = zip(*points[:-1])
+            ax.plot(xs, ys, color="#555555", linewidth=0.9, solid_capstyle="round", zorder=1)
+        ax.add_patch(FancyArrowPatch(points[-2], points[-1], arrowstyle="-|>", mutation_scale=10,
+                                     linewidth=0.9, color="#555555", shrinkA=0, shrinkB=1, zorder=1))
     for v in graph:
-        x, y = centre(v)
+        x, y = column_x(place[v][0]), row_y(place[v][1])
         item = graph.nodes[v].get("item", v[0])
         is_done = v in done
         ax.add_patch(FancyBboxPatch((x - box_w / 2, y - box_h / 2), box_w, box_h,
                                     boxstyle="round,pad=0.0,rounding_size=0.08",
                                     facecolor="#e6e6e6" if is_done else colours[item] + "40",
                                     edgecolor=colours[item], linewidth=2.6 if v in start else 1.2,
-                                    hatch="//" if is_done else None))
+                                    hatch="//" if is_done else None, zorder=2))
         ax.text(x, y, labels[v], ha="center", va="center", fontsize=FONT_SIZE,
-                family="DejaVu Sans", linespacing=1.15)
+                family="DejaVu Sans", linespacing=1.15, zorder=3)
     heading = title or graph.graph.get("name")
     if heading:
         ax.text(gap_x, 0.3, str(heading), fontsize=FONT_SIZE + 3, weight="bold", va="center")
