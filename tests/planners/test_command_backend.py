@@ -120,3 +120,14 @@ def test_a_toml_planner_named_like_a_builtin_clashes_and_the_builtin_wins(planne
     assert [d.code for d in problems] == ["planner-clash"]
     assert str(path) in problems[0].message
     assert type(planners.backends()["kairos"]).__name__ == "KairosBackend"
+
+
+def test_a_builtin_backend_whose_binary_is_missing_is_unavailable_with_the_reason(tiny, monkeypatch):
+    from gisdsl.planners.builtin import LpgBackend
+
+    lpg = LpgBackend()
+    monkeypatch.setattr(lpg, "locate", lambda: None)
+    ok, reason = lpg.available()
+    assert not ok and "lpg" in reason
+    result = run_task(tiny("lpg"), backend=lpg)
+    assert result.status is Status.UNAVAILABLE and result.message == reason
