@@ -84,9 +84,46 @@ def family_of(step: ProcessStep, kinds: Mapping[str, ActionKind]) -> str:
     return kind.family
 
 
-def update_arities(scenario: Scenario) -> list[int]:
+@attrs.frozen
+class Join:
+    """A partial join: when all `inputs` are done, the auxiliary step `output` is done.
+
+    Emitted only with `max_join`: LPG-td crashes on predicates of more than eight
+    arguments, and `process_step_precedence_typeK` has 2K + 2. A step with more parents than
+    `max_join` is then activated by a tree of `join_typeJ` actions over auxiliary steps
+    named `<step>_joinN`, each over at most `max_join` inputs; the AND is the same.
+    """
+
+    inputs: tuple[StepKey, ...]
+    output: StepKey
+
+
+def activation_plan(step: ProcessStep, max_join: int | None = None
+                    ) -> tuple[list[Join], tuple[StepKey, ...]]:
+    """The partial joins a step needs, and the inputs of its own activation rule."""
+    inputs = list(step.parent_keys)
+    joins: list[Join] = []
+    if max_join is None or len(inputs) <= max_join:
+        return joins, tuple(inputs)
+    while len(inputs) > max_join:
+        group, inputs = inputs[:max_join], inputs[max_join:]
+        output = (step.item, f"{step.name}_join{len(joins) + 1}")
+        joins.append(Join(tuple(group), output))
+        inputs.append(output)
+    return joins, tuple(inputs)
+
+
+def _joins(scenario: Scenario, max_join: int | None) -> list[Join]:
+    return [j for s in scenario.steps for j in activation_plan(s, max_join)[0]]
+
+
+def update_arities(scenario: Scenario, max_join: int | None = None) -> list[int]:
     """Only the arities the scenario needs; joins are AND over all parents."""
-    return sorted({len(s.parents) for s in scenario.steps if s.parents})
+    return sorted({len(activation_plan(s, max_join)[1]) for s in scenario.steps if s.parents})
+
+
+def join_arities(scenario: Scenario, max_join: int | None = None) -> list[int]:
+    return sorted({len(j.inputs) for j in _joins(scenario, max_join)})
 
 
 def durations(scenario: Scenario, kinds: Mapping[str, ActionKind], time_scale: int | None) -> dict[str, str]:
@@ -105,10 +142,19 @@ def requirements(scenario: Scenario) -> list[str]:
     return req
 
 
+def _check_max_join(max_join: int | None) -> None:
+    if max_join is not None and max_join < 2:
+        raise GisError([Diagnostic("error", "max-join", f"--max-join {max_join} cannot build a "
+                                   "join; it needs at least 2 inputs per partial join",
+                                   hint="use --max-join 3 for LPG-td (8 arguments at most)")])
+
+
 def compile_domain(scenario: Scenario, kinds: Mapping[str, ActionKind],
-                   time_scale: int | None = None) -> str:
+                   time_scale: int | None = None, max_join: int | None = None) -> str:
     """The domain of the site: the eight generic actions, one copy per derived action, and
-    `update_typeK` for exactly the arities the process uses."""
+    `update_typeK` for exactly the arities the process uses (with `max_join`, also the
+    `join_typeJ` actions of the partial joins; see `Join`)."""
+    _check_max_join(max_join)
     all_kinds = used_kinds(scenario, kinds)
     return _templates().get_template("domain.pddl.j2").render(
         version=__version__,
@@ -118,7 +164,8 @@ def compile_domain(scenario: Scenario, kinds: Mapping[str, ActionKind],
         requirements=requirements(scenario),
         manipulations=[k for k in all_kinds if k.family == "manipulate"],
         collaborations=[k for k in all_kinds if k.family == "collaborate"],
-        update_arities=update_arities(scenario),
+        update_arities=update_arities(scenario, max_join),
+        join_arities=join_arities(scenario, max_join),
         travel=scenario.travel is not None,
         durations=durations(scenario, kinds, time_scale),
     )
@@ -178,11 +225,19 @@ def configuration(scenario: Scenario, step: ProcessStep,
             for p1 in poses for p2 in second_poses if p1 != p2]
 
 
-def activation(step: ProcessStep) -> str | None:
+def _rule(predicate: str, inputs: Iterable[StepKey], output: StepKey) -> str:
+    inputs = list(inputs)
+    args = " ".join(f"{i} {s}" for i, s in inputs)
+    return f"({predicate}{len(inputs)} {args} {output[0]} {output[1]})"
+
+
+def activation(step: ProcessStep, max_join: int | None = None) -> list[str]:
+    """The activation rule of a step, after the partial-join rules it needs (if any)."""
     if not step.parents:
-        return None
-    parents = " ".join(f"{p.item} {p.step}" for p in step.parents)
-    return f"(process_step_precedence_type{len(step.parents)} {parents} {step.item} {step.name})"
+        return []
+    joins, inputs = activation_plan(step, max_join)
+    rules = [_rule("process_step_join_type", j.inputs, j.output) for j in joins]
+    return rules + [_rule("process_step_precedence_type", inputs, step.key)]
 
 
 # ---- problems --------------------------------------------------------------------------------
@@ -211,12 +266,14 @@ class Compiled:
 def compile_problem(scenario: Scenario, kinds: Mapping[str, ActionKind], scene: Scene | None = None,
                     done: Iterable[StepKey] = (), goal: Iterable[StepKey] | None = None,
                     time_scale: int | None = None, name: str | None = None,
-                    description: str | None = None) -> str:
+                    description: str | None = None, max_join: int | None = None) -> str:
     """A problem of the site: constants, a scene, the done steps, the todo frontier and a goal.
 
     Defaults give the main problem: the main scene, nothing done, every step to finish.
     """
+    _check_max_join(max_join)
     done = frozenset(done)
+    joins = _joins(scenario, max_join)
     goal_keys = [s.key for s in scenario.steps] if goal is None else list(goal)
     order = {s.key: n for n, s in enumerate(scenario.steps)}
     goal_keys = sorted(set(goal_keys), key=lambda k: order.get(k, len(order)))
@@ -230,7 +287,7 @@ def compile_problem(scenario: Scenario, kinds: Mapping[str, ActionKind], scene: 
         (list(scenario.thingpose_names) + list(scenario.hand_names), "thingpose"),
         ([t.name for t in scenario.tools], "tool"),
         ([t.name for t in scenario.items], "item"),
-        (list(scenario.step_names), "step"),
+        (list(dict.fromkeys([*scenario.step_names, *(j.output[1] for j in joins)])), "step"),
         ([NOTHING], "no_thing"),
     ]
     objects = [(names, kind) for names, kind in objects if names]
@@ -245,7 +302,7 @@ def compile_problem(scenario: Scenario, kinds: Mapping[str, ActionKind], scene: 
     moveable = [f"(thing_moveable {t.name})" for t in scenario.things
                 if not t.fixed and t.name not in connected]
     config = [fact for s in scenario.steps for fact in configuration(scenario, s, kinds)]
-    rules = [r for r in (activation(s) for s in scenario.steps) if r]
+    rules = [r for s in scenario.steps for r in activation(s, max_join)]
     idle = [f"(not_acting {a.name})" for a in scenario.agents]
     idle += [f"(navigate_allowed {a.name})" for a in scenario.agents]
 
@@ -262,6 +319,11 @@ def compile_problem(scenario: Scenario, kinds: Mapping[str, ActionKind], scene: 
              if p not in filled]
 
     done_facts = [f"(process_step_done {s.item} {s.name})" for s in scenario.steps if s.key in done]
+    joined = set(done)
+    for j in joins:  # in order: a partial join's inputs come before it
+        if all(k in joined for k in j.inputs):
+            joined.add(j.output)
+            done_facts.append(f"(process_step_done {j.output[0]} {j.output[1]})")
     todo_facts = [f"(process_step_todo {s.item} {s.name})" for s in frontier(scenario, done)]
 
     init = [
@@ -307,7 +369,7 @@ def travel_facts(scenario: Scenario, time_scale: int | None) -> list[str]:
 
 
 def compile_scenario(scenario: Scenario, kinds: Mapping[str, ActionKind],
-                     time_scale: int | None = None) -> Compiled:
+                     time_scale: int | None = None, max_join: int | None = None) -> Compiled:
     """The domain and the main problem of a site."""
-    return Compiled(compile_domain(scenario, kinds, time_scale),
-                    compile_problem(scenario, kinds, time_scale=time_scale))
+    return Compiled(compile_domain(scenario, kinds, time_scale, max_join),
+                    compile_problem(scenario, kinds, time_scale=time_scale, max_join=max_join))
