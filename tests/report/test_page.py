@@ -52,3 +52,10 @@ def test_a_sampled_campaign_says_how_many_runs_a_narrower_interval_needs(tmp_pat
 def test_the_terminal_table_has_a_row_per_planner_and_the_virtual_best():
     table = rich_table(solved_grid(report().summary))
     assert table.row_count == 3 and [c.header for c in table.columns][-1] == "all"
+
+
+def test_an_n_ps_without_situations_is_named_and_left_out_of_the_verdict(tmp_path):
+    r = build_report(ROWS, ["p", "q"], [4, 6, 8], site="tiny", source="tiny.gis", campaign="c",
+                     model_hash="0" * 64, config=CONFIG, total=8, target=0.5)
+    assert r.empty_nps == (8,) and r.verdict.meets
+    assert "No situation has n_ps = 8" in write_report(r, tmp_path)["markdown"].read_text()

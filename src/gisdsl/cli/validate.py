@@ -62,6 +62,8 @@ def print_report(report, out, report_paths=None) -> None:
     out.print()
     style = "bold green" if report.verdict.meets else "bold red"
     out.print(f"[{style}]{report.verdict.text}[/{style}]")
+    if report.empty_note:
+        out.print(report.empty_note)
     if not report.complete:
         out.print(f"[yellow]{report.stored} of {report.total} runs stored: the table covers "
                   "only those.[/yellow]")

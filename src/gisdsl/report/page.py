@@ -86,6 +86,15 @@ class Report:
     verdict: Verdict
     grids: tuple[Grid, ...]
     sample: SampleNote | None = None
+    empty_nps: tuple[int, ...] = ()  # n_ps asked for that no situation of the site has
+
+    @property
+    def empty_note(self) -> str:
+        if not self.empty_nps:
+            return ""
+        listed = ", ".join(map(str, self.empty_nps))
+        return (f"No situation has n_ps = {listed}{' (sampled: none drawn)' if self.sample else ''}; "
+                "the verdict is about the other n_ps.")
 
     @property
     def complete(self) -> bool:
@@ -96,7 +105,8 @@ class Report:
                 "model_hash": self.model_hash, "config": self.config, "total": self.total,
                 "stored": self.stored, "complete": self.complete,
                 "verdict": self.verdict.as_json(), "cells": self.summary.as_json(),
-                "sample": self.sample.as_json() if self.sample else None}
+                "sample": self.sample.as_json() if self.sample else None,
+                "empty_nps": list(self.empty_nps)}
 
 
 def build_report(runs: Sequence[RunLike], planners: Sequence[str], nps: Sequence[int], *,
@@ -109,8 +119,9 @@ def build_report(runs: Sequence[RunLike], planners: Sequence[str], nps: Sequence
     note = None
     if config.get("sample"):
         note = sample_note(summary, len({r.situation for r in runs}), population, width)
+    empty = tuple(n for n in summary.nps if not summary.cell(VIRTUAL_BEST, n).runs)
     return Report(site, source, campaign, model_hash, config, total, len(runs), summary,
-                  verdict(summary, target), grids, note)
+                  verdict(summary, target), grids, note, empty if runs else ())
 
 
 def report_for(info, runs: Sequence[RunLike], target: float = 0.9,
