@@ -7,7 +7,7 @@ from pathlib import Path
 import click
 
 from gisdsl.cli.output import console, guarded, json_option, print_diagnostics, print_json
-from gisdsl.emit.pddl import compile_scenario, update_arities, used_kinds
+from gisdsl.emit.pddl import compile_scenario, join_arities, update_arities, used_kinds
 
 
 def load_checked(path: str, strict: bool, as_json: bool):
@@ -27,14 +27,17 @@ def load_checked(path: str, strict: bool, as_json: bool):
 @click.option("--time-scale", type=click.IntRange(min=1), default=None,
               help="Multiply every duration by N and write whole numbers (for planners such as "
                    "Aries that reject 0.1); the scale is written as a comment into both files.")
+@click.option("--max-join", type=click.IntRange(min=2), default=None,
+              help="Split joins of more than N parents into partial joins over auxiliary steps "
+                   "(LPG-td reads predicates of at most 8 arguments: use 3).")
 @click.option("--strict", is_flag=True, help="Treat warnings as errors.")
 @json_option
 @guarded
-def compile_command(file: str, out_dir: str | None, time_scale: int | None, strict: bool,
-                    as_json: bool) -> None:
+def compile_command(file: str, out_dir: str | None, time_scale: int | None,
+                    max_join: int | None, strict: bool, as_json: bool) -> None:
     """Compile FILE into a PDDL 2.1 temporal domain and its main problem."""
     scenario, kinds, warnings = load_checked(file, strict, as_json)
-    compiled = compile_scenario(scenario, kinds, time_scale)
+    compiled = compile_scenario(scenario, kinds, time_scale, max_join)
     folder = Path(out_dir) if out_dir else Path("build") / scenario.name
     folder.mkdir(parents=True, exist_ok=True)
     domain, problem = folder / "domain.pddl", folder / "problem.pddl"
@@ -42,7 +45,8 @@ def compile_command(file: str, out_dir: str | None, time_scale: int | None, stri
     problem.write_text(compiled.problem)
     actions = ["navigate", "grasp", "release", "fetch", "discard", "connect"]
     actions += [k.name for k in used_kinds(scenario, kinds)]
-    actions += [f"update_type{k}" for k in update_arities(scenario)]
+    actions += [f"update_type{k}" for k in update_arities(scenario, max_join)]
+    actions += [f"join_type{k}" for k in join_arities(scenario, max_join)]
     result = {
         "ok": True,
         "scenario": scenario.name,
