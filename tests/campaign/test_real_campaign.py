@@ -161,7 +161,12 @@ def test_results_lists_campaigns_and_exports_runs_as_csv(tmp_path, full_kairos):
 
 def test_bad_input_ends_with_exit_code_2_and_no_traceback(tmp_path):
     runner = CliRunner()
+    (tmp_path / "notes.txt").write_text("not a database, " * 100)
     for args in (["validate", str(tmp_path / "missing.gis")],
+                 validate(tmp_path / "notes.txt", "--planners", "kairos", "--nps", "1"),
+                 validate(tmp_path / "r.sqlite", "--planners", "kairos", "--nps", "12"),
+                 validate(tmp_path / "r.sqlite", "--planners", "kairos", "--sample", "999999"),
+                 ["results", str(tmp_path / "notes.txt")],
                  validate(tmp_path / "r.sqlite", "--planners", "nosuchplanner"),
                  validate(tmp_path / "r.sqlite", "--nps", "four"),
                  validate(tmp_path / "r.sqlite", "--scheduler", "tcp://x:1"),

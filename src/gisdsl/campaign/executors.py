@@ -107,6 +107,10 @@ def _raise_exit(signum, frame):  # pragma: no cover - runs in a worker being sto
     raise SystemExit(128 + signum)
 
 
+class ExecutorUnavailable(RuntimeError):
+    """The executor cannot start (a Dask scheduler that does not answer, ...)."""
+
+
 class WorkersFailing(RuntimeError):
     """The worker processes die without finishing any task: the campaign cannot run here."""
 
@@ -227,7 +231,11 @@ class DaskExecutor:
         from dask.distributed import Client, LocalCluster
 
         if self.address:
-            return Client(self.address), None
+            try:
+                return Client(self.address, timeout="10s"), None
+            except (OSError, TimeoutError) as exc:
+                raise ExecutorUnavailable(f"cannot reach the Dask scheduler at {self.address}: "
+                                          f"{exc}") from exc
         cluster = LocalCluster(n_workers=self.jobs, threads_per_worker=1, processes=True,
                                dashboard_address=None)
         return Client(cluster), cluster

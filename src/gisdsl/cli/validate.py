@@ -49,6 +49,19 @@ def resume_command(file: str, config, db: str, executor: str, scheduler: str | N
     return shlex.join(argv)
 
 
+def open_store(db: str, as_json: bool):
+    """The results file, or exit 2 when it is not one (a folder, not SQLite, read-only)."""
+    import sqlite3
+
+    from gisdsl.campaign.store import Store
+
+    try:
+        return Store(db)
+    except (sqlite3.Error, OSError) as exc:
+        fail(f"cannot use {db} as a results file: {exc}",
+             hint="give --db a new file name, or a results file gisdsl wrote", as_json=as_json)
+
+
 def print_report(report, out, report_paths=None) -> None:
     from gisdsl.report.tables import rich_table
 
@@ -114,10 +127,9 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
              as_json: bool) -> None:
     """Plan every situation of FILE (or a sample) with each planner and report the share
     solved within the timeout, the makespans and the plan lengths."""
-    from gisdsl.campaign.executors import make_executor
+    from gisdsl.campaign.executors import ExecutorUnavailable, WorkersFailing, make_executor
     from gisdsl.campaign.progress import progress_for
     from gisdsl.campaign.sites import choose_planners, load_site, prepare
-    from gisdsl.campaign.store import Store
     from gisdsl.report.page import report_for, write_report
 
     nps = _int_list(nps_text, "--nps")
@@ -136,6 +148,10 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
         print_diagnostics(warnings, {scenario.uri: source_text})
     campaign = prepare(scenario, kinds, planners=chosen, nps=nps, scenes=scenes, seed=seed,
                        timeout=timeout, sample=sample, memory_mb=memory_mb, path=file)
+    if campaign.population == 0:
+        fail(f"the site has no situation with n_ps in {', '.join(map(str, campaign.config.nps))}",
+             hint=f"`gisdsl situations {file} --count-only --nps 1,2,3` counts them per n_ps",
+             as_json=as_json)
     if sample and sample > campaign.population:
         fail(f"--sample {sample} is more than the {campaign.population} situations of the site",
              hint=f"use --sample {campaign.population} or less, or leave --sample out",
@@ -144,7 +160,7 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
     out = console()
     err = console(stderr=True)
     resume = resume_command(file, campaign.config, db, executor, scheduler)
-    with Store(db) as store:
+    with open_store(db, as_json) as store:
         already = store.count(campaign.id) if store.campaign(campaign.id) else 0
         if not as_json and not quiet:
             of = f" (sampled from {campaign.population:,})" if sample else ""
@@ -157,6 +173,9 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
         progress = progress_for(chosen, enabled=not quiet, stream=sys.stderr)
         try:
             stats = campaign.run(store, runner, progress=progress)
+        except (ExecutorUnavailable, WorkersFailing) as exc:
+            fail(str(exc), hint=f"{store.count(campaign.id)} runs are stored; resume with: "
+                 f"{resume}", as_json=as_json)
         except KeyboardInterrupt:
             stored = store.count(campaign.id)
             click.echo(f"\ninterrupted: {stored} of {campaign.total} runs are stored in {db}. "
@@ -193,12 +212,12 @@ def results(db: str, ident: str | None, csv_file: str | None, report_dir: str | 
     """List the campaigns of a results file, or show and export one campaign's runs."""
     from rich.table import Table
 
-    from gisdsl.campaign.store import Store, write_csv
+    from gisdsl.campaign.store import write_csv
     from gisdsl.report.page import report_for, write_report
 
     if not Path(db).is_file():
         fail(f"no such results file: {db}", as_json=as_json)
-    with Store(db) as store:
+    with open_store(db, as_json) as store:
         campaigns = store.campaigns()
         chosen = None
         if ident is not None:
