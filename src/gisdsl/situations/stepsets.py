@@ -211,15 +211,13 @@ def paper_subgraphs(graph: nx.DiGraph, start: StepKey | None = None, limit: int 
     The family grows exponentially with the joins (260,934 sub-graphs for the 25 steps of the
     grippers example); `limit` stops it with `TooManySubgraphs`.
     """
+    order = topological_order(graph)
+    children = {v: tuple(graph.successors(v)) for v in order}
     if start is None:
-        sources = [v for v in topological_order(graph) if graph.in_degree(v) == 0]
         start = VIRTUAL_ROOT
-        children = {start: sources}
-    else:
-        children = {}
-
-    def kids(v):
-        return children[v] if v in children else list(graph.successors(v))
+        children[start] = tuple(v for v in order if graph.in_degree(v) == 0)
+        order.insert(0, start)
+    below_sets = {v: frozenset(c) for v, c in children.items()}
 
     first = frozenset([start])
     seen = {first}
@@ -228,13 +226,13 @@ def paper_subgraphs(graph: nx.DiGraph, start: StepKey | None = None, limit: int 
     while queue:
         sub = queue.popleft()
         found.append(sub)
-        for v in sorted(sub, key=str):
-            below = kids(v)
-            if any(c in sub for c in below):
-                continue  # not a leaf of this sub-graph
+        for v in order:  # the sub-graph's vertices, in topological order
+            if v not in sub or not below_sets[v].isdisjoint(sub):
+                continue  # not in it, or not a leaf of it
+            below = children[v]
             for r in range(1, len(below) + 1):
                 for combination in itertools.combinations(below, r):
-                    grown = sub | frozenset(combination)
+                    grown = sub.union(combination)
                     if grown not in seen:
                         seen.add(grown)
                         queue.append(grown)
@@ -282,9 +280,16 @@ class Comparison:
 def unclosed_subgraphs(graph: nx.DiGraph, subgraphs: Sequence[frozenset]) -> list[tuple[frozenset, dict]]:
     """The published sub-graphs that hold a step without all its parents, with what they lack
     (cheap where pairing them all is not: every pair with one of them as D or F is unreachable)."""
+    order = topological_order(graph)
+    parents = {v: tuple(graph.predecessors(v)) for v in order}
     out = []
     for sub in subgraphs:
-        lacking = missing_parents(graph, sub)
+        lacking = {}
+        for v in order:
+            if v in sub:
+                missing = tuple(p for p in parents[v] if p not in sub)
+                if missing:
+                    lacking[v] = missing
         if lacking:
             out.append((sub, lacking))
     return out
