@@ -73,3 +73,8 @@ def fake_solve(task):
 
 def always_dying(task):
     os._exit(9)
+
+
+def echo_task(task):
+    """Returns garbage: the task itself, not a result."""
+    return "garbage"

@@ -136,3 +136,12 @@ def test_quick_runs_are_held_back_and_handed_out_last_without_losing_one():
     order = [k for k, _ in balanced(((k, None) for k in keys), tally, jobs=2)]
     assert sorted(order, key=keys.index) == keys
     assert [k.planner for k in order] == ["slow"] * 10 + ["quick"] * 10
+
+
+def test_a_result_that_cannot_be_read_is_a_crashed_run_and_the_campaign_goes_on():
+    c = campaign(planners=("p",))
+    with Store(":memory:") as store:
+        c.run(store, LocalExecutor(2), fakes.echo_task)
+        runs = store.runs(c.id)
+    assert len(runs) == 6 and {r.status for r in runs} == {"crashed"}
+    assert "could not be read" in runs[0].message

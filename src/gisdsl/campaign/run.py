@@ -264,7 +264,11 @@ class Campaign:
         try:
             jobs = getattr(executor, "jobs", 1)
             for key, outcome in executor.map(solve, balanced(self.tasks(skip), tally, jobs)):
-                run = to_run(key, outcome)
+                try:
+                    run = to_run(key, outcome)
+                except Exception as exc:  # noqa: BLE001 - a garbled result is that run's result
+                    run = run_from_outcome(key, Outcome(
+                        error=f"the result could not be read: {type(exc).__name__}: {exc}"))
                 store.add(self.id, run)
                 tally.add(run)
                 tally.task_time += outcome.elapsed
