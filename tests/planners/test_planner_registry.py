@@ -111,3 +111,11 @@ def test_capabilities_describe_what_a_backend_can_plan_with():
     assert info["capabilities"] == Capabilities(whole_durations=True, anytime=False,
                                                 numeric_fluents=True).as_json()
     assert info["available"] is True and info["version"]
+
+
+def test_lpg_reads_at_most_eight_arguments_and_so_gets_partial_joins():
+    from gisdsl.planners import get_backend
+
+    caps = get_backend("lpg").capabilities
+    assert caps.max_arguments == 8 and caps.max_join == 3
+    assert get_backend("kairos").capabilities.max_join is None

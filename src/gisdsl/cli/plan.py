@@ -30,9 +30,11 @@ def _read(path: str, what: str, as_json: bool) -> str:
     raise AssertionError  # pragma: no cover - fail() exits
 
 
-def _compile(file: str, needs_whole: bool, time_scale: int | None, as_json: bool):
+def _compile(file: str, needs_whole: bool, time_scale: int | None, as_json: bool,
+             max_join: int | None = None):
     """(domain, problem, scaled (domain, problem) or None, action families) of a .gis file;
-    the scaled copy only for a planner that takes whole-number durations."""
+    the scaled copy only for a planner that takes whole-number durations, partial joins only
+    for a planner that reads narrow predicates only."""
     if not Path(file).exists():
         fail(f"file `{file}` does not exist", as_json=as_json)
     try:
@@ -46,14 +48,14 @@ def _compile(file: str, needs_whole: bool, time_scale: int | None, as_json: bool
     scenario, kinds, warnings = load(file)
     if warnings and not as_json:
         print_diagnostics(list(warnings))
-    domain = compile_domain(scenario, kinds)
-    problem = compile_problem(scenario, kinds)
+    domain = compile_domain(scenario, kinds, max_join=max_join)
+    problem = compile_problem(scenario, kinds, max_join=max_join)
     scaled = None
     if needs_whole:
         scale = time_scale or whole_scale(domain, problem)
         if scale > 1:
-            scaled = (compile_domain(scenario, kinds, time_scale=scale),
-                      compile_problem(scenario, kinds, time_scale=scale))
+            scaled = (compile_domain(scenario, kinds, time_scale=scale, max_join=max_join),
+                      compile_problem(scenario, kinds, time_scale=scale, max_join=max_join))
     families = {name: kind.family for name, kind in kinds.items()}
     return domain, problem, scaled, families
 
@@ -134,7 +136,8 @@ def plan(file, domain_path, problem_path, planner, timeout, seed, time_scale, an
     needs_whole = backend.capabilities.whole_durations
     families, scaled = None, None
     if file:
-        domain, problem, scaled, families = _compile(file, needs_whole, time_scale, as_json)
+        domain, problem, scaled, families = _compile(file, needs_whole, time_scale, as_json,
+                                                     backend.capabilities.max_join)
         source = file
     else:
         domain = _read(domain_path, "domain", as_json)

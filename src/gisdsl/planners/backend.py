@@ -51,11 +51,21 @@ class Status(enum.StrEnum):
 class Capabilities:
     """What a backend can plan with. `whole_durations`: takes only whole-number durations,
     so it gets the time-scaled PDDL. `anytime`: can keep improving its plan until the time
-    limit. `numeric_fluents`: plans with numeric fluents (distance-based travel)."""
+    limit. `numeric_fluents`: plans with numeric fluents (distance-based travel).
+    `max_arguments`: the widest predicate it reads; a backend with a limit gets the PDDL
+    compiled with partial joins (`--max-join`, see `max_join`)."""
 
     whole_durations: bool = False
     anytime: bool = False
     numeric_fluents: bool = False
+    max_arguments: int | None = None
+
+    @property
+    def max_join(self) -> int | None:
+        """The most parents one activation rule may join: its predicate has 2K + 2 arguments."""
+        if self.max_arguments is None:
+            return None
+        return max(2, (self.max_arguments - 2) // 2)
 
     def as_json(self) -> dict:
         return attrs.asdict(self)

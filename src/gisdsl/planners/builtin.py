@@ -204,7 +204,8 @@ class LpgBackend(_Cached, ProcessBackend):
     """`lpg -o DOMAIN -f PROBLEM -n 1 -seed N -cputime T -out plan.txt` (up-lpg's binary)."""
 
     name = "lpg"
-    capabilities = Capabilities(whole_durations=False, anytime=True, numeric_fluents=True)
+    capabilities = Capabilities(whole_durations=False, anytime=True, numeric_fluents=True,
+                                max_arguments=LPG_SAFE_ARITY)
     description = "LPG-td 1.4 (the static binary shipped by up-lpg), run directly"
     plan_file = "plan.txt"
 

@@ -15,8 +15,10 @@ from typing import Iterable
 
 import attrs
 
-# Activation actions: they move the process forward, no agent performs them.
+# Activation actions: they move the process forward, no agent performs them (`join_type*`
+# are the partial joins of a domain compiled with --max-join).
 UPDATE_PREFIX = "update_type"
+ACTIVATION_PREFIXES = (UPDATE_PREFIX, "join_type")
 
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 # `12.5: (name args) [3.0]`, colon optional, trailing `)` (LPG), `[D:3.0; C:1.0]` (LPG stdout),
@@ -63,7 +65,7 @@ class PlanAction:
 
     @property
     def is_update(self) -> bool:
-        return self.name.startswith(UPDATE_PREFIX)
+        return self.name.startswith(ACTIVATION_PREFIXES)
 
     def to_text(self, decimals: int = 6) -> str:
         head = f"{self.start:.{decimals}f}: ({' '.join((self.name, *self.args))})"
