@@ -18,6 +18,12 @@ def plugins_command(as_json: bool) -> None:
     infos = plugins()
     kinds = action_kinds()
     problems = plugin_problems()
+    try:
+        from gisdsl.planners import planner_problems
+
+        problems += planner_problems()
+    except ImportError:  # the planner stage is optional for listing action kinds
+        pass
     if as_json:
         print_json({
             "plugins": [{"name": p.name, "version": p.version, "builtin": p.builtin,
