@@ -203,10 +203,10 @@ def paper_subgraphs(graph: nx.DiGraph, start: StepKey | None = None, limit: int 
     of the queue. With joins this adds a child before its other parents: the algorithm does
     not look at parents.
 
-    The start vertex: the graph's only start step, else a virtual root whose children are the
-    start steps. The root itself is not a step, so the first sub-graph is the empty set of
-    steps ("nothing done yet"), which makes the published method agree with `exact_pairs` on
-    every graph without joins (forests included).
+    The start vertex: `start` when given (every sub-graph then holds it), else a virtual root
+    whose children are the start steps. The root is not a step, so the first sub-graph is the
+    empty set of steps ("nothing done yet"), which makes the published method agree with
+    `exact_pairs` on every graph without joins (forests included).
 
     The family grows exponentially with the joins (260,934 sub-graphs for the 25 steps of the
     grippers example); `limit` stops it with `TooManySubgraphs`.
