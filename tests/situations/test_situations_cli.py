@@ -104,6 +104,7 @@ def test_the_paper_method_counts_its_own_pairs(site):
     (["--nps", "four"], "--nps"),
     (["--count-only", "-o", "x"], "--count-only writes nothing"),
     (["--sample", "100000000"], "more than"),
+    (["--nps", "4", "-o", "x", "--max-problems", "100"], "would write 69,000 problems"),
 ])
 def test_bad_input_ends_with_exit_code_2_and_a_message(site, args, words):
     result = CliRunner().invoke(cli, ["situations", str(site), *args])

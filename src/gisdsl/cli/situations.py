@@ -7,6 +7,7 @@ same treatment.
 
 from __future__ import annotations
 
+import contextlib
 import time
 from pathlib import Path
 
@@ -66,6 +67,20 @@ def load_graph(path: str, as_json: bool):
     return process_graph(scenario), scenario, kinds
 
 
+@contextlib.contextmanager
+def _progress(total: int, quiet: bool):
+    """A progress bar on a terminal's stderr for long writes; nothing otherwise."""
+    err = console(stderr=True)
+    if quiet or total < 500 or not err.is_terminal:
+        yield lambda _situation: None
+        return
+    from rich.progress import Progress
+
+    with Progress(console=err, transient=True) as bar:
+        task = bar.add_task("writing problems", total=total)
+        yield lambda _situation: bar.advance(task)
+
+
 def _steps(keys, order) -> str:
     return ", ".join(f"{k[0]}.{k[1]}" for k in order if k in keys) or "∅"
 
@@ -89,11 +104,13 @@ def _steps(keys, order) -> str:
               help="List where the published method and the exact one differ.")
 @click.option("--time-scale", type=click.IntRange(min=1), default=None,
               help="Multiply every duration by N in the written problems (as `gisdsl compile`).")
+@click.option("--max-problems", type=click.IntRange(min=1), default=200_000, show_default=True,
+              help="Refuse to write more problems than this with -o (use --sample, or raise it).")
 @json_option
 @guarded
 def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sample: int | None,
                out_dir: str | None, count_only: bool, compare: bool, time_scale: int | None,
-               as_json: bool) -> None:
+               max_problems: int, as_json: bool) -> None:
     """Count the situations of FILE (a .gis site or a GPP problem file) for each n_ps, and
     with -o write one problem per situation plus the domain and a manifest."""
     from rich.table import Table
@@ -149,6 +166,10 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
     comparisons = [compare_methods(space.free, n, subgraphs) for n in nps] if compare and pairable else []
     unclosed = unclosed_subgraphs(space.free, subgraphs) if compare and not pairable else None
     written = None
+    if out_dir and (sample or total) > max_problems:
+        fail(f"-o would write {sample or total:,} problems", as_json=as_json,
+             hint=f"--sample K writes K of them drawn uniformly; --max-problems {sample or total} "
+                  "writes them all")
     if out_dir:
         chosen = space.sample(sample, seed) if sample else list(space)
         meta = {"method": method, "seed": seed, "nps": list(nps), "scenes_requested": scenes,
@@ -156,7 +177,9 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
         if scenario is None:
             written = write_problem_file_situations(Path(file), graph, chosen, out_dir, meta)
         else:
-            written = write_situations(scenario, kinds, chosen, scene_set, out_dir, time_scale, meta)
+            with _progress(len(chosen), as_json) as advance:
+                written = write_situations(scenario, kinds, chosen, scene_set, out_dir, time_scale, meta,
+                                           on_written=advance)
 
     if as_json:
         print_json({

@@ -17,7 +17,7 @@ import io
 import json
 import random
 from pathlib import Path
-from typing import Iterable, Iterator, Mapping, Sequence
+from typing import Callable, Iterable, Iterator, Mapping, Sequence
 
 import attrs
 import networkx as nx
@@ -216,9 +216,11 @@ MANIFEST_FIELDS = ("id", "scene", "n_ps", "problem", "done", "final", "todo")
 
 def write_situations(scenario: Scenario, kinds: Mapping[str, ActionKind], situations: Iterable[Situation],
                      scene_set: SceneSet, directory: str | Path, time_scale: int | None = None,
-                     meta: Mapping[str, object] | None = None) -> Written:
+                     meta: Mapping[str, object] | None = None,
+                     on_written: Callable[[Situation], None] | None = None) -> Written:
     """The domain, one problem per situation (`problems/<id>.pddl`) and a manifest in CSV and
-    JSON (id, scene, n_ps, D, F, F \\ D). Same inputs, same bytes."""
+    JSON (id, scene, n_ps, D, F, F \\ D). Same inputs, same bytes. `on_written` is called after
+    each problem (a progress bar)."""
     from gisdsl.emit.pddl import compile_domain
 
     directory = Path(directory)
@@ -232,6 +234,8 @@ def write_situations(scenario: Scenario, kinds: Mapping[str, ActionKind], situat
         path.write_text(situation_problem(scenario, kinds, situation, scene_set, time_scale), encoding="utf-8")
         paths.append(path)
         rows.append({**situation.as_json(order), "problem": f"problems/{path.name}"})
+        if on_written is not None:
+            on_written(situation)
 
     scenes = {str(d.index): d.scene.as_json() for d in scene_set.draws}
     return _write_manifest(directory, scenario.name, domain, rows, scenes, meta, paths)
