@@ -199,7 +199,7 @@ def problem_graph(text: str, uri: str = "<string>") -> nx.DiGraph:
         _add_step(graph, (str(parent[0]), str(parent[1])), None)
         _add_step(graph, (str(child[0]), str(child[1])), None)
         graph.add_edge((str(parent[0]), str(parent[1])), (str(child[0]), str(child[1])))
-    for key in todo | done:
+    for key in sorted(todo | done):
         _add_step(graph, key, None)
     finish = set()
     if goal is not None:
