@@ -65,18 +65,15 @@ class Poset:
         self.keys: list = topological_order(graph)
         self.index = {v: i for i, v in enumerate(self.keys)}
         self.n = len(self.keys)
-        self.parents = [self._mask(graph.predecessors(v)) for v in self.keys]
-        self.children = [self._mask(graph.successors(v)) for v in self.keys]
+        self.parents = [self.mask(graph.predecessors(v)) for v in self.keys]
+        self.children = [self.mask(graph.successors(v)) for v in self.keys]
         self.all = (1 << self.n) - 1
 
-    def _mask(self, vertices: Iterable) -> int:
+    def mask(self, vertices: Iterable) -> int:
         m = 0
         for v in vertices:
             m |= 1 << self.index[v]
         return m
-
-    def mask(self, vertices: Iterable) -> int:
-        return self._mask(vertices)
 
     def keys_of(self, mask: int) -> frozenset:
         return frozenset(self.keys[i] for i in _bits(mask))
