@@ -1,0 +1,23 @@
+"""Campaigns: every situation of a site planned by a portfolio of planners, stored as it
+comes, resumable, on local worker processes or on Dask.
+
+    from gisdsl.campaign import prepare, load_site, Store, LocalExecutor
+    scenario, kinds, _, _ = load_site("examples/product_a.gis")
+    campaign = prepare(scenario, kinds, planners=("kairos", "lpg"), nps=(1, 2), scenes=2,
+                       seed=1, timeout=10)
+    with Store("results.sqlite") as store:
+        stats = campaign.run(store, LocalExecutor(2))
+        runs = store.runs(campaign.id)
+"""
+
+from gisdsl.campaign.executors import (DaskExecutor, ExecutorUnavailable, LocalExecutor,
+                                       Outcome, WorkersFailing, make_executor)
+from gisdsl.campaign.run import (DEFAULT_PORTFOLIO, Campaign, CampaignConfig, RunKey, RunStats,
+                                 campaign_id, model_hash, run_seed)
+from gisdsl.campaign.sites import SiteSource, choose_planners, load_site, prepare
+from gisdsl.campaign.store import CampaignInfo, Run, Store, write_csv
+
+__all__ = ["Campaign", "CampaignConfig", "CampaignInfo", "DaskExecutor", "DEFAULT_PORTFOLIO",
+           "ExecutorUnavailable", "LocalExecutor", "Outcome", "Run", "RunKey", "RunStats",
+           "SiteSource", "Store", "WorkersFailing", "campaign_id", "choose_planners",
+           "load_site", "make_executor", "model_hash", "prepare", "run_seed", "write_csv"]
