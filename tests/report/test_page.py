@@ -59,3 +59,16 @@ def test_an_n_ps_without_situations_is_named_and_left_out_of_the_verdict(tmp_pat
                      model_hash="0" * 64, config=CONFIG, total=8, target=0.5)
     assert r.empty_nps == (8,) and r.verdict.meets
     assert "No situation has n_ps = 8" in write_report(r, tmp_path)["markdown"].read_text()
+
+
+def test_a_table_of_one_planner_prints_on_the_terminal():
+    from rich.console import Console
+
+    from gisdsl.report.tables import status_grid
+
+    r = build_report(ROWS[:1], ["p"], [4], site="t", source="t.gis", campaign="c",
+                     model_hash="0" * 64, config=CONFIG, total=1)
+    console = Console(file=__import__("io").StringIO(), width=120)
+    for grid in r.grids + (status_grid(ROWS[:1], ("p",)),):
+        console.print(rich_table(grid))
+    assert "virtual best" in console.file.getvalue()

@@ -91,9 +91,9 @@ def rich_table(grid: Grid) -> Table:
     table = Table(title=grid.title, caption=grid.note or None, title_justify="left")
     for k, name in enumerate(grid.head):
         table.add_column(name, justify="left" if k == 0 else "right", no_wrap=True)
-    for row in grid.rows:
-        table.add_row(*row, end_section=(row[0] != VIRTUAL_BEST and
-                                         row is grid.rows[-2] and grid.rows[-1][0] == VIRTUAL_BEST),
+    for k, row in enumerate(grid.rows):
+        last_planner = k + 1 < len(grid.rows) and grid.rows[k + 1][0] == VIRTUAL_BEST
+        table.add_row(*row, end_section=last_planner,
                       style="italic" if row[0] == VIRTUAL_BEST else None)
     return table
 
