@@ -44,7 +44,7 @@ def test_a_sampled_campaign_says_how_many_runs_a_narrower_interval_needs(tmp_pat
                      model_hash="0" * 64, config={**CONFIG, "sample": 4}, total=8,
                      population=100, width=0.05)
     text = "\n".join(r.sample.lines)
-    assert "4 situations sampled uniformly of 100" in text
+    assert "4 situations sampled uniformly from 100" in text
     assert "For ±2.5 % you need 1,5" in text
     assert r.as_json()["sample"]["runs_needed_worst_case"] > 1500
 

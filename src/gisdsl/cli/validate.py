@@ -165,7 +165,7 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
         if not as_json and not quiet:
             of = f" (sampled from {campaign.population:,})" if sample else ""
             err.print(f"campaign {campaign.id}: {campaign.source.count():,} situations{of} x "
-                      f"{len(chosen)} planners = {campaign.total:,} runs "
+                      f"{len(chosen)} planner{'s' * (len(chosen) != 1)} = {campaign.total:,} runs "
                       f"({already:,} stored), {runner.describe()}, results in {db}")
             if getattr(campaign.source, "scenes_short", False):
                 err.print(f"note: the site has only {len(campaign.source.scene_set)} distinct "

@@ -37,7 +37,7 @@ class SampleNote:
     @property
     def lines(self) -> list[str]:
         half = f"±{100 * self.width / 2:g} %"
-        of = f" of {self.population:,}" if self.population else ""
+        of = f" from {self.population:,}" if self.population else ""
         out = [f"{self.sampled:,} situations sampled uniformly{of}; estimated share of all "
                f"situations solved (Wilson 95 %):"]
         for planner, share, low, high in self.estimates:
