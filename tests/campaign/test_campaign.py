@@ -36,7 +36,7 @@ class FakeSource:
     def population(self):
         return 6
 
-    def problem(self, situation, time_scale=None):
+    def problem(self, situation, time_scale=None, max_join=None):
         self.written.append(situation.id)
         return f"problem {situation.id}"
 
@@ -145,3 +145,15 @@ def test_a_result_that_cannot_be_read_is_a_crashed_run_and_the_campaign_goes_on(
         runs = store.runs(c.id)
     assert len(runs) == 6 and {r.status for r in runs} == {"crashed"}
     assert "could not be read" in runs[0].message
+
+
+def test_a_planner_with_its_own_form_of_the_pddl_gets_that_form_for_every_situation():
+    from gisdsl.campaign.run import Variant
+
+    c = Campaign(FakeSource(), "domain", "main", CampaignConfig(("p", "q"), nps=(1, 2), scenes=3),
+                 make_task, domains={(3, None): "joined domain", (3, 10): "joined scaled"},
+                 variants={"q": Variant(max_join=3, time_scale=10)})
+    tasks = {key.planner: task for key, task in c.tasks() if key.situation == "n1-s0"}
+    assert tasks["p"].domain == "domain" and tasks["p"].scaled_domain is None
+    assert tasks["q"].domain == "joined domain" and tasks["q"].scaled_domain == "joined scaled"
+    assert tasks["q"].time_scale == 10

@@ -14,7 +14,7 @@ import json
 import time
 from collections import deque
 from datetime import datetime, timezone
-from typing import Any, Callable, Hashable, Iterable, Iterator, Protocol, Sequence
+from typing import Any, Callable, Hashable, Iterable, Iterator, Mapping, Protocol, Sequence
 
 import attrs
 
@@ -91,7 +91,8 @@ class Source(Protocol):
 
     def population(self) -> int: ...
 
-    def problem(self, situation: SituationLike, time_scale: int | None = None) -> str: ...
+    def problem(self, situation: SituationLike, time_scale: int | None = None,
+                max_join: int | None = None) -> str: ...
 
 
 @attrs.frozen
@@ -179,27 +180,37 @@ class RunStats:
         return self.wall_time / (self.task_time / self.jobs)
 
 
+@attrs.frozen
+class Variant:
+    """The PDDL a planner reads: partial joins (`max_join`) and a whole-number time scale,
+    each None when the planner takes the reference form."""
+
+    max_join: int | None = None
+    time_scale: int | None = None
+
+
 class Campaign:
     """One site, one configuration: its id, its runs, and how to plan the ones not stored.
 
-    `backends` maps planner names to objects with a `whole_numbers` flag (planners that
-    accept only whole-number durations get the time-scaled texts too); `make_task` builds
-    the picklable task a worker hands to the solve function.
+    `variants` says which planners read another form of the PDDL than the reference one
+    (partial joins for LPG-td, whole-number durations for Aries); `domains` holds each
+    form's domain, keyed by (max_join, time_scale), the reference form at (None, None).
+    A planner's plan is validated against its own unscaled form. `make_task` builds the
+    picklable task a worker hands to the solve function.
     """
 
     def __init__(self, source: Source, domain: str, main_problem: str, config: CampaignConfig,
                  make_task: Callable[..., Any], site: str = "", path: str = "",
-                 scaled_domain: str | None = None, time_scale: int | None = None,
-                 whole_numbers: Sequence[str] = ()):
+                 domains: Mapping[tuple[int | None, int | None], str] | None = None,
+                 variants: Mapping[str, Variant] | None = None):
         self.source = source
         self.domain = domain
         self.config = config
         self.make_task = make_task
         self.site = site
         self.path = path
-        self.scaled_domain = scaled_domain
-        self.time_scale = time_scale
-        self.whole_numbers = frozenset(whole_numbers)
+        self.domains = {(None, None): domain, **(domains or {})}
+        self.variants = dict(variants or {})
         self.model_hash = model_hash(domain, main_problem)
         self.id = campaign_id(self.model_hash, config)
         self._total: int | None = None
@@ -222,25 +233,32 @@ class Campaign:
                             self.config.as_json(), self.total, created, self.population)
 
     def tasks(self, skip: set[tuple[str, str]] = frozenset()) -> Iterator[tuple[RunKey, Any]]:
-        """A task per (situation, planner) not in `skip`; each problem is written once,
-        and only when a planner still needs it."""
-        need_scaled = bool(self.whole_numbers & set(self.config.planners)) and self.time_scale
+        """A task per (situation, planner) not in `skip`; each form of a problem is written
+        once, and only when a planner still needs it."""
         for situation in self.source.situations():
             planners = [p for p in self.config.planners if (situation.id, p) not in skip]
             if not planners:
                 continue
-            problem = self.source.problem(situation)
-            scaled = self.source.problem(situation, self.time_scale) if need_scaled else None
+            problems: dict[tuple[int | None, int | None], str] = {}
+
+            def problem(max_join: int | None, time_scale: int | None) -> str:
+                if (max_join, time_scale) not in problems:
+                    problems[(max_join, time_scale)] = self.source.problem(
+                        situation, time_scale, max_join)
+                return problems[(max_join, time_scale)]
+
             seed = run_seed(self.config.seed, situation.id)
             for planner in planners:
+                form = self.variants.get(planner, Variant())
+                scale = form.time_scale
                 key = RunKey(situation.id, situation.n_ps, situation.scene, planner, seed)
                 yield key, self.make_task(
-                    planner=planner, domain=self.domain, problem=problem,
-                    scaled_domain=self.scaled_domain if planner in self.whole_numbers else None,
-                    scaled_problem=scaled if planner in self.whole_numbers else None,
-                    time_scale=self.time_scale if planner in self.whole_numbers else None,
-                    timeout=self.config.timeout, seed=seed, memory_mb=self.config.memory_mb,
-                    label=situation.id)
+                    planner=planner, domain=self.domains[(form.max_join, None)],
+                    problem=problem(form.max_join, None),
+                    scaled_domain=self.domains[(form.max_join, scale)] if scale else None,
+                    scaled_problem=problem(form.max_join, scale) if scale else None,
+                    time_scale=scale, timeout=self.config.timeout, seed=seed,
+                    memory_mb=self.config.memory_mb, label=situation.id)
 
     def run(self, store: Store, executor, solve: Callable[[Any], Any] | None = None,
             to_run: Callable[[RunKey, Outcome], Run] | None = None,

@@ -40,6 +40,25 @@ def choose_planners(names: Sequence[str] | None) -> tuple[str, ...]:
     return tuple(names)
 
 
+def planner_forms(planners: Iterable[str], scale: int | None) -> dict[str, "Variant"]:
+    """The form of the PDDL each planner reads, where it is not the reference one: partial
+    joins for a planner that reads narrow predicates only, and the time scale for one that
+    takes whole-number durations only."""
+    from gisdsl.campaign.run import Variant
+    from gisdsl.planners import backends
+
+    known = backends()
+    forms = {}
+    for p in planners:
+        caps = known[p].capabilities if p in known else None
+        if caps is None:
+            continue
+        form = Variant(caps.max_join, scale if caps.whole_durations and scale and scale > 1 else None)
+        if form != Variant():
+            forms[p] = form
+    return forms
+
+
 def whole_number_planners(planners: Iterable[str]) -> tuple[str, ...]:
     from gisdsl.planners import backends
 
@@ -83,10 +102,12 @@ class SiteSource:
     def population(self) -> int:
         return self.set.size
 
-    def problem(self, situation, time_scale: int | None = None) -> str:
+    def problem(self, situation, time_scale: int | None = None,
+                max_join: int | None = None) -> str:
         from gisdsl.situations.problems import situation_problem
 
-        return situation_problem(self.scenario, self.kinds, situation, self.scene_set, time_scale)
+        return situation_problem(self.scenario, self.kinds, situation, self.scene_set,
+                                 time_scale, max_join)
 
 
 def make_task(**fields):
@@ -98,8 +119,8 @@ def make_task(**fields):
 def prepare(scenario: Scenario, kinds: Mapping[str, ActionKind], *, planners: Sequence[str],
             nps: Sequence[int], scenes: int, seed: int, timeout: float,
             sample: int | None = None, memory_mb: int | None = None, path: str = "") -> Campaign:
-    """The campaign of a site: the domain compiled once (and its whole-number copy when a
-    planner needs one), the situations, and the task builder."""
+    """The campaign of a site: each form of the domain compiled once (the reference one,
+    and the forms some planners need), the situations, and the task builder."""
     from gisdsl.emit.pddl import compile_domain, compile_problem
     from gisdsl.planners import whole_scale
 
@@ -107,10 +128,15 @@ def prepare(scenario: Scenario, kinds: Mapping[str, ActionKind], *, planners: Se
                             float(timeout), sample, memory_mb)
     domain = compile_domain(scenario, kinds)
     main = compile_problem(scenario, kinds)
-    whole = whole_number_planners(planners)
-    scale = whole_scale(domain, main) if whole else 1
-    scaled = compile_domain(scenario, kinds, time_scale=scale) if scale > 1 else None
+    scale = whole_scale(domain, main) if whole_number_planners(planners) else None
+    forms = planner_forms(planners, scale)
+    domains = {}
+    for form in forms.values():
+        for time_scale in {None, form.time_scale}:
+            key = (form.max_join, time_scale)
+            if key not in domains:
+                domains[key] = compile_domain(scenario, kinds, time_scale=time_scale,
+                                              max_join=form.max_join)
     source = SiteSource(scenario, kinds, config.nps, scenes, seed, sample)
     return Campaign(source, domain, main, config, make_task, site=scenario.name, path=str(path),
-                    scaled_domain=scaled, time_scale=scale if scale > 1 else None,
-                    whole_numbers=whole if scale > 1 else ())
+                    domains=domains, variants=forms)
