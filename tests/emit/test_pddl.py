@@ -182,3 +182,15 @@ def test_kairos_and_val_accept_a_plan_through_partial_joins(tmp_path, kinds):
     check = subprocess.run([str(validate), "-t", "0.0001", "d.pddl", "p.pddl", "plan.txt"],
                            cwd=tmp_path, capture_output=True, text=True, timeout=60)
     assert "Plan valid" in check.stdout, check.stdout
+
+
+def test_a_site_with_no_main_scene_is_a_located_error_not_a_crash(kinds):
+    import attrs
+
+    site = product_a()
+    crowded = attrs.evolve(site, benches=(attrs.evolve(site.benches[0], itemposes=1),
+                                          site.benches[1]))
+    with pytest.raises(GisError) as info:
+        compile_problem(crowded, kinds)
+    diagnostic = info.value.diagnostics[0]
+    assert diagnostic.code == "no-main-scene" and "item or tool poses" in diagnostic.hint
