@@ -6,6 +6,7 @@ at once (as miniwdl's multi-error collector does). `GisError` carries the whole 
 
 from __future__ import annotations
 
+import re
 from typing import Iterable, Sequence
 
 import attrs
@@ -27,6 +28,7 @@ class SourcePosition:
 
 
 UNKNOWN_POSITION = SourcePosition("<unknown>", 0, 0)
+_PRINTABLE = re.compile(r"[\x00-\x08\x0b-\x1f\x7f]")
 
 
 @attrs.frozen
@@ -108,7 +110,8 @@ def render(diagnostic: Diagnostic, sources: dict[str, str] | None = None) -> str
     if text is not None and pos is not None and pos.line > 0:
         source_lines = text.splitlines()
         if pos.line <= len(source_lines):
-            src = source_lines[pos.line - 1].expandtabs(1)
+            # control characters from the file would drive the terminal: show them as `?`
+            src = _PRINTABLE.sub("?", source_lines[pos.line - 1].expandtabs(1))
             if len(src) > 200:  # a 10 MB one-liner must not flood the terminal
                 start = max(0, pos.column - 80)
                 src, col = src[start:start + 160], pos.column - start

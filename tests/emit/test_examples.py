@@ -59,3 +59,13 @@ def test_kairos_finds_a_plan_for_product_a(tmp_path):
                          cwd=tmp_path, capture_output=True, text=True, timeout=60)
     assert run.returncode == 0, run.stderr
     assert "(connect " in run.stdout and "(manipulate " in run.stdout
+
+
+def test_compile_into_a_folder_that_cannot_be_made_exits_2_and_names_the_path(tmp_path):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")
+    result = CliRunner().invoke(cli, ["compile", str(EXAMPLES / "product_a.gis"),
+                                      "-o", str(blocker / "out")])
+    assert result.exit_code == 2
+    assert "cannot use" in result.output and "a-file" in result.output
+    assert "Traceback" not in result.output and "internal error" not in result.output

@@ -194,3 +194,15 @@ def test_a_site_with_no_main_scene_is_a_located_error_not_a_crash(kinds):
         compile_problem(crowded, kinds)
     diagnostic = info.value.diagnostics[0]
     assert diagnostic.code == "no-main-scene" and "item or tool poses" in diagnostic.hint
+
+
+def test_a_thing_stored_nowhere_stands_in_no_pose_of_the_main_scene(kinds):
+    import attrs
+
+    from gisdsl.model import Thing
+
+    site = product_a()
+    loose = attrs.evolve(site, things=site.things + (Thing("spare", "item"),))
+    problem = compile_problem(loose, kinds)
+    assert "(at spare " not in problem
+    assert "(thing_moveable spare)" in problem

@@ -79,5 +79,12 @@ def guarded(func: Callable) -> Callable:
         except KeyboardInterrupt:
             click.echo("interrupted", err=True)
             sys.exit(130)
+        except OSError as exc:  # a path the user gave cannot be read or written
+            if not getattr(exc, "filename", None):
+                raise
+            reason = exc.strerror or type(exc).__name__
+            fail(f"cannot use `{exc.filename}`: {reason}",
+                 hint="check that the folder exists and that you may write there",
+                 as_json=as_json)
 
     return wrapper

@@ -109,7 +109,10 @@ def main_scene(scenario: Scenario) -> Scene:
             "of their `starts` benches", scenario.agents[0].pos if scenario.agents else None,
             hint="add agent poses, or widen the agents' `starts` lists")
 
-    things = [t for t in scenario.things if not (t.kind == "item" and t.name in fetched and t.at is None)]
+    # Not fetched yet, or stored nowhere (`check` warns `thing-nowhere`): in no pose.
+    things = [t for t in scenario.things
+              if not (t.kind == "item" and t.name in fetched and t.at is None)
+              and allowed_thingposes(scenario, t)]
     fixed = {t.name: t.at.pose_name for t in things if t.at is not None}
     loose = {t.name: allowed_thingposes(scenario, t) for t in things if t.name not in fixed}
     placed = first_fit(loose, fixed.values()) or match(loose, fixed.values())
