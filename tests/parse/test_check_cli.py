@@ -31,7 +31,7 @@ def test_check_prints_a_summary_of_a_clean_site():
     assert summary["poses"] == "4 agent poses, 5 item poses, 3 tool poses"
     assert summary["things"] == "3 items, 1 tool"
     assert summary["process steps"] == "5"
-    assert summary["action kinds"] == "connect (connect, 3), tighten (manipulate, 2)"
+    assert summary["action kinds"] == "connect (connect, 3 steps), tighten (manipulate, 2 steps)"
     assert summary["start steps"] == "1: plate.step1"
 
 

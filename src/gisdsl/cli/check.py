@@ -49,7 +49,7 @@ def summary(scenario: Scenario, kinds: Mapping[str, ActionKind]) -> dict:
 
 def _rows(info: dict) -> list[tuple[str, str]]:
     agents, benches = info["agents"], info["benches"]
-    kinds = ", ".join(f"{name} ({k['family'] or '?'}, {k['steps']})"
+    kinds = ", ".join(f"{name} ({k['family'] or '?'}, {k['steps']} step{'s' * (k['steps'] != 1)})"
                       for name, k in info["action_kinds"].items()) or "-"
     starts = info["start_steps"]
     shown = ", ".join(starts[:MAX_LISTED]) + (f" and {len(starts) - MAX_LISTED} more"
