@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import pytest
@@ -178,3 +179,86 @@ def test_the_grippers_example_problems_of_a_small_nps_parse_in_unified_planning(
                                                 "--json").output)["pairs"]["24"]
     for path in problems[:2]:
         assert PDDLReader().parse_problem(str(out / "domain.pddl"), str(path)).goals
+
+
+# ---- output paths that cannot be written, checked before the work ------------------------------
+
+def test_graph_into_a_folder_that_does_not_exist_says_so_and_exits_2(site, tmp_path):
+    target = tmp_path / "no" / "such" / "g.png"
+    result = CliRunner().invoke(cli, ["graph", str(site), "-o", str(target)])
+    assert result.exit_code == 2, result.output
+    assert f"cannot write {target}" in result.output and "does not exist" in result.output
+    assert "hint:" in result.output and not target.parent.exists()
+
+
+@pytest.mark.parametrize("command, extra", [("graph", ["-o", "{file}/g.dot"]),
+                                            ("situations", ["--nps", "12", "--scenes", "1", "-o", "{file}/out"])])
+def test_an_output_path_under_a_file_is_refused_before_any_work(site, tmp_path, command, extra):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    args = [a.replace("{file}", str(blocker)) for a in extra]
+    result = CliRunner().invoke(cli, [command, str(site), *args, "--json"])
+    assert result.exit_code == 2, result.output
+    message = json.loads(result.output)["diagnostics"][0]
+    assert message["message"].startswith("cannot write ") and "is a file, not a folder" in message["message"]
+    assert message["hint"]
+
+
+@pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() == 0, reason="root writes into read-only folders")
+def test_situations_into_a_read_only_folder_exit_2_without_writing(site, tmp_path):
+    locked = tmp_path / "ro"
+    locked.mkdir()
+    locked.chmod(0o555)
+    try:
+        result = CliRunner().invoke(cli, ["situations", str(site), "--nps", "12", "--scenes", "1",
+                                          "-o", str(locked / "s")])
+    finally:
+        locked.chmod(0o755)
+    assert result.exit_code == 2 and "cannot write" in result.output
+    assert not (locked / "s").exists()
+
+
+def test_a_folder_that_takes_no_new_files_is_refused(site, tmp_path, monkeypatch):
+    import gisdsl.cli.situations as command
+
+    monkeypatch.setattr(command, "_cannot_create_in", lambda folder: "Read-only file system")
+    result = CliRunner().invoke(cli, ["situations", str(site), "--nps", "12", "--scenes", "1",
+                                      "-o", str(tmp_path / "s")])
+    assert result.exit_code == 2
+    assert f"cannot write {tmp_path / 's'}: {tmp_path}: read-only file system" in result.output
+    assert not (tmp_path / "s").exists()
+
+
+def test_situations_create_missing_output_folders(site, tmp_path):
+    out = tmp_path / "build" / "deep" / "s"
+    assert run("situations", site, "--nps", "12", "--scenes", "1", "-o", out).exit_code == 0
+    assert (out / "manifest.json").is_file()
+
+
+# ---- wording --------------------------------------------------------------------------------
+
+def test_graph_counts_its_levels_as_it_lists_them_and_edges_agree_in_number(site, tmp_path):
+    result = run("graph", site)
+    listed = [line for line in result.output.splitlines() if line.startswith("  ")]
+    assert listed[-1].startswith(f"  {len(listed) - 1}:")
+    assert f"{len(listed)} levels (0 to {len(listed) - 1})" in result.output
+    single = tmp_path / "one.pddl"
+    single.write_text("(define (problem one) (:domain gpp) (:init (process_step_todo a s1) "
+                      "(process_step_connect a s1 p) (process_step_connect a s2 p) "
+                      "(process_step_precedence_type1 a s1 a s2)) (:goal (and (process_step_done a s2))))")
+    assert "2 steps, 1 edge, 2 levels (0 to 1)" in run("graph", single).output
+
+
+def test_compare_writes_the_empty_set_as_the_empty_set_sign(site):
+    result = run("situations", site, "--nps", "4", "--compare", "--count-only")
+    assert "D = ∅  F \\ D = {base.step1, " in result.output
+    assert "{∅}" not in result.output
+
+
+def test_an_nps_larger_than_the_process_is_explained(site):
+    result = run("situations", site, "--nps", "4,100", "--count-only")
+    assert result.exit_code == 0
+    assert "no pair has n_ps = 100: the process has only 12 steps" in result.output
+    data = json.loads(run("situations", site, "--nps", "100", "--count-only", "--json").output)
+    assert data["pairs"] == {"100": 0} and "only 12 steps" in data["note"]
+    assert json.loads(run("situations", site, "--nps", "12", "--count-only", "--json").output)["note"] is None

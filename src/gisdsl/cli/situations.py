@@ -8,6 +8,9 @@ same treatment.
 from __future__ import annotations
 
 import contextlib
+import errno
+import os
+import tempfile
 import time
 from pathlib import Path
 
@@ -55,6 +58,57 @@ def load_site(path: str, as_json: bool):
     return scenario, kinds
 
 
+def _cannot_create_in(folder: Path) -> str | None:
+    """Why no file can be created in `folder` (None when one can). A real file is tried, since
+    `os.access` says yes to root on a read-only file system."""
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as exc:
+        return exc.strerror or type(exc).__name__
+    return None
+
+
+def unwritable(path: str | Path, folder: bool = False) -> str | None:
+    """Why `path` cannot be written, checked before any work is done; None when it can.
+
+    A file (`folder=False`) goes into a folder that must exist. A folder (`folder=True`) is
+    created with its parents when missing, so the nearest folder that exists must take new
+    files; when it exists, so must it and its `problems/`.
+    """
+    path = Path(path)
+    if not folder:
+        parent = path.parent
+        if not parent.exists():
+            return f"the folder {parent} does not exist"
+        if not parent.is_dir():
+            return f"{parent} is a file, not a folder"
+        if path.exists() and not os.access(path, os.W_OK):
+            return os.strerror(errno.EACCES).lower()
+        reason = _cannot_create_in(parent)
+        return f"{parent}: {reason.lower()}" if reason else None
+    nearest = path
+    while not nearest.exists() and nearest != nearest.parent:
+        nearest = nearest.parent
+    if not nearest.is_dir():
+        return f"{nearest} is a file, not a folder"
+    for inner in (nearest, nearest / "problems") if nearest == path else (nearest,):
+        if inner.is_dir():
+            reason = _cannot_create_in(inner)
+            if reason:
+                return f"{inner}: {reason.lower()}"
+    return None
+
+
+def check_writable(path: str, as_json: bool, folder: bool = False) -> None:
+    """End the command with exit code 2 when `path` cannot be written."""
+    reason = unwritable(path, folder)
+    if reason:
+        hint = ("create the folder first, or pick another path" if "does not exist" in reason
+                else "pick a path in a folder you may write in")
+        fail(f"cannot write {path}: {reason}", hint=hint, as_json=as_json)
+
+
 def load_graph(path: str, as_json: bool):
     """(graph, scenario, kinds); scenario and kinds are None for a problem file."""
     from gisdsl.situations.graph import process_graph, read_problem_graph
@@ -82,7 +136,13 @@ def _progress(total: int, quiet: bool):
 
 
 def _steps(keys, order) -> str:
-    return ", ".join(f"{k[0]}.{k[1]}" for k in order if k in keys) or "∅"
+    """A set of steps as `{a.s1, b.s1}`, in process order; the empty set as `∅`."""
+    listed = ", ".join(f"{k[0]}.{k[1]}" for k in order if k in keys)
+    return f"{{{listed}}}" if listed else "∅"
+
+
+def _plural(n: int, word: str) -> str:
+    return f"{n:,} {word}{'s' * (n != 1)}"
 
 
 @click.command("situations")
@@ -124,6 +184,8 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
     if count_only and out_dir:
         fail("--count-only writes nothing", hint="leave out --count-only to write the problems with -o",
              as_json=as_json)
+    if out_dir:
+        check_writable(out_dir, as_json, folder=True)
     started = time.perf_counter()
     graph, scenario, kinds = load_graph(file, as_json)
     order = topological_order(graph)
@@ -158,6 +220,13 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
     space = SituationSet(graph, nps, scene_count, method, subgraphs=subgraphs)
     counts = space.pair_counts()
     total = space.size
+    notes = [scene_note] if scene_note else []
+    room = space.free.number_of_nodes()
+    beyond = [n for n in nps if n > room]
+    if beyond:
+        left = "left to do" if space.base or room < graph.number_of_nodes() else ""
+        notes.append(f"no pair has n_ps = {', '.join(map(str, beyond))}: the process has only "
+                     f"{_plural(room, 'step')}{' ' + left if left else ''}, so n_ps is at most {room}")
     if sample and sample > total:
         fail(f"--sample {sample} is more than the {total} situations", hint=f"use --sample {total} or less",
              as_json=as_json)
@@ -189,7 +258,7 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
             "pairs": {str(n): c for n, c in counts.items()},
             "problems": {str(n): c * scene_count for n, c in counts.items()},
             "total": total, "sample": sample, "seconds": round(elapsed, 4), "load_seconds": round(loaded, 4),
-            "note": scene_note,
+            "note": "; ".join(notes) or None,
             "written": None if written is None else {
                 "directory": str(written.directory), "problems": len(written.problems),
                 "manifest_csv": str(written.manifest_csv), "manifest_json": str(written.manifest_json)},
@@ -212,17 +281,17 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
         return
 
     out = console()
-    title = f"{graph.graph.get('name') or file}: {graph.number_of_nodes()} steps, method {method}"
+    title = f"{graph.graph.get('name') or file}: {_plural(graph.number_of_nodes(), 'step')}, method {method}"
     table = Table(title=title)
     table.add_column("n_ps", justify="right")
     table.add_column("step-set pairs", justify="right")
-    table.add_column(f"problems (x {scene_count} scenes)", justify="right")
+    table.add_column(f"problems (x {_plural(scene_count, 'scene')})", justify="right")
     for n, c in counts.items():
         table.add_row(str(n), f"{c:,}", f"{c * scene_count:,}")
     table.add_row("total", f"{sum(counts.values()):,}", f"{total:,}", style="bold")
     out.print(table)
-    if scene_note:
-        out.print(f"[yellow]note: {scene_note}[/yellow]")
+    for note in notes:
+        out.print(f"[yellow]note: {note}[/yellow]")
     if sample:
         out.print(f"sample: {sample:,} of {total:,} situations, drawn uniformly (seed {seed})")
     out.print(f"counted in {elapsed:.3f} s (the file loaded in {loaded:.3f} s)")
@@ -236,7 +305,7 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
         for sub, lacking in unclosed[:10]:
             why = "; ".join(f"{v[0]}.{v[1]} without {', '.join(f'{q[0]}.{q[1]}' for q in ps)}"
                             for v, ps in lacking.items())
-            out.print(f"    {{{_steps(sub, order)}}}")
+            out.print(f"    {_steps(sub, order)}")
             out.print(f"      [red]{why}[/red]")
     for c in comparisons:
         out.print()
@@ -248,7 +317,7 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
             for pair, lacking in c.unreachable[:10]:
                 why = "; ".join(f"{v[0]}.{v[1]} without {', '.join(f'{q[0]}.{q[1]}' for q in ps)}"
                                 for v, ps in lacking.items())
-                out.print(f"    D = {{{_steps(pair.done, order)}}}  F \\ D = {{{_steps(pair.todo, order)}}}")
+                out.print(f"    D = {_steps(pair.done, order)}  F \\ D = {_steps(pair.todo, order)}")
                 out.print(f"      [red]{why}[/red]")
             if len(c.unreachable) > 10:
                 out.print(f"    ... and {len(c.unreachable) - 10:,} more (--json lists them all)")
@@ -275,6 +344,8 @@ def graph(file: str, out_file: str | None, as_json: bool) -> None:
 
     if out_file and Path(out_file).suffix.lower() not in (".png", ".svg", ".pdf", ".dot"):
         fail(f"cannot draw into {out_file}", hint="name a .png, .svg, .pdf or .dot file", as_json=as_json)
+    if out_file:
+        check_writable(out_file, as_json)
     g, _, _ = load_graph(file, as_json)
     depth = depths(g)
     order = topological_order(g)
@@ -292,8 +363,10 @@ def graph(file: str, out_file: str | None, as_json: bool) -> None:
         })
         return
     out = console()
-    out.print(f"[bold]{g.graph.get('name') or file}[/bold]: {g.number_of_nodes()} steps, "
-              f"{g.number_of_edges()} edges, depth {max(depth.values(), default=0) + 1}")
+    levels = max(depth.values(), default=-1) + 1
+    out.print(f"[bold]{g.graph.get('name') or file}[/bold]: {_plural(g.number_of_nodes(), 'step')}, "
+              f"{_plural(g.number_of_edges(), 'edge')}, {_plural(levels, 'level')}"
+              + (f" (0 to {levels - 1})" if levels > 1 else ""))
     for d in range(max(depth.values(), default=-1) + 1):
         layer = [v for v in order if depth[v] == d]
         out.print(f"  {d}: " + ", ".join(f"{v[0]}.{v[1]}" for v in layer))
