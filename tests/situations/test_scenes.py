@@ -131,3 +131,38 @@ def test_a_site_without_any_scene_is_a_clear_error():
         draw_scenes(crowded, 5, seed=1)
     assert exc.value.diagnostics[0].code == "no-scene"
     assert "do not fit" in exc.value.diagnostics[0].message
+
+
+def _with_a_stray_item():
+    """The grippers with a `stray` item stored nowhere (`check` warns `thing-nowhere`) that is
+    connected onto the assembly after the base."""
+    from gisdsl.model import PoseRef, ProcessStep, StepRef, Thing
+
+    scenario = grippers()
+    connect = ProcessStep("stray", "step1", "connect", parents=(StepRef("base", "step1"),),
+                          at=(PoseRef("workbench2", "itempose", 1),))
+    return attrs.evolve(scenario, things=(*scenario.things, Thing("stray", "item")),
+                        steps=(*scenario.steps, connect))
+
+
+def test_a_thing_with_no_allowed_pose_is_not_drawn_and_stands_nowhere_until_connected():
+    scenario = _with_a_stray_item()
+    draws = draw_scenes(scenario, 20, seed=3)
+    assert count_scenes(scenario) == count_scenes(grippers())
+    assert all("stray" not in dict(d.things) for d in draws.draws)
+    for index in range(len(draws)):
+        assert "stray" not in dict(draws.scene(index, ()).things)
+        assert "stray" not in dict(draws.scene(index, {("base", "step1")}).things)
+        connected = dict(draws.scene(index, {("base", "step1"), ("stray", "step1")}).things)
+        assert connected["stray"] == connected["base"] == "workbench2_itempose1"
+    for done in ideals(process_graph(scenario)):
+        assert_scene_agrees(scenario, draws.scene(0, done), done, draws.draws[0])
+
+
+def test_random_scenes_leave_out_the_same_things_as_the_main_scene():
+    from gisdsl.emit.scene import main_scene
+
+    scenario = _with_a_stray_item()
+    main = {t for t, _ in main_scene(scenario).things}
+    assert "stray" not in main
+    assert all({t for t, _ in d.things} == main for d in draw_scenes(scenario, 5, seed=1).draws)

@@ -10,6 +10,8 @@ method does not do:
   target holds the whole assembly, so several connected items may share it, and a thing drawn
   on a pose that is now a target moves to another of its allowed poses;
 - an item with a `fetch` step not yet in D is in no pose (it is still in its bin);
+- a thing with no allowed pose (no `stored`, no `at`) is not drawn and stands nowhere, as in
+  the main scene, unless D puts it somewhere (connected, or fetched into a hand);
 - an item whose fetch step is in D, and that is not connected or discarded yet, is in a hand:
   the first free hand of the agents the fetch step allows, else (every such hand is full) on a
   free pose where it may be put down;
@@ -54,9 +56,12 @@ def _family(action: str, kinds: Mapping[str, ActionKind] | None) -> str:
 # ---- what a scene has to place --------------------------------------------------------
 
 def drawn_things(scenario: Scenario) -> tuple[Thing, ...]:
-    """The things a draw places: every tool and item except those brought in by a fetch step."""
+    """The things a draw places: every tool and item except those brought in by a fetch step
+    and those with no allowed pose (no `stored`, no `at`: `check` warns `thing-nowhere`),
+    which stand nowhere, as in the main scene, until D puts them somewhere."""
     fetched = fetched_items(scenario)
-    return tuple(t for t in scenario.things if not (t.kind == "item" and t.name in fetched))
+    return tuple(t for t in scenario.things
+                 if not (t.kind == "item" and t.name in fetched) and allowed_thingposes(scenario, t))
 
 
 def allowed_placements(scenario: Scenario) -> tuple[dict[str, tuple[str, ...]], dict[str, tuple[str, ...]]]:
