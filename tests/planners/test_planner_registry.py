@@ -109,7 +109,7 @@ def test_results_and_tasks_pickle_and_results_round_trip_through_json():
 def test_capabilities_describe_what_a_backend_can_plan_with():
     info = planners.get_backend("aries").describe()
     assert info["capabilities"] == Capabilities(whole_durations=True, anytime=False,
-                                                numeric_fluents=True).as_json()
+                                                numeric_fluents=False).as_json()
     assert info["available"] is True and info["version"]
 
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 import abc
 import enum
 import os
+import re
 import shutil
 import tempfile
 import time
@@ -465,7 +466,36 @@ def run_task(task: PlanTask, backend: Backend | None = None,
                            stderr_tail=tail(traceback.format_exc()), **base)
 
 
+def uses_numeric_fluents(domain_text: str) -> bool:
+    """Whether a domain asks for numeric fluents (`:numeric-fluents` or `:fluents` among its
+    requirements; the compiler writes it for a site with a `travel` block)."""
+    text = re.sub(r";[^\n]*", "", domain_text).lower()
+    m = re.search(r"\(\s*:requirements([^()]*)\)", text)
+    return bool(m) and bool(re.search(r":(numeric-)?fluents\b", m.group(1)))
+
+
+def numeric_fluents_refused(task: PlanTask, backend: Backend) -> SolveResult | None:
+    """An `error` result, without running the planner, when the domain uses numeric fluents
+    and the backend does not plan with them; None otherwise."""
+    if getattr(backend.capabilities, "numeric_fluents", False) or not uses_numeric_fluents(task.domain):
+        return None
+    name = getattr(backend, "name", task.planner)
+    try:
+        capable = sorted(n for n, b in backends().items()
+                         if getattr(b.capabilities, "numeric_fluents", False) and n != name)
+    except Exception:  # a broken registry must not hide the real message
+        capable = []
+    advice = f"; use {' or '.join(capable)}" if capable else ""
+    return SolveResult(planner=task.planner, status=Status.ERROR,
+                       message=f"{name} does not plan with numeric fluents (:numeric-fluents, "
+                               f"the site's travel block){advice}",
+                       seed=task.seed, timeout=task.timeout, anytime=task.anytime)
+
+
 def _run_in(task: PlanTask, backend: Backend, folder: Path) -> SolveResult:
+    refused = numeric_fluents_refused(task, backend)
+    if refused is not None:
+        return refused
     domain = folder / "domain.pddl"
     problem = folder / "problem.pddl"
     domain.write_text(task.domain)
@@ -532,4 +562,5 @@ def scaled_texts(task: PlanTask) -> tuple[str, str, int] | None:
 
 __all__ = ["Backend", "ProcessBackend", "Capabilities", "Status", "SolveResult", "Outcome",
            "PlanTask", "run_task", "backends", "get_backend", "planner_problems", "reset",
-           "UnknownPlanner", "DEFAULT_PLANNER", "PrepareError", "common_outcome", "read_plan"]
+           "UnknownPlanner", "DEFAULT_PLANNER", "PrepareError", "common_outcome", "read_plan",
+           "uses_numeric_fluents", "numeric_fluents_refused"]

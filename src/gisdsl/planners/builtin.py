@@ -177,10 +177,16 @@ def _kairos_reason(stderr: str) -> str:
 
 # --------------------------------------------------------------------------- lpg
 
-# Measured: LPG-td 1.4 plans with the 8-argument process_step_collaboration, and segfaults on
-# examples/custom_grippers.gis, which declares the 10- and 12-argument activation rules of
-# steps with 4 and 5 parents (it runs once those are removed; a tiny problem with a
-# 10-argument rule does not crash it, so the limit is not the arity alone).
+# Measured (LPG-td 1.4, up-lpg 0.1.3): with predicates of more than 8 arguments (the
+# activation rules of joins of 4 or 5 parents) it segfaulted on examples/custom_grippers.gis,
+# hence `max_arguments` and the partial joins. With 8 arguments at most it still segfaults,
+# within 0.1 s, on sites a little bigger than the grippers: every compiled domain declares
+# the collaboration family (the 11-parameter `collaborate`, the 8-argument
+# `process_step_collaboration`), and with those a site of 46 objects ran, one more object of
+# any type (unused) crashed it, and a small site (21 objects) crashed with 10 more. Without
+# the collaboration family's action and predicate, 20 more objects did not crash it; removing
+# any one action alone did not help. So: the size of the site together with the wide
+# declarations, not an arity or a collaboration step alone (docs/planners.md).
 LPG_SAFE_ARITY = 8
 
 
@@ -198,6 +204,42 @@ def max_predicate_arity(domain_text: str) -> int:
     block = text[start + len("(:predicates"):end]
     return max((len(re.findall(r"\?[^\s()]+", decl)) for decl in re.findall(r"\(([^()]*)\)", block)),
                default=0)
+
+
+def max_action_parameters(domain_text: str) -> int:
+    """The largest number of parameters of an action of the domain."""
+    text = re.sub(r";[^\n]*", "", domain_text)
+    return max((len(re.findall(r"\?[^\s()]+", params)) for params in
+                re.findall(r":parameters\s*\(([^()]*)\)", text, re.IGNORECASE)), default=0)
+
+
+def count_objects(problem_text: str) -> int:
+    """How many objects a problem declares in its `(:objects ...)`."""
+    text = re.sub(r";[^\n]*", "", problem_text)
+    m = re.search(r"\(:objects([^()]*)\)", text, re.IGNORECASE)
+    if not m:
+        return 0
+    return len([w for w in re.sub(r"-\s*[^\s()]+", " ", m.group(1)).split() if w])
+
+
+def lpg_segfault_cause(domain_text: str, problem_text: str) -> str:
+    """What is known about an LPG-td segfault on these files, honestly (see the measurements
+    above LPG_SAFE_ARITY)."""
+    arity = max_predicate_arity(domain_text)
+    params = max_action_parameters(domain_text)
+    objects = count_objects(problem_text)
+    shape = (f"this domain has predicates of up to {arity} arguments and actions of up to "
+             f"{params} parameters, and the problem {objects} objects")
+    if arity > LPG_SAFE_ARITY:
+        parents = (arity - 2) // 2
+        return (f"{shape}; a predicate of {arity} arguments (the activation rule of a step with "
+                f"{parents} parents) is wider than LPG-td reads: compile with --max-join 3 "
+                f"(docs/planners.md)")
+    return (f"{shape}; LPG-td 1.4 was seen to segfault at once on sites of more than a few "
+            f"dozen objects when the domain has the wide collaboration family (11 parameters, "
+            f"8 arguments; every compiled domain has it): likely the size of the site with "
+            f"those wide declarations, not a collaboration step as such; use kairos "
+            f"(docs/planners.md)")
 
 
 class LpgBackend(_Cached, ProcessBackend):
@@ -241,13 +283,9 @@ class LpgBackend(_Cached, ProcessBackend):
         result = super().solve(domain_path, problem_path, timeout, seed, workdir,
                                anytime=anytime, memory_mb=memory_mb)
         if result.status is Status.CRASHED and "SIGSEGV" in result.message:
-            arity = max_predicate_arity(Path(domain_path).read_text(errors="replace"))
-            if arity > LPG_SAFE_ARITY:
-                parents = (arity - 2) // 2
-                result = result.with_plan(None, message=(
-                    f"{result.message}; this domain declares a predicate of {arity} arguments "
-                    f"(the activation rule of a step with {parents} parents), and LPG-td 1.4 "
-                    f"was seen to segfault on sites with such wide rules (docs/planners.md)"))
+            result = result.with_plan(None, message=result.message + "; " + lpg_segfault_cause(
+                Path(domain_path).read_text(errors="replace"),
+                Path(problem_path).read_text(errors="replace")))
         return result
 
     def _best_plan_text(self, workdir: Path) -> str:
@@ -329,7 +367,10 @@ class AriesBackend(_Cached, ProcessBackend):
     seed option, and runs several search strategies in parallel threads."""
 
     name = "aries"
-    capabilities = Capabilities(whole_durations=True, anytime=False, numeric_fluents=True)
+    # Measured (up-aries 0.5.0): a domain with `travel_time` (a numeric fluent, which
+    # unified-planning reads as real-valued) fails with "Real types are not supported", even
+    # on the time-scaled PDDL; run_task does not start it on such a domain.
+    capabilities = Capabilities(whole_durations=True, anytime=False, numeric_fluents=False)
     description = ("Aries (up-aries), lifted constraint-based planner; whole-number "
                    "durations only, so it plans on the time-scaled PDDL")
 
@@ -390,14 +431,13 @@ class AriesBackend(_Cached, ProcessBackend):
         verdict = next((f for f in reversed(found) if f in _ARIES_STATUS), None)
         if verdict is None:
             error = _first_line(run.stderr)
-            cause = re.search(r"^\s*\d+:\s*(?!\w+::)(.+)$", run.stderr, re.MULTILINE)
             if "panicked" in run.stderr:
                 return Outcome(Status.CRASHED, None, f"Aries panicked: {error[:300]}")
             if error.startswith("Error"):
-                detail = error + (f" ({cause.group(1).strip()[:200]})" if cause else "")
-                if "Real" in run.stderr:
-                    detail += "; Aries takes only whole-number durations: use a time scale"
-                return Outcome(Status.ERROR, None, detail)
+                causes = _aries_causes(run.stderr)
+                detail = error + (f" ({'; '.join(c[:200] for c in causes)})" if causes else "")
+                hint = _aries_hint(run.stderr)
+                return Outcome(Status.ERROR, None, detail + (f"; {hint}" if hint else ""))
             return Outcome(Status.CRASHED, None, f"Aries exited with code {run.returncode}"
                            + (f": {error[:300]}" if error else ""))
         status, message = _ARIES_STATUS[verdict]
@@ -407,6 +447,33 @@ class AriesBackend(_Cached, ProcessBackend):
                 return Outcome(Status.ERROR, None, "Aries reports a plan but printed none")
             return Outcome(Status.SOLVED, plan, message)
         return Outcome(status, None, message)
+
+
+def _aries_causes(stderr: str) -> list[str]:
+    """The lines of anyhow's "Caused by:" block (numbered `0: ...` or a single line), without
+    the stack backtrace; the first and the last are kept when there are more."""
+    block = stderr.split("Caused by:", 1)
+    if len(block) < 2:
+        return []
+    lines = []
+    for line in block[1].splitlines():
+        line = line.strip()
+        if line.startswith("Stack backtrace"):
+            break
+        if line:
+            lines.append(re.sub(r"^\d+:\s*", "", line))
+    return lines if len(lines) <= 2 else [lines[0], lines[-1]]
+
+
+def _aries_hint(stderr: str) -> str:
+    """Why Aries rejects the input, when it is one of the two causes measured: a duration
+    that is not a whole number, or a numeric fluent (unified-planning reads them as real)."""
+    if "Setting duration" in stderr and "Real" in stderr:
+        return "Aries takes only whole-number durations: use a time scale (--time-scale)"
+    if "Real types are not supported" in stderr:
+        return ("Aries does not plan with real-valued numeric fluents (a site's travel block); "
+                "use kairos or lpg")
+    return ""
 
 
 # --------------------------------------------------------------------------- registration
@@ -423,4 +490,5 @@ def gisdsl_planner_backends(register) -> None:
         register(backend)
 
 
-__all__ = ["KairosBackend", "LpgBackend", "AriesBackend", "builtin_backends"]
+__all__ = ["KairosBackend", "LpgBackend", "AriesBackend", "builtin_backends",
+           "max_predicate_arity", "max_action_parameters", "count_objects", "lpg_segfault_cause"]

@@ -1,0 +1,77 @@
+"""What a backend cannot plan with is said before it runs, and a failure names its real cause."""
+
+from __future__ import annotations
+
+from gisdsl.planners import PlanTask, Status, get_backend, run_task
+from gisdsl.planners.backend import uses_numeric_fluents
+from gisdsl.planners.builtin import _aries_hint, count_objects, lpg_segfault_cause, max_action_parameters
+from planner_testkit import fake_command, read, toml_entry
+
+NUMERIC = read("gpp-domain.pddl").replace(":durative-actions)", ":durative-actions :numeric-fluents)")
+
+ARIES_REAL_FLUENT = """Error: In problem site_domain/site
+
+Caused by:
+    Real types are not supported
+
+Stack backtrace:
+   0: anyhow::error::<impl anyhow::Error>::msg
+   1: aries_grpc_server::chronicles::from_upf_type
+"""
+
+ARIES_REAL_DURATION = """Error: In problem gpp-tiny_domain/gpp-tiny
+
+Caused by:
+    0: Adding action: update_type1
+    1: Setting duration: Duration { lower: Some(Real(Real { numerator: 1, denominator: 10 })) }
+    3: `Real` type not supported yet
+
+Stack backtrace:
+   0: anyhow::error::<impl anyhow::Error>::msg
+"""
+
+
+def test_a_domain_with_numeric_fluents_is_recognised_by_its_requirements():
+    assert uses_numeric_fluents(NUMERIC)
+    assert not uses_numeric_fluents(read("gpp-domain.pddl"))
+    assert not uses_numeric_fluents("; (:requirements :numeric-fluents)\n(define (domain d))")
+
+
+def test_aries_says_honestly_that_it_does_not_plan_with_numeric_fluents():
+    assert get_backend("aries").capabilities.numeric_fluents is False
+    assert get_backend("kairos").capabilities.numeric_fluents is True
+
+
+def test_aries_is_not_run_on_a_domain_with_numeric_fluents_and_the_message_says_what_to_use():
+    result = run_task(PlanTask("aries", NUMERIC, read("gpp-tiny.pddl"), timeout=5))
+    assert result.status is Status.ERROR
+    assert "aries does not plan with numeric fluents" in result.message
+    assert "travel" in result.message and "kairos" in result.message
+    assert result.returncode is None and result.wall_time == 0.0  # never started
+
+
+def test_a_planner_that_declares_numeric_fluents_is_run_on_such_a_domain(planners_toml):
+    planners_toml(toml_entry("numeric", fake_command("good-plan"), numeric_fluents=True)
+                  + toml_entry("plain", fake_command("good-plan")))
+    ran = run_task(PlanTask("numeric", NUMERIC, read("gpp-tiny.pddl"), timeout=5))
+    assert ran.returncode is not None
+    refused = run_task(PlanTask("plain", NUMERIC, read("gpp-tiny.pddl"), timeout=5))
+    assert refused.status is Status.ERROR and refused.returncode is None
+    assert "plain does not plan with numeric fluents" in refused.message
+
+
+def test_the_aries_whole_number_hint_appears_only_for_a_duration_that_is_not_whole():
+    assert "whole-number durations" in _aries_hint(ARIES_REAL_DURATION)
+    fluent = _aries_hint(ARIES_REAL_FLUENT)
+    assert "numeric fluents" in fluent and "whole-number" not in fluent
+    assert _aries_hint("Error: something else") == ""
+
+
+def test_an_lpg_segfault_names_the_likely_cause_with_the_measured_shape_of_the_files():
+    domain, problem = read("gpp-domain.pddl"), read("gpp-small.pddl")
+    message = lpg_segfault_cause(domain, problem)
+    assert f"{max_action_parameters(domain)} parameters" in message
+    assert f"{count_objects(problem)} objects" in message and count_objects(problem) > 5
+    assert "size of the site" in message and "kairos" in message
+    wide = domain.replace("(:predicates", "(:predicates (wide ?a ?b ?c ?d ?e ?f ?g ?h ?i ?j)")
+    assert "--max-join 3" in lpg_segfault_cause(wide, problem)
