@@ -72,3 +72,92 @@ def test_a_table_of_one_planner_prints_on_the_terminal():
     for grid in r.grids + (status_grid(ROWS[:1], ("p",)),):
         console.print(rich_table(grid))
     assert "virtual best" in console.file.getvalue()
+
+
+# ---- narrow terminals and planners that solved nothing ------------------------------------
+
+import attrs  # noqa: E402
+
+from gisdsl.report.tables import fitted_table, natural_width  # noqa: E402
+from test_qoi import R  # noqa: E402
+
+
+@attrs.frozen
+class M(R):
+    message: str | None = None
+
+
+NPS = (4, 6, 8, 10, 12)
+# kairos solves everything; lpg gives up every time; aries times out every time.
+WIDE_ROWS = [row for n in NPS for s in range(3) for row in (
+    M(f"{n}-{s}", "kairos", n, "solved", 10.0 + s, 4 + s),
+    M(f"{n}-{s}", "lpg", n, "error", message="LPG gave up after its restarts"),
+    M(f"{n}-{s}", "aries", n, "timeout"))]
+
+
+def wide_report(**kw):
+    return build_report(WIDE_ROWS, ["kairos", "lpg", "aries"], NPS, site="grippers",
+                        source="g.gis", campaign="0123456789abcdef", model_hash="0" * 64,
+                        config={**CONFIG, "planners": ["kairos", "lpg", "aries"],
+                                "nps": list(NPS)}, total=len(WIDE_ROWS), **kw)
+
+
+def printed(table, width: int) -> str:
+    from io import StringIO
+
+    from rich.console import Console
+
+    console = Console(file=StringIO(), width=width, color_system=None)
+    console.print(table)
+    return console.file.getvalue()
+
+
+def test_table_1_too_wide_for_80_columns_is_shown_one_cell_a_line_with_every_interval_whole():
+    grid = solved_grid(wide_report().summary)
+    text = printed(fitted_table(grid, 80), 80)
+    assert "…" not in text and max(map(len, text.splitlines())) <= 80
+    for row in grid.rows:  # every interval of every planner, whole
+        for cell in row[1:]:
+            assert cell in text
+    assert "100 [79.6–100]" in text and "0 [0–20.4]" in text and "% solved [95 %]" in text
+
+
+def test_table_1_keeps_the_published_layout_when_it_fits():
+    grid = solved_grid(wide_report().summary)
+    table = fitted_table(grid, 200)
+    assert [c.header for c in table.columns] == ["planner", *(f"n_ps={n}" for n in NPS), "all"]
+    assert natural_width(table) <= 200 and "…" not in printed(table, 200)
+
+
+def test_a_long_table_folds_a_value_rather_than_cut_it_on_a_very_narrow_terminal():
+    grid = solved_grid(wide_report().summary)
+    text = printed(fitted_table(grid, 30), 30)
+    assert "…" not in text and "virtual" in text
+
+
+def test_a_planner_that_solved_nothing_is_named_with_its_dominant_status_in_both_pages(tmp_path):
+    r = wide_report()
+    assert [(u.planner, u.status, u.count, u.runs) for u in r.unsolved] == [
+        ("lpg", "error", 15, 15), ("aries", "timeout", 15, 15)]
+    paths = write_report(r, tmp_path)
+    for kind in ("markdown", "html"):
+        text = paths[kind].read_text()
+        assert "These planners solved nothing: lpg (error in 15 of 15 runs" in text, kind
+        assert '"LPG gave up after its restarts"' in text or \
+            "&#34;LPG gave up after its restarts&#34;" in text, kind
+        assert "aries (timeout in 15 of 15 runs)" in text, kind
+    assert r.as_json()["solved_nothing"][0]["status"] == "error"
+
+
+def test_a_report_where_every_planner_solved_something_says_nothing_of_the_kind(tmp_path):
+    r = report()
+    assert r.unsolved == () and r.unsolved_note == ""
+    assert "solved nothing" not in write_report(r, tmp_path)["markdown"].read_text()
+
+
+def test_a_planner_without_a_valid_plan_is_marked_in_the_legend_of_the_figure():
+    from gisdsl.report.figures import qoi_figure
+
+    fig = qoi_figure(wide_report().summary)
+    labels = [t.get_text() for t in fig.axes[1].get_legend().get_texts()]
+    assert labels == ["kairos", "lpg (no valid plan)", "aries (no valid plan)"]

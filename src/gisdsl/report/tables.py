@@ -25,6 +25,9 @@ class Grid:
     head: tuple[str, ...]
     rows: tuple[tuple[str, ...], ...]
     note: str = ""
+    value: str = "value"  # what a cell holds: the third column of the long layout
+    across: str = ""  # what the columns are: the second column of the long layout
+    numeric: bool = True  # cells are numbers: right-justified
 
 
 def pct(x: float | None) -> str:
@@ -56,13 +59,16 @@ def solved_grid(summary: Summary) -> Grid:
     rows = tuple((p, *(solved_cell(summary.cell(p, n)) for n in (*summary.nps, None)))
                  for p in summary.rows)
     return Grid("QoI 1: % solved [Wilson 95 % interval]", _head(summary), rows,
-                "virtual best: solved by at least one planner of the portfolio")
+                "virtual best: solved by at least one planner of the portfolio",
+                "% solved [95 %]", "n_ps")
 
 
 def mean_grid(summary: Summary, attr: str) -> Grid:
-    raw, norm, title, digits = {
-        "makespan": ("mean_makespan", "norm_makespan", "QoI 2: mean makespan (normalised)", 1),
-        "actions": ("mean_actions", "norm_actions", "QoI 3: mean number of actions (normalised)", 1),
+    raw, norm, title, digits, value = {
+        "makespan": ("mean_makespan", "norm_makespan", "QoI 2: mean makespan (normalised)", 1,
+                     "makespan (norm.)"),
+        "actions": ("mean_actions", "norm_actions", "QoI 3: mean number of actions (normalised)",
+                    1, "actions (norm.)"),
     }[attr]
     rows = []
     for p in summary.rows:
@@ -76,7 +82,7 @@ def mean_grid(summary: Summary, attr: str) -> Grid:
         rows.append((p, *cells))
     return Grid(title, _head(summary), tuple(rows),
                 "normalised per n_ps over every valid plan of every planner (equation 5); "
-                "0 = the best plan, 1 = the worst; 0 when all plans are equal")
+                "0 = the best plan, 1 = the worst; 0 when all plans are equal", value, "n_ps")
 
 
 def status_grid(rows: Iterable[RunLike], planners: tuple[str, ...]) -> Grid:
@@ -84,18 +90,70 @@ def status_grid(rows: Iterable[RunLike], planners: tuple[str, ...]) -> Grid:
     used = [s for s in STATUSES if any(counts[(p, s)] for p in planners)]
     used += sorted({s for _, s in counts} - set(STATUSES))
     return Grid("Runs by status", ("planner", *used),
-                tuple((p, *(str(counts[(p, s)]) for s in used)) for p in planners))
+                tuple((p, *(str(counts[(p, s)]) for s in used)) for p in planners),
+                value="runs", across="status")
 
 
 def rich_table(grid: Grid) -> Table:
-    table = Table(title=grid.title, caption=grid.note or None, title_justify="left")
+    """The grid as it is: a row per planner, a column per n_ps (the published layout)."""
+    table = Table(title=grid.title, caption=grid.note or None, title_justify="left",
+                  caption_justify="left")
     for k, name in enumerate(grid.head):
-        table.add_column(name, justify="left" if k == 0 else "right", no_wrap=True)
+        table.add_column(name, justify="right" if k and grid.numeric else "left",
+                         no_wrap=True, overflow="fold")
     for k, row in enumerate(grid.rows):
         last_planner = k + 1 < len(grid.rows) and grid.rows[k + 1][0] == VIRTUAL_BEST
         table.add_row(*row, end_section=last_planner,
                       style="italic" if row[0] == VIRTUAL_BEST else None)
     return table
+
+
+def long_table(grid: Grid) -> Table:
+    """The grid one cell a line (row name, column name, value), for a narrow terminal: three
+    columns whatever the number of n_ps, so nothing has to be cut. The value column has the
+    width of its longest value and is never shrunk; on a very narrow terminal the two name
+    columns fold onto more lines instead (never an ellipsis)."""
+    table = Table(title=grid.title, caption=grid.note or None, title_justify="left",
+                  caption_justify="left")
+    values = [v for row in grid.rows for v in row[1:]]
+    table.add_column(grid.head[0], overflow="fold")
+    table.add_column(grid.across, overflow="fold")
+    table.add_column(grid.value, justify="right" if grid.numeric else "left", overflow="fold",
+                     width=max(map(len, [grid.value, *values])))
+    prefix = f"{grid.across}=" if grid.across else None
+    for k, row in enumerate(grid.rows):
+        style = "italic" if row[0] == VIRTUAL_BEST else None
+        for j, (name, value) in enumerate(zip(grid.head[1:], row[1:])):
+            if prefix and name.startswith(prefix):  # n_ps=4 under the heading n_ps: 4
+                name = name[len(prefix):]
+            table.add_row(row[0] if j == 0 else "", name, value, style=style,
+                          end_section=j == len(row) - 2 and k + 1 < len(grid.rows))
+    return table
+
+
+def natural_width(table: Table) -> int:
+    """The width a table takes when nothing limits it."""
+    from rich.console import Console
+
+    probe = Console(width=100_000, file=_Null())
+    return probe.measure(table).maximum
+
+
+def fitted_table(grid: Grid, width: int | None) -> Table:
+    """The published layout when it fits in `width` columns (None: no limit), else the long
+    layout: no cell is ever cut (a cut Wilson interval hides the main result)."""
+    wide = rich_table(grid)
+    if width is None or natural_width(wide) <= width:
+        return wide
+    return long_table(grid)
+
+
+class _Null:
+    def write(self, text: str) -> int:
+        return len(text)
+
+    def flush(self) -> None:
+        pass
 
 
 def markdown_table(grid: Grid) -> str:
