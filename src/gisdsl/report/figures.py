@@ -21,9 +21,16 @@ PANELS = (("norm_makespan", "QoI 2: normalised mean makespan"),
           ("norm_actions", "QoI 3: normalised mean number of actions"))
 
 
+def legend_label(summary: Summary, planner: str) -> str:
+    """The planner's name; "(no valid plan)" after it when it has no point to show."""
+    if summary.cell(planner, None).solved == 0:
+        return f"{planner} (no valid plan)"
+    return planner
+
+
 def qoi_figure(summary: Summary) -> Figure:
     """One line per planner over n_ps, in each panel; a gap is an n_ps at which that planner
-    found no valid plan."""
+    found no valid plan, and a planner without any is marked so in the legend."""
     fig = Figure(figsize=(10, 4), dpi=100, layout="constrained")
     axes = fig.subplots(1, 2, sharey=True)
     markers = "osD^vP*X"
@@ -31,7 +38,8 @@ def qoi_figure(summary: Summary) -> Figure:
         for k, planner in enumerate(summary.planners):
             ys = [getattr(summary.cell(planner, n), attr) for n in summary.nps]
             ax.plot(list(summary.nps), [float("nan") if y is None else y for y in ys],
-                    marker=markers[k % len(markers)], color=f"C{k}", label=planner)
+                    marker=markers[k % len(markers)], color=f"C{k}", label=legend_label(
+                        summary, planner))
         ax.set_xticks(list(summary.nps), [str(n) for n in summary.nps])
         ax.set_xlabel("n_ps (steps to do)")
         ax.set_title(title, fontsize=11)

@@ -8,6 +8,7 @@ and compared.
 
 from __future__ import annotations
 
+from collections import Counter
 from functools import lru_cache
 from pathlib import Path
 from typing import Any, Sequence
@@ -72,6 +73,47 @@ def sample_note(summary: Summary, sampled: int, population: int | None,
 
 
 @attrs.frozen
+class Unsolved:
+    """A planner that solved none of its runs, and what it mostly answered instead."""
+
+    planner: str
+    runs: int
+    status: str  # the most common status of its runs (error, timeout, crashed, ...)
+    count: int  # runs with that status
+    message: str | None = None  # the most common message of those runs, shortened
+
+    @property
+    def text(self) -> str:
+        said = f': "{self.message}"' if self.message else ""
+        return f"{self.planner} ({self.status} in {self.count} of {self.runs} runs{said})"
+
+    def as_json(self) -> dict:
+        return attrs.asdict(self)
+
+
+def _short(message: str | None, most: int = 100) -> str | None:
+    if not message:
+        return None
+    line = " ".join(message.split())
+    return line if len(line) <= most else line[:most - 1].rstrip() + "…"
+
+
+def solved_nothing(runs: Sequence[RunLike], planners: Sequence[str]) -> tuple[Unsolved, ...]:
+    """The planners with stored runs and not one valid plan, in portfolio order."""
+    out = []
+    for p in planners:
+        mine = [r for r in runs if r.planner == p]
+        if not mine or any(r.status == "solved" for r in mine):
+            continue
+        (status, count), = Counter(r.status for r in mine).most_common(1)
+        messages = Counter(m for r in mine if r.status == status
+                           and (m := _short(getattr(r, "message", None))))
+        message = messages.most_common(1)[0][0] if messages else None
+        out.append(Unsolved(p, len(mine), status, count, message))
+    return tuple(out)
+
+
+@attrs.frozen
 class Report:
     """Everything the terminal, `--json`, the Markdown and the HTML page show."""
 
@@ -87,6 +129,15 @@ class Report:
     grids: tuple[Grid, ...]
     sample: SampleNote | None = None
     empty_nps: tuple[int, ...] = ()  # n_ps asked for that no situation of the site has
+    unsolved: tuple[Unsolved, ...] = ()  # planners that solved none of their runs
+
+    @property
+    def unsolved_note(self) -> str:
+        if not self.unsolved:
+            return ""
+        one = len(self.unsolved) == 1
+        return (f"{'This planner' if one else 'These planners'} solved nothing: "
+                + "; ".join(u.text for u in self.unsolved) + ".")
 
     @property
     def empty_note(self) -> str:
@@ -106,7 +157,8 @@ class Report:
                 "stored": self.stored, "complete": self.complete,
                 "verdict": self.verdict.as_json(), "cells": self.summary.as_json(),
                 "sample": self.sample.as_json() if self.sample else None,
-                "empty_nps": list(self.empty_nps)}
+                "empty_nps": list(self.empty_nps),
+                "solved_nothing": [u.as_json() for u in self.unsolved]}
 
 
 def build_report(runs: Sequence[RunLike], planners: Sequence[str], nps: Sequence[int], *,
@@ -121,7 +173,8 @@ def build_report(runs: Sequence[RunLike], planners: Sequence[str], nps: Sequence
         note = sample_note(summary, len({r.situation for r in runs}), population, width)
     empty = tuple(n for n in summary.nps if not summary.cell(VIRTUAL_BEST, n).runs)
     return Report(site, source, campaign, model_hash, config, total, len(runs), summary,
-                  verdict(summary, target), grids, note, empty if runs else ())
+                  verdict(summary, target), grids, note, empty if runs else (),
+                  solved_nothing(runs, planners))
 
 
 def report_for(info, runs: Sequence[RunLike], target: float = 0.9,
