@@ -104,3 +104,79 @@ def test_a_gantt_chart_is_drawn_headless_for_a_plan_with_derived_actions(tmp_pat
                       "12.003: (update_type1 base step1 base step2) [0.1]\n")
     path = draw_gantt(plan, tmp_path / "chart.svg", families={"screw": "manipulate"})
     assert "<svg" in path.read_text()[:500]
+
+
+def _bad_outputs(tmp_path):
+    a_file = tmp_path / "a-file.txt"
+    a_file.write_text("")
+    cases = [("--gantt", str(a_file / "x.png"), "is not a folder"),
+             ("--gantt", str(tmp_path / "chart.txt"), ".png, .svg or .pdf"),
+             ("--gantt", str(tmp_path / "chart.jpg"), ".png, .svg or .pdf")]
+    if Path("/proc").is_dir():
+        cases.append(("-o", "/proc/x.txt", "does not take new files"))
+    return cases
+
+
+def test_an_output_path_that_cannot_be_written_is_bad_input_before_planning(tmp_path, planners_toml):
+    marker = tmp_path / "planned"
+    planners_toml(toml_entry("marker", fake_command("plan-file", str(marker))))
+    for option, path, reason in _bad_outputs(tmp_path):
+        result = CliRunner().invoke(cli, ["plan", "--domain", DOMAIN, "--problem",
+                                          str(FIXTURES / "gpp-tiny.pddl"), "--planner", "marker",
+                                          option, path])
+        assert result.exit_code == 2, (option, path, result.output)
+        assert f"cannot write {path}" in result.output and reason in result.output
+        assert "hint:" in result.output and "internal error" not in result.output
+        assert not marker.exists()  # the planner never ran
+
+
+def test_a_missing_output_folder_is_created_when_its_parent_may_be_written(tmp_path):
+    out, chart = tmp_path / "new" / "plan.txt", tmp_path / "new" / "deeper" / "plan.svg"
+    result = invoke("plan", "--domain", DOMAIN, "--problem", str(FIXTURES / "gpp-tiny.pddl"),
+                    "-o", str(out), "--gantt", str(chart))
+    assert result.exit_code == 0, result.output
+    assert out.is_file() and "<svg" in chart.read_text()[:500]
+
+
+def test_a_domain_without_a_problem_says_that_the_problem_is_missing_and_vice_versa():
+    result = CliRunner().invoke(cli, ["plan", "--domain", DOMAIN])
+    assert result.exit_code == 2 and "--problem is missing" in result.output
+    result = CliRunner().invoke(cli, ["plan", "--problem", str(FIXTURES / "gpp-tiny.pddl")])
+    assert result.exit_code == 2 and "--domain is missing" in result.output
+
+
+def test_a_file_that_is_not_a_pddl_domain_or_problem_is_bad_input_with_its_location(tmp_path):
+    tiny = str(FIXTURES / "gpp-tiny.pddl")
+    result = CliRunner().invoke(cli, ["plan", "--domain", tiny, "--problem", tiny])
+    assert result.exit_code == 2
+    assert f"{tiny}:2:1: this is a PDDL problem, not a domain" in result.output
+    notes = tmp_path / "notes.txt"
+    notes.write_text("; a comment\n\n  hello world\n")
+    result = CliRunner().invoke(cli, ["plan", "--domain", DOMAIN, "--problem", str(notes)])
+    assert result.exit_code == 2
+    assert f"{notes}:3:3: not a PDDL problem" in result.output and "`hello`" in result.output
+
+
+def test_the_gantt_chart_of_a_site_is_titled_with_the_scenario_name_and_title(tmp_path, monkeypatch):
+    pytest.importorskip("gisdsl.emit.pddl")
+    import gisdsl.planners.gantt as gantt
+
+    titles = []
+    monkeypatch.setattr(gantt, "draw_gantt", lambda plan, path, title=None, families=None:
+                        titles.append(title) or Path(path))
+    site = ROOT / "examples" / "product_a.gis"
+    result = invoke("plan", str(site), "--gantt", str(tmp_path / "cell.png"))
+    assert result.exit_code == 0, result.output
+    assert titles and titles[0].startswith("product_a - Product A")
+    assert "cell" not in titles[0] and "kairos, makespan" in titles[0]
+
+
+def test_activation_labels_that_would_overlap_are_staggered_and_the_fourth_is_left_out():
+    from gisdsl.planners.gantt import LABEL_LEVELS, place_label
+
+    rows = [[] for _ in range(LABEL_LEVELS)]
+    assert place_label(rows, 10.0, 5.0) == 0
+    assert place_label(rows, 12.0, 5.0) == 1   # would overlap the first
+    assert place_label(rows, 13.0, 5.0) == 2   # overlaps both
+    assert place_label(rows, 14.0, 1.0) is None  # no room on any row
+    assert place_label(rows, 16.0, 5.0) == 0   # clear of the first

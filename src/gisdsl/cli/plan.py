@@ -2,12 +2,16 @@
 plan; `gisdsl planners`: which planner backends are here, and what they can do.
 
 Exit codes of `plan`: 0 a valid plan, 1 no valid plan (the status says why: a planner
-failure is a result), 2 bad input (a missing file, an unknown planner).
+failure is a result), 2 bad input (a missing file, an unknown planner, a file that is not
+PDDL, an output path that cannot be written: all checked before planning).
 """
 
 from __future__ import annotations
 
+import os
+import re
 import sys
+import tempfile
 from pathlib import Path
 
 import click
@@ -16,6 +20,91 @@ from rich.table import Table
 from gisdsl.cli.output import console, fail, guarded, json_option, print_diagnostics, print_json
 
 EXIT_NO_PLAN = 1
+# what matplotlib writes here (no .jpg: it needs Pillow; the same set as `gisdsl graph`
+# draws with matplotlib, which adds .dot for graphviz text)
+GANTT_SUFFIXES = (".png", ".svg", ".pdf")
+
+
+def _unwritable(path: str) -> str | None:
+    """Why `path` cannot be written (None: it can). Its folder must exist, or be creatable
+    under the nearest folder that does, and take a new file: probed with a temporary file,
+    which also catches what permission bits do not (a read-only mount, /proc, root)."""
+    p = Path(path).expanduser()
+    if p.is_dir():
+        return "it is a folder"
+    if p.exists():
+        try:
+            with open(p, "ab"):
+                pass
+        except OSError as exc:
+            return exc.strerror or str(exc)
+        return None
+    folder = p.parent if str(p.parent) else Path(".")
+    existing = folder
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir():
+        return f"{existing} is not a folder"
+    try:
+        fd, probe = tempfile.mkstemp(dir=existing, prefix=".gisdsl-probe-")
+    except OSError as exc:
+        where = "the folder" if existing == folder else f"no folder {folder}, and"
+        return f"{where} {existing} does not take new files ({exc.strerror or exc})"
+    os.close(fd)
+    os.unlink(probe)
+    return None
+
+
+def _check_output(path: str | None, what: str, as_json: bool,
+                  suffixes: tuple[str, ...] | None = None) -> None:
+    """Bad input (exit 2) before planning: an output file that cannot be written."""
+    if not path:
+        return
+    hint = f"name a {', '.join(suffixes[:-1])} or {suffixes[-1]} file" if suffixes else None
+    if suffixes and Path(path).suffix.lower() not in suffixes:
+        suffix = Path(path).suffix or "no suffix"
+        fail(f"cannot write {path}: the {what} is drawn as {', '.join(suffixes[:-1])} or "
+             f"{suffixes[-1]} (by its suffix), not {suffix}", hint=hint, as_json=as_json)
+    reason = _unwritable(path)
+    if reason:
+        fail(f"cannot write {path}: {reason}",
+             hint="give a path in an existing folder you may write to", as_json=as_json)
+
+
+def _write_output(path: str, write, as_json: bool) -> None:
+    """Write after planning (checked before, but the disk may have changed meanwhile)."""
+    try:
+        Path(path).expanduser().parent.mkdir(parents=True, exist_ok=True)
+        write(Path(path).expanduser())
+    except OSError as exc:
+        fail(f"cannot write {path}: {exc.strerror or exc}", as_json=as_json)
+
+
+def _locate(text: str, index: int) -> tuple[int, int]:
+    line = text.count("\n", 0, index) + 1
+    return line, index - (text.rfind("\n", 0, index) + 1) + 1
+
+
+def _check_pddl(path: str, text: str, kind: str, as_json: bool) -> None:
+    """Bad input (exit 2, located) unless the file is a PDDL `kind` (domain or problem)."""
+    code = re.sub(r";[^\n]*", lambda m: " " * len(m.group()), text)  # keeps the positions
+    m = re.search(r"\(\s*define\s*\(\s*(domain|problem)\b", code, re.IGNORECASE)
+    other = "problem" if kind == "domain" else "domain"
+    if m and m.group(1).lower() == kind:
+        return
+    if m:
+        line, col = _locate(text, m.start())
+        fail(f"{path}:{line}:{col}: this is a PDDL {other}, not a {kind}",
+             hint="swap --domain and --problem?", as_json=as_json)
+    first = re.search(r"\S+", code)
+    if first is None:
+        fail(f"{path}: the {kind} file is empty", hint=f"--{kind} takes a PDDL {kind} file",
+             as_json=as_json)
+    line, col = _locate(text, first.start())
+    hint = (f"plan a .gis file as `gisdsl plan {path}`" if path.lower().endswith(".gis")
+            else f"--{kind} takes a PDDL {kind} file")
+    fail(f"{path}:{line}:{col}: not a PDDL {kind}: expected `(define ({kind} NAME)`, found "
+         f"`{first.group()[:40]}`", hint=hint, as_json=as_json)
 
 
 def _read(path: str, what: str, as_json: bool) -> str:
@@ -32,7 +121,8 @@ def _read(path: str, what: str, as_json: bool) -> str:
 
 def _compile(file: str, needs_whole: bool, time_scale: int | None, as_json: bool,
              max_join: int | None = None):
-    """(domain, problem, scaled (domain, problem) or None, action families) of a .gis file;
+    """(domain, problem, scaled (domain, problem) or None, action families, the scenario's
+    name and title) of a .gis file;
     the scaled copy only for a planner that takes whole-number durations, partial joins only
     for a planner that reads narrow predicates only."""
     if not Path(file).exists():
@@ -57,7 +147,8 @@ def _compile(file: str, needs_whole: bool, time_scale: int | None, as_json: bool
             scaled = (compile_domain(scenario, kinds, time_scale=scale, max_join=max_join),
                       compile_problem(scenario, kinds, time_scale=scale, max_join=max_join))
     families = {name: kind.family for name, kind in kinds.items()}
-    return domain, problem, scaled, families
+    name = scenario.name + (f" - {scenario.title}" if scenario.title else "")
+    return domain, problem, scaled, families, name
 
 
 def _agent_and_args(action, families) -> tuple[str, list[str]]:
@@ -114,7 +205,7 @@ def print_result(result, families=None) -> None:
 @click.option("--memory", "memory_mb", type=click.IntRange(min=16), default=None,
               help="Memory limit of the planner, in MB.")
 @click.option("--gantt", "gantt_path", type=click.Path(dir_okay=False),
-              help="Draw the plan as a Gantt chart (png, svg or pdf).")
+              help="Draw the plan as a Gantt chart: a .png, .svg or .pdf file.")
 @click.option("--output", "-o", "plan_out", type=click.Path(dir_okay=False),
               help="Write the plan as IPC plan lines (6 decimals) to this file.")
 @json_option
@@ -126,6 +217,12 @@ def plan(file, domain_path, problem_path, planner, timeout, seed, time_scale, an
 
     if file and (domain_path or problem_path):
         fail("give either FILE.gis or --domain and --problem, not both", as_json=as_json)
+    if not file and domain_path and not problem_path:
+        fail("--domain is given but --problem is missing", hint="gisdsl plan --domain D.pddl "
+             "--problem P.pddl", as_json=as_json)
+    if not file and problem_path and not domain_path:
+        fail("--problem is given but --domain is missing", hint="gisdsl plan --domain D.pddl "
+             "--problem P.pddl", as_json=as_json)
     if not file and not (domain_path and problem_path):
         fail("nothing to plan for: give FILE.gis, or --domain D and --problem P",
              hint="gisdsl plan examples/product_a.gis", as_json=as_json)
@@ -133,30 +230,36 @@ def plan(file, domain_path, problem_path, planner, timeout, seed, time_scale, an
         backend = get_backend(planner)
     except UnknownPlanner as exc:
         fail(str(exc), hint="`gisdsl planners` lists them", as_json=as_json)
+    _check_output(plan_out, "plan", as_json)
+    _check_output(gantt_path, "Gantt chart", as_json, GANTT_SUFFIXES)
     needs_whole = backend.capabilities.whole_durations
     families, scaled = None, None
     if file:
-        domain, problem, scaled, families = _compile(file, needs_whole, time_scale, as_json,
-                                                     backend.capabilities.max_join)
+        domain, problem, scaled, families, name = _compile(
+            file, needs_whole, time_scale, as_json, backend.capabilities.max_join)
         source = file
     else:
         domain = _read(domain_path, "domain", as_json)
         problem = _read(problem_path, "problem", as_json)
+        _check_pddl(domain_path, domain, "domain", as_json)
+        _check_pddl(problem_path, problem, "problem", as_json)
         source = f"{domain_path} {problem_path}"
+        name = Path(problem_path).stem
     task = PlanTask(planner, domain, problem, timeout=timeout, seed=seed, memory_mb=memory_mb,
                     anytime=anytime, scaled_domain=scaled[0] if scaled else None,
                     scaled_problem=scaled[1] if scaled else None,
                     time_scale=time_scale if needs_whole else None)
     result = run_task(task)
     if plan_out and result.plan is not None:
-        Path(plan_out).write_text(result.plan.to_text())
+        _write_output(plan_out, lambda p: p.write_text(result.plan.to_text()), as_json)
     drawn = None
     if gantt_path and result.plan is not None and result.plan.actions:
         from gisdsl.planners.gantt import draw_gantt
 
-        drawn = draw_gantt(result.plan, gantt_path, families=families,
-                           title=f"{Path(file).stem if file else Path(problem_path).stem}: "
-                                 f"{result.planner}, makespan {result.makespan:.3f}")
+        title = f"{name}\n{result.planner}, makespan {result.makespan:.3f}"
+        _write_output(gantt_path, lambda p: draw_gantt(result.plan, p, families=families,
+                                                       title=title), as_json)
+        drawn = Path(gantt_path).expanduser()
     if as_json:
         print_json({"ok": result.solved, "source": source, "result": result.as_json(),
                     "gantt": str(drawn) if drawn else None})
