@@ -1,5 +1,6 @@
 """A Gantt chart of a temporal plan: one lane per agent, actions coloured by family, the
-activation events (`update_type*`) marked on a lane of their own.
+activation events (`update_type*`) marked on a lane of their own, their labels staggered
+on up to three rows so that none overlaps another (a label with no room is left out).
 
 Drawn with matplotlib's Agg canvas directly (no pyplot, no global backend switch), so it
 works headless and in worker threads.
@@ -74,6 +75,21 @@ def _label(action: PlanAction, family: str) -> str:
     return action.name
 
 
+LABEL_LEVELS = 3
+
+
+def place_label(rows: list[list[tuple[float, float]]], start: float, width: float) -> int | None:
+    """The lowest row where [start, start + width] (with a little gap) overlaps no label
+    already placed, which is then taken; None when every row is taken there."""
+    end = start + width
+    gap = width * 0.05
+    for k, taken in enumerate(rows):
+        if all(end + gap <= a or start >= b + gap for a, b in taken):
+            taken.append((start, end))
+            return k
+    return None
+
+
 def draw_gantt(plan: Plan, path: str | os.PathLike, title: str | None = None,
                families: Mapping[str, str] | None = None) -> Path:
     """Write the chart to `path` (png, svg or pdf, by its suffix) and return the path."""
@@ -102,8 +118,11 @@ def draw_gantt(plan: Plan, path: str | os.PathLike, title: str | None = None,
     ax = fig.add_subplot(1, 1, 1)
     used: list[str] = []
     # the width of one character of a 7 pt label, in time units (the axes take ~70 % of it)
-    char_width = makespan * 1.02 * (7 * 0.6 / 72) / (fig.get_figwidth() * 0.7)
-    update_labels: dict[int, int] = {}  # activations at (about) the same time stack up
+    point = makespan * 1.02 / 72 / (fig.get_figwidth() * 0.7)  # one typographic point
+    char_width = 7 * 0.6 * point
+    # activation labels: each on the lowest of LABEL_LEVELS rows where it overlaps no other
+    # label; one that fits on none is left out (its marker stays)
+    label_rows: list[list[tuple[float, float]]] = [[] for _ in range(LABEL_LEVELS)]
     for action, family, agents in rows:
         colour = FAMILY_COLOURS.get(family, "#7f7f7f")
         if family not in used:
@@ -113,11 +132,11 @@ def draw_gantt(plan: Plan, path: str | os.PathLike, title: str | None = None,
             ax.plot([action.start], [y], marker="D", color=colour, markersize=6, linestyle="none")
             ax.axvline(action.start, color=colour, alpha=0.15, linewidth=0.8, zorder=0)
             if len(action.args) >= 2:
-                slot = round(action.start / max(makespan / 60, 1e-9))
-                k = update_labels.get(slot, 0)
-                update_labels[slot] = k + 1
-                ax.annotate(f"{action.args[-2]}.{action.args[-1]}", (action.start, y),
-                            xytext=(4, 5 + 9 * k), textcoords="offset points", fontsize=7)
+                text = f"{action.args[-2]}.{action.args[-1]}"
+                k = place_label(label_rows, action.start + 4 * point, len(text) * char_width)
+                if k is not None:
+                    ax.annotate(text, (action.start, y), xytext=(4, 5 + 9 * k),
+                                textcoords="offset points", fontsize=7)
             continue
         width = action.duration or 0.0
         for agent in agents:
@@ -152,4 +171,4 @@ def draw_gantt(plan: Plan, path: str | os.PathLike, title: str | None = None,
     return out
 
 
-__all__ = ["draw_gantt", "action_family", "agents_of", "FAMILY_COLOURS"]
+__all__ = ["draw_gantt", "action_family", "agents_of", "place_label", "FAMILY_COLOURS"]
