@@ -161,3 +161,13 @@ def test_a_planner_without_a_valid_plan_is_marked_in_the_legend_of_the_figure():
     fig = qoi_figure(wide_report().summary)
     labels = [t.get_text() for t in fig.axes[1].get_legend().get_texts()]
     assert labels == ["kairos", "lpg (no valid plan)", "aries (no valid plan)"]
+
+
+def test_every_table_of_a_report_prints_within_80_columns_without_cutting_a_cell():
+    from gisdsl.report.tables import status_grid
+
+    r = wide_report()
+    for grid in r.grids + (status_grid(WIDE_ROWS, ("kairos", "lpg", "aries")),):
+        text = printed(fitted_table(grid, 80), 80)
+        assert max(map(len, text.splitlines())) <= 80 and "…" not in text, grid.title
+        assert all(cell in text for row in grid.rows for cell in row[1:]), grid.title

@@ -64,7 +64,7 @@ def solved_grid(summary: Summary) -> Grid:
 
 
 def mean_grid(summary: Summary, attr: str) -> Grid:
-    raw, norm, title, digits, value = {
+    raw, norm, title, digits, heading = {
         "makespan": ("mean_makespan", "norm_makespan", "QoI 2: mean makespan (normalised)", 1,
                      "makespan (norm.)"),
         "actions": ("mean_actions", "norm_actions", "QoI 3: mean number of actions (normalised)",
@@ -82,7 +82,7 @@ def mean_grid(summary: Summary, attr: str) -> Grid:
         rows.append((p, *cells))
     return Grid(title, _head(summary), tuple(rows),
                 "normalised per n_ps over every valid plan of every planner (equation 5); "
-                "0 = the best plan, 1 = the worst; 0 when all plans are equal", value, "n_ps")
+                "0 = the best plan, 1 = the worst; 0 when all plans are equal", heading, "n_ps")
 
 
 def status_grid(rows: Iterable[RunLike], planners: tuple[str, ...]) -> Grid:
