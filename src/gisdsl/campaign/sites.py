@@ -33,7 +33,12 @@ def choose_planners(names: Sequence[str] | None) -> tuple[str, ...]:
         return chosen
     for name in names:
         if name not in known:
-            raise ValueError(f"unknown planner {name!r}; known: {', '.join(sorted(known))}")
+            from gisdsl.diagnostics import did_you_mean
+
+            guess = did_you_mean(name, known)
+            raise ValueError(f"unknown planner {name!r}"
+                             + (f" (did you mean {guess!r}?)" if guess else "")
+                             + f"; known: {', '.join(sorted(known))}")
         ok, reason = known[name].available()
         if not ok:
             raise ValueError(f"planner {name!r} is not available here: {reason}")
