@@ -4,7 +4,9 @@ results file holds."""
 
 from __future__ import annotations
 
+import os
 import shlex
+import sqlite3
 import sys
 from pathlib import Path
 
@@ -49,26 +51,91 @@ def resume_command(file: str, config, db: str, executor: str, scheduler: str | N
     return shlex.join(argv)
 
 
-def open_store(db: str, as_json: bool):
-    """The results file, or exit 2 when it is not one (a folder, not SQLite, read-only)."""
-    import sqlite3
+def _reason(exc: BaseException) -> str:
+    """`No such file or directory`, not `[Errno 2] No such file or directory: 'x'`."""
+    return (exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)) or \
+        type(exc).__name__
 
+
+def open_store(db: str, as_json: bool, hint: str | None = None):
+    """The results file, or exit 2 when it is not one (a folder, not SQLite, read-only)."""
     from gisdsl.campaign.store import Store
 
+    folder = Path(db).absolute().parent
+    while not folder.exists() and folder != folder.parent:
+        folder = folder.parent
+    if not folder.is_dir():
+        fail(f"cannot use {db} as a results file: {folder} is a file, not a folder",
+             hint=hint or "give --db a file name in a folder (missing folders are created)",
+             as_json=as_json)
     try:
         return Store(db)
     except (sqlite3.Error, OSError) as exc:
-        fail(f"cannot use {db} as a results file: {exc}",
-             hint="give --db a new file name, or a results file gisdsl wrote", as_json=as_json)
+        fail(f"cannot use {db} as a results file: {_reason(exc)}",
+             hint=hint or "give --db a new file name, or a results file gisdsl wrote",
+             as_json=as_json)
+
+
+def writable_folder(path: str, as_json: bool) -> None:
+    """Make sure the report can be written into `path` (created if missing), before any
+    planning: a campaign of an hour must not end on a folder it cannot write."""
+    import tempfile
+
+    try:
+        Path(path).mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=path):
+            pass
+    except OSError as exc:
+        _cannot_write(path, exc, "--report", as_json)
+
+
+def _cannot_write(path: str, exc: OSError, option: str, as_json: bool) -> None:
+    hints = {"--report": "give --report a folder you can write to (it is created if missing)",
+             "--csv": "give --csv a file in a folder that exists and you can write to, or "
+                      "--csv - for the standard output"}
+    fail(f"cannot write {path}: {_reason(exc)}", hint=hints[option], as_json=as_json)
+
+
+def save_report(report, report_dir: str | None, as_json: bool):
+    """The report's files, or exit 2 saying why they cannot be written."""
+    from gisdsl.report.page import write_report
+
+    if not report_dir:
+        return None
+    try:
+        return write_report(report, report_dir)
+    except OSError as exc:
+        _cannot_write(getattr(exc, "filename", None) or report_dir, exc, "--report", as_json)
+
+
+def table_width(out) -> int | None:
+    """The columns a table may take: the terminal's; when piped, COLUMNS if it is set, else
+    no limit (a table in a log file is as wide as it needs, nothing wraps a line)."""
+    if out.is_terminal:
+        return out.width
+    columns = os.environ.get("COLUMNS", "").strip()
+    return int(columns) if columns.isdigit() and int(columns) > 0 else None
+
+
+def print_grid(out, grid) -> None:
+    """A grid in the published layout when it fits, else one cell a line: never cut."""
+    from gisdsl.report.tables import fitted_table, natural_width
+
+    width = table_width(out)
+    table = fitted_table(grid, width)
+    # `print(width=...)` cannot go past the console's own width (120 when piped): widen the
+    # console for this table, then give it back its width.
+    before = out.width
+    out.width = width or max(natural_width(table), len(grid.title), 20)
+    try:  # within a set width the caption wraps too (piped text otherwise never wraps)
+        out.print(table, soft_wrap=False if width else None)
+    finally:
+        out.width = before
 
 
 def print_report(report, out, report_paths=None) -> None:
-    from gisdsl.report.tables import rich_table
-
     for grid in report.grids:
-        table = rich_table(grid)
-        # Piped into a file, a table is as wide as it needs: nothing wraps a log line.
-        out.print(table, width=None if out.is_terminal else max(out.width, 200))
+        print_grid(out, grid)
     if report.sample:
         for line in report.sample.lines:
             out.print(line)
@@ -77,6 +144,8 @@ def print_report(report, out, report_paths=None) -> None:
     out.print(f"[{style}]{report.verdict.text}[/{style}]")
     if report.empty_note:
         out.print(report.empty_note)
+    if report.unsolved_note:
+        out.print(f"[yellow]{report.unsolved_note}[/yellow]", markup=True)
     if not report.complete:
         out.print(f"[yellow]{report.stored} of {report.total} runs stored: the table covers "
                   "only those.[/yellow]")
@@ -94,7 +163,7 @@ def print_report(report, out, report_paths=None) -> None:
               help="Random scenes per step-set pair.")
 @click.option("--seed", type=int, default=1, show_default=True,
               help="Seed of the scenes, of the sample and of every planner run.")
-@click.option("--timeout", type=click.FloatRange(min=0, min_open=True), default=10.0,
+@click.option("--timeout", type=click.FloatRange(min=0.1), default=10.0,
               show_default=True, help="Seconds each planner gets for each problem.")
 @click.option("--jobs", type=click.IntRange(min=1), default=None,
               help="Planner runs at once [default: the cores].")
@@ -109,7 +178,7 @@ def print_report(report, out, report_paths=None) -> None:
               show_default=True, help="Worker processes on this machine, or dask.distributed.")
 @click.option("--scheduler", metavar="ADDRESS", default=None,
               help="Dask scheduler address [default: a LocalCluster of --jobs workers].")
-@click.option("--memory", "memory_mb", type=click.IntRange(min=64), default=None,
+@click.option("--memory", "memory_mb", type=click.IntRange(min=16), default=None,
               help="Memory limit of each planner run, in MiB.")
 @click.option("--report", "report_dir", type=click.Path(file_okay=False), default=None,
               help="Write the HTML and Markdown report and the figure into DIR.")
@@ -130,7 +199,7 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
     from gisdsl.campaign.executors import ExecutorUnavailable, WorkersFailing, make_executor
     from gisdsl.campaign.progress import progress_for
     from gisdsl.campaign.sites import choose_planners, load_site, prepare
-    from gisdsl.report.page import report_for, write_report
+    from gisdsl.report.page import report_for
 
     nps = _int_list(nps_text, "--nps")
     if not Path(file).is_file():
@@ -141,7 +210,10 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
     try:
         chosen = choose_planners(_names(planners))
     except ValueError as exc:
-        fail(str(exc), hint="`gisdsl plugins` lists the planner backends", as_json=as_json)
+        fail(str(exc), hint="`gisdsl planners` lists the planner backends and whether each "
+             "is available here", as_json=as_json)
+    if report_dir:
+        writable_folder(report_dir, as_json)
 
     scenario, kinds, warnings, source_text = load_site(file)
     if warnings and not as_json:
@@ -176,6 +248,10 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
         except (ExecutorUnavailable, WorkersFailing) as exc:
             fail(str(exc), hint=f"{store.count(campaign.id)} runs are stored; resume with: "
                  f"{resume}", as_json=as_json)
+        except (sqlite3.Error, OSError) as exc:
+            fail(f"cannot write {db}: {_reason(exc)}", hint="free some space or give --db a "
+                 f"file you can write to; what was stored stays there. Resume with: {resume}",
+                 as_json=as_json)
         except KeyboardInterrupt:
             stored = store.count(campaign.id)
             click.echo(f"\ninterrupted: {stored} of {campaign.total} runs are stored in {db}. "
@@ -183,7 +259,7 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
             sys.exit(EXIT_INTERRUPTED)
         report = report_for(store.campaign(campaign.id), store.runs(campaign.id, plans=False),
                             target=target, width=width)
-    paths = write_report(report, report_dir) if report_dir else None
+    paths = save_report(report, report_dir, as_json)
     if as_json:
         print_json({"ok": True, "db": db, "resume": resume,
                     "report_dir": str(report_dir) if report_dir else None,
@@ -210,14 +286,17 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
 def results(db: str, ident: str | None, csv_file: str | None, report_dir: str | None,
             target: float, as_json: bool) -> None:
     """List the campaigns of a results file, or show and export one campaign's runs."""
-    from rich.table import Table
-
     from gisdsl.campaign.store import write_csv
-    from gisdsl.report.page import report_for, write_report
+    from gisdsl.report.page import report_for
 
     if not Path(db).is_file():
-        fail(f"no such results file: {db}", as_json=as_json)
-    with open_store(db, as_json) as store:
+        fail(f"no such results file: {db}",
+             hint=f"run `gisdsl validate SITE.gis --db {db}` first, or check the path",
+             as_json=as_json)
+    if report_dir:
+        writable_folder(report_dir, as_json)
+    with open_store(db, as_json, hint="`gisdsl results` reads a file that `gisdsl validate "
+                    "--db FILE` wrote; check the path") as store:
         campaigns = store.campaigns()
         chosen = None
         if ident is not None:
@@ -234,7 +313,10 @@ def results(db: str, ident: str | None, csv_file: str | None, report_dir: str | 
 
         if csv_file:
             targets = [chosen] if chosen else campaigns
-            stream = sys.stdout if csv_file == "-" else open(csv_file, "w", newline="")
+            try:
+                stream = sys.stdout if csv_file == "-" else open(csv_file, "w", newline="")
+            except OSError as exc:
+                _cannot_write(csv_file, exc, "--csv", as_json)
             try:
                 written = sum(write_csv(store.runs(c.id), stream, c.id, header=(n == 0))
                               for n, c in enumerate(targets))
@@ -248,22 +330,12 @@ def results(db: str, ident: str | None, csv_file: str | None, report_dir: str | 
             if as_json:
                 print_json({"ok": True, "db": db, "campaigns": [c.as_json() for c in campaigns]})
             elif csv_file != "-":
-                table = Table(title=f"campaigns in {db}", title_justify="left")
-                for name in ("id", "site", "source", "runs", "planners", "n_ps", "scenes",
-                             "sample", "timeout"):
-                    table.add_column(name, no_wrap=True)
-                for c in campaigns:
-                    cfg = c.config
-                    table.add_row(c.id, c.site, c.source, f"{c.stored}/{c.total}",
-                                  ",".join(cfg["planners"]), ",".join(map(str, cfg["nps"])),
-                                  str(cfg["scenes"]), str(cfg.get("sample") or "all"),
-                                  f"{cfg['timeout']:g}")
-                console().print(table)
+                print_grid(console(), campaigns_grid(db, campaigns))
             return
 
         runs = store.runs(chosen.id, plans=as_json)
         report = report_for(chosen, runs, target=target)
-    paths = write_report(report, report_dir) if report_dir else None
+    paths = save_report(report, report_dir, as_json)
     if as_json:
         print_json({"ok": True, "db": db, **report.as_json(),
                     "runs": [r.as_json() for r in runs]})
@@ -272,6 +344,22 @@ def results(db: str, ident: str | None, csv_file: str | None, report_dir: str | 
         out.print(f"campaign {chosen.id}: {chosen.site} ({chosen.source}), "
                   f"{chosen.stored} of {chosen.total} runs")
         print_report(report, out, paths)
+
+
+def campaigns_grid(db: str, campaigns):
+    """The campaigns of a results file, each with its full id (what --campaign takes)."""
+    from gisdsl.report.tables import Grid
+
+    rows = []
+    for c in campaigns:
+        cfg = c.config
+        rows.append((c.id, c.site, c.source, f"{c.stored}/{c.total}", ",".join(cfg["planners"]),
+                     ",".join(map(str, cfg["nps"])), str(cfg["scenes"]),
+                     str(cfg.get("sample") or "all"), f"{cfg['timeout']:g}"))
+    return Grid(f"campaigns in {db}", ("id", "site", "source", "runs", "planners", "n_ps",
+                                       "scenes", "sample", "timeout"), tuple(rows),
+                note="show one with: gisdsl results FILE --campaign ID (or a unique prefix)"
+                if campaigns else "no campaign yet", across="setting", numeric=False)
 
 
 COMMANDS = [validate, results]
