@@ -38,8 +38,13 @@ def test_a_domain_with_numeric_fluents_is_recognised_by_its_requirements():
 
 
 def test_aries_says_honestly_that_it_does_not_plan_with_numeric_fluents():
-    assert get_backend("aries").capabilities.numeric_fluents is False
-    assert get_backend("kairos").capabilities.numeric_fluents is True
+    from gisdsl.cli.plan import _capabilities
+
+    aries, kairos = get_backend("aries").capabilities, get_backend("kairos").capabilities
+    assert aries.numeric_fluents is False and kairos.numeric_fluents is True
+    assert "no numeric fluents" in _capabilities(aries.as_json())  # as `gisdsl planners` shows it
+    assert "no numeric" not in _capabilities(kairos.as_json())
+    assert "at most 8 arguments" in _capabilities(get_backend("lpg").capabilities.as_json())
 
 
 def test_aries_is_not_run_on_a_domain_with_numeric_fluents_and_the_message_says_what_to_use():

@@ -277,9 +277,10 @@ def _capabilities(caps: dict) -> str:
         words.append("whole-number durations only")
     if caps.get("anytime"):
         words.append("anytime")
-    if caps.get("numeric_fluents"):
-        words.append("numeric fluents")
-    return ", ".join(words) or "-"
+    words.append("numeric fluents" if caps.get("numeric_fluents") else "no numeric fluents")
+    if caps.get("max_arguments"):
+        words.append(f"predicates of at most {caps['max_arguments']} arguments (partial joins)")
+    return ", ".join(words)
 
 
 @click.command("planners")
