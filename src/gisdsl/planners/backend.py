@@ -489,7 +489,8 @@ def numeric_fluents_refused(task: PlanTask, backend: Backend) -> SolveResult | N
     return SolveResult(planner=task.planner, status=Status.ERROR,
                        message=f"{name} does not plan with numeric fluents (:numeric-fluents, "
                                f"the site's travel block){advice}",
-                       seed=task.seed, timeout=task.timeout, anytime=task.anytime)
+                       seed=task.seed, timeout=task.timeout, anytime=task.anytime,
+                       version=str(getattr(backend, "version", "") or ""))
 
 
 def _run_in(task: PlanTask, backend: Backend, folder: Path) -> SolveResult:
