@@ -120,7 +120,7 @@ def test_an_unwritable_csv_file_is_exit_2_with_the_reason_and_a_hint(db, tmp_pat
 def test_an_unwritable_report_folder_is_exit_2_with_the_reason_and_a_hint(db):
     result = invoke("results", str(db), "--campaign", IDS[0], "--report", str(db / "report"))
     assert result.exit_code == 2, result.output
-    assert f"cannot write {db / 'report'}: Not a directory" in result.output
+    assert f"cannot write {db / 'report'}: {db} is a file, not a folder" in result.output
     assert "hint: give --report a folder" in result.output
 
 

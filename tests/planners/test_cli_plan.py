@@ -109,7 +109,7 @@ def test_a_gantt_chart_is_drawn_headless_for_a_plan_with_derived_actions(tmp_pat
 def _bad_outputs(tmp_path):
     a_file = tmp_path / "a-file.txt"
     a_file.write_text("")
-    cases = [("--gantt", str(a_file / "x.png"), "is not a folder"),
+    cases = [("--gantt", str(a_file / "x.png"), "is a file, not a folder"),
              ("--gantt", str(tmp_path / "chart.txt"), ".png, .svg or .pdf"),
              ("--gantt", str(tmp_path / "chart.jpg"), ".png, .svg or .pdf")]
     if Path("/proc").is_dir():

@@ -219,7 +219,7 @@ def test_situations_into_a_read_only_folder_exit_2_without_writing(site, tmp_pat
 
 
 def test_a_folder_that_takes_no_new_files_is_refused(site, tmp_path, monkeypatch):
-    import gisdsl.cli.situations as command
+    import gisdsl.cli.output as command
 
     monkeypatch.setattr(command, "_cannot_create_in", lambda folder: "Read-only file system")
     result = CliRunner().invoke(cli, ["situations", str(site), "--nps", "12", "--scenes", "1",

@@ -3,9 +3,13 @@
 
 from __future__ import annotations
 
+import errno
 import functools
 import json
+import os
 import sys
+import tempfile
+from pathlib import Path
 from typing import Any, Callable
 
 import click
@@ -88,3 +92,61 @@ def guarded(func: Callable) -> Callable:
                  as_json=as_json)
 
     return wrapper
+
+
+def _cannot_create_in(folder: Path) -> str | None:
+    """Why no file can be created in `folder` (None when one can). A real file is tried, since
+    `os.access` says yes to root on a read-only file system or in /proc."""
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as exc:
+        return exc.strerror or type(exc).__name__
+    return None
+
+
+def unwritable(path: str | Path, folder: bool = False, create: bool = False) -> str | None:
+    """Why an output `path` cannot be written, checked before any work is done; None when it
+    can. Every command that writes a file or a folder asks this one question.
+
+    A file (`folder=False`) goes into a folder that must exist, unless `create` (then the
+    nearest folder that exists must take new files). A folder (`folder=True`) is created with
+    its parents when missing, so the nearest existing folder must take new files; when it
+    exists, so must its `problems/` (where `situations -o` writes).
+    """
+    path = Path(path).expanduser()
+    if not folder:
+        if path.is_dir():
+            return "it is a folder"
+        parent = path.parent
+        if not create and not parent.exists():
+            return f"the folder {parent} does not exist"
+        if parent.exists() and not parent.is_dir():
+            return f"{parent} is a file, not a folder"
+        if path.exists() and not os.access(path, os.W_OK):
+            return os.strerror(errno.EACCES).lower()
+        if parent.exists():
+            reason = _cannot_create_in(parent)
+            return f"{parent}: {reason.lower()} (it does not take new files)" if reason else None
+        path = parent
+    nearest = path
+    while not nearest.exists() and nearest != nearest.parent:
+        nearest = nearest.parent
+    if not nearest.is_dir():
+        return f"{nearest} is a file, not a folder"
+    for inner in (nearest, nearest / "problems") if nearest == path else (nearest,):
+        if inner.is_dir():
+            reason = _cannot_create_in(inner)
+            if reason:
+                return f"{inner}: {reason.lower()} (it does not take new files)"
+    return None
+
+
+def check_writable(path: str, as_json: bool, folder: bool = False, create: bool = False,
+                   hint: str | None = None) -> None:
+    """End the command with exit code 2 when the output `path` cannot be written."""
+    reason = unwritable(path, folder, create)
+    if reason:
+        hint = hint or ("create the folder first, or pick another path" if "does not exist" in reason
+                        else "pick a path in a folder you may write in")
+        fail(f"cannot write {path}: {reason}", hint=hint, as_json=as_json)

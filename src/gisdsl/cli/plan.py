@@ -8,51 +8,20 @@ PDDL, an output path that cannot be written: all checked before planning).
 
 from __future__ import annotations
 
-import os
 import re
 import sys
-import tempfile
 from pathlib import Path
 
 import click
 from rich.table import Table
 
-from gisdsl.cli.output import console, fail, guarded, json_option, print_diagnostics, print_json
+from gisdsl.cli.output import (check_writable, console, fail, guarded, json_option,
+                               print_diagnostics, print_json)
 
 EXIT_NO_PLAN = 1
 # what matplotlib writes here (no .jpg: it needs Pillow; the same set as `gisdsl graph`
 # draws with matplotlib, which adds .dot for graphviz text)
 GANTT_SUFFIXES = (".png", ".svg", ".pdf")
-
-
-def _unwritable(path: str) -> str | None:
-    """Why `path` cannot be written (None: it can). Its folder must exist, or be creatable
-    under the nearest folder that does, and take a new file: probed with a temporary file,
-    which also catches what permission bits do not (a read-only mount, /proc, root)."""
-    p = Path(path).expanduser()
-    if p.is_dir():
-        return "it is a folder"
-    if p.exists():
-        try:
-            with open(p, "ab"):
-                pass
-        except OSError as exc:
-            return exc.strerror or str(exc)
-        return None
-    folder = p.parent if str(p.parent) else Path(".")
-    existing = folder
-    while not existing.exists() and existing != existing.parent:
-        existing = existing.parent
-    if not existing.is_dir():
-        return f"{existing} is not a folder"
-    try:
-        fd, probe = tempfile.mkstemp(dir=existing, prefix=".gisdsl-probe-")
-    except OSError as exc:
-        where = "the folder" if existing == folder else f"no folder {folder}, and"
-        return f"{where} {existing} does not take new files ({exc.strerror or exc})"
-    os.close(fd)
-    os.unlink(probe)
-    return None
 
 
 def _check_output(path: str | None, what: str, as_json: bool,
@@ -65,10 +34,8 @@ def _check_output(path: str | None, what: str, as_json: bool,
         suffix = Path(path).suffix or "no suffix"
         fail(f"cannot write {path}: the {what} is drawn as {', '.join(suffixes[:-1])} or "
              f"{suffixes[-1]} (by its suffix), not {suffix}", hint=hint, as_json=as_json)
-    reason = _unwritable(path)
-    if reason:
-        fail(f"cannot write {path}: {reason}",
-             hint="give a path in an existing folder you may write to", as_json=as_json)
+    check_writable(path, as_json, create=True,
+                   hint="give a path in an existing folder you may write to")
 
 
 def _write_output(path: str, write, as_json: bool) -> None:

@@ -8,15 +8,13 @@ same treatment.
 from __future__ import annotations
 
 import contextlib
-import errno
-import os
-import tempfile
 import time
 from pathlib import Path
 
 import click
 
-from gisdsl.cli.output import console, fail, guarded, json_option, print_diagnostics, print_json
+from gisdsl.cli.output import (check_writable, console, fail, guarded, json_option,
+                               print_diagnostics, print_json)
 
 
 # Algorithm 1's family grows exponentially with the joins, Algorithm 2 is quadratic in it: past
@@ -56,57 +54,6 @@ def load_site(path: str, as_json: bool):
     if warnings and not as_json:
         print_diagnostics(warnings, {scenario.uri: Path(path).read_text(errors="replace")})
     return scenario, kinds
-
-
-def _cannot_create_in(folder: Path) -> str | None:
-    """Why no file can be created in `folder` (None when one can). A real file is tried, since
-    `os.access` says yes to root on a read-only file system."""
-    try:
-        with tempfile.TemporaryFile(dir=folder):
-            pass
-    except OSError as exc:
-        return exc.strerror or type(exc).__name__
-    return None
-
-
-def unwritable(path: str | Path, folder: bool = False) -> str | None:
-    """Why `path` cannot be written, checked before any work is done; None when it can.
-
-    A file (`folder=False`) goes into a folder that must exist. A folder (`folder=True`) is
-    created with its parents when missing, so the nearest folder that exists must take new
-    files; when it exists, so must it and its `problems/`.
-    """
-    path = Path(path)
-    if not folder:
-        parent = path.parent
-        if not parent.exists():
-            return f"the folder {parent} does not exist"
-        if not parent.is_dir():
-            return f"{parent} is a file, not a folder"
-        if path.exists() and not os.access(path, os.W_OK):
-            return os.strerror(errno.EACCES).lower()
-        reason = _cannot_create_in(parent)
-        return f"{parent}: {reason.lower()}" if reason else None
-    nearest = path
-    while not nearest.exists() and nearest != nearest.parent:
-        nearest = nearest.parent
-    if not nearest.is_dir():
-        return f"{nearest} is a file, not a folder"
-    for inner in (nearest, nearest / "problems") if nearest == path else (nearest,):
-        if inner.is_dir():
-            reason = _cannot_create_in(inner)
-            if reason:
-                return f"{inner}: {reason.lower()}"
-    return None
-
-
-def check_writable(path: str, as_json: bool, folder: bool = False) -> None:
-    """End the command with exit code 2 when `path` cannot be written."""
-    reason = unwritable(path, folder)
-    if reason:
-        hint = ("create the folder first, or pick another path" if "does not exist" in reason
-                else "pick a path in a folder you may write in")
-        fail(f"cannot write {path}: {reason}", hint=hint, as_json=as_json)
 
 
 def load_graph(path: str, as_json: bool):

@@ -12,7 +12,8 @@ from pathlib import Path
 
 import click
 
-from gisdsl.cli.output import console, fail, guarded, json_option, print_diagnostics, print_json
+from gisdsl.cli.output import (check_writable, console, fail, guarded, json_option,
+                               print_diagnostics, print_json)
 
 EXIT_INTERRUPTED = 130
 
@@ -77,16 +78,10 @@ def open_store(db: str, as_json: bool, hint: str | None = None):
 
 
 def writable_folder(path: str, as_json: bool) -> None:
-    """Make sure the report can be written into `path` (created if missing), before any
+    """Make sure the report can be written into `path` (created when missing), before any
     planning: a campaign of an hour must not end on a folder it cannot write."""
-    import tempfile
-
-    try:
-        Path(path).mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryFile(dir=path):
-            pass
-    except OSError as exc:
-        _cannot_write(path, exc, "--report", as_json)
+    check_writable(path, as_json, folder=True,
+                   hint="give --report a folder you can write to (it is created if missing)")
 
 
 def _cannot_write(path: str, exc: OSError, option: str, as_json: bool) -> None:
