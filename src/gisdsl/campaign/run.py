@@ -14,7 +14,7 @@ import json
 import time
 from collections import deque
 from datetime import datetime, timezone
-from typing import Any, Callable, Hashable, Iterable, Iterator, Mapping, Protocol, Sequence
+from typing import Any, Callable, Iterable, Iterator, Mapping, Protocol
 
 import attrs
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Iterable, Mapping, Sequence
 
-from gisdsl.campaign.run import DEFAULT_PORTFOLIO, Campaign, CampaignConfig
+from gisdsl.campaign.run import DEFAULT_PORTFOLIO, Campaign, CampaignConfig, Variant
 from gisdsl.model import ActionKind, Scenario
 
 
@@ -45,11 +45,10 @@ def choose_planners(names: Sequence[str] | None) -> tuple[str, ...]:
     return tuple(names)
 
 
-def planner_forms(planners: Iterable[str], scale: int | None) -> dict[str, "Variant"]:
+def planner_forms(planners: Iterable[str], scale: int | None) -> dict[str, Variant]:
     """The form of the PDDL each planner reads, where it is not the reference one: partial
     joins for a planner that reads narrow predicates only, and the time scale for one that
     takes whole-number durations only."""
-    from gisdsl.campaign.run import Variant
     from gisdsl.planners import backends
 
     known = backends()
