@@ -287,9 +287,6 @@ class Scenario:
     def start_steps(self) -> tuple[ProcessStep, ...]:
         return tuple(s for s in self.steps if not s.parents)
 
-    def children(self, key: tuple[str, str]) -> tuple[ProcessStep, ...]:
-        return tuple(s for s in self.steps if key in s.parent_keys)
-
     def duration(self, action: str, kinds: dict[str, ActionKind] | None = None) -> float:
         """A `durations` entry wins, then the action kind's own default, then the domain's."""
         for name, value, _ in self.durations:
@@ -331,7 +328,7 @@ class Scenario:
     def agentposes_at(self, ref: PoseRef) -> tuple[str, ...]:
         """`bench` means every agent pose of it; `bench.agentposeK` just that one."""
         if ref.kind == "agentpose" and ref.index is not None:
-            return (f"{ref.bench}_agentpose{ref.index}",)
+            return (ref.pose_name,)
         return self.bench_agentposes.get(ref.bench, ())
 
     def placeable_agentposes(self, thing: Thing) -> tuple[str, ...]:

@@ -6,7 +6,7 @@ from collections import Counter
 
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from gisdsl.emit.pddl import compile_domain, compile_problem, configuration
+from gisdsl.emit.pddl import compile_domain, compile_problem, configuration, init_facts
 from gisdsl.emit.scene import main_scene
 from gisdsl.hooks import action_kinds
 from gisdsl.model import (Agent, Bench, PoseRef, ProcessStep, Room, Scenario, StepRef, Thing)
@@ -52,12 +52,6 @@ def sites(draw) -> Scenario:
                 StepRef(i, s) for i, s in parents), **extra))
     return Scenario("site", agents=agents, rooms=rooms, benches=benches, things=tuple(things),
                     steps=tuple(steps))
-
-
-def init_facts(problem: str) -> list[str]:
-    body = problem[problem.index("(:init"):problem.index("(:goal")]
-    lines = (line.strip() for line in body.splitlines())
-    return [line for line in lines if line.startswith("(") and not line.startswith("(:")]
 
 
 SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])

@@ -7,7 +7,7 @@ from pathlib import Path
 import click
 
 from gisdsl.cli.output import console, guarded, json_option, print_diagnostics, print_json
-from gisdsl.emit.pddl import compile_scenario, join_arities, update_arities, used_kinds
+from gisdsl.emit.pddl import compile_scenario, domain_actions, init_facts
 
 
 def load_checked(path: str, strict: bool, as_json: bool):
@@ -16,7 +16,9 @@ def load_checked(path: str, strict: bool, as_json: bool):
 
     scenario, kinds, warnings = load(path, strict=strict)
     if warnings and not as_json:
-        print_diagnostics(warnings, {scenario.uri: Path(path).read_text(errors="replace")})
+        from gisdsl.parse import read_source
+
+        print_diagnostics(warnings, {scenario.uri: read_source(path)})
     return scenario, kinds, warnings
 
 
@@ -43,10 +45,7 @@ def compile_command(file: str, out_dir: str | None, time_scale: int | None,
     domain, problem = folder / "domain.pddl", folder / "problem.pddl"
     domain.write_text(compiled.domain)
     problem.write_text(compiled.problem)
-    actions = ["navigate", "grasp", "release", "fetch", "discard", "connect"]
-    actions += [k.name for k in used_kinds(scenario, kinds)]
-    actions += [f"update_type{k}" for k in update_arities(scenario, max_join)]
-    actions += [f"join_type{k}" for k in join_arities(scenario, max_join)]
+    actions = domain_actions(scenario, kinds, max_join)
     result = {
         "ok": True,
         "scenario": scenario.name,
@@ -54,8 +53,7 @@ def compile_command(file: str, out_dir: str | None, time_scale: int | None,
         "problem": str(problem),
         "time_scale": time_scale,
         "actions": actions,
-        "init_facts": sum(1 for line in compiled.problem.splitlines()
-                          if line.strip().startswith("(") and not line.strip().startswith("(:")),
+        "init_facts": len(init_facts(compiled.problem)),
         "warnings": [w.as_json() for w in warnings],
     }
     if as_json:

@@ -142,6 +142,22 @@ def requirements(scenario: Scenario) -> list[str]:
     return req
 
 
+def domain_actions(scenario: Scenario, kinds: Mapping[str, ActionKind],
+                   max_join: int | None = None) -> list[str]:
+    """The durative actions of the site's domain, in the order the domain declares them."""
+    generic = ["navigate", "grasp", "release", "fetch", "discard", "connect"]
+    return (generic + [k.name for k in used_kinds(scenario, kinds)]
+            + [f"update_type{k}" for k in update_arities(scenario, max_join)]
+            + [f"join_type{k}" for k in join_arities(scenario, max_join)])
+
+
+def init_facts(problem: str) -> list[str]:
+    """The facts of a problem's initial state, one per line as `compile_problem` writes them."""
+    body = problem[problem.index("(:init"):problem.index("(:goal")]
+    lines = (line.strip() for line in body.splitlines())
+    return [line for line in lines if line.startswith("(") and not line.startswith("(:")]
+
+
 def _check_max_join(max_join: int | None) -> None:
     if max_join is not None and max_join < 2:
         raise GisError([Diagnostic("error", "max-join", f"--max-join {max_join} cannot build a "
@@ -308,7 +324,8 @@ def compile_problem(scenario: Scenario, kinds: Mapping[str, ActionKind], scene: 
 
     occupied = scene.agent_pose
     agents_at = [f"(at {a} {p})" for a, p in scene.agents]
-    free = [f"(free {p})" for p in scenario.agentpose_names if p not in occupied.values()]
+    taken = set(occupied.values())
+    free = [f"(free {p})" for p in scenario.agentpose_names if p not in taken]
     holding = dict(scene.things)
     for item, target in connected.items():
         holding[item] = target
