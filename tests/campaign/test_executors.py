@@ -58,3 +58,17 @@ def test_workers_that_can_never_finish_a_task_stop_the_campaign_instead_of_crash
 
     with pytest.raises(WorkersFailing):
         run_all(LocalExecutor(2), fakes.always_dying, range(10))
+
+
+def test_a_last_run_that_kills_its_worker_before_any_answer_is_recorded_not_dropped():
+    out = run_all(LocalExecutor(2), fakes.always_dying, range(2))
+    assert sorted(out) == ["k0", "k1"]
+    assert all(not o.ok and "died" in o.error for o in out.values())
+
+
+def test_the_resume_command_repeats_the_timeout_exactly():
+    from gisdsl.campaign.run import CampaignConfig
+    from gisdsl.cli.validate import resume_command
+
+    config = CampaignConfig(("kairos",), (4,), 2, 1, 12.345678, None, None)
+    assert "--timeout 12.345678 " in resume_command("site.gis", config, "r.sqlite", "local", None) + " "

@@ -155,6 +155,9 @@ class LocalExecutor:
                         break
                     pending[pool.submit(attempt, solve, item[1])] = item
                 if not pending:
+                    # Runs whose worker died before any task came back are still owed: they
+                    # are recorded as crashed, never dropped.
+                    yield from held
                     return
                 done, _ = wait(pending, return_when=FIRST_COMPLETED)
                 broken: list[Item] = []

@@ -134,7 +134,7 @@ def prepare(scenario: Scenario, kinds: Mapping[str, ActionKind], *, planners: Se
     main = compile_problem(scenario, kinds)
     scale = whole_scale(domain, main) if whole_number_planners(planners) else None
     forms = planner_forms(planners, scale)
-    domains = {}
+    domains = {(None, None): domain}
     for form in forms.values():
         for time_scale in {None, form.time_scale}:
             key = (form.max_join, time_scale)

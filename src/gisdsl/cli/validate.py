@@ -42,7 +42,7 @@ def resume_command(file: str, config, db: str, executor: str, scheduler: str | N
     """The command line that reaches the same campaign again (same id, so it resumes)."""
     argv = ["gisdsl", "validate", file, "--planners", ",".join(config.planners),
             "--nps", ",".join(map(str, config.nps)), "--scenes", str(config.scenes),
-            "--seed", str(config.seed), "--timeout", f"{config.timeout:g}", "--db", db]
+            "--seed", str(config.seed), "--timeout", repr(config.timeout), "--db", db]
     if config.sample:
         argv += ["--sample", str(config.sample)]
     if config.memory_mb:
