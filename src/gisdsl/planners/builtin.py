@@ -20,8 +20,6 @@ import re
 import shutil
 import subprocess
 import sys
-import threading
-from functools import lru_cache
 from pathlib import Path
 
 from gisdsl.hooks import hookimpl
@@ -30,6 +28,7 @@ from gisdsl.planners.backend import (Capabilities, Outcome, PrepareError, Proces
 from gisdsl.planners.command import config_backends
 from gisdsl.planners.isolate import Finished
 from gisdsl.planners.plans import Plan
+from gisdsl.planners.validate import pddl_reader, up_lock
 
 
 def _package_dir(name: str) -> Path | None:
@@ -350,15 +349,6 @@ _ARIES_STATUS = {
     "UNSUPPORTED_PROBLEM": (Status.ERROR, "Aries does not support this problem"),
     "INTERNAL_ERROR": (Status.CRASHED, "Aries had an internal error"),
 }
-_up_lock = threading.Lock()  # unified-planning's global environment is not thread-safe
-
-
-@lru_cache(maxsize=1)
-def _pddl_reader():
-    """One reader per process: building its grammar costs more than a parse."""
-    from unified_planning.io import PDDLReader
-
-    return PDDLReader()
 
 
 class AriesBackend(_Cached, ProcessBackend):
@@ -394,10 +384,10 @@ class AriesBackend(_Cached, ProcessBackend):
     def prepare(self, domain: Path, problem: Path, workdir: Path) -> tuple[Path, Path]:
         out = workdir / "problem.upp"
         try:
-            with _up_lock:
+            with up_lock:
                 from unified_planning.grpc.proto_writer import ProtobufWriter
 
-                up_problem = _pddl_reader().parse_problem(str(domain), str(problem))
+                up_problem = pddl_reader().parse_problem(str(domain), str(problem))
                 out.write_bytes(ProtobufWriter().convert(up_problem).SerializeToString())
         except Exception as exc:
             raise PrepareError(f"unified-planning cannot convert the PDDL for Aries: "
@@ -405,10 +395,10 @@ class AriesBackend(_Cached, ProcessBackend):
         return out, problem
 
     def warm_up(self) -> None:
-        with _up_lock:
+        with up_lock:
             import unified_planning.grpc.proto_writer  # noqa: F401
 
-            _pddl_reader()
+            pddl_reader()
 
     def solve(self, domain_path, problem_path, timeout, seed, workdir, *, anytime=False,
               memory_mb=None) -> SolveResult:

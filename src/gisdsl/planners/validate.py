@@ -145,7 +145,17 @@ def val_failure_reason(output: str) -> str:
     return "VAL rejected the plan"
 
 
-_up_lock = threading.Lock()  # unified-planning's environment is shared, not thread-safe
+# unified-planning's environment is global and not thread-safe: every use of it in this
+# stage (Aries' conversion in builtin.py, the fallback validator here) holds this one lock.
+up_lock = threading.Lock()
+
+
+@lru_cache(maxsize=1)
+def pddl_reader():
+    """One reader per process: building its grammar costs more than a parse."""
+    from unified_planning.io import PDDLReader
+
+    return PDDLReader()
 
 
 def validate_with_up(domain_path: str | os.PathLike, problem_path: str | os.PathLike,
@@ -153,12 +163,11 @@ def validate_with_up(domain_path: str | os.PathLike, problem_path: str | os.Path
     """unified-planning's TimeTriggeredPlanValidator: the fallback when VAL is missing."""
     name = "unified-planning"
     try:
-        with _up_lock:
+        with up_lock:
             from unified_planning.engines.plan_validator import TimeTriggeredPlanValidator
             from unified_planning.engines.results import ValidationResultStatus
-            from unified_planning.io import PDDLReader
 
-            reader = PDDLReader()
+            reader = pddl_reader()
             problem = reader.parse_problem(str(domain_path), str(problem_path))
             up_plan = reader.parse_plan_string(problem, plan_text)
             result = TimeTriggeredPlanValidator().validate(problem, up_plan)
