@@ -283,7 +283,8 @@ def rewrite_problem(text: str, situation: Situation, graph: nx.DiGraph, uri: str
                    and isinstance(f[1], list) and f[1][:1] == ["problem"])
     order = topological_order(graph)
     done_facts = [["process_step_done", *k] for k in order if k in situation.done]
-    todo_facts = [["process_step_todo", *k] for k in order if k in frontier(graph, situation.done)]
+    enabled = set(frontier(graph, situation.done))
+    todo_facts = [["process_step_todo", *k] for k in order if k in enabled]
     goal_facts = [["process_step_done", *k] for k in order if k in situation.todo]
 
     parts = []
