@@ -6,20 +6,8 @@ from pathlib import Path
 
 import click
 
-from gisdsl.cli.output import console, guarded, json_option, print_diagnostics, print_json
+from gisdsl.cli.output import console, guarded, json_option, load_site, print_json
 from gisdsl.emit.pddl import compile_scenario, domain_actions, init_facts
-
-
-def load_checked(path: str, strict: bool, as_json: bool):
-    """Parse and check, printing warnings (errors end the command through `guarded`)."""
-    from gisdsl.check import load
-
-    scenario, kinds, warnings = load(path, strict=strict)
-    if warnings and not as_json:
-        from gisdsl.parse import read_source
-
-        print_diagnostics(warnings, {scenario.uri: read_source(path)})
-    return scenario, kinds, warnings
 
 
 @click.command("compile")
@@ -38,7 +26,7 @@ def load_checked(path: str, strict: bool, as_json: bool):
 def compile_command(file: str, out_dir: str | None, time_scale: int | None,
                     max_join: int | None, strict: bool, as_json: bool) -> None:
     """Compile FILE into a PDDL 2.1 temporal domain and its main problem."""
-    scenario, kinds, warnings = load_checked(file, strict, as_json)
+    scenario, kinds, warnings = load_site(file, as_json, strict)
     compiled = compile_scenario(scenario, kinds, time_scale, max_join)
     folder = Path(out_dir) if out_dir else Path("build") / scenario.name
     folder.mkdir(parents=True, exist_ok=True)

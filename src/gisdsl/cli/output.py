@@ -150,3 +150,28 @@ def check_writable(path: str, as_json: bool, folder: bool = False, create: bool 
         hint = hint or ("create the folder first, or pick another path" if "does not exist" in reason
                         else "pick a path in a folder you may write in")
         fail(f"cannot write {path}: {reason}", hint=hint, as_json=as_json)
+
+
+def int_list(value: str, what: str) -> tuple[int, ...]:
+    """`4,6,8` for an option such as --nps: whole numbers of 1 or more, each once."""
+    try:
+        out = tuple(int(v) for v in value.split(",") if v.strip())
+    except ValueError:
+        raise click.BadParameter(f"{what} is a comma-separated list of whole numbers, "
+                                 f"such as 4,6,8") from None
+    if not out or any(v < 1 for v in out):
+        raise click.BadParameter(f"{what} needs at least one number, each 1 or more")
+    return tuple(dict.fromkeys(out))
+
+
+def load_site(path: str, as_json: bool, strict: bool = False):
+    """Parse and check a `.gis` file for a command: (scenario, kinds, warnings), with the
+    warnings printed (with their source lines) unless the command prints JSON. Errors end the
+    command through `guarded`."""
+    from gisdsl.check import load
+    from gisdsl.parse import read_source
+
+    scenario, kinds, warnings = load(path, strict=strict)
+    if warnings and not as_json:
+        print_diagnostics(warnings, {scenario.uri: read_source(path)})
+    return scenario, kinds, warnings

@@ -16,7 +16,7 @@ import click
 from rich.table import Table
 
 from gisdsl.cli.output import (check_writable, console, fail, guarded, json_option,
-                               print_diagnostics, print_json)
+                               load_site, print_diagnostics, print_json)
 
 EXIT_NO_PLAN = 1
 # what matplotlib writes here (no .jpg: it needs Pillow; the same set as `gisdsl graph`
@@ -94,17 +94,10 @@ def _compile(file: str, needs_whole: bool, time_scale: int | None, as_json: bool
     for a planner that reads narrow predicates only."""
     if not Path(file).exists():
         fail(f"file `{file}` does not exist", as_json=as_json)
-    try:
-        from gisdsl.check import load
-        from gisdsl.emit.pddl import compile_domain, compile_problem
-    except ImportError as exc:
-        fail(f"compiling a .gis file needs the compiler, which is not available: {exc}",
-             hint="plan for hand-written PDDL with --domain D --problem P", as_json=as_json)
+    from gisdsl.emit.pddl import compile_domain, compile_problem
     from gisdsl.planners.timescale import whole_scale
 
-    scenario, kinds, warnings = load(file)
-    if warnings and not as_json:
-        print_diagnostics(list(warnings))
+    scenario, kinds, _ = load_site(file, as_json)
     domain = compile_domain(scenario, kinds, max_join=max_join)
     problem = compile_problem(scenario, kinds, max_join=max_join)
     scaled = None

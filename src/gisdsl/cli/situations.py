@@ -13,8 +13,8 @@ from pathlib import Path
 
 import click
 
-from gisdsl.cli.output import (check_writable, console, fail, guarded, json_option,
-                               print_diagnostics, print_json)
+from gisdsl.cli.output import (check_writable, console, fail, guarded, int_list, json_option,
+                               load_site, print_json)
 
 
 # Algorithm 1's family grows exponentially with the joins, Algorithm 2 is quadratic in it: past
@@ -23,37 +23,8 @@ SUBGRAPH_LIMIT = 300_000
 PAIRING_LIMIT = 50_000_000
 
 
-def _int_list(value: str, what: str) -> tuple[int, ...]:
-    try:
-        out = tuple(int(v) for v in value.split(",") if v.strip())
-    except ValueError:
-        raise click.BadParameter(f"{what} is a comma-separated list of whole numbers, such as 4,6,8") from None
-    if not out or any(v < 1 for v in out):
-        raise click.BadParameter(f"{what} needs at least one number, each 1 or more")
-    return tuple(dict.fromkeys(out))
-
-
 def _is_pddl(path: str) -> bool:
     return Path(path).suffix.lower() == ".pddl"
-
-
-def load_site(path: str, as_json: bool):
-    """(scenario, kinds) of a `.gis` file, with its warnings printed."""
-    try:
-        from gisdsl.check import load
-    except ModuleNotFoundError as exc:  # the semantic pass is not installed: parse only
-        if exc.name != "gisdsl.check":
-            raise
-        from gisdsl.hooks import action_kinds
-        from gisdsl.parse import parse_file
-
-        scenario = parse_file(path)
-        kinds = {**action_kinds(), **{a.name: a for a in scenario.actions}}
-        return scenario, kinds
-    scenario, kinds, warnings = load(path)
-    if warnings and not as_json:
-        print_diagnostics(warnings, {scenario.uri: Path(path).read_text(errors="replace")})
-    return scenario, kinds
 
 
 def load_graph(path: str, as_json: bool):
@@ -64,7 +35,7 @@ def load_graph(path: str, as_json: bool):
         fail(f"no such file: {path}", as_json=as_json)
     if _is_pddl(path):
         return read_problem_graph(path), None, None
-    scenario, kinds = load_site(path, as_json)
+    scenario, kinds, _ = load_site(path, as_json)
     return process_graph(scenario), scenario, kinds
 
 
@@ -127,7 +98,7 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
     from gisdsl.situations.scenes import draw_scenes
     from gisdsl.situations.stepsets import TooManySubgraphs, compare_methods, paper_subgraphs, unclosed_subgraphs
 
-    nps = _int_list(nps_text, "--nps")
+    nps = int_list(nps_text, "--nps")
     if count_only and out_dir:
         fail("--count-only writes nothing", hint="leave out --count-only to write the problems with -o",
              as_json=as_json)

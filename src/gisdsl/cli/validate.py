@@ -12,21 +12,10 @@ from pathlib import Path
 
 import click
 
-from gisdsl.cli.output import (check_writable, console, fail, guarded, json_option,
-                               print_diagnostics, print_json)
+from gisdsl.cli.output import (check_writable, console, fail, guarded, int_list, json_option,
+                               load_site, print_json)
 
 EXIT_INTERRUPTED = 130
-
-
-def _int_list(value: str, what: str) -> tuple[int, ...]:
-    try:
-        out = tuple(int(v) for v in value.split(",") if v.strip())
-    except ValueError:
-        raise click.BadParameter(f"{what} is a comma-separated list of whole numbers, "
-                                 f"such as 4,6,8") from None
-    if not out or any(v < 1 for v in out):
-        raise click.BadParameter(f"{what} needs at least one number, each 1 or more")
-    return tuple(dict.fromkeys(out))
 
 
 def _names(value: str | None) -> tuple[str, ...] | None:
@@ -193,10 +182,10 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
     solved within the timeout, the makespans and the plan lengths."""
     from gisdsl.campaign.executors import ExecutorUnavailable, WorkersFailing, make_executor
     from gisdsl.campaign.progress import progress_for
-    from gisdsl.campaign.sites import choose_planners, load_site, prepare
+    from gisdsl.campaign.sites import choose_planners, prepare
     from gisdsl.report.page import report_for
 
-    nps = _int_list(nps_text, "--nps")
+    nps = int_list(nps_text, "--nps")
     if not Path(file).is_file():
         fail(f"no such file: {file}", as_json=as_json)
     if scheduler and executor != "dask":
@@ -210,9 +199,7 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
     if report_dir:
         writable_folder(report_dir, as_json)
 
-    scenario, kinds, warnings, source_text = load_site(file)
-    if warnings and not as_json:
-        print_diagnostics(warnings, {scenario.uri: source_text})
+    scenario, kinds, _ = load_site(file, as_json)
     campaign = prepare(scenario, kinds, planners=chosen, nps=nps, scenes=scenes, seed=seed,
                        timeout=timeout, sample=sample, memory_mb=memory_mb, path=file)
     if campaign.population == 0:
