@@ -107,7 +107,8 @@ def action_kinds() -> dict[str, ActionKind]:
     return dict(_collect_action_kinds()[0])
 
 
-def _source(pm: pluggy.PluginManager, plugin: object) -> str:
+def plugin_source(pm: pluggy.PluginManager, plugin: object) -> str:
+    """Who a plugin is in messages: `builtin`, or the name of its distribution."""
     name = plugin_name(pm, plugin)
     return "builtin" if name in BUILTIN_PLUGINS else _dist_version(pm, plugin)[0]
 
@@ -120,7 +121,7 @@ def _collect_action_kinds() -> tuple[dict[str, ActionKind], tuple, dict[str, tup
     by_plugin: dict[str, list[str]] = {}
     problems = Collector()
     for impl in pm.hook.gisdsl_action_kinds.get_hookimpls():  # registration order
-        source = _source(pm, impl.plugin)
+        source = plugin_source(pm, impl.plugin)
         added = by_plugin.setdefault(impl.plugin_name, [])
 
         def register(name: str, family: str, duration: float = 1.0, doc: str = "",

@@ -23,7 +23,7 @@ from typing import Any, Sequence
 
 import attrs
 
-from gisdsl.diagnostics import Diagnostic
+from gisdsl.diagnostics import Diagnostic, did_you_mean
 from gisdsl.planners.isolate import Finished, grace_for, run_isolated, tail
 from gisdsl.planners.plans import Plan, PlanParseError, parse_plan
 from gisdsl.planners.timescale import read_time_scale, scale_pddl, whole_scale
@@ -315,14 +315,14 @@ def _config_key() -> tuple:
 
 @lru_cache(maxsize=4)
 def _collect(key: tuple) -> _Registry:
-    from gisdsl.hooks import BUILTIN_PLUGINS, plugin_manager
+    from gisdsl.hooks import plugin_manager, plugin_source
 
     pm = plugin_manager()
     found: dict[str, Backend] = {}
     source_of: dict[str, str] = {}
     problems: list[Diagnostic] = []
     for impl in pm.hook.gisdsl_planner_backends.get_hookimpls():  # registration order
-        source = "builtin" if impl.plugin_name in BUILTIN_PLUGINS else _plugin_source(pm, impl)
+        source = plugin_source(pm, impl.plugin)
 
         def register(backend: Backend, _source: str = source) -> None:
             _source = getattr(backend, "source", None) or _source
@@ -358,13 +358,6 @@ def _collect(key: tuple) -> _Registry:
     return _Registry(found, tuple(problems))
 
 
-def _plugin_source(pm, impl) -> str:
-    for plugin, dist in pm.list_plugin_distinfo():
-        if plugin is impl.plugin:
-            return dist.metadata["name"]
-    return impl.plugin_name
-
-
 def backends() -> dict[str, Backend]:
     """Every planner backend the installed plugins (and gisdsl-planners.toml) provide."""
     return dict(_collect(_config_key()).backends)
@@ -398,15 +391,6 @@ class UnknownPlanner(KeyError):
         if self.suggestion:
             msg += f"; did you mean `{self.suggestion}`?"
         return msg
-
-
-def did_you_mean(name: str, known: Sequence[str]) -> str | None:
-    if not known:
-        return None
-    from rapidfuzz import process
-
-    match = process.extractOne(name, list(known), score_cutoff=60)
-    return match[0] if match else None
 
 
 def get_backend(name: str) -> Backend:
