@@ -13,37 +13,37 @@ import click
 
 from gisdsl import __version__
 
-# module name -> the click commands it defines (a module that is missing is skipped, so a
-# half-built stage never takes the whole command down).
-COMMAND_MODULES = (
-    "gisdsl.cli.check",
-    "gisdsl.cli.compile",
-    "gisdsl.cli.plugins",
-    "gisdsl.cli.situations",
-    "gisdsl.cli.plan",
-    "gisdsl.cli.validate",
-)
+# Each command, in the order of the pipeline, and the module that defines it. A module is
+# imported only when its command runs (or for --help), so `gisdsl --version` or `gisdsl
+# results` does not pay for networkx, the emitter or the planners.
+COMMANDS = {
+    "check": "gisdsl.cli.check",
+    "compile": "gisdsl.cli.compile",
+    "plugins": "gisdsl.cli.plugins",
+    "graph": "gisdsl.cli.situations",
+    "situations": "gisdsl.cli.situations",
+    "plan": "gisdsl.cli.plan",
+    "planners": "gisdsl.cli.plan",
+    "validate": "gisdsl.cli.validate",
+    "results": "gisdsl.cli.validate",
+}
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+class _Commands(click.Group):
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return list(COMMANDS)
+
+    def get_command(self, ctx: click.Context, name: str) -> click.Command | None:
+        module = COMMANDS.get(name)
+        if module is None:
+            return None
+        return next(c for c in importlib.import_module(module).COMMANDS if c.name == name)
+
+
+@click.group(cls=_Commands, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="gisdsl")
 def cli() -> None:
     """Compile a .gis site to temporal PDDL, plan for it and validate the plans."""
-
-
-def _load_commands() -> None:
-    for module_name in COMMAND_MODULES:
-        try:
-            module = importlib.import_module(module_name)
-        except ModuleNotFoundError as exc:
-            if exc.name == module_name:
-                continue
-            raise
-        for command in getattr(module, "COMMANDS", ()):
-            cli.add_command(command)
-
-
-_load_commands()
 
 
 def main() -> None:
