@@ -116,10 +116,14 @@ class Tally:
     task_time: float = 0.0
     timed: dict[str, tuple[int, float]] = attrs.field(factory=dict)  # planner: (runs, time)
 
+    def count(self, planner: str, status: str, n: int = 1) -> None:
+        """n more runs of `planner` ended with `status` (the stored ones on resume, too)."""
+        self.done += n
+        self.solved[planner] = self.solved.get(planner, 0) + n * (status == "solved")
+        self.by_status[status] = self.by_status.get(status, 0) + n
+
     def add(self, run: Run) -> None:
-        self.done += 1
-        self.solved[run.planner] = self.solved.get(run.planner, 0) + (run.status == "solved")
-        self.by_status[run.status] = self.by_status.get(run.status, 0) + 1
+        self.count(run.planner, run.status)
         self.planner_time += run.wall_time or 0.0
         n, t = self.timed.get(run.planner, (0, 0.0))
         self.timed[run.planner] = (n + 1, t + (run.wall_time or 0.0))
@@ -273,9 +277,7 @@ class Campaign:
         skip = store.done(self.id)
         tally = Tally(self.total)
         for planner, status, n in store.tally(self.id):
-            tally.done += n
-            tally.solved[planner] = tally.solved.get(planner, 0) + n * (status == "solved")
-            tally.by_status[status] = tally.by_status.get(status, 0) + n
+            tally.count(planner, status, n)
         skipped = tally.done
         start = time.monotonic()
         progress.start(tally)
