@@ -21,7 +21,7 @@ import attrs
 import networkx as nx
 from rapidfuzz.distance import OSA
 
-from gisdsl.diagnostics import Diagnostic, GisError, SourcePosition, did_you_mean
+from gisdsl.diagnostics import Diagnostic, GisError, SourcePosition, did_you_mean, plural
 from gisdsl.model import (
     DEFAULT_DURATIONS,
     DERIVABLE_FAMILIES,
@@ -197,10 +197,6 @@ def _join(subjects: list[str]) -> str:
     if len(shown) <= 4:
         return ", ".join(shown[:-1]) + " and " + shown[-1]
     return ", ".join(shown[:3]) + f" and {len(shown) - 3} more"
-
-
-def _plural(n: int, word: str) -> str:
-    return f"{n} {word}" + ("s" if n != 1 else "")
 
 
 def _list(names: Iterable[str], limit: int = 6) -> str:
@@ -495,7 +491,7 @@ class _Checker:
         count = len(bench.poses(ref.kind))
         if not 1 <= (ref.index or 0) <= count:
             words = ref.kind.replace("pose", " pose")
-            has = f"has {_plural(count, words)}" if count else f"has no {words}s"
+            has = f"has {plural(count, words)}" if count else f"has no {words}s"
             fix = (f"use `{ref.bench}.{ref.kind}1`" + (f"..`{ref.kind}{count}`" if count > 1 else "")
                    + f", or give the bench `{ref.kind}s {ref.index}`" if count else
                    f"give `{ref.bench}` `{ref.kind}s {max(ref.index or 1, 1)}`")
@@ -527,7 +523,7 @@ class _Checker:
             if count and len(things) > count:
                 reported = True
                 words = kind.replace("pose", " pose")
-                self.r.error("over-capacity", f"bench `{b}` has {_plural(count, words)}, "
+                self.r.error("over-capacity", f"bench `{b}` has {plural(count, words)}, "
                              f"but {len(things)} {things[0].kind}s must stand on it: "
                              f"{_list(t.name for t in things)}", benches[b].pos,
                              hint=f"give `{b}` `{kind}s {len(things)}`, or store some of them "
@@ -581,7 +577,7 @@ class _Checker:
             if stuck:
                 total = len(s.agentpose_names)
                 self.r.error("over-capacity", f"the agents cannot stand on distinct agent poses "
-                             f"(the site has {_plural(total, 'agent pose')}): no place is left for "
+                             f"(the site has {plural(total, 'agent pose')}): no place is left for "
                              f"{_list(a.name for a in stuck)}", stuck[0].pos,
                              hint="add agent poses to the benches, or widen the agents' `starts`")
         # a bench nobody can reach

@@ -92,6 +92,11 @@ class Collector:
             raise GisError(self.diagnostics)
 
 
+def plural(n: int, word: str) -> str:
+    """`1 step`, `3 steps`, `12,000 steps`: counts in messages read as English."""
+    return f"{n:,} {word}" + ("s" if n != 1 else "")
+
+
 def did_you_mean(name: str, candidates: Iterable[str]) -> str | None:
     """The closest known name, for 'unknown bench `palet1`; did you mean `pallet1`?'."""
     choices = sorted(set(candidates))

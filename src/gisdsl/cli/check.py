@@ -11,7 +11,7 @@ from rich.table import Table
 
 from gisdsl.cli.output import (EXIT_BAD_INPUT, console, guarded, json_option, print_diagnostics,
                                print_json)
-from gisdsl.diagnostics import GisError
+from gisdsl.diagnostics import GisError, plural
 from gisdsl.model import ActionKind, Scenario
 
 MAX_LISTED = 8  # start steps shown before "and N more", to keep the summary on one screen
@@ -58,21 +58,17 @@ def _rows(info: dict) -> list[tuple[str, str]]:
                             if benches[k])
     return [
         ("scenario", f"{info['name']}" + (f" - {info['title']}" if info["title"] else "")),
-        ("agents", f"{agents['total']} ({_n(agents['robots'], 'robot')}, "
-                   f"{_n(agents['humans'], 'human')}), {_n(info['hands'], 'hand')}"),
+        ("agents", f"{agents['total']} ({plural(agents['robots'], 'robot')}, "
+                   f"{plural(agents['humans'], 'human')}), {plural(info['hands'], 'hand')}"),
         ("rooms", str(info["rooms"])),
         ("benches", f"{benches['total']}" + (f" ({bench_kinds})" if bench_kinds else "")),
-        ("poses", f"{_n(info['agentposes'], 'agent pose')}, {_n(info['itemposes'], 'item pose')}, "
-                  f"{_n(info['toolposes'], 'tool pose')}"),
-        ("things", f"{_n(info['items'], 'item')}, {_n(info['tools'], 'tool')}"),
+        ("poses", f"{plural(info['agentposes'], 'agent pose')}, {plural(info['itemposes'], 'item pose')}, "
+                  f"{plural(info['toolposes'], 'tool pose')}"),
+        ("things", f"{plural(info['items'], 'item')}, {plural(info['tools'], 'tool')}"),
         ("process steps", str(info["steps"])),
         ("action kinds", kinds),
         ("start steps", f"{len(starts)}: {shown}" if starts else "0"),
     ]
-
-
-def _n(count: int, word: str) -> str:
-    return f"{count} {word}" + ("s" if count != 1 else "")
 
 
 def print_summary(info: dict) -> None:

@@ -15,6 +15,7 @@ from pathlib import Path
 import click
 from rich.table import Table
 
+from gisdsl.diagnostics import plural
 from gisdsl.cli.output import (check_writable, console, fail, guarded, json_option,
                                load_site, print_diagnostics, print_json)
 
@@ -118,18 +119,14 @@ def _agent_and_args(action, families) -> tuple[str, list[str]]:
     return ", ".join(agents), list(action.args[len(agents):])
 
 
-def _n(count: int, word: str) -> str:
-    return f"{count} {word}" + ("s" if count != 1 else "")
-
-
 def print_result(result, families=None) -> None:
     out = console()
     head = f"{result.planner} {result.version}".strip()
     if result.status.is_solved:
         val = {True: f"valid ({result.validator})", None: "not validated"}.get(result.val_ok, "?")
         out.print(f"{head}: [bold green]solved[/] in {result.wall_time:.2f} s, makespan "
-                  f"{result.makespan:.3f}, {_n(result.n_actions, 'action')} + "
-                  f"{_n(result.n_updates, 'activation')}; plan {val}" + (f"; time scale {result.time_scale}"
+                  f"{result.makespan:.3f}, {plural(result.n_actions, 'action')} + "
+                  f"{plural(result.n_updates, 'activation')}; plan {val}" + (f"; time scale {result.time_scale}"
                                                   if result.time_scale else ""))
     else:
         out.print(f"{head}: [bold red]{result.status.value}[/] after {result.wall_time:.2f} s"

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import click
 
+from gisdsl.diagnostics import plural
 from gisdsl.cli.output import (check_writable, console, fail, guarded, int_list, json_option,
                                load_site, print_json)
 
@@ -57,10 +58,6 @@ def _steps(keys, order) -> str:
     """A set of steps as `{a.s1, b.s1}`, in process order; the empty set as `∅`."""
     listed = ", ".join(f"{k[0]}.{k[1]}" for k in order if k in keys)
     return f"{{{listed}}}" if listed else "∅"
-
-
-def _plural(n: int, word: str) -> str:
-    return f"{n:,} {word}{'s' * (n != 1)}"
 
 
 @click.command("situations")
@@ -144,7 +141,7 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
     if beyond:
         left = "left to do" if space.base or room < graph.number_of_nodes() else ""
         notes.append(f"no pair has n_ps = {', '.join(map(str, beyond))}: the process has only "
-                     f"{_plural(room, 'step')}{' ' + left if left else ''}, so n_ps is at most {room}")
+                     f"{plural(room, 'step')}{' ' + left if left else ''}, so n_ps is at most {room}")
     if sample and sample > total:
         fail(f"--sample {sample} is more than the {total} situations", hint=f"use --sample {total} or less",
              as_json=as_json)
@@ -199,11 +196,11 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
         return
 
     out = console()
-    title = f"{graph.graph.get('name') or file}: {_plural(graph.number_of_nodes(), 'step')}, method {method}"
+    title = f"{graph.graph.get('name') or file}: {plural(graph.number_of_nodes(), 'step')}, method {method}"
     table = Table(title=title)
     table.add_column("n_ps", justify="right")
     table.add_column("step-set pairs", justify="right")
-    table.add_column(f"problems (x {_plural(scene_count, 'scene')})", justify="right")
+    table.add_column(f"problems (x {plural(scene_count, 'scene')})", justify="right")
     for n, c in counts.items():
         table.add_row(str(n), f"{c:,}", f"{c * scene_count:,}")
     table.add_row("total", f"{sum(counts.values()):,}", f"{total:,}", style="bold")
@@ -282,8 +279,8 @@ def graph(file: str, out_file: str | None, as_json: bool) -> None:
         return
     out = console()
     levels = max(depth.values(), default=-1) + 1
-    out.print(f"[bold]{g.graph.get('name') or file}[/bold]: {_plural(g.number_of_nodes(), 'step')}, "
-              f"{_plural(g.number_of_edges(), 'edge')}, {_plural(levels, 'level')}"
+    out.print(f"[bold]{g.graph.get('name') or file}[/bold]: {plural(g.number_of_nodes(), 'step')}, "
+              f"{plural(g.number_of_edges(), 'edge')}, {plural(levels, 'level')}"
               + (f" (0 to {levels - 1})" if levels > 1 else ""))
     for d in range(max(depth.values(), default=-1) + 1):
         layer = [v for v in order if depth[v] == d]
