@@ -67,5 +67,5 @@ def test_compile_into_a_folder_that_cannot_be_made_exits_2_and_names_the_path(tm
     result = CliRunner().invoke(cli, ["compile", str(EXAMPLES / "product_a.gis"),
                                       "-o", str(blocker / "out")])
     assert result.exit_code == 2
-    assert "cannot use" in result.output and "a-file" in result.output
+    assert "cannot write" in result.output and "a-file is a file, not a folder" in result.output
     assert "Traceback" not in result.output and "internal error" not in result.output

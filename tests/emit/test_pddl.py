@@ -12,6 +12,7 @@ import pytest
 
 from gisdsl.diagnostics import GisError
 from gisdsl.emit.pddl import compile_domain, compile_problem, compile_scenario
+from gisdsl.emit.scene import main_scene
 from gisdsl.hooks import action_kinds
 
 from sites import product_a
@@ -206,3 +207,20 @@ def test_a_thing_stored_nowhere_stands_in_no_pose_of_the_main_scene(kinds):
     problem = compile_problem(loose, kinds)
     assert "(at spare " not in problem
     assert "(thing_moveable spare)" in problem
+
+
+def test_an_item_discarded_after_it_was_connected_is_gone_from_the_situation(kinds):
+    import attrs
+
+    from gisdsl.model import PoseRef, ProcessStep, StepRef
+
+    site = product_a()
+    scrap = ProcessStep("item2", "step2", "discard", at=(PoseRef("workbench1"),),
+                        parents=(StepRef("item2", "step1"),))
+    site = attrs.evolve(site, steps=site.steps + (scrap,))
+    main = main_scene(site)
+    scene = attrs.evolve(main, things=tuple(t for t in main.things if t[0] != "item2"))
+    problem = compile_problem(site, kinds, scene=scene,
+                              done={("item2", "step1"), ("item2", "step2")})
+    assert "(at item2 " not in problem
+    assert "(at nothing workbench1_itempose2)" in problem

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from gisdsl.cli.output import console, guarded, json_option, load_site, print_json
+from gisdsl.cli.output import check_writable, console, guarded, json_option, load_site, print_json
 from gisdsl.emit.pddl import compile_scenario, domain_actions, init_facts
 
 
@@ -26,6 +26,8 @@ from gisdsl.emit.pddl import compile_scenario, domain_actions, init_facts
 def compile_command(file: str, out_dir: str | None, time_scale: int | None,
                     max_join: int | None, strict: bool, as_json: bool) -> None:
     """Compile FILE into a PDDL 2.1 temporal domain and its main problem."""
+    if out_dir:
+        check_writable(out_dir, as_json, folder=True)
     scenario, kinds, warnings = load_site(file, as_json, strict)
     compiled = compile_scenario(scenario, kinds, time_scale, max_join)
     folder = Path(out_dir) if out_dir else Path("build") / scenario.name

@@ -265,12 +265,19 @@ def frontier(scenario: Scenario, done: frozenset[StepKey]) -> list[ProcessStep]:
 
 def connected_items(scenario: Scenario, done: frozenset[StepKey],
                     kinds: Mapping[str, ActionKind]) -> dict[str, str]:
-    """Items joined to an assembly by a done connect step, with their target pose."""
+    """Items joined to an assembly by a done connect step, with their target pose; an item
+    discarded since (a done discard step) is gone, as the scenes of `situations` have it."""
     out = {}
+    discarded = set()
     for s in scenario.steps:
-        if s.key in done and family_of(s, kinds) == "connect" and s.at and s.at[0].pose_name:
+        if s.key not in done:
+            continue
+        family = family_of(s, kinds)
+        if family == "connect" and s.at and s.at[0].pose_name:
             out[s.item] = s.at[0].pose_name
-    return out
+        elif family == "discard":
+            discarded.add(s.item)
+    return {item: pose for item, pose in out.items() if item not in discarded}
 
 
 @attrs.frozen
