@@ -26,7 +26,7 @@ from gisdsl.hooks import hookimpl
 from gisdsl.planners.backend import (Capabilities, Outcome, PrepareError, ProcessBackend,
                                      SolveResult, Status, read_plan)
 from gisdsl.planners.command import config_backends
-from gisdsl.planners.isolate import Finished
+from gisdsl.planners.isolate import Finished, last_line
 from gisdsl.planners.plans import Plan
 from gisdsl.planners.validate import pddl_reader, up_lock
 
@@ -323,12 +323,7 @@ class LpgBackend(_Cached, ProcessBackend):
         if run.returncode == 0:
             return Outcome(Status.ERROR, None, "LPG exited 0 without a plan")
         return Outcome(Status.CRASHED, None, f"LPG exited with code {run.returncode}: "
-                       f"{_last_line(out)}")
-
-
-def _last_line(text: str) -> str:
-    lines = [line.strip() for line in text.splitlines() if line.strip()]
-    return lines[-1][:200] if lines else ""
+                       f"{last_line(out)}")
 
 
 # --------------------------------------------------------------------------- aries

@@ -33,7 +33,7 @@ from typing import Mapping, Sequence
 from gisdsl.diagnostics import Diagnostic
 from gisdsl.planners.backend import (Capabilities, Outcome, PrepareError, ProcessBackend,
                                      Status, read_plan)
-from gisdsl.planners.isolate import Finished
+from gisdsl.planners.isolate import Finished, last_line
 
 CONFIG_FILE = "gisdsl-planners.toml"
 CONFIG_ENV = "GISDSL_PLANNERS"
@@ -156,17 +156,12 @@ class CommandBackend(ProcessBackend):
                 return Outcome(status, None, f"the output matches /{pattern.pattern}/")
         if run.wall_time >= 0.98 * timeout:
             return Outcome(Status.TIMEOUT, None, f"no plan after {run.wall_time:.1f} s")
-        last = _last_line(run.stderr) or _last_line(run.stdout)
+        last = last_line(run.stderr) or last_line(run.stdout)
         if code == 0:
             return Outcome(Status.ERROR, None, "exited 0 without printing a plan"
                            + (f"; last line: {last}" if last else ""))
         return Outcome(Status.CRASHED, None, f"exited with code {code}"
                        + (f": {last}" if last else ""))
-
-
-def _last_line(text: str) -> str:
-    lines = [line.strip() for line in text.splitlines() if line.strip()]
-    return lines[-1][:200] if lines else ""
 
 
 # --------------------------------------------------------------------------- configuration
