@@ -9,7 +9,7 @@ import time
 import psutil
 import pytest
 
-from gisdsl.planners.isolate import grace_for, run_isolated
+from gisdsl.planners.isolate import become_subreaper, cpu_backstop, grace_for, run_isolated
 from planner_testkit import fake_command
 
 
@@ -87,3 +87,52 @@ def test_the_grace_beyond_a_planners_own_timeout_is_small():
     assert grace_for(1) == pytest.approx(1.05)
     assert grace_for(10) == pytest.approx(1.5)
     assert grace_for(600) == 5.0
+
+
+def _wait_gone(pid: int, seconds: float = 3.0) -> bool:
+    deadline = time.monotonic() + seconds
+    while _alive(pid) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    return not _alive(pid)
+
+
+def test_a_grandchild_that_leaves_the_session_after_a_double_fork_is_killed(tmp_path):
+    pidfile = tmp_path / "escaped"
+    run = run_isolated(fake_command("escape", str(pidfile)), tmp_path, limit=20)
+    assert run.returncode == 0 and not run.killed_at_limit
+    escaped = int(pidfile.read_text())
+    assert _wait_gone(escaped, 0.5), "the escaped grandchild outlived its run"
+
+
+def test_the_isolating_process_is_the_subreaper_of_what_escapes():
+    assert become_subreaper() is sys.platform.startswith("linux")
+
+
+def test_the_cpu_time_counts_the_whole_tree_and_the_escaped_grandchild(tmp_path):
+    run = run_isolated(fake_command("burn", "0.4"), tmp_path, limit=60)
+    assert run.returncode == 0
+    assert run.cpu_time >= 0.8 - 0.05  # the planner and its child, 0.4 s each
+    pidfile = tmp_path / "escaped"
+    run = run_isolated(fake_command("escape", str(pidfile), "0.6"), tmp_path, limit=60)
+    # the grandchild left the planner's session, burnt 0.6 s and ended: the subreaper
+    # reaped it, and its time is the run's
+    assert run.returncode == 0 and run.cpu_time >= 0.6 - 0.05
+
+
+def test_a_cpu_limit_stops_a_busy_planner_by_its_cpu_time_not_its_wall_time(tmp_path):
+    run = run_isolated(fake_command("burn", "30"), tmp_path, limit=120, cpu_limit=0.5)
+    assert run.killed_at_limit and run.stopped_by == "cpu"
+    assert 0.5 <= run.cpu_time < 0.5 + 1.0  # a poll's worth past the limit, both processes
+
+
+def test_a_planner_that_sleeps_under_a_cpu_limit_meets_the_wall_clock_backstop(tmp_path):
+    pidfile = tmp_path / "pids"
+    run = run_isolated(fake_command("sleep", str(pidfile)), tmp_path, limit=0.5, cpu_limit=100)
+    assert run.killed_at_limit and run.stopped_by == "backstop"
+    assert run.cpu_time < 100
+    for pid in map(int, pidfile.read_text().split()):
+        assert _wait_gone(pid)
+
+
+def test_the_backstop_of_a_cpu_limit_leaves_room_for_a_loaded_machine():
+    assert cpu_backstop(10) == pytest.approx(31.5)

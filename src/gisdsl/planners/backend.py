@@ -10,6 +10,7 @@ the solve isolated, a time-scaled plan turned back, VAL's verdict, and never an 
 from __future__ import annotations
 
 import abc
+import contextvars
 import enum
 import os
 import re
@@ -24,7 +25,7 @@ from typing import Any, Sequence
 import attrs
 
 from gisdsl.diagnostics import Diagnostic, did_you_mean
-from gisdsl.planners.isolate import Finished, grace_for, run_isolated, tail
+from gisdsl.planners.isolate import CLOCKS, Finished, cpu_backstop, grace_for, run_isolated, tail
 from gisdsl.planners.plans import Plan, PlanParseError, parse_plan
 from gisdsl.planners.timescale import read_time_scale, scale_pddl, whole_scale
 
@@ -79,6 +80,9 @@ class SolveResult:
     Times are in the units of the unscaled problem. `n_actions` counts the agents' actions,
     `n_updates` the activation actions `update_type*`. `anytime` is the setting the planner
     actually ran with. `message` says in one line why the status is what it is.
+    `wall_time` and `cpu_time` are seconds: the wall clock, and the CPU time (user + system)
+    of the planner's whole process tree (None when the backend cannot measure it); `clock`
+    says which of the two the timeout limited ("wall" or "cpu").
     """
 
     planner: str
@@ -100,6 +104,8 @@ class SolveResult:
     seed: int | None = None
     timeout: float | None = None
     time_scale: int | None = None  # the scale of the PDDL the planner saw; None: unscaled
+    cpu_time: float | None = None
+    clock: str = "wall"
 
     @makespan.default
     def _makespan(self) -> float | None:
@@ -147,6 +153,7 @@ class Backend(abc.ABC):
     name: str = ""
     capabilities: Capabilities = Capabilities()
     description: str = ""
+    cpu_clock: bool = False  # can limit the CPU time of its process tree (--clock cpu)
 
     @property
     def version(self) -> str:
@@ -161,7 +168,9 @@ class Backend(abc.ABC):
               timeout: float, seed: int, workdir: str | os.PathLike, *,
               anytime: bool = False, memory_mb: int | None = None) -> SolveResult:
         """Plan for the files; never hang past `timeout` plus a little grace. The plan is in
-        the units of the files given (run_task scales it back and validates it)."""
+        the units of the files given (run_task scales it back and validates it). A backend
+        with `cpu_clock = True` reads `current_clock()`: under "cpu" the timeout is CPU
+        time of its process tree (see ProcessBackend.solve)."""
 
     @property
     def whole_numbers(self) -> bool:
@@ -193,12 +202,23 @@ MEMORY_PATTERNS = ("std::bad_alloc", "MemoryError", "out of memory", "Cannot all
 # the last three: LPG's flex scanner, Rust (Aries) under an address-space limit
 
 
+def limit_message(run: Finished, timeout: float) -> str:
+    """Why the hard limit stopped a run, with the clock that did it."""
+    cpu = f"{run.cpu_time:.1f} s" if run.cpu_time is not None else "unknown"
+    if run.stopped_by == "cpu":
+        return (f"CPU limit reached: {cpu} of CPU time, {timeout:g} s allowed "
+                f"(wall {run.wall_time:.1f} s)")
+    if run.stopped_by == "backstop":
+        return (f"killed at the wall-clock backstop of the CPU limit ({run.wall_time:.1f} s "
+                f"of wall time, {cpu} of CPU time of {timeout:g} s allowed)")
+    return f"killed at the hard limit ({timeout:g} s + grace, wall {run.wall_time:.1f} s, CPU {cpu})"
+
+
 def common_outcome(run: Finished, timeout: float) -> Outcome | None:
     """What any process-based backend says the same way: the hard limit, signals, memory."""
     text = run.stdout[-20000:] + run.stderr[-20000:]
     if run.killed_at_limit:
-        return Outcome(Status.TIMEOUT, None,
-                       f"killed at the hard limit ({timeout:g} s + grace, wall {run.wall_time:.1f} s)")
+        return Outcome(Status.TIMEOUT, None, limit_message(run, timeout))
     if any(p in text for p in MEMORY_PATTERNS):
         return Outcome(Status.MEMORY, None, "ran out of memory")
     if run.signal is not None:
@@ -221,9 +241,23 @@ def read_plan(text: str, partial: bool = False) -> Plan | None:
     return parse_plan(text)
 
 
+_clock: contextvars.ContextVar[str] = contextvars.ContextVar("gisdsl_clock", default="wall")
+
+
+def current_clock() -> str:
+    """The clock the running solve is limited by: "wall" (the default) or "cpu"."""
+    return _clock.get()
+
+
 class ProcessBackend(Backend):
     """A backend that runs one program: `command()` builds the argument list, `interpret()`
-    reads the finished process. Isolation, the hard limit and the result come from here."""
+    reads the finished process. Isolation, the hard limit and the result come from here.
+
+    Under the CPU clock the planner's own timeout flag gets the wall-clock backstop
+    (`cpu_backstop(timeout)`), so that gisdsl's limit on the CPU time of the process tree
+    is the one that decides; the backstop ends a planner that sleeps or waits."""
+
+    cpu_clock = True
 
     def executable(self) -> str | None:
         """The program to run, or None when it is missing."""
@@ -255,21 +289,26 @@ class ProcessBackend(Backend):
     def solve(self, domain_path, problem_path, timeout, seed, workdir, *, anytime=False,
               memory_mb=None) -> SolveResult:
         anytime = bool(anytime and self.capabilities.anytime)
-        base = dict(planner=self.name, anytime=anytime, seed=seed, timeout=timeout)
+        clock = current_clock()
+        base = dict(planner=self.name, anytime=anytime, seed=seed, timeout=timeout, clock=clock)
         ok, reason = self.available()
         if not ok:
             return SolveResult(status=Status.UNAVAILABLE, message=reason, **base)
         workdir = Path(workdir)
-        t0 = time.monotonic()
+        t0, c0 = time.monotonic(), time.thread_time()
+        # under the CPU clock the planner's own flag is only the backstop (see the class)
+        flag = timeout if clock == "wall" else cpu_backstop(timeout)
         try:
             domain, problem = self.prepare(Path(domain_path), Path(problem_path), workdir)
-            argv = self.command(domain, problem, timeout, seed, workdir, anytime, memory_mb)
+            argv = self.command(domain, problem, flag, seed, workdir, anytime, memory_mb)
         except _PrepareError as exc:
             return SolveResult(status=Status.ERROR, message=str(exc),
-                               wall_time=time.monotonic() - t0, version=self.version, **base)
-        run_started = time.monotonic()
+                               wall_time=time.monotonic() - t0,
+                               cpu_time=time.thread_time() - c0, version=self.version, **base)
+        run_started, prepared_cpu = time.monotonic(), time.thread_time() - c0
         try:
-            run = run_isolated(argv, workdir, self.hard_limit(timeout), memory_mb)
+            run = run_isolated(argv, workdir, self.hard_limit(flag), memory_mb,
+                               cpu_limit=timeout if clock == "cpu" else None)
         except (FileNotFoundError, PermissionError) as exc:
             return SolveResult(status=Status.UNAVAILABLE, message=f"cannot start {argv[0]}: {exc}",
                                **base)
@@ -280,8 +319,10 @@ class ProcessBackend(Backend):
             except PlanParseError as exc:
                 outcome = Outcome(Status.ERROR, None, f"unreadable plan: {exc}")
         prepared = run_started - t0  # converting the input counts as planning time
+        cpu = None if run.cpu_time is None else prepared_cpu + run.cpu_time
         return SolveResult(status=outcome.status, plan=outcome.plan, message=outcome.message,
-                           wall_time=prepared + run.wall_time, stdout_tail=run.stdout_tail,
+                           wall_time=prepared + run.wall_time, cpu_time=cpu,
+                           stdout_tail=run.stdout_tail,
                            stderr_tail=run.stderr_tail, returncode=run.returncode,
                            version=self.version, **base)
 
@@ -420,6 +461,7 @@ class PlanTask:
     scaled_problem: str | None = None
     time_scale: int | None = None
     label: str = ""  # the caller's key for this task (a situation, a run id); not used here
+    clock: str = "wall"  # what the timeout limits: "wall" clock or "cpu" time of the tree
 
 
 def run_task(task: PlanTask, backend: Backend | None = None,
@@ -431,8 +473,11 @@ def run_task(task: PlanTask, backend: Backend | None = None,
     temporary folder that is removed afterwards.
     """
     base = dict(planner=task.planner, seed=task.seed, timeout=task.timeout,
-                anytime=task.anytime)
+                anytime=task.anytime, clock=task.clock)
     try:
+        if task.clock not in CLOCKS:
+            return SolveResult(status=Status.ERROR, message=f"unknown clock {task.clock!r}: "
+                               f"use {' or '.join(CLOCKS)}", **base)
         if backend is None:
             try:
                 backend = get_backend(task.planner)
@@ -501,6 +546,11 @@ def _run_in(task: PlanTask, backend: Backend, folder: Path) -> SolveResult:
             solve_problem.write_text(scaled[1])
     workdir = folder / "run"
     workdir.mkdir(exist_ok=True)
+    if task.clock == "cpu" and not getattr(backend, "cpu_clock", False):
+        return SolveResult(planner=task.planner, status=Status.ERROR, clock=task.clock,
+                           message=f"the {task.planner} backend cannot limit CPU time: "
+                                   "use --clock wall", seed=task.seed, timeout=task.timeout)
+    token = _clock.set(task.clock)
     try:
         result = backend.solve(solve_domain, solve_problem, task.timeout, task.seed, workdir,
                                anytime=task.anytime, memory_mb=task.memory_mb)
@@ -508,7 +558,9 @@ def _run_in(task: PlanTask, backend: Backend, folder: Path) -> SolveResult:
         return SolveResult(planner=task.planner, status=Status.CRASHED,
                            message=f"the backend raised {type(exc).__name__}: {exc}",
                            stderr_tail=tail(traceback.format_exc()), seed=task.seed,
-                           timeout=task.timeout, anytime=task.anytime)
+                           timeout=task.timeout, anytime=task.anytime, clock=task.clock)
+    finally:
+        _clock.reset(token)
     if not isinstance(result, SolveResult):
         return SolveResult(planner=task.planner, status=Status.CRASHED,
                            message=f"the backend returned {type(result).__name__}, not a SolveResult",
@@ -548,4 +600,4 @@ def scaled_texts(task: PlanTask) -> tuple[str, str, int] | None:
 __all__ = ["Backend", "ProcessBackend", "Capabilities", "Status", "SolveResult", "Outcome",
            "PlanTask", "run_task", "backends", "get_backend", "planner_problems", "reset",
            "UnknownPlanner", "DEFAULT_PLANNER", "PrepareError", "common_outcome", "read_plan",
-           "uses_numeric_fluents", "numeric_fluents_refused"]
+           "uses_numeric_fluents", "numeric_fluents_refused", "current_clock", "limit_message"]

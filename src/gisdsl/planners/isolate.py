@@ -1,19 +1,33 @@
 """Run one planner process so that it can neither hang nor take its caller down.
 
-Every run has its own process group (`start_new_session=True`) and working directory,
-argument lists and no shell, output into files (no pipe can fill up), a hard wall-clock
+Every run has its own process group and session (`start_new_session=True`) and working
+directory, argument lists and no shell, output into files (no pipe can fill up), a hard
 limit after which the whole group gets SIGTERM and, a moment later, SIGKILL, and an
-optional address-space limit. After the leader exits, whatever it left running in its
-group is killed too.
+optional address-space limit.
+
+On Linux the isolating process makes itself a child subreaper (`PR_SET_CHILD_SUBREAPER`),
+so a planner process that leaves its group and session (setsid, double fork) is re-parented
+to it instead of to init: it stays visible as a descendant, its CPU time is counted, and it
+is killed and reaped when the run ends, like everything else the planner started.
+
+The limit is wall-clock time (`limit`), or CPU time of the planner's whole process tree
+(`cpu_limit`), with `limit` then a wall-clock backstop for a planner that sleeps or waits.
+The CPU time is what the kernel reports for every process of the tree, read from /proc
+while they run and from wait4(2) when they are reaped: user + system time, of the leader,
+of every descendant its processes waited for, and of every escaped descendant this process
+reaped as their subreaper. A descendant whose parent discards its exit status (SIGCHLD
+ignored) is counted only as far as it was seen alive (sampled every POLL seconds).
 """
 
 from __future__ import annotations
 
+import ctypes
 import os
 import resource
 import select
 import signal
 import subprocess
+import sys
 import threading
 import time
 from pathlib import Path
@@ -23,6 +37,10 @@ import attrs
 
 TAIL_CHARS = 2000
 TERM_GRACE = 1.0  # seconds between SIGTERM and SIGKILL
+POLL = 0.1  # seconds between two looks at the process tree under a CPU limit
+WALL_POLL = 0.5  # ... under a wall-clock limit (only to see escaping descendants early)
+PR_SET_CHILD_SUBREAPER = 36
+CLOCKS = ("wall", "cpu")
 
 
 def grace_for(timeout: float) -> float:
@@ -31,10 +49,18 @@ def grace_for(timeout: float) -> float:
     return min(5.0, 1.0 + 0.05 * timeout)
 
 
+def cpu_backstop(timeout: float) -> float:
+    """The wall-clock backstop of a CPU-time limit: a planner that sleeps, waits on a lock
+    or gets a third of a core on a loaded machine is still ended."""
+    return 3.0 * timeout + grace_for(timeout)
+
+
 @attrs.frozen
 class Finished:
     """How a process ended: exit code (negative: killed by that signal), its output, the
-    wall-clock time, and whether the hard limit killed it."""
+    wall-clock time, whether the hard limit killed it, the CPU time of its whole process
+    tree (None where it cannot be measured), and which limit stopped it ("wall", "cpu",
+    "backstop", or None)."""
 
     argv: tuple[str, ...]
     returncode: int
@@ -42,6 +68,8 @@ class Finished:
     stderr: str
     wall_time: float
     killed_at_limit: bool
+    cpu_time: float | None = None
+    stopped_by: str | None = None
 
     @property
     def signal(self) -> int | None:
@@ -70,72 +98,188 @@ def _limit_memory(limit_bytes: int) -> None:
     resource.setrlimit(resource.RLIMIT_AS, (limit_bytes, limit_bytes))
 
 
-def _kill_group(pgid: int, sig: int) -> bool:
-    """Send `sig` to the group; False when no process of the group is left."""
+# --------------------------------------------------------------------------- the process tree
+
+_subreaper_state: bool | None = None
+
+
+def become_subreaper() -> bool:
+    """Make this process the child subreaper of its descendants (Linux; once per process).
+    False where the call does not exist or fails: escaped descendants then go to init."""
+    global _subreaper_state
+    if _subreaper_state is None:
+        _subreaper_state = False
+        if sys.platform.startswith("linux"):
+            try:
+                libc = ctypes.CDLL(None, use_errno=True)
+                _subreaper_state = libc.prctl(PR_SET_CHILD_SUBREAPER, 1, 0, 0, 0) == 0
+            except (OSError, AttributeError):  # pragma: no cover - no libc prctl
+                pass
+    return _subreaper_state
+
+
+_TICK = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
+
+
+@attrs.frozen
+class _Proc:
+    ppid: int
+    pgid: int
+    sid: int
+    zombie: bool
+    cpu: float  # own user + system time
+    waited: float  # user + system time of the children it has reaped
+
+
+def _proc_table() -> dict[int, _Proc]:
+    """Every process of /proc: parent, group, session, state and CPU times (empty off Linux)."""
+    table: dict[int, _Proc] = {}
     try:
-        os.killpg(pgid, sig)
-        return True
-    except ProcessLookupError:
-        return False
-    except PermissionError:  # pragma: no cover - a group we cannot signal is not ours
-        return False
-
-
-def _group_alive(pgid: int) -> bool:
-    """Does the group still have a live (not zombie) member? Zombies count as gone: an
-    orphan's zombie waits for init, which may be slow to reap it."""
-    if not _kill_group(pgid, 0):
-        return False
-    proc = Path("/proc")
-    if not proc.is_dir():  # pragma: no cover - not Linux: trust kill(0)
-        return True
-    for entry in proc.iterdir():
-        if not entry.name.isdigit():
+        entries = os.listdir("/proc")
+    except OSError:  # pragma: no cover - not Linux
+        return table
+    for name in entries:
+        if not name.isdigit():
             continue
         try:
-            stat = (entry / "stat").read_text()
+            with open(f"/proc/{name}/stat", "rb") as f:
+                stat = f.read().decode(errors="replace")
         except OSError:
             continue
         fields = stat[stat.rfind(")") + 2:].split()  # after "pid (comm) "
-        if len(fields) > 2 and fields[2] == str(pgid) and fields[0] not in ("Z", "X"):
-            return True
-    return False
-
-
-def _end_group(proc: subprocess.Popen, pgid: int) -> None:
-    """SIGTERM the group, SIGKILL what is left after TERM_GRACE, reap the leader."""
-    if _kill_group(pgid, signal.SIGTERM):
-        deadline = time.monotonic() + TERM_GRACE
-        while time.monotonic() < deadline:
-            if proc.poll() is not None and not _group_alive(pgid):
-                break
-            time.sleep(0.02)
-        _kill_group(pgid, signal.SIGKILL)
-    try:
-        proc.wait(timeout=5)
-    except subprocess.TimeoutExpired:  # pragma: no cover - SIGKILL cannot be ignored
-        pass
-
-
-def _wait(proc: subprocess.Popen, limit: float) -> bool:
-    """Wait for the leader to exit, at most `limit` seconds; False on the limit. A pidfd
-    wakes up the moment the process exits (Popen.wait(timeout) polls every 50 ms)."""
-    try:
-        fd = os.pidfd_open(proc.pid)
-    except (AttributeError, OSError):
+        if len(fields) < 15:
+            continue
         try:
-            proc.wait(timeout=limit)
-            return True
-        except subprocess.TimeoutExpired:
+            table[int(name)] = _Proc(int(fields[1]), int(fields[2]), int(fields[3]),
+                                     fields[0] in ("Z", "X"),
+                                     (int(fields[11]) + int(fields[12])) / _TICK,
+                                     (int(fields[13]) + int(fields[14])) / _TICK)
+        except ValueError:  # pragma: no cover - a malformed line
+            continue
+    return table
+
+
+def _rusage_cpu(usage) -> float:
+    return usage.ru_utime + usage.ru_stime
+
+
+_runs_lock = threading.Lock()
+_active: dict[int, "_Tree"] = {}  # leader pid -> the run's tree, for every run in progress
+
+
+class _Tree:
+    """The processes of one run: the leader, its descendants, and the processes that left
+    its session and were re-parented to this process (the subreaper)."""
+
+    def __init__(self, leader: int, before: set[int]):
+        self.leader = leader
+        self.before = before  # this process's children before the run: never the run's
+        self.me = os.getpid()
+        self.seen: set[int] = {leader}
+        self.reaped_cpu = 0.0  # wait4 times of the direct children reaped so far
+        self.live_cpu = 0.0  # own + waited time of the live members at the last look
+        self.returncode: int | None = None
+
+    def members(self, table: dict[int, _Proc]) -> set[int]:
+        """The run's processes alive (or zombie) now."""
+        own_sid = table[self.me].sid if self.me in table else None
+        roots = {p for p in self.seen if p in table}
+        with _runs_lock:
+            alone = len(_active) <= 1
+            for pid, info in table.items():
+                if info.ppid != self.me or pid in self.before or pid in roots:
+                    continue
+                if info.sid == own_sid:  # started by the caller itself (not in a new session)
+                    continue
+                # an escaped process of this run's session, or, while this is the only run
+                # in progress, any process that left its session for a new one
+                if info.sid == self.leader or alone:
+                    roots.add(pid)
+        children: dict[int, list[int]] = {}
+        for pid, info in table.items():
+            children.setdefault(info.ppid, []).append(pid)
+        found, stack = set(), list(roots)
+        while stack:
+            pid = stack.pop()
+            if pid in found or pid == self.me:
+                continue
+            found.add(pid)
+            stack.extend(children.get(pid, ()))
+        self.seen |= found
+        return found
+
+    def look(self) -> set[int]:
+        """Reap what of the run has ended, measure the rest; the members still to wait for
+        (alive, or a zombie that this process or another member will reap)."""
+        table = _proc_table()
+        if not table:  # no /proc (not Linux): only the leader is known
+            return set() if self._reap(self.leader) or self.returncode is not None \
+                else {self.leader}
+        members = self.members(table)
+        for pid in sorted(members):
+            if table[pid].ppid == self.me and self._reap(pid):
+                members.discard(pid)
+        self.live_cpu = sum(table[p].cpu + table[p].waited for p in members)
+        return {p for p in members
+                if not table[p].zombie or table[p].ppid in members or table[p].ppid == self.me}
+
+    def _reap(self, pid: int) -> bool:
+        """wait4 a direct child without blocking; True when it was reaped."""
+        try:
+            got, status, usage = os.wait4(pid, os.WNOHANG)
+        except ChildProcessError:
             return False
-    try:
-        ready, _, _ = select.select([fd], [], [], limit)
-    finally:
-        os.close(fd)
-    if not ready:
-        return False
-    proc.wait()
-    return True
+        if got == 0:
+            return False
+        self.reaped_cpu += _rusage_cpu(usage)
+        if pid == self.leader:
+            self.returncode = os.waitstatus_to_exitcode(status)
+        return True
+
+    @property
+    def cpu(self) -> float:
+        return self.reaped_cpu + self.live_cpu
+
+    def signal_all(self, members: set[int], sig: int) -> None:
+        try:
+            os.killpg(self.leader, sig)
+        except (ProcessLookupError, PermissionError):
+            pass
+        for pid in members:
+            try:
+                os.kill(pid, sig)
+            except (ProcessLookupError, PermissionError):
+                pass
+
+    def end(self) -> None:
+        """SIGTERM every member, SIGKILL what is left after TERM_GRACE, reap what is ours."""
+        members = self.look()
+        if not members:
+            return
+        self.signal_all(members, signal.SIGTERM)
+        deadline = time.monotonic() + TERM_GRACE
+        while members and time.monotonic() < deadline:
+            time.sleep(0.02)
+            members = self.look()
+        deadline = time.monotonic() + 5.0
+        while members and time.monotonic() < deadline:
+            self.signal_all(members, signal.SIGKILL)
+            time.sleep(0.02)
+            members = self.look()
+
+
+def _wait_leader(tree: _Tree, seconds: float, fd: int | None) -> bool:
+    """Wait at most `seconds` for the leader to exit; True when it has (and is reaped)."""
+    if fd is not None:
+        ready, _, _ = select.select([fd], [], [], max(0.0, seconds))
+        if not ready:
+            return False
+    else:  # pragma: no cover - no pidfd (old kernel): poll
+        end = time.monotonic() + seconds
+        while not tree._reap(tree.leader) and time.monotonic() < end:
+            time.sleep(0.02)
+        return tree.returncode is not None
+    return tree._reap(tree.leader) or tree.returncode is not None
 
 
 def _read(path: Path) -> str:
@@ -147,8 +291,9 @@ def _read(path: Path) -> str:
 
 def run_isolated(argv: Sequence[str], cwd: str | os.PathLike, limit: float,
                  memory_mb: int | None = None, env: Mapping[str, str] | None = None,
-                 stdin_text: str | None = None) -> Finished:
-    """Run `argv` in `cwd` for at most `limit` seconds of wall-clock time.
+                 stdin_text: str | None = None, cpu_limit: float | None = None) -> Finished:
+    """Run `argv` in `cwd` for at most `limit` seconds of wall-clock time, and, with
+    `cpu_limit`, at most that many seconds of CPU time of its whole process tree.
 
     Raises only OSError when the program cannot be started at all (missing, not
     executable); the caller turns that into a result.
@@ -166,6 +311,9 @@ def run_isolated(argv: Sequence[str], cwd: str | os.PathLike, limit: float,
             preexec = lambda: _limit_memory(limit_bytes)  # noqa: E731
         else:
             late_limit = limit_bytes
+    become_subreaper()
+    me = os.getpid()
+    before = {pid for pid, info in _proc_table().items() if info.ppid == me}
     with open(out_path, "wb") as out, open(err_path, "wb") as err:
         t0 = time.monotonic()
         proc = subprocess.Popen(
@@ -173,9 +321,16 @@ def run_isolated(argv: Sequence[str], cwd: str | os.PathLike, limit: float,
             stdin=subprocess.PIPE if stdin_text is not None else subprocess.DEVNULL,
             env=dict(env) if env is not None else None, start_new_session=True,
             preexec_fn=preexec, close_fds=True)
-        pgid = proc.pid  # a new session: the leader's pid is the group id
-        killed = False
+        tree = _Tree(proc.pid, before)
+        with _runs_lock:
+            _active[proc.pid] = tree
+        stopped_by = None
+        fd = None
         try:
+            try:
+                fd = os.pidfd_open(proc.pid)
+            except (AttributeError, OSError):  # pragma: no cover - old kernel
+                fd = None
             if late_limit is not None:
                 try:
                     resource.prlimit(proc.pid, resource.RLIMIT_AS, (late_limit, late_limit))
@@ -187,17 +342,42 @@ def run_isolated(argv: Sequence[str], cwd: str | os.PathLike, limit: float,
                     proc.stdin.close()
                 except (BrokenPipeError, OSError):
                     pass
-            if not _wait(proc, max(0.0, limit)):
-                killed = True
-                _end_group(proc, pgid)
+            poll = POLL if cpu_limit is not None else WALL_POLL
+            deadline = t0 + max(0.0, limit)
+            while True:
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    stopped_by = "backstop" if cpu_limit is not None else "wall"
+                    break
+                if _wait_leader(tree, min(left, poll), fd):
+                    break
+                tree.look()
+                if cpu_limit is not None and tree.cpu >= cpu_limit:
+                    stopped_by = "cpu"
+                    break
         finally:
-            if proc.returncode is None:  # interrupted (KeyboardInterrupt, ...): never leak
-                _end_group(proc, pgid)
-            elif _group_alive(pgid):  # the leader is gone, what it started is not
-                _end_group(proc, pgid)
+            # the leader is gone, or the limit is reached, or the caller was interrupted
+            # (KeyboardInterrupt, ...): what is left of the tree ends with it, never leaks
+            try:
+                tree.end()
+            finally:
+                if fd is not None:
+                    os.close(fd)
+                with _runs_lock:
+                    _active.pop(proc.pid, None)
+                if tree.returncode is not None:
+                    proc.returncode = tree.returncode
+                else:  # pragma: no cover - reaped elsewhere: ask Popen
+                    try:
+                        proc.wait(timeout=5)
+                    except (subprocess.TimeoutExpired, ChildProcessError):
+                        pass
         wall = time.monotonic() - t0
-    return Finished(argv=argv, returncode=proc.returncode, stdout=_read(out_path),
-                    stderr=_read(err_path), wall_time=wall, killed_at_limit=killed)
+    cpu = tree.cpu if sys.platform.startswith("linux") else None
+    return Finished(argv=argv, returncode=proc.returncode if proc.returncode is not None else -9,
+                    stdout=_read(out_path), stderr=_read(err_path), wall_time=wall,
+                    killed_at_limit=stopped_by is not None, cpu_time=cpu, stopped_by=stopped_by)
 
 
-__all__ = ["Finished", "run_isolated", "grace_for", "tail"]
+__all__ = ["Finished", "run_isolated", "grace_for", "cpu_backstop", "tail", "become_subreaper",
+           "CLOCKS"]

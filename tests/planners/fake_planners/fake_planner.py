@@ -2,7 +2,11 @@
 
 Modes: sleep PIDFILE (starts a child, ignores SIGTERM, never ends), crash (a traceback),
 segfault, garbage, broken-line, bad-plan, good-plan (the valid plan of gpp-tiny),
-plan-file PATH (the same plan, written to PATH), memory, exit CODE.
+plan-file PATH (the same plan, written to PATH), memory, exit CODE,
+escape PIDFILE [SECONDS] (a grandchild that calls setsid after a double fork and burns CPU
+for SECONDS, default forever; the planner prints the good plan and exits at once, or,
+with SECONDS, once the grandchild has burnt them and ended),
+burn SECONDS (uses SECONDS of CPU time in the planner and in a child, then prints the plan).
 """
 
 import os
@@ -51,6 +55,34 @@ def main(mode: str, *args: str) -> None:
         hog = []
         while True:
             hog.append(bytearray(64 * 1024 * 1024))
+    elif mode == "escape":
+        if os.fork() == 0:  # the child: a new session, then the grandchild, then gone
+            os.setsid()
+            if os.fork() == 0:
+                with open(args[0] + ".tmp", "w") as f:
+                    f.write(f"{os.getpid()}\n")
+                os.replace(args[0] + ".tmp", args[0])
+                end = time.process_time() + float(args[1]) if len(args) > 1 else None
+                while end is None or time.process_time() < end:
+                    pass
+                open(args[0] + ".done", "w").close()
+                os._exit(0)
+            os._exit(0)
+        os.wait()
+        # with SECONDS, the planner waits until the grandchild has burnt them and ended
+        wanted = args[0] + ".done" if len(args) > 1 else args[0]
+        while not os.path.exists(wanted):
+            time.sleep(0.01)
+        print(TINY_PLAN, end="")
+    elif mode == "burn":
+        seconds = float(args[0])
+        child = subprocess.Popen([sys.executable, "-c", "import time\nend = time.process_time() + "
+                                  f"{seconds}\nwhile time.process_time() < end: pass"])
+        end = time.process_time() + seconds
+        while time.process_time() < end:
+            pass
+        child.wait()
+        print(TINY_PLAN, end="")
     elif mode == "exit":
         sys.exit(int(args[0]))
     else:
