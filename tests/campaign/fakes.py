@@ -45,6 +45,7 @@ class FakeTask:
     time_scale: int | None = None
     memory_mb: int | None = None
     label: str = ""
+    clock: str = "wall"
 
 
 @attrs.frozen

@@ -7,6 +7,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import shlex
 import signal
 import sqlite3
 import subprocess
@@ -98,8 +99,13 @@ def test_a_campaign_killed_with_sigkill_resumes_without_losing_or_repeating_a_ru
 
 
 def test_ctrl_c_keeps_what_is_stored_and_prints_the_command_that_resumes(tmp_path, full_kairos):
+    """The resume command starts with the program as invoked (the venv's script, not on
+    PATH after `make demo`), and running it as printed finishes the campaign."""
     db = tmp_path / "stopped.sqlite"
-    proc = subprocess.Popen(GISDSL + validate(db, *KAIROS), cwd=tmp_path,
+    script = Path(sys.executable).parent / "gisdsl"
+    if not script.is_file():
+        pytest.skip("no gisdsl script beside the interpreter")
+    proc = subprocess.Popen([str(script)] + validate(db, *KAIROS), cwd=tmp_path,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60
     while count(db) < 10 and proc.poll() is None and time.monotonic() < deadline:
@@ -109,9 +115,11 @@ def test_ctrl_c_keeps_what_is_stored_and_prints_the_command_that_resumes(tmp_pat
     assert proc.returncode == 130, err
     assert "Resume with:" in err
     resume = err.split("Resume with:")[1].strip().splitlines()[0]
-    assert resume.startswith("gisdsl validate") and "--planners kairos" in resume
-    result = CliRunner().invoke(cli, resume.split()[1:] + ["--quiet"])
-    assert result.exit_code == 0, result.output
+    assert resume.startswith(f"{script} validate") and "--planners kairos" in resume
+    env = {k: v for k, v in os.environ.items() if k != "PATH"} | {"PATH": "/usr/bin:/bin"}
+    done = subprocess.run(shlex.split(resume) + ["--quiet"], cwd=tmp_path, env=env,
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
     assert stored(db) == stored(full_kairos)
 
 

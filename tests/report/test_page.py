@@ -58,7 +58,20 @@ def test_an_n_ps_without_situations_is_named_and_left_out_of_the_verdict(tmp_pat
     r = build_report(ROWS, ["p", "q"], [4, 6, 8], site="tiny", source="tiny.gis", campaign="c",
                      model_hash="0" * 64, config=CONFIG, total=8, target=0.5)
     assert r.empty_nps == (8,) and r.verdict.meets
-    assert "No situation has n_ps = 8" in write_report(r, tmp_path)["markdown"].read_text()
+    assert "The site has no situation with n_ps = 8" in write_report(r, tmp_path)["markdown"].read_text()
+
+
+def test_an_n_ps_a_sample_drew_nothing_of_says_how_many_situations_it_has():
+    r = build_report(ROWS, ["p", "q"], [4, 6, 8, 10], site="tiny", source="tiny.gis",
+                     campaign="c", model_hash="0" * 64, config={**CONFIG, "sample": 4}, total=8,
+                     population=600, population_by_nps={4: 100, 6: 250, 8: 0, 10: 250})
+    assert r.empty_note == ("The site has no situation with n_ps = 8; 250 situations have "
+                            "n_ps = 10; the sample of 4 drew none of them; the verdict is "
+                            "about the other n_ps.")
+    old_file = build_report(ROWS, ["p", "q"], [4, 6, 10], site="tiny", source="tiny.gis",
+                            campaign="c", model_hash="0" * 64, config={**CONFIG, "sample": 4},
+                            total=8, population=600)
+    assert "the sample of 4 drew no situation with n_ps = 10" in old_file.empty_note.lower()
 
 
 def test_a_table_of_one_planner_prints_on_the_terminal():
@@ -75,6 +88,8 @@ def test_a_table_of_one_planner_prints_on_the_terminal():
 
 
 # ---- narrow terminals and planners that solved nothing ------------------------------------
+
+import html  # noqa: E402
 
 import attrs  # noqa: E402
 
@@ -171,3 +186,47 @@ def test_every_table_of_a_report_prints_within_80_columns_without_cutting_a_cell
         text = printed(fitted_table(grid, 80), 80)
         assert max(map(len, text.splitlines())) <= 80 and "…" not in text, grid.title
         assert all(cell in text for row in grid.rows for cell in row[1:]), grid.title
+
+
+# ---- runs near the time limit --------------------------------------------------------------
+
+@attrs.frozen
+class Timed:
+    situation: str
+    planner: str
+    n_ps: int
+    status: str
+    wall_time: float | None
+    cpu_time: float | None = None
+    makespan: float | None = None
+    n_actions: int | None = None
+
+
+TIMED = [Timed("a", "p", 4, "solved", 9.45, 9.3, 10.0, 5),   # solved, but only just
+         Timed("b", "p", 4, "timeout", 11.5, 6.1),              # starved by the load
+         Timed("c", "q", 4, "timeout", 10.2, 10.1),             # used its whole limit
+         Timed("d", "q", 4, "solved", 2.0, 1.9, 12.0, 6),       # far from the limit
+         Timed("e", "q", 4, "solved", 8.99, 8.9, 12.0, 6)]      # just under 90 %
+
+
+def timed_report(clock="wall"):
+    return build_report(TIMED, ["p", "q"], [4], site="t", source="t.gis", campaign="c",
+                        model_hash="0" * 64, config={**CONFIG, "clock": clock}, total=5)
+
+
+def test_runs_that_ended_within_ten_percent_of_the_limit_are_counted_as_load_dependent(tmp_path):
+    note = timed_report().limit
+    assert (note.count, note.solved, note.timeouts, note.starved) == (3, 1, 2, 1)
+    assert dict(note.near) == {"p": 2, "q": 1}
+    assert note.text.startswith("3 of 5 runs ended within 10 % of the 10 s wall-clock limit")
+    assert "depends on the machine's load" in note.text and "--clock cpu" in note.text
+    paths = write_report(timed_report(), tmp_path)
+    for kind in ("html", "markdown"):
+        assert "depends on the machine's load" in html.unescape(paths[kind].read_text())
+    assert timed_report().as_json()["limit"]["near_limit"] == 3
+
+
+def test_under_the_cpu_clock_the_cpu_time_decides_what_is_near_the_limit():
+    note = timed_report("cpu").limit
+    assert note.count == 2 and note.starved is None  # 9.3 and 10.1 s of CPU time
+    assert "CPU-time limit" in note.text and "not on the machine's load" in note.text

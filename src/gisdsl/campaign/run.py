@@ -40,17 +40,24 @@ class CampaignConfig:
     timeout: float = PUBLISHED_TIMEOUT
     sample: int | None = None
     memory_mb: int | None = None
+    clock: str = "wall"  # what the timeout limits: the wall clock or the CPU time
 
     def as_json(self) -> dict:
-        return {"planners": list(self.planners), "nps": list(self.nps), "scenes": self.scenes,
+        """The configuration as stored and hashed. The clock is written only when it is not
+        the wall clock, so that every campaign id from before the clock existed holds."""
+        data = {"planners": list(self.planners), "nps": list(self.nps), "scenes": self.scenes,
                 "seed": self.seed, "timeout": self.timeout, "sample": self.sample,
                 "memory_mb": self.memory_mb}
+        if self.clock != "wall":
+            data["clock"] = self.clock
+        return data
 
     @classmethod
     def from_json(cls, data: dict) -> "CampaignConfig":
         return cls(planners=tuple(data["planners"]), nps=tuple(data["nps"]),
                    scenes=data["scenes"], seed=data["seed"], timeout=data["timeout"],
-                   sample=data.get("sample"), memory_mb=data.get("memory_mb"))
+                   sample=data.get("sample"), memory_mb=data.get("memory_mb"),
+                   clock=data.get("clock", "wall"))
 
 
 def _sha(text: str) -> str:
@@ -233,8 +240,10 @@ class Campaign:
 
     def info(self) -> CampaignInfo:
         created = datetime.now(timezone.utc).replace(microsecond=0).isoformat()
+        by_nps = getattr(self.source, "population_by_nps", None)
         return CampaignInfo(self.id, self.site, self.path, self.model_hash,
-                            self.config.as_json(), self.total, created, self.population)
+                            self.config.as_json(), self.total, created, self.population,
+                            population_by_nps=by_nps() if by_nps else None)
 
     def tasks(self, skip: set[tuple[str, str]] = frozenset()) -> Iterator[tuple[RunKey, Any]]:
         """A task per (situation, planner) not in `skip`; each form of a problem is written
@@ -262,7 +271,8 @@ class Campaign:
                     scaled_domain=self.domains[(form.max_join, scale)] if scale else None,
                     scaled_problem=problem(form.max_join, scale) if scale else None,
                     time_scale=scale, timeout=self.config.timeout, seed=seed,
-                    memory_mb=self.config.memory_mb, label=situation.id)
+                    memory_mb=self.config.memory_mb, clock=self.config.clock,
+                    label=situation.id)
 
     def run(self, store: Store, executor, solve: Callable[[Any], Any] | None = None,
             to_run: Callable[[RunKey, Outcome], Run] | None = None,
@@ -341,7 +351,8 @@ def run_from_outcome(key: RunKey, outcome: Outcome) -> Run:
     plan = r.plan
     return Run(
         key.situation, key.n_ps, key.scene, key.planner, key.seed, status,
-        wall_time=r.wall_time, makespan=r.makespan if plan is not None else None,
+        wall_time=r.wall_time, cpu_time=getattr(r, "cpu_time", None),
+        makespan=r.makespan if plan is not None else None,
         n_actions=r.n_actions if plan is not None else None,
         n_updates=r.n_updates if plan is not None else None,
         val_ok=r.val_ok, val_reason=r.val_reason,

@@ -19,30 +19,46 @@ def load_site(path: str | Path):
     return scenario, kinds, warnings, Path(path).read_text(errors="replace")
 
 
-def choose_planners(names: Sequence[str] | None) -> tuple[str, ...]:
-    """The planners named (every one must exist and be runnable here), or the available ones
-    of the default portfolio. ValueError says what is wrong."""
+ALL_PLANNERS = "all"
+
+
+def choose_planners(names: Sequence[str] | None, with_left_out: bool = False):
+    """The planners named (every one must exist and be runnable here), every available one
+    for `all`, or the available ones of the default portfolio. ValueError says what is
+    wrong. With `with_left_out`, also the (name, why) of the ones `all` leaves out."""
     from gisdsl.planners import backends
 
     known = backends()
-    if names is None:
+    left_out: list[tuple[str, str]] = []
+    if names is not None and ALL_PLANNERS in names:
+        if len(names) > 1:
+            raise ValueError("`all` stands alone: --planners all, or a list of planners")
+        chosen = []
+        for name, backend in known.items():  # registration order: the built-in ones first
+            ok, reason = backend.available()
+            (chosen.append(name) if ok else left_out.append((name, reason)))
+        if not chosen:
+            raise ValueError("no planner is available here")
+        chosen = tuple(chosen)
+    elif names is None:
         chosen = tuple(p for p in DEFAULT_PORTFOLIO if p in known and known[p].available()[0])
         if not chosen:
             raise ValueError(f"none of the default planners ({', '.join(DEFAULT_PORTFOLIO)}) "
                              "is available here")
-        return chosen
-    for name in names:
-        if name not in known:
-            from gisdsl.diagnostics import did_you_mean
+    else:
+        for name in names:
+            if name not in known:
+                from gisdsl.diagnostics import did_you_mean
 
-            guess = did_you_mean(name, known)
-            raise ValueError(f"unknown planner {name!r}"
-                             + (f" (did you mean {guess!r}?)" if guess else "")
-                             + f"; known: {', '.join(sorted(known))}")
-        ok, reason = known[name].available()
-        if not ok:
-            raise ValueError(f"planner {name!r} is not available here: {reason}")
-    return tuple(names)
+                guess = did_you_mean(name, known)
+                raise ValueError(f"unknown planner {name!r}"
+                                 + (f" (did you mean {guess!r}?)" if guess else "")
+                                 + f"; known: {', '.join(sorted(known))}")
+            ok, reason = known[name].available()
+            if not ok:
+                raise ValueError(f"planner {name!r} is not available here: {reason}")
+        chosen = tuple(names)
+    return (chosen, tuple(left_out)) if with_left_out else chosen
 
 
 def planner_forms(planners: Iterable[str], scale: int | None) -> dict[str, Variant]:
@@ -106,6 +122,12 @@ class SiteSource:
     def population(self) -> int:
         return self.set.size
 
+    def population_by_nps(self) -> dict[int, int]:
+        """The situations at each n_ps: what a sample draws from (a report says that 250
+        situations have n_ps = 10 when a sample of 20 drew none of them)."""
+        counts = self.set.pair_counts()
+        return {n: counts.get(n, 0) * self.set.scenes for n in self.set.nps}
+
     def problem(self, situation, time_scale: int | None = None,
                 max_join: int | None = None) -> str:
         from gisdsl.situations.problems import situation_problem
@@ -122,14 +144,15 @@ def make_task(**fields):
 
 def prepare(scenario: Scenario, kinds: Mapping[str, ActionKind], *, planners: Sequence[str],
             nps: Sequence[int], scenes: int, seed: int, timeout: float,
-            sample: int | None = None, memory_mb: int | None = None, path: str = "") -> Campaign:
+            sample: int | None = None, memory_mb: int | None = None, clock: str = "wall",
+            path: str = "") -> Campaign:
     """The campaign of a site: each form of the domain compiled once (the reference one,
     and the forms some planners need), the situations, and the task builder."""
     from gisdsl.emit.pddl import compile_domain, compile_problem
     from gisdsl.planners import whole_scale
 
     config = CampaignConfig(tuple(planners), tuple(sorted(dict.fromkeys(nps))), scenes, seed,
-                            float(timeout), sample, memory_mb)
+                            float(timeout), sample, memory_mb, clock)
     domain = compile_domain(scenario, kinds)
     main = compile_problem(scenario, kinds)
     scale = whole_scale(domain, main) if whole_number_planners(planners) else None

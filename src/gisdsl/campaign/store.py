@@ -16,7 +16,8 @@ from typing import IO, Iterable, Iterator
 
 import attrs
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2  # 2: run.cpu_time, campaign.population_by_nps (added to a file of version
+                    # 1 on opening; NULL in its old rows)
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS campaign (
@@ -27,7 +28,8 @@ CREATE TABLE IF NOT EXISTS campaign (
     config TEXT NOT NULL,        -- JSON of the configuration (see campaign.run.CampaignConfig)
     total INTEGER NOT NULL,      -- the number of runs the campaign is made of
     population INTEGER,          -- the situations of the whole site (a sample draws from them)
-    created TEXT NOT NULL
+    created TEXT NOT NULL,
+    population_by_nps TEXT       -- JSON {n_ps: situations}: what a sample drew from at each n_ps
 );
 CREATE TABLE IF NOT EXISTS run (
     campaign TEXT NOT NULL REFERENCES campaign(id),
@@ -38,6 +40,7 @@ CREATE TABLE IF NOT EXISTS run (
     seed INTEGER NOT NULL,
     status TEXT NOT NULL,
     wall_time REAL,
+    cpu_time REAL,               -- CPU seconds of the planner's whole process tree
     makespan REAL,
     n_actions INTEGER,
     n_updates INTEGER,
@@ -51,7 +54,11 @@ CREATE INDEX IF NOT EXISTS run_by_cell ON run (campaign, planner, n_ps);
 """
 
 RUN_COLUMNS = ("situation", "n_ps", "scene", "planner", "seed", "status", "wall_time",
-               "makespan", "n_actions", "n_updates", "val_ok", "val_reason", "plan", "message")
+               "cpu_time", "makespan", "n_actions", "n_updates", "val_ok", "val_reason", "plan",
+               "message")
+# Columns added after the first schema, with their SQL type: an older file gets them on
+# opening (ALTER TABLE ... ADD COLUMN keeps every row; the new column is NULL in them).
+ADDED_COLUMNS = (("run", "cpu_time", "REAL"), ("campaign", "population_by_nps", "TEXT"))
 
 
 @attrs.frozen
@@ -72,6 +79,7 @@ class Run:
     val_reason: str | None = None
     plan: str | None = None
     message: str | None = None
+    cpu_time: float | None = None  # last, so that positional rows of schema 1 still fit
 
     @property
     def key(self) -> tuple[str, str]:
@@ -99,6 +107,7 @@ class CampaignInfo:
     created: str
     population: int | None = None
     stored: int = 0
+    population_by_nps: dict[int, int] | None = None  # situations of the site at each n_ps
 
     @property
     def complete(self) -> bool:
@@ -121,7 +130,15 @@ class Store:
         # commits), and it keeps a commit per run cheap.
         self.db.execute("PRAGMA synchronous=NORMAL")
         self.db.executescript(_SCHEMA)
+        self._migrate()
         self.db.execute(f"PRAGMA user_version={SCHEMA_VERSION}")
+
+    def _migrate(self) -> None:
+        """Add the columns a file written by an older gisdsl lacks; no row is touched."""
+        for table, column, kind in ADDED_COLUMNS:
+            have = {row[1] for row in self.db.execute(f"PRAGMA table_info({table})")}
+            if column not in have:
+                self.db.execute(f"ALTER TABLE {table} ADD COLUMN {column} {kind}")
 
     def close(self) -> None:
         self.db.close()
@@ -137,9 +154,11 @@ class Store:
         """Record a campaign unless it is already there; return what the store holds."""
         self.db.execute(
             "INSERT OR IGNORE INTO campaign (id, site, source, model_hash, config, total, created,"
-            " population) VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
+            " population, population_by_nps) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
             (info.id, info.site, info.source, info.model_hash,
-             json.dumps(info.config, sort_keys=True), info.total, info.created, info.population))
+             json.dumps(info.config, sort_keys=True), info.total, info.created, info.population,
+             None if info.population_by_nps is None else
+             json.dumps({str(k): v for k, v in sorted(info.population_by_nps.items())})))
         found = self.campaign(info.id)
         assert found is not None
         return found
@@ -147,9 +166,11 @@ class Store:
     def campaigns(self) -> list[CampaignInfo]:
         rows = self.db.execute(
             "SELECT c.id, c.site, c.source, c.model_hash, c.config, c.total, c.created,"
-            " c.population, (SELECT COUNT(*) FROM run r WHERE r.campaign = c.id)"
-            " FROM campaign c ORDER BY c.created, c.id").fetchall()
-        return [CampaignInfo(r[0], r[1], r[2], r[3], json.loads(r[4]), r[5], r[6], r[7], r[8])
+            " c.population, (SELECT COUNT(*) FROM run r WHERE r.campaign = c.id),"
+            " c.population_by_nps FROM campaign c ORDER BY c.created, c.id").fetchall()
+        return [CampaignInfo(r[0], r[1], r[2], r[3], json.loads(r[4]), r[5], r[6], r[7], r[8],
+                             None if r[9] is None else
+                             {int(k): v for k, v in json.loads(r[9]).items()})
                 for r in rows]
 
     def campaign(self, ident: str) -> CampaignInfo | None:

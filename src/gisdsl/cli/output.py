@@ -18,6 +18,13 @@ from rich.console import Console
 from gisdsl.diagnostics import Diagnostic, GisError, render
 
 EXIT_BAD_INPUT = 2
+# shared by `plan` and `validate`, so that the two say the same (one unit, one clock)
+CLOCKS = ("wall", "cpu")  # gisdsl.planners.isolate.CLOCKS, without importing the planners
+MEMORY_HELP = ("Address-space limit of each planner run, in MiB (1 MiB = 1,048,576 bytes); "
+               "at least 16.")
+CLOCK_HELP = ("What the timeout limits: wall-clock time (as published), or the CPU time of the "
+              "planner's whole process tree, which a loaded machine does not change (with a "
+              "wall-clock backstop of 3 x timeout + grace).")
 
 
 def console(stderr: bool = False) -> Console:
@@ -26,6 +33,16 @@ def console(stderr: bool = False) -> Console:
     tty = stream.isatty()
     return Console(file=stream, force_terminal=tty, no_color=not tty, soft_wrap=not tty,
                    highlight=False, width=None if tty else 120)
+
+
+def invoked_program() -> list[str]:
+    """The program as it was invoked, for a command line to print (a resume command): the
+    script's path as typed (`.venv/bin/gisdsl` after `make demo`; a bare `gisdsl` only when
+    it was found on PATH), or `python -m gisdsl` when it was started through Python."""
+    argv0 = sys.argv[0] if sys.argv else ""
+    if not argv0 or argv0 == "-c" or Path(argv0).name in ("__main__.py", "-m"):
+        return [sys.executable, "-m", "gisdsl"]
+    return [argv0]
 
 
 def print_json(data: Any) -> None:

@@ -16,8 +16,8 @@ import click
 from rich.table import Table
 
 from gisdsl.diagnostics import plural
-from gisdsl.cli.output import (check_writable, console, fail, guarded, json_option,
-                               load_site, print_diagnostics, print_json)
+from gisdsl.cli.output import (CLOCK_HELP, CLOCKS, MEMORY_HELP, check_writable, console, fail,
+                               guarded, json_option, load_site, print_diagnostics, print_json)
 
 EXIT_NO_PLAN = 1
 # what matplotlib writes here (no .jpg: it needs Pillow; the same set as `gisdsl graph`
@@ -119,17 +119,25 @@ def _agent_and_args(action, families) -> tuple[str, list[str]]:
     return ", ".join(agents), list(action.args[len(agents):])
 
 
+def timing(result) -> str:
+    """`1.23 s` of wall time, with the CPU time of the process tree beside it when known."""
+    text = f"{result.wall_time:.2f} s"
+    if result.cpu_time is not None:
+        text += f" (CPU {result.cpu_time:.2f} s{', --clock cpu' if result.clock == 'cpu' else ''})"
+    return text
+
+
 def print_result(result, families=None) -> None:
     out = console()
     head = f"{result.planner} {result.version}".strip()
     if result.status.is_solved:
         val = {True: f"valid ({result.validator})", None: "not validated"}.get(result.val_ok, "?")
-        out.print(f"{head}: [bold green]solved[/] in {result.wall_time:.2f} s, makespan "
+        out.print(f"{head}: [bold green]solved[/] in {timing(result)}, makespan "
                   f"{result.makespan:.3f}, {plural(result.n_actions, 'action')} + "
                   f"{plural(result.n_updates, 'activation')}; plan {val}" + (f"; time scale {result.time_scale}"
                                                   if result.time_scale else ""))
     else:
-        out.print(f"{head}: [bold red]{result.status.value}[/] after {result.wall_time:.2f} s"
+        out.print(f"{head}: [bold red]{result.status.value}[/] after {timing(result)}"
                   + (f": {result.message}" if result.message else ""))
     if result.plan is None or not result.plan.actions:
         return
@@ -160,7 +168,9 @@ def print_result(result, families=None) -> None:
 @click.option("--anytime", is_flag=True,
               help="Let an anytime planner improve its plan until the timeout (default: first plan).")
 @click.option("--memory", "memory_mb", type=click.IntRange(min=16), default=None,
-              help="Memory limit of the planner, in MB.")
+              help=MEMORY_HELP)
+@click.option("--clock", type=click.Choice(CLOCKS), default="wall", show_default=True,
+              help=CLOCK_HELP)
 @click.option("--gantt", "gantt_path", type=click.Path(dir_okay=False),
               help="Draw the plan as a Gantt chart: a .png, .svg or .pdf file.")
 @click.option("--output", "-o", "plan_out", type=click.Path(dir_okay=False),
@@ -168,7 +178,7 @@ def print_result(result, families=None) -> None:
 @json_option
 @guarded
 def plan(file, domain_path, problem_path, planner, timeout, seed, time_scale, anytime,
-         memory_mb, gantt_path, plan_out, as_json) -> None:
+         memory_mb, clock, gantt_path, plan_out, as_json) -> None:
     """Solve FILE.gis (or --domain D --problem P) with a planner and check the plan with VAL."""
     from gisdsl.planners import PlanTask, UnknownPlanner, get_backend, run_task
 
@@ -187,6 +197,13 @@ def plan(file, domain_path, problem_path, planner, timeout, seed, time_scale, an
         backend = get_backend(planner)
     except UnknownPlanner as exc:
         fail(str(exc), hint="`gisdsl planners` lists them", as_json=as_json)
+    if clock == "cpu" and anytime:
+        fail("--anytime and --clock cpu do not go together: an anytime planner stops itself by "
+             "its own clock to print its best plan", hint="use --clock wall with --anytime",
+             as_json=as_json)
+    if clock == "cpu" and not getattr(backend, "cpu_clock", False):
+        fail(f"the {planner} backend cannot limit the CPU time of its processes",
+             hint="use --clock wall", as_json=as_json)
     _check_output(plan_out, "plan", as_json)
     _check_output(gantt_path, "Gantt chart", as_json, GANTT_SUFFIXES)
     needs_whole = backend.capabilities.whole_durations
@@ -203,7 +220,7 @@ def plan(file, domain_path, problem_path, planner, timeout, seed, time_scale, an
         source = f"{domain_path} {problem_path}"
         name = Path(problem_path).stem
     task = PlanTask(planner, domain, problem, timeout=timeout, seed=seed, memory_mb=memory_mb,
-                    anytime=anytime, scaled_domain=scaled[0] if scaled else None,
+                    anytime=anytime, clock=clock, scaled_domain=scaled[0] if scaled else None,
                     scaled_problem=scaled[1] if scaled else None,
                     time_scale=time_scale if needs_whole else None)
     result = run_task(task)

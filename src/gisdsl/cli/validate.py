@@ -12,8 +12,9 @@ from pathlib import Path
 
 import click
 
-from gisdsl.cli.output import (check_writable, console, fail, guarded, int_list, json_option,
-                               load_site, print_json)
+from gisdsl.cli.output import (CLOCK_HELP, CLOCKS, MEMORY_HELP, check_writable, console, fail,
+                               guarded, int_list, invoked_program, json_option, load_site,
+                               print_json)
 
 EXIT_INTERRUPTED = 130
 
@@ -27,15 +28,31 @@ def _names(value: str | None) -> tuple[str, ...] | None:
     return out
 
 
+# The option of `validate` that sets each field of a campaign's configuration, and how a
+# value is written on the command line; a field left at None (or the default clock) is not
+# written. Every field must be here: the resume command must reach the same campaign id.
+CONFIG_OPTIONS = {
+    "planners": ("--planners", ",".join), "nps": ("--nps", lambda v: ",".join(map(str, v))),
+    "scenes": ("--scenes", str), "seed": ("--seed", str), "timeout": ("--timeout", repr),
+    "sample": ("--sample", str), "memory_mb": ("--memory", str), "clock": ("--clock", str),
+}
+
+
+def config_arguments(config) -> list[str]:
+    """The options of `validate` that give `config` again, built from the configuration
+    itself (so a new field cannot be forgotten: CONFIG_OPTIONS must name it)."""
+    argv = []
+    for field, value in config.as_json().items():
+        option, write = CONFIG_OPTIONS[field]
+        if value is not None:
+            argv += [option, write(value)]
+    return argv
+
+
 def resume_command(file: str, config, db: str, executor: str, scheduler: str | None) -> str:
-    """The command line that reaches the same campaign again (same id, so it resumes)."""
-    argv = ["gisdsl", "validate", file, "--planners", ",".join(config.planners),
-            "--nps", ",".join(map(str, config.nps)), "--scenes", str(config.scenes),
-            "--seed", str(config.seed), "--timeout", repr(config.timeout), "--db", db]
-    if config.sample:
-        argv += ["--sample", str(config.sample)]
-    if config.memory_mb:
-        argv += ["--memory", str(config.memory_mb)]
+    """The command line that reaches the same campaign again (same id, so it resumes),
+    starting with the program as it was invoked."""
+    argv = [*invoked_program(), "validate", file, *config_arguments(config), "--db", db]
     if executor != "local":
         argv += ["--executor", executor] + (["--scheduler", scheduler] if scheduler else [])
     return shlex.join(argv)
@@ -130,6 +147,8 @@ def print_report(report, out, report_paths=None) -> None:
         out.print(report.empty_note)
     if report.unsolved_note:
         out.print(f"[yellow]{report.unsolved_note}[/yellow]", markup=True)
+    if report.limit and report.limit.count:
+        out.print(f"[yellow]{report.limit.text}[/yellow]", markup=True)
     if not report.complete:
         out.print(f"[yellow]{report.stored} of {report.total} runs stored: the table covers "
                   "only those.[/yellow]")
@@ -139,8 +158,8 @@ def print_report(report, out, report_paths=None) -> None:
 
 @click.command("validate")
 @click.argument("file", type=click.Path(dir_okay=False))
-@click.option("--planners", help="Comma-separated planners [default: the available ones "
-                                 "among kairos, lpg, aries].")
+@click.option("--planners", help="Comma-separated planners, or `all` for every available one "
+                                 "[default: the available ones among kairos, lpg, aries].")
 @click.option("--nps", "nps_text", default="4,6,8,10,12", show_default=True,
               help="The numbers of process steps to do (n_ps) of the situations.")
 @click.option("--scenes", type=click.IntRange(min=1), default=250, show_default=True,
@@ -163,7 +182,9 @@ def print_report(report, out, report_paths=None) -> None:
 @click.option("--scheduler", metavar="ADDRESS", default=None,
               help="Dask scheduler address [default: a LocalCluster of --jobs workers].")
 @click.option("--memory", "memory_mb", type=click.IntRange(min=16), default=None,
-              help="Memory limit of each planner run, in MiB.")
+              help=MEMORY_HELP)
+@click.option("--clock", type=click.Choice(CLOCKS), default="wall", show_default=True,
+              help=CLOCK_HELP)
 @click.option("--report", "report_dir", type=click.Path(file_okay=False), default=None,
               help="Write the HTML and Markdown report and the figure into DIR.")
 @click.option("--target", type=click.FloatRange(0, 1), default=0.9, show_default=True,
@@ -175,7 +196,7 @@ def print_report(report, out, report_paths=None) -> None:
 @guarded
 def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: int,
              timeout: float, jobs: int | None, db: str, sample: int | None, width: float,
-             executor: str, scheduler: str | None, memory_mb: int | None,
+             executor: str, scheduler: str | None, memory_mb: int | None, clock: str,
              report_dir: str | None, target: float, check_target: bool, quiet: bool,
              as_json: bool) -> None:
     """Plan every situation of FILE (or a sample) with each planner and report the share
@@ -192,7 +213,7 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
         fail("--scheduler is an address of a Dask scheduler", hint="add --executor dask",
              as_json=as_json)
     try:
-        chosen = choose_planners(_names(planners))
+        chosen, left_out = choose_planners(_names(planners), with_left_out=True)
     except ValueError as exc:
         fail(str(exc), hint="`gisdsl planners` lists the planner backends and whether each "
              "is available here", as_json=as_json)
@@ -201,7 +222,8 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
 
     scenario, kinds, _ = load_site(file, as_json)
     campaign = prepare(scenario, kinds, planners=chosen, nps=nps, scenes=scenes, seed=seed,
-                       timeout=timeout, sample=sample, memory_mb=memory_mb, path=file)
+                       timeout=timeout, sample=sample, memory_mb=memory_mb, clock=clock,
+                       path=file)
     if campaign.population == 0:
         fail(f"the site has no situation with n_ps in {', '.join(map(str, campaign.config.nps))}",
              hint=f"`gisdsl situations {file} --count-only --nps 1,2,3` counts them per n_ps",
@@ -221,6 +243,8 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
             err.print(f"campaign {campaign.id}: {campaign.source.count():,} situations{of} x "
                       f"{len(chosen)} planner{'s' * (len(chosen) != 1)} = {campaign.total:,} runs "
                       f"({already:,} stored), {runner.describe()}, results in {db}")
+            for name, reason in left_out:
+                err.print(f"note: --planners all leaves out {name}: {reason}")
             if getattr(campaign.source, "scenes_short", False):
                 err.print(f"note: the site has only {len(campaign.source.scene_set)} distinct "
                           f"scenes, fewer than --scenes {scenes}: every one of them is used")
@@ -337,7 +361,8 @@ def campaigns_grid(db: str, campaigns):
         cfg = c.config
         rows.append((c.id, c.site, c.source, f"{c.stored}/{c.total}", ",".join(cfg["planners"]),
                      ",".join(map(str, cfg["nps"])), str(cfg["scenes"]),
-                     str(cfg.get("sample") or "all"), f"{cfg['timeout']:g}"))
+                     str(cfg.get("sample") or "all"),
+                     f"{cfg['timeout']:g}" + (" cpu" if cfg.get("clock") == "cpu" else "")))
     return Grid(f"campaigns in {db}", ("id", "site", "source", "runs", "planners", "n_ps",
                                        "scenes", "sample", "timeout"), tuple(rows),
                 note="show one with: gisdsl results FILE --campaign ID (or a unique prefix)"

@@ -72,6 +72,79 @@ def sample_note(summary: Summary, sampled: int, population: int | None,
                       tuple(needed))
 
 
+NEAR = 0.1  # a run that ends within this share of the limit ended near it
+
+
+@attrs.frozen
+class LimitNote:
+    """How many runs ended near the time limit: their outcome could flip on a rerun.
+
+    A run's time is the campaign's clock: its wall time, or under `--clock cpu` the CPU time
+    of its process tree. It ended near the limit when that time is at least 90 % of the
+    limit (a planner killed at the hard limit ends past it). Under the wall clock a timeout
+    that got less than 90 % of the limit in CPU time was slowed down by the machine's load
+    (`starved`)."""
+
+    clock: str
+    limit: float
+    runs: int
+    near: tuple[tuple[str, int], ...]  # (planner, runs near the limit), portfolio order
+    solved: int  # of those, solved
+    timeouts: int  # of those, timed out
+    starved: int | None  # wall clock: timeouts with less than 90 % of the limit in CPU time
+    measured: int  # runs with a CPU time stored
+
+    @property
+    def count(self) -> int:
+        return sum(n for _, n in self.near)
+
+    @property
+    def text(self) -> str:
+        limit = f"{self.limit:g} s {'CPU-time' if self.clock == 'cpu' else 'wall-clock'} limit"
+        if not self.count:
+            return (f"No run ended within {100 * NEAR:g} % of the {limit}: the results do not "
+                    "hinge on the machine's load.")
+        by = ", ".join(f"{p} {n}" for p, n in self.near if n)
+        other = self.count - self.solved - self.timeouts
+        parts = [f"{self.solved} solved", f"{self.timeouts} timed out"] + (
+            [f"{other} other"] if other else [])
+        text = (f"{self.count} of {self.runs} runs ended within {100 * NEAR:g} % of the {limit} "
+                f"or past it ({', '.join(parts)}; {by}): ")
+        if self.clock == "cpu":
+            return text + ("their outcome depends on the speed of the CPU, not on the "
+                           "machine's load.")
+        text += "their outcome depends on the machine's load and may differ on a rerun."
+        if self.starved:
+            text += (f" {self.starved} of the timeouts got less than {100 * (1 - NEAR):g} % of "
+                     "the limit in CPU time: the load cost them time.")
+        return text + " `--clock cpu` limits the CPU time instead."
+
+    def as_json(self) -> dict:
+        return {"clock": self.clock, "limit": self.limit, "runs": self.runs,
+                "near_limit": self.count, "by_planner": dict(self.near), "solved": self.solved,
+                "timeouts": self.timeouts, "starved": self.starved,
+                "with_cpu_time": self.measured, "text": self.text}
+
+
+def limit_note(runs: Sequence[RunLike], planners: Sequence[str], limit: float,
+               clock: str = "wall") -> LimitNote:
+    near: Counter = Counter()
+    solved = timeouts = starved = measured = 0
+    for r in runs:
+        wall, cpu = getattr(r, "wall_time", None), getattr(r, "cpu_time", None)
+        measured += cpu is not None
+        t = cpu if clock == "cpu" and cpu is not None else wall
+        if t is None or t < (1 - NEAR) * limit:
+            continue
+        near[r.planner] += 1
+        solved += r.status == "solved"
+        if r.status == "timeout":
+            timeouts += 1
+            starved += clock == "wall" and cpu is not None and cpu < (1 - NEAR) * limit
+    return LimitNote(clock, limit, len(runs), tuple((p, near[p]) for p in planners), solved,
+                     timeouts, starved if clock == "wall" and measured else None, measured)
+
+
 @attrs.frozen
 class Unsolved:
     """A planner that solved none of its runs, and what it mostly answered instead."""
@@ -128,8 +201,10 @@ class Report:
     verdict: Verdict
     grids: tuple[Grid, ...]
     sample: SampleNote | None = None
-    empty_nps: tuple[int, ...] = ()  # n_ps asked for that no situation of the site has
+    empty_nps: tuple[int, ...] = ()  # n_ps asked for that no run has
     unsolved: tuple[Unsolved, ...] = ()  # planners that solved none of their runs
+    limit: LimitNote | None = None
+    population_by_nps: dict[int, int] | None = None  # situations of the site at each n_ps
 
     @property
     def unsolved_note(self) -> str:
@@ -141,11 +216,28 @@ class Report:
 
     @property
     def empty_note(self) -> str:
+        """Why an n_ps asked for has no run: the site has no situation there, or a sample
+        drew none of those it has (then how many there are, and how big the sample was)."""
         if not self.empty_nps:
             return ""
-        listed = ", ".join(map(str, self.empty_nps))
-        return (f"No situation has n_ps = {listed}{' (sampled: none drawn)' if self.sample else ''}; "
-                "the verdict is about the other n_ps.")
+        known = self.population_by_nps or {}
+        none = [n for n in self.empty_nps if known.get(n) == 0 or (n not in known and not self.sample)]
+        said = []
+        if none:
+            said.append(f"The site has no situation with n_ps = {', '.join(map(str, none))}")
+        drawn = self.sample.sampled if self.sample else 0
+        for n in self.empty_nps:
+            if n in none:
+                continue
+            if n in known:
+                said.append(f"{known[n]:,} situation{'s' * (known[n] != 1)} "
+                            f"{'have' if known[n] != 1 else 'has'} n_ps = {n}; the sample of "
+                            f"{drawn:,} drew none of them")
+            else:
+                said.append(f"the sample of {drawn:,} drew no situation with n_ps = {n} (this "
+                            "results file does not say how many the site has)")
+        text = "; ".join(said)
+        return text[:1].upper() + text[1:] + "; the verdict is about the other n_ps."
 
     @property
     def complete(self) -> bool:
@@ -157,14 +249,18 @@ class Report:
                 "stored": self.stored, "complete": self.complete,
                 "verdict": self.verdict.as_json(), "cells": self.summary.as_json(),
                 "sample": self.sample.as_json() if self.sample else None,
-                "empty_nps": list(self.empty_nps),
+                "empty_nps": list(self.empty_nps), "empty_note": self.empty_note,
+                "population_by_nps": ({str(k): v for k, v in self.population_by_nps.items()}
+                                      if self.population_by_nps else None),
+                "limit": self.limit.as_json() if self.limit else None,
                 "solved_nothing": [u.as_json() for u in self.unsolved]}
 
 
 def build_report(runs: Sequence[RunLike], planners: Sequence[str], nps: Sequence[int], *,
                  site: str, source: str, campaign: str, model_hash: str, config: dict,
                  total: int, target: float = 0.9, width: float = 0.05,
-                 population: int | None = None) -> Report:
+                 population: int | None = None,
+                 population_by_nps: dict[int, int] | None = None) -> Report:
     summary = summarise(runs, planners, nps)
     grids = (solved_grid(summary), mean_grid(summary, "makespan"), mean_grid(summary, "actions"),
              status_grid(runs, tuple(planners)))
@@ -172,9 +268,11 @@ def build_report(runs: Sequence[RunLike], planners: Sequence[str], nps: Sequence
     if config.get("sample"):
         note = sample_note(summary, len({r.situation for r in runs}), population, width)
     empty = tuple(n for n in summary.nps if not summary.cell(VIRTUAL_BEST, n).runs)
+    limit = limit_note(runs, planners, float(config.get("timeout") or 0),
+                       config.get("clock", "wall")) if config.get("timeout") else None
     return Report(site, source, campaign, model_hash, config, total, len(runs), summary,
                   verdict(summary, target), grids, note, empty if runs else (),
-                  solved_nothing(runs, planners))
+                  solved_nothing(runs, planners), limit, population_by_nps)
 
 
 def report_for(info, runs: Sequence[RunLike], target: float = 0.9,
@@ -184,7 +282,8 @@ def report_for(info, runs: Sequence[RunLike], target: float = 0.9,
     return build_report(runs, config["planners"], config["nps"], site=info.site,
                         source=info.source, campaign=info.id, model_hash=info.model_hash,
                         config=config, total=info.total, target=target, width=width,
-                        population=info.population)
+                        population=info.population,
+                        population_by_nps=getattr(info, "population_by_nps", None))
 
 
 @lru_cache(maxsize=1)
@@ -199,7 +298,7 @@ def _templates() -> jinja2.Environment:
 def _context(report: Report) -> dict[str, Any]:
     config = [(k, ", ".join(map(str, v)) if isinstance(v, (list, tuple)) else
                ("all" if v is None and k == "sample" else "–" if v is None else str(v)))
-              for k, v in report.config.items()]
+              for k, v in {**report.config, "clock": report.config.get("clock", "wall")}.items()]
     return {"r": report, "config": config, "figure": FIGURE, "virtual_best": VIRTUAL_BEST,
             "markdown_table": markdown_table, "grids": report.grids}
 

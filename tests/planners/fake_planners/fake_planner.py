@@ -59,6 +59,8 @@ def main(mode: str, *args: str) -> None:
         if os.fork() == 0:  # the child: a new session, then the grandchild, then gone
             os.setsid()
             if os.fork() == 0:
+                with open(args[0] + ".all", "a") as f:  # every escaped grandchild, one a line
+                    f.write(f"{os.getpid()}\n")
                 with open(args[0] + ".tmp", "w") as f:
                     f.write(f"{os.getpid()}\n")
                 os.replace(args[0] + ".tmp", args[0])
