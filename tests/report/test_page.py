@@ -174,7 +174,8 @@ def test_a_planner_without_a_valid_plan_is_marked_in_the_legend_of_the_figure():
     from gisdsl.report.figures import qoi_figure
 
     fig = qoi_figure(wide_report().summary)
-    labels = [t.get_text() for t in fig.axes[1].get_legend().get_texts()]
+    (legend,) = fig.legends  # below the panels, over no point
+    labels = [t.get_text() for t in legend.get_texts()]
     assert labels == ["kairos", "lpg (no valid plan)", "aries (no valid plan)"]
 
 

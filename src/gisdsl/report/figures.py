@@ -17,6 +17,7 @@ from matplotlib.figure import Figure  # noqa: E402 - after choosing the backend
 
 from gisdsl.report.qoi import Summary  # noqa: E402
 
+LEGEND_COLUMNS = 7  # one row for the seven planners gisdsl knows; more wrap (column by column)
 PANELS = (("norm_makespan", "QoI 2: normalised mean makespan"),
           ("norm_actions", "QoI 3: normalised mean number of actions"))
 
@@ -31,7 +32,9 @@ def legend_label(summary: Summary, planner: str) -> str:
 def qoi_figure(summary: Summary) -> Figure:
     """One line per planner over n_ps, in each panel; a gap is an n_ps at which that planner
     found no valid plan, and a planner without any is marked so in the legend."""
-    fig = Figure(figsize=(10, 4), dpi=100, layout="constrained")
+    columns = LEGEND_COLUMNS if len(summary.planners) > LEGEND_COLUMNS else max(1, len(summary.planners))
+    rows = -(-len(summary.planners) // columns)  # the legend's rows under the panels
+    fig = Figure(figsize=(10, 4 + 0.25 * rows), dpi=100, layout="constrained")
     axes = fig.subplots(1, 2, sharey=True)
     markers = "osD^vP*X"
     for ax, (attr, title) in zip(axes, PANELS):
@@ -47,7 +50,10 @@ def qoi_figure(summary: Summary) -> Figure:
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("0 = best plan of that n_ps, 1 = worst")
     if summary.planners:
-        axes[1].legend(loc="best", fontsize=9)
+        # below both panels, never over a line: with seven planners a legend inside a panel
+        # hides points (seen in Chromium at 1280 px)
+        fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center",
+                   ncol=columns, fontsize=10, frameon=False)
     return fig
 
 

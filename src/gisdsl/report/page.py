@@ -117,7 +117,7 @@ class LimitNote:
         if self.starved:
             text += (f" {self.starved} of the timeouts got less than {100 * (1 - NEAR):g} % of "
                      "the limit in CPU time: the load cost them time.")
-        return text + " `--clock cpu` limits the CPU time instead."
+        return text + " The option --clock cpu limits the CPU time instead."
 
     def as_json(self) -> dict:
         return {"clock": self.clock, "limit": self.limit, "runs": self.runs,
