@@ -180,3 +180,32 @@ def test_activation_labels_that_would_overlap_are_staggered_and_the_fourth_is_le
     assert place_label(rows, 13.0, 5.0) == 2   # overlaps both
     assert place_label(rows, 14.0, 1.0) is None  # no room on any row
     assert place_label(rows, 16.0, 5.0) == 0   # clear of the first
+
+
+def test_plan_under_the_cpu_clock_reports_the_cpu_time_and_its_clock():
+    result = invoke("plan", "--domain", DOMAIN, "--problem", str(FIXTURES / "gpp-small.pddl"),
+                    "--clock", "cpu", "--json")
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)["result"]
+    assert data["clock"] == "cpu" and data["cpu_time"] is not None and data["cpu_time"] >= 0
+    wall = invoke("plan", "--domain", DOMAIN, "--problem", str(FIXTURES / "gpp-small.pddl"))
+    assert "(CPU " in wall.output.splitlines()[0]
+
+
+def test_a_fake_planner_that_burns_past_its_cpu_limit_times_out_by_the_cpu_clock(planners_toml):
+    planners_toml(toml_entry("burner", fake_command("burn", "60")))
+    result = invoke("plan", "--domain", DOMAIN, "--problem", str(FIXTURES / "gpp-tiny.pddl"),
+                    "--planner", "burner", "--clock", "cpu", "--timeout", "0.5", "--json")
+    assert result.exit_code == 1
+    data = json.loads(result.output)["result"]
+    assert data["status"] == "timeout" and data["message"].startswith("CPU limit reached")
+    assert data["cpu_time"] >= 0.5
+
+
+def test_anytime_needs_the_wall_clock_and_memory_is_mib_in_plan_and_validate():
+    result = invoke("plan", "--domain", DOMAIN, "--problem", str(FIXTURES / "gpp-small.pddl"),
+                    "--clock", "cpu", "--anytime")
+    assert result.exit_code == 2 and "--clock wall" in result.output
+    for command in ("plan", "validate"):
+        help_text = " ".join(invoke(command, "--help").output.split())
+        assert "in MiB (1 MiB = 1,048,576 bytes)" in help_text and "--clock [wall|cpu]" in help_text

@@ -16,7 +16,10 @@ The CPU time is what the kernel reports for every process of the tree, read from
 while they run and from wait4(2) when they are reaped: user + system time, of the leader,
 of every descendant its processes waited for, and of every escaped descendant this process
 reaped as their subreaper. A descendant whose parent discards its exit status (SIGCHLD
-ignored) is counted only as far as it was seen alive (sampled every POLL seconds).
+ignored) is counted only as far as it was seen alive. Under a CPU limit the known processes
+are read every POLL seconds and the whole of /proc every DISCOVER seconds (a process found
+late loses no CPU time: its counters start at its birth); under the wall clock /proc is read
+only at the end of a run, and only when a process may be left.
 """
 
 from __future__ import annotations
@@ -37,8 +40,8 @@ import attrs
 
 TAIL_CHARS = 2000
 TERM_GRACE = 1.0  # seconds between SIGTERM and SIGKILL
-POLL = 0.1  # seconds between two looks at the process tree under a CPU limit
-WALL_POLL = 0.5  # ... under a wall-clock limit (only to see escaping descendants early)
+POLL = 0.1  # seconds between two readings of the known processes under a CPU limit
+DISCOVER = 1.0  # seconds between two readings of the whole of /proc under a CPU limit
 PR_SET_CHILD_SUBREAPER = 36
 CLOCKS = ("wall", "cpu")
 
@@ -131,31 +134,41 @@ class _Proc:
     waited: float  # user + system time of the children it has reaped
 
 
-def _proc_table() -> dict[int, _Proc]:
-    """Every process of /proc: parent, group, session, state and CPU times (empty off Linux)."""
-    table: dict[int, _Proc] = {}
+def _read_stat(pid: int) -> _Proc | None:
+    """One process's parent, group, session, state and CPU times; None when it is gone."""
     try:
-        entries = os.listdir("/proc")
-    except OSError:  # pragma: no cover - not Linux
-        return table
-    for name in entries:
-        if not name.isdigit():
-            continue
+        fd = os.open(f"/proc/{pid}/stat", os.O_RDONLY)
+    except OSError:
+        return None
+    try:
+        stat = os.read(fd, 4096)
+    except OSError:
+        return None
+    finally:
+        os.close(fd)
+    fields = stat[stat.rfind(b")") + 2:].split()  # after "pid (comm) "
+    if len(fields) < 15:
+        return None
+    try:
+        return _Proc(int(fields[1]), int(fields[2]), int(fields[3]), fields[0] in (b"Z", b"X"),
+                     (int(fields[11]) + int(fields[12])) / _TICK,
+                     (int(fields[13]) + int(fields[14])) / _TICK)
+    except ValueError:  # pragma: no cover - a malformed line
+        return None
+
+
+def _proc_table(pids=None) -> dict[int, _Proc]:
+    """The processes `pids` (default: every process of /proc) that exist (empty off Linux)."""
+    if pids is None:
         try:
-            with open(f"/proc/{name}/stat", "rb") as f:
-                stat = f.read().decode(errors="replace")
-        except OSError:
-            continue
-        fields = stat[stat.rfind(")") + 2:].split()  # after "pid (comm) "
-        if len(fields) < 15:
-            continue
-        try:
-            table[int(name)] = _Proc(int(fields[1]), int(fields[2]), int(fields[3]),
-                                     fields[0] in ("Z", "X"),
-                                     (int(fields[11]) + int(fields[12])) / _TICK,
-                                     (int(fields[13]) + int(fields[14])) / _TICK)
-        except ValueError:  # pragma: no cover - a malformed line
-            continue
+            pids = [int(name) for name in os.listdir("/proc") if name.isdigit()]
+        except OSError:  # pragma: no cover - not Linux
+            return {}
+    table = {}
+    for pid in pids:
+        info = _read_stat(pid)
+        if info is not None:
+            table[pid] = info
     return table
 
 
@@ -171,9 +184,8 @@ class _Tree:
     """The processes of one run: the leader, its descendants, and the processes that left
     its session and were re-parented to this process (the subreaper)."""
 
-    def __init__(self, leader: int, before: set[int]):
+    def __init__(self, leader: int):
         self.leader = leader
-        self.before = before  # this process's children before the run: never the run's
         self.me = os.getpid()
         self.seen: set[int] = {leader}
         self.reaped_cpu = 0.0  # wait4 times of the direct children reaped so far
@@ -187,7 +199,7 @@ class _Tree:
         with _runs_lock:
             alone = len(_active) <= 1
             for pid, info in table.items():
-                if info.ppid != self.me or pid in self.before or pid in roots:
+                if info.ppid != self.me or pid in roots:
                     continue
                 if info.sid == own_sid:  # started by the caller itself (not in a new session)
                     continue
@@ -208,10 +220,11 @@ class _Tree:
         self.seen |= found
         return found
 
-    def look(self) -> set[int]:
+    def look(self, everything: bool = True) -> set[int]:
         """Reap what of the run has ended, measure the rest; the members still to wait for
-        (alive, or a zombie that this process or another member will reap)."""
-        table = _proc_table()
+        (alive, or a zombie that this process or another member will reap). `everything`:
+        read the whole of /proc (finds new and escaped processes), else the known ones."""
+        table = _proc_table(None if everything else self.seen | {self.me})
         if not table:  # no /proc (not Linux): only the leader is known
             return set() if self._reap(self.leader) or self.returncode is not None \
                 else {self.leader}
@@ -251,8 +264,29 @@ class _Tree:
             except (ProcessLookupError, PermissionError):
                 pass
 
+    def surely_over(self) -> bool:
+        """Nothing of the run can be left, known without reading /proc: the leader is reaped,
+        its group is empty, and this process has no child at all (a living descendant would
+        be one of its children, or below one: it is their subreaper)."""
+        if self.returncode is None or not _subreaper_state:
+            return False
+        try:
+            os.killpg(self.leader, 0)
+            return False
+        except ProcessLookupError:
+            pass
+        except PermissionError:  # pragma: no cover - another user's group: not ours
+            return False
+        try:
+            os.waitid(os.P_ALL, 0, os.WEXITED | os.WNOHANG | os.WNOWAIT)
+        except ChildProcessError:
+            return True
+        return False
+
     def end(self) -> None:
         """SIGTERM every member, SIGKILL what is left after TERM_GRACE, reap what is ours."""
+        if self.surely_over():
+            return
         members = self.look()
         if not members:
             return
@@ -312,8 +346,6 @@ def run_isolated(argv: Sequence[str], cwd: str | os.PathLike, limit: float,
         else:
             late_limit = limit_bytes
     become_subreaper()
-    me = os.getpid()
-    before = {pid for pid, info in _proc_table().items() if info.ppid == me}
     with open(out_path, "wb") as out, open(err_path, "wb") as err:
         t0 = time.monotonic()
         proc = subprocess.Popen(
@@ -321,7 +353,7 @@ def run_isolated(argv: Sequence[str], cwd: str | os.PathLike, limit: float,
             stdin=subprocess.PIPE if stdin_text is not None else subprocess.DEVNULL,
             env=dict(env) if env is not None else None, start_new_session=True,
             preexec_fn=preexec, close_fds=True)
-        tree = _Tree(proc.pid, before)
+        tree = _Tree(proc.pid)
         with _runs_lock:
             _active[proc.pid] = tree
         stopped_by = None
@@ -342,17 +374,21 @@ def run_isolated(argv: Sequence[str], cwd: str | os.PathLike, limit: float,
                     proc.stdin.close()
                 except (BrokenPipeError, OSError):
                     pass
-            poll = POLL if cpu_limit is not None else WALL_POLL
             deadline = t0 + max(0.0, limit)
+            discovered = t0
             while True:
                 left = deadline - time.monotonic()
                 if left <= 0:
                     stopped_by = "backstop" if cpu_limit is not None else "wall"
                     break
-                if _wait_leader(tree, min(left, poll), fd):
+                if _wait_leader(tree, left if cpu_limit is None else min(left, POLL), fd):
                     break
-                tree.look()
-                if cpu_limit is not None and tree.cpu >= cpu_limit:
+                if cpu_limit is None:  # the wall clock needs no look until the end
+                    continue
+                everything = time.monotonic() - discovered >= DISCOVER
+                discovered = time.monotonic() if everything else discovered
+                tree.look(everything)
+                if tree.cpu >= cpu_limit:
                     stopped_by = "cpu"
                     break
         finally:
