@@ -19,7 +19,8 @@ import jinja2
 from gisdsl.report.figures import write_qoi_figure
 from gisdsl.report.qoi import (VIRTUAL_BEST, RunLike, Summary, Verdict, runs_for_width,
                                summarise, verdict)
-from gisdsl.report.tables import Grid, markdown_table, mean_grid, solved_grid, status_grid
+from gisdsl.report.tables import (Grid, markdown_table, mean_grid, solved_grid, status_grid,
+                                  time_grid)
 
 FIGURE = "qoi_normalised.png"
 
@@ -263,7 +264,7 @@ def build_report(runs: Sequence[RunLike], planners: Sequence[str], nps: Sequence
                  population_by_nps: dict[int, int] | None = None) -> Report:
     summary = summarise(runs, planners, nps)
     grids = (solved_grid(summary), mean_grid(summary, "makespan"), mean_grid(summary, "actions"),
-             status_grid(runs, tuple(planners)))
+             status_grid(runs, tuple(planners)), time_grid(runs, tuple(planners)))
     note = None
     if config.get("sample"):
         note = sample_note(summary, len({r.situation for r in runs}), population, width)

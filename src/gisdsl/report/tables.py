@@ -94,6 +94,29 @@ def status_grid(rows: Iterable[RunLike], planners: tuple[str, ...]) -> Grid:
                 value="runs", across="status")
 
 
+def time_grid(rows: Iterable[RunLike], planners: tuple[str, ...]) -> Grid:
+    """Per planner: the mean wall time and the mean CPU time of its process tree per run
+    (CPU / wall above 1: it runs threads in parallel; well below 1: it waited, or the
+    machine was loaded)."""
+    walls: dict[str, list[float]] = {p: [] for p in planners}
+    cpus: dict[str, list[float]] = {p: [] for p in planners}
+    for r in rows:
+        if r.planner in walls:
+            if getattr(r, "wall_time", None) is not None:
+                walls[r.planner].append(r.wall_time)
+            if getattr(r, "cpu_time", None) is not None:
+                cpus[r.planner].append(r.cpu_time)
+    out = []
+    for p in planners:
+        wall = sum(walls[p]) / len(walls[p]) if walls[p] else None
+        cpu = sum(cpus[p]) / len(cpus[p]) if cpus[p] else None
+        ratio = f"{cpu / wall:.2f}" if cpu is not None and wall else "–"
+        out.append((p, str(len(walls[p])), _num(wall, 2), _num(cpu, 2), ratio))
+    return Grid("Time per run (seconds)", ("planner", "runs", "mean wall", "mean CPU", "CPU / wall"),
+                tuple(out), "CPU: user + system time of the planner's whole process tree; runs "
+                "of an older results file have none", "seconds", "time")
+
+
 def rich_table(grid: Grid) -> Table:
     """The grid as it is: a row per planner, a column per n_ps (the published layout)."""
     table = Table(title=grid.title, caption=grid.note or None, title_justify="left",
