@@ -3,6 +3,7 @@ process group, whatever the planner does with SIGTERM."""
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 
@@ -136,3 +137,17 @@ def test_a_planner_that_sleeps_under_a_cpu_limit_meets_the_wall_clock_backstop(t
 
 def test_the_backstop_of_a_cpu_limit_leaves_room_for_a_loaded_machine():
     assert cpu_backstop(10) == pytest.approx(31.5)
+
+
+def test_a_pid_seen_in_a_run_and_reused_by_a_stranger_is_not_taken_for_the_run():
+    from gisdsl.planners.isolate import _Proc, _Tree
+
+    me = os.getpid()
+    tree = _Tree(leader=50_001)
+    tree.seen |= {50_002, 50_003}
+    table = {me: _Proc(1, me, me, False, 0.0, 0.0),
+             50_001: _Proc(me, 50_001, 50_001, False, 1.0, 0.0),     # the leader
+             50_002: _Proc(50_001, 50_001, 50_001, False, 1.0, 0.0),  # its child
+             50_003: _Proc(7, 7, 7, False, 1.0, 0.0),                 # reused by a stranger
+             50_004: _Proc(me, 50_004, 50_004, False, 1.0, 0.0)}      # escaped to us
+    assert tree.members(table) == {50_001, 50_002, 50_004}

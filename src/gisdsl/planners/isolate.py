@@ -217,8 +217,23 @@ class _Tree:
                 continue
             found.add(pid)
             stack.extend(children.get(pid, ()))
+        # every process of the run descends from this process (its subreaper) or is in the
+        # run's group or session (which no stranger can join): a pid seen before that now
+        # belongs to a stranger (pids are reused) is neither, and is left alone
+        found = {p for p in found if self.leader in (table[p].pgid, table[p].sid)
+                 or self._descends(p, table)}
         self.seen |= found
         return found
+
+    def _descends(self, pid: int, table: dict[int, _Proc]) -> bool:
+        for _ in range(len(table) + 1):
+            parent = table[pid].ppid if pid in table else None
+            if parent == self.me:
+                return True
+            if parent is None or parent <= 1:
+                return False
+            pid = parent
+        return False
 
     def look(self, everything: bool = True) -> set[int]:
         """Reap what of the run has ended, measure the rest; the members still to wait for
