@@ -136,7 +136,7 @@ def test_a_planner_that_sleeps_under_a_cpu_limit_meets_the_wall_clock_backstop(t
 
 
 def test_the_backstop_of_a_cpu_limit_leaves_room_for_a_loaded_machine():
-    assert cpu_backstop(10) == pytest.approx(31.5)
+    assert cpu_backstop(10) == pytest.approx(51.5)  # a fifth of a core still gets its 10 s
 
 
 def test_a_pid_seen_in_a_run_and_reused_by_a_stranger_is_not_taken_for_the_run():

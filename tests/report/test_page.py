@@ -229,5 +229,7 @@ def test_runs_that_ended_within_ten_percent_of_the_limit_are_counted_as_load_dep
 
 def test_under_the_cpu_clock_the_cpu_time_decides_what_is_near_the_limit():
     note = timed_report("cpu").limit
-    assert note.count == 2 and note.starved is None  # 9.3 and 10.1 s of CPU time
+    assert note.count == 2  # 9.3 and 10.1 s of CPU time
     assert "CPU-time limit" in note.text and "not on the machine's load" in note.text
+    # the timeout with 6.1 s of CPU time was ended by the backstop: load-dependent after all
+    assert note.starved == 1 and "ended by the wall-clock backstop" in note.text

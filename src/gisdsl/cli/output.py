@@ -24,7 +24,7 @@ MEMORY_HELP = ("Address-space limit of each planner run, in MiB (1 MiB = 1,048,5
                "at least 16.")
 CLOCK_HELP = ("What the timeout limits: wall-clock time (as published), or the CPU time of the "
               "planner's whole process tree, which a loaded machine does not change (with a "
-              "wall-clock backstop of 3 x timeout + grace).")
+              "wall-clock backstop of 5 x timeout + grace).")
 
 
 def console(stderr: bool = False) -> Console:

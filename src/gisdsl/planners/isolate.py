@@ -53,9 +53,10 @@ def grace_for(timeout: float) -> float:
 
 
 def cpu_backstop(timeout: float) -> float:
-    """The wall-clock backstop of a CPU-time limit: a planner that sleeps, waits on a lock
-    or gets a third of a core on a loaded machine is still ended."""
-    return 3.0 * timeout + grace_for(timeout)
+    """The wall-clock backstop of a CPU-time limit: a planner that sleeps or waits on a lock
+    is still ended, and one that gets a fifth of a core (a load of 13 on 2 cores was
+    measured on the development machine) still gets its whole CPU time."""
+    return 5.0 * timeout + grace_for(timeout)
 
 
 @attrs.frozen

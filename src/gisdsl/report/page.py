@@ -82,9 +82,9 @@ class LimitNote:
 
     A run's time is the campaign's clock: its wall time, or under `--clock cpu` the CPU time
     of its process tree. It ended near the limit when that time is at least 90 % of the
-    limit (a planner killed at the hard limit ends past it). Under the wall clock a timeout
-    that got less than 90 % of the limit in CPU time was slowed down by the machine's load
-    (`starved`)."""
+    limit (a planner killed at the hard limit ends past it). A timeout that got less than
+    90 % of the limit in CPU time was slowed down by the machine's load (`starved`): under
+    the wall clock by the limit itself, under the CPU clock by its wall-clock backstop."""
 
     clock: str
     limit: float
@@ -92,7 +92,7 @@ class LimitNote:
     near: tuple[tuple[str, int], ...]  # (planner, runs near the limit), portfolio order
     solved: int  # of those, solved
     timeouts: int  # of those, timed out
-    starved: int | None  # wall clock: timeouts with less than 90 % of the limit in CPU time
+    starved: int | None  # timeouts with less than 90 % of the limit in CPU time (None: unknown)
     measured: int  # runs with a CPU time stored
 
     @property
@@ -102,7 +102,7 @@ class LimitNote:
     @property
     def text(self) -> str:
         limit = f"{self.limit:g} s {'CPU-time' if self.clock == 'cpu' else 'wall-clock'} limit"
-        if not self.count:
+        if not self.count and not self.starved:
             return (f"No run ended within {100 * NEAR:g} % of the {limit}: the results do not "
                     "hinge on the machine's load.")
         by = ", ".join(f"{p} {n}" for p, n in self.near if n)
@@ -110,10 +110,15 @@ class LimitNote:
         parts = [f"{self.solved} solved", f"{self.timeouts} timed out"] + (
             [f"{other} other"] if other else [])
         text = (f"{self.count} of {self.runs} runs ended within {100 * NEAR:g} % of the {limit} "
-                f"or past it ({', '.join(parts)}; {by}): ")
+                f"or past it ({', '.join(parts)}{'; ' + by if by else ''}): ")
         if self.clock == "cpu":
-            return text + ("their outcome depends on the speed of the CPU, not on the "
-                           "machine's load.")
+            text += "their outcome depends on the speed of the CPU, not on the machine's load."
+            if self.starved:
+                text += (f" {self.starved} timeouts were ended by the wall-clock backstop before "
+                         f"they had used {100 * (1 - NEAR):g} % of the limit in CPU time: the "
+                         "machine was too loaded even for the CPU clock, and their outcome "
+                         "depends on its load.")
+            return text
         text += "their outcome depends on the machine's load and may differ on a rerun."
         if self.starved:
             text += (f" {self.starved} of the timeouts got less than {100 * (1 - NEAR):g} % of "
@@ -134,16 +139,15 @@ def limit_note(runs: Sequence[RunLike], planners: Sequence[str], limit: float,
     for r in runs:
         wall, cpu = getattr(r, "wall_time", None), getattr(r, "cpu_time", None)
         measured += cpu is not None
+        starved += r.status == "timeout" and cpu is not None and cpu < (1 - NEAR) * limit
         t = cpu if clock == "cpu" and cpu is not None else wall
         if t is None or t < (1 - NEAR) * limit:
             continue
         near[r.planner] += 1
         solved += r.status == "solved"
-        if r.status == "timeout":
-            timeouts += 1
-            starved += clock == "wall" and cpu is not None and cpu < (1 - NEAR) * limit
+        timeouts += r.status == "timeout"
     return LimitNote(clock, limit, len(runs), tuple((p, near[p]) for p in planners), solved,
-                     timeouts, starved if clock == "wall" and measured else None, measured)
+                     timeouts, starved if measured else None, measured)
 
 
 @attrs.frozen
