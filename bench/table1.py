@@ -127,7 +127,12 @@ def main() -> int:
     Path(args.db).parent.mkdir(parents=True, exist_ok=True)
     t0 = time.monotonic()
     with Store(args.db) as store:
-        stats = campaign.run(store, LocalExecutor(args.jobs))
+        try:
+            stats = campaign.run(store, LocalExecutor(args.jobs))
+        except KeyboardInterrupt:
+            print(f"\ninterrupted: {store.count(campaign.id)} of {campaign.total} runs are "
+                  f"stored in {args.db}; the same command resumes", file=sys.stderr)
+            return 130
         runs = store.runs(campaign.id, plans=False)
     elapsed = time.monotonic() - t0
     summary = summarise(runs, planners, nps)

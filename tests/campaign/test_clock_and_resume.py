@@ -143,7 +143,7 @@ def test_a_planner_that_escapes_its_session_leaves_nothing_behind(command, plann
     pidfile = _escaper(planners_toml, tmp_path)
     args = {"plan": ["plan", str(SITE), "--planner", "escaper", "--timeout", "20"],
             "validate": ["validate", str(SITE), "--planners", "escaper", "--nps", "1",
-                         "--scenes", "2", "--timeout", "20", "--jobs", "2", "--quiet",
+                         "--scenes", "1", "--sample", "2", "--timeout", "20", "--jobs", "2", "--quiet",
                          "--db", str(tmp_path / "r.sqlite")]}[command]
     done = subprocess.run([str(SCRIPT), *args], cwd=tmp_path, capture_output=True, text=True,
                           timeout=300, env={**os.environ})
