@@ -147,7 +147,7 @@ def print_report(report, out, report_paths=None) -> None:
         out.print(report.empty_note)
     if report.unsolved_note:
         out.print(f"[yellow]{report.unsolved_note}[/yellow]", markup=True)
-    if report.limit and report.limit.count:
+    if report.limit and (report.limit.count or report.limit.starved):
         out.print(f"[yellow]{report.limit.text}[/yellow]", markup=True)
     if not report.complete:
         out.print(f"[yellow]{report.stored} of {report.total} runs stored: the table covers "
