@@ -299,15 +299,15 @@ class _Tree:
             return True
         return False
 
-    def end(self) -> None:
-        """SIGTERM every member, SIGKILL what is left after TERM_GRACE, reap what is ours."""
+    def end(self, grace: float = TERM_GRACE) -> None:
+        """SIGTERM every member, SIGKILL what is left after `grace`, reap what is ours."""
         if self.surely_over():
             return
         members = self.look()
         if not members:
             return
         self.signal_all(members, signal.SIGTERM)
-        deadline = time.monotonic() + TERM_GRACE
+        deadline = time.monotonic() + grace
         while members and time.monotonic() < deadline:
             time.sleep(0.02)
             members = self.look()
@@ -391,7 +391,7 @@ def run_isolated(argv: Sequence[str], cwd: str | os.PathLike, limit: float,
                 except (BrokenPipeError, OSError):
                     pass
             deadline = t0 + max(0.0, limit)
-            discovered = t0
+            discovered = t0 - DISCOVER  # the first look reads all of /proc
             while True:
                 left = deadline - time.monotonic()
                 if left <= 0:
@@ -411,7 +411,9 @@ def run_isolated(argv: Sequence[str], cwd: str | os.PathLike, limit: float,
             # the leader is gone, or the limit is reached, or the caller was interrupted
             # (KeyboardInterrupt, ...): what is left of the tree ends with it, never leaks
             try:
-                tree.end()
+                # at the CPU limit at once: every thread would go on using CPU time in the
+                # grace (a plan printed then would not count anyway: the run timed out)
+                tree.end(0.0 if stopped_by == "cpu" else TERM_GRACE)
             finally:
                 if fd is not None:
                     os.close(fd)
