@@ -77,8 +77,18 @@ WARNING_CODES = {
 CLAUSES = ("at", "with", "by", "after")
 # Predicates a derived action NAME creates (`process_step_NAME`) that the domain already has.
 _TAKEN_PREDICATE_SUFFIX = re.compile(r"(todo|done|connect|fetch_item|discard|manipulate|"
-                                     r"collaboration|precedence_type[0-9]+)")
-_TAKEN_ACTION = re.compile(r"update_type[0-9]+")
+                                     r"collaboration|precedence_type[0-9]+|join_type[0-9]+)")
+_TAKEN_ACTION = re.compile(r"(update|join)_type[0-9]+")
+# The names the compiled PDDL makes from a pattern, in any form (docs/gpp-domain.md,
+# "Generated names"): what each one is, for the message.
+_GENERATED_NAMES = (
+    (re.compile(r"update_type([0-9]+)"), "the activation action of a step with {}", "parent"),
+    (re.compile(r"join_type([0-9]+)"), "the partial join of {} (the --max-join form)", "input"),
+    (re.compile(r"process_step_precedence_type([0-9]+)"),
+     "the activation rule of a step with {}", "parent"),
+    (re.compile(r"process_step_join_type([0-9]+)"),
+     "the rule of a partial join of {} (the --max-join form)", "input"),
+)
 
 
 # ---- public API ------------------------------------------------------------------------------
@@ -296,6 +306,7 @@ class _Checker:
         self.declarations()
         self.reserved_and_pddl_names()
         self.object_collisions()
+        self.generated_name_clashes()
         self.actions()
         self.agents()
         self.things()
@@ -362,8 +373,7 @@ class _Checker:
                                "do not accept in a name", pos,
                                hint=f"rename it, e.g. `x{name}`")
         for a in s.actions:
-            if a.name in RESERVED_NAMES or _TAKEN_ACTION.fullmatch(a.name) \
-                    or _TAKEN_PREDICATE_SUFFIX.fullmatch(a.name):
+            if _taken_kind_name(a.name):
                 self.r.error("reserved-name", f"`{a.name}` cannot name a derived action: the "
                              f"domain already has an action or a predicate "
                              f"`process_step_{a.name}` of that name", a.pos,
@@ -400,6 +410,60 @@ class _Checker:
             claim(t.name, f"the {t.kind} `{t.name}`", t.pos, declared=True)
         for st in s.steps:
             claim(st.name, f"the step name `{st.name}`", st.pos)
+
+    def generated_name_clashes(self) -> None:
+        """No PDDL object may be named like an action or predicate the compiled domain
+        generates: unified-planning reads types, predicates, actions and objects as one
+        namespace ("already defined"), and a clash breaks other planners too. Objects: the
+        agents, things and steps, and the generated poses and hands. Domain names: the
+        activation patterns of every form (`update_typeK`, `join_typeK` and their rules), the
+        derived actions in play and their predicates `process_step_NAME`. (The auxiliary
+        steps of partial joins, `<step>-joinN`, cannot be written in a `.gis` file at all.)"""
+        s = self.s
+        in_play = {a.name: (a, a.pos) for a in s.actions}
+        for st in s.steps:
+            kind = self.kinds.get(st.action)
+            if kind is not None and kind.derived and kind.name not in in_play:
+                in_play[kind.name] = (kind, st.pos)
+                if _taken_kind_name(kind.name):
+                    self.r.error("reserved-name", f"the action `{kind.name}` of plugin "
+                                 f"`{kind.source}` cannot be used: the domain already has an "
+                                 f"action or a predicate `process_step_{kind.name}` of that "
+                                 "name", st.pos, hint=f"derive your own with `action "
+                                 f"my_{kind.name} from {kind.family}`, or rename it in the plugin")
+        domain: dict[str, tuple[str, SourcePosition]] = {}
+        for kind, pos in in_play.values():
+            pred = kind.configuration_predicate
+            for name, what in ((kind.name, f"the action `{kind.name}`"),
+                               (pred, f"the predicate `{pred}` of the action `{kind.name}`")):
+                first = domain.setdefault(name, (what, pos))
+                if first[0] != what:
+                    self.r.error("duplicate-name", f"the PDDL name `{name}` would be both "
+                                 f"{first[0]} and {what}", pos, hint="rename one of the actions",
+                                 related=[(first[0], first[1])])
+        first_step: dict[str, ProcessStep] = {}
+        for st in s.steps:
+            first_step.setdefault(st.name, st)
+        named = [(a.kind, a.name, a.pos) for a in s.agents]
+        named += [(t.kind, t.name, t.pos) for t in s.things]
+        named += [("step", name, st.pos) for name, st in first_step.items()]
+        for kind_word, name, pos in named:
+            meaning = _generated_meaning(name)
+            if meaning is not None:
+                self.r.error("reserved-name", f"`{name}` cannot name {_article(kind_word)}: the "
+                             f"compiled PDDL uses it for {meaning}", pos,
+                             hint=f"rename it, e.g. `my_{name}`")
+        objects = [(f"the {kind_word} `{name}`", name, pos) for kind_word, name, pos in named]
+        objects += [(f"a pose of bench `{b.name}`", p, b.pos) for b in s.benches
+                    for kind in ("agentpose", "itempose", "toolpose") for p in b.poses(kind)]
+        objects += [(f"a hand of agent `{a.name}`", h, a.pos) for a in s.agents
+                    for h in a.hand_names]
+        for what, name, pos in objects:
+            if name in domain:
+                self.r.error("duplicate-name", f"the PDDL name `{name}` would be both {what} "
+                             f"and {domain[name][0]}", pos,
+                             hint="rename one of them: a PDDL name names one thing",
+                             related=[(domain[name][0], domain[name][1])])
 
     # -- action kinds ----------------------------------------------------------------------
     def actions(self) -> None:
@@ -977,6 +1041,22 @@ class _Checker:
         self.r.warning("no-able-agent", f"no agent can do {{subject}}: {why}",
                        ref_position(st, "by", st.by[0]) if st.by else st.pos, subject=subject,
                        hint="give the agent `hands 1`, or let another agent do the step")
+
+
+def _generated_meaning(name: str) -> str | None:
+    """What the compiled PDDL uses `name` for, when it makes that name from a pattern."""
+    for pattern, meaning, noun in _GENERATED_NAMES:
+        m = pattern.fullmatch(name)
+        if m:  # the digits as written: a 400-digit K is still a name, not a number
+            return meaning.format(f"{m[1]} {noun}" + ("" if m[1] == "1" else "s"))
+    return None
+
+
+def _taken_kind_name(name: str) -> bool:
+    """An action kind of this name would make an action or a predicate `process_step_NAME`
+    that the domain already has."""
+    return (name in RESERVED_NAMES or _TAKEN_ACTION.fullmatch(name) is not None
+            or _TAKEN_PREDICATE_SUFFIX.fullmatch(name) is not None)
 
 
 def _plural_word(word: str) -> str:

@@ -154,16 +154,16 @@ def test_max_join_keeps_every_predicate_within_eight_arguments(kinds):
     assert _max_arity(domain) <= 8
     assert "(:durative-action join_type3" in domain and "update_type3" in domain
     problem = compile_problem(site, kinds, max_join=3)
-    assert "(process_step_join_type3 item1 step1 item2 step1 part1 step1 item3 step1_join1)" in problem
-    assert "(process_step_precedence_type3 part2 step1 part3 step1 item3 step1_join1 item3 step1)" in problem
+    assert "(process_step_join_type3 item1 step1 item2 step1 part1 step1 item3 step1-join1)" in problem
+    assert "(process_step_precedence_type3 part2 step1 part3 step1 item3 step1-join1 item3 step1)" in problem
 
 
 def test_a_partial_join_whose_inputs_are_done_is_done_in_the_situation(kinds):
     site = _wide_join_site()
     done = {("item1", "step1"), ("item2", "step1"), ("part1", "step1")}
     problem = compile_problem(site, kinds, done=done, max_join=3)
-    assert "(process_step_done item3 step1_join1)" in problem
-    assert "(process_step_done item3 step1_join1)" not in compile_problem(
+    assert "(process_step_done item3 step1-join1)" in problem
+    assert "(process_step_done item3 step1-join1)" not in compile_problem(
         site, kinds, done=done - {("part1", "step1")}, max_join=3)
 
 

@@ -91,11 +91,22 @@ class Join:
     Emitted only with `max_join`: LPG-td crashes on predicates of more than eight
     arguments, and `process_step_precedence_typeK` has 2K + 2. A step with more parents than
     `max_join` is then activated by a tree of `join_typeJ` actions over auxiliary steps
-    named `<step>_joinN`, each over at most `max_join` inputs; the AND is the same.
+    named `<step>-joinN` (see `join_step_name`), each over at most `max_join` inputs; the
+    AND is the same.
     """
 
     inputs: tuple[StepKey, ...]
     output: StepKey
+
+
+def join_step_name(step: ProcessStep, n: int) -> str:
+    """The auxiliary step object of the n-th partial join of `step`: `<step>-join<n>`.
+
+    The `-` makes it a name no `.gis` file can write (names there are `[a-z_][a-z0-9_]*`),
+    while PDDL, every planner and VAL read it: a user's step can never be taken for it. (A
+    step `s5_join1` beside `s5` was, and the plan then skipped that step.)
+    """
+    return f"{step.name}-join{n}"
 
 
 def activation_plan(step: ProcessStep, max_join: int | None = None
@@ -107,7 +118,7 @@ def activation_plan(step: ProcessStep, max_join: int | None = None
         return joins, tuple(inputs)
     while len(inputs) > max_join:
         group, inputs = inputs[:max_join], inputs[max_join:]
-        output = (step.item, f"{step.name}_join{len(joins) + 1}")
+        output = (step.item, join_step_name(step, len(joins) + 1))
         joins.append(Join(tuple(group), output))
         inputs.append(output)
     return joins, tuple(inputs)
