@@ -69,7 +69,48 @@ def test_lpg_plan_files_with_an_extra_parenthesis_and_upper_case_are_read_and_so
     assert plan.actions[0].args[-1] == "nothing"
     assert plan.actions[0].duration == 1.0
     assert plan.makespan == pytest.approx(12.101)
-    assert (plan.n_actions, plan.n_updates) == (2, 1)
+    assert (plan.n_actions, plan.n_updates) == (3, 1)  # QoI 3: every action of the plan
+
+
+# LPG-td's plan for a step with four parents in the --max-join 3 form (tiny site: one robot,
+# items a-e on one workbench, e.s5 after a.s1, b.s1, c.s1 and d.s1).
+LPG_PARTIAL_JOIN_PLAN = """
+; Version LPG-td-1.4
+; MetricValue 7.00
+
+0.0002:   (MANIPULATE ROBOT1 W_AGENTPOSE1 A W_ITEMPOSE1 S1 NOTHING ROBOT1_THINGPOSE1) [1.0000])
+1.0005:   (MANIPULATE ROBOT1 W_AGENTPOSE1 B W_ITEMPOSE2 S1 NOTHING ROBOT1_THINGPOSE1) [1.0000])
+2.0008:   (MANIPULATE ROBOT1 W_AGENTPOSE1 C W_ITEMPOSE3 S1 NOTHING ROBOT1_THINGPOSE1) [1.0000])
+3.0010:   (MANIPULATE ROBOT1 W_AGENTPOSE1 D W_ITEMPOSE4 S1 NOTHING ROBOT1_THINGPOSE1) [1.0000])
+3.0010:   (JOIN_TYPE3 A S1 B S1 C S1 E S5-JOIN1) [0.1000])
+4.0012:   (UPDATE_TYPE2 D S1 E S5-JOIN1 E S5) [0.1000])
+4.0015:   (MANIPULATE ROBOT1 W_AGENTPOSE1 E W_ITEMPOSE5 S5 NOTHING ROBOT1_THINGPOSE1) [1.0000])
+"""
+# The same schedule in the reference form: one update_type4 where LPG had a join and an update.
+REFERENCE_PLAN = """
+0.000: (manipulate robot1 w_agentpose1 a w_itempose1 s1 nothing robot1_thingpose1) [1.000]
+1.001: (manipulate robot1 w_agentpose1 b w_itempose2 s1 nothing robot1_thingpose1) [1.000]
+2.002: (manipulate robot1 w_agentpose1 c w_itempose3 s1 nothing robot1_thingpose1) [1.000]
+3.003: (manipulate robot1 w_agentpose1 d w_itempose4 s1 nothing robot1_thingpose1) [1.000]
+4.004: (update_type4 a s1 b s1 c s1 d s1 e s5) [0.100]
+4.105: (manipulate robot1 w_agentpose1 e w_itempose5 s5 nothing robot1_thingpose1) [1.000]
+"""
+
+
+def test_qoi_3_counts_every_action_of_the_plan_as_the_published_domain_has_it():
+    reference = parse_plan(REFERENCE_PLAN)
+    assert (reference.n_actions, reference.n_updates, reference.n_joins) == (6, 1, 0)
+    joined = parse_plan(LPG_PARTIAL_JOIN_PLAN)
+    assert len(joined) == 7
+    assert (joined.n_actions, joined.n_updates, joined.n_joins) == (6, 1, 1)
+    assert [a.is_update for a in joined.actions].count(True) == 2  # both are activations
+
+
+def test_a_derived_action_that_starts_like_an_activation_is_an_agents_action():
+    plan = parse_plan("0: (update_typed robot1 p1 a pose s1 nothing hand) [1]\n"
+                      "1: (join_types robot1 p1 a pose s2 nothing hand) [1]\n")
+    assert (plan.n_actions, plan.n_updates, plan.n_joins) == (2, 0, 0)
+    assert not any(a.is_update for a in plan.actions)
 
 
 def test_lpg_stdout_with_duration_and_cost_brackets_is_read():

@@ -115,3 +115,65 @@ def test_the_runs_needed_give_an_interval_no_wider_than_asked_and_one_fewer_woul
 def test_a_five_point_interval_at_worst_case_needs_about_1500_runs():
     n = runs_for_width(0.05)
     assert 1500 <= n <= 1540 and math.isclose(n, 1.96 ** 2 * 0.25 / 0.025 ** 2, rel_tol=0.02)
+
+
+# ---- QoI 3 from a results file ----------------------------------------------------------
+
+PLAN_WITH_ACTIVATIONS = (  # 4 agents' actions, 2 activations, 1 partial join
+    "0.000000: (grasp r p1 a tp1 h nothing) [1.000000]\n"
+    "1.001000: (navigate r p1 p2) [10.000000]\n"
+    "11.002000: (join_type3 a s1 b s1 c s1 e s5-join1) [0.100000]\n"
+    "11.102000: (update_type2 d s1 e s5-join1 e s5) [0.100000]\n"
+    "11.203000: (connect r p2 e s5 h tp2 nothing) [1.000000]\n"
+    "12.204000: (update_type1 e s5 e s6) [0.100000]\n"
+    "12.305000: (manipulate r p2 e tp2 s6 nothing h) [1.000000]\n")
+
+
+def _results_file(path, n_actions, n_updates, version):
+    import sqlite3
+
+    from gisdsl.campaign.store import CampaignInfo, Run, Store
+
+    with Store(path) as store:
+        store.open_campaign(CampaignInfo("c1", "site", "site.gis", "hash", {}, 2, "then"))
+        store.add("c1", Run("s1", 4, 0, "lpg", 1, "solved", 1.0, 13.305, n_actions, n_updates,
+                            True, None, PLAN_WITH_ACTIVATIONS))
+        store.add("c1", Run("s2", 4, 0, "kairos", 1, "timeout", 10.0))
+    db = sqlite3.connect(path)
+    db.execute(f"PRAGMA user_version={version}")
+    db.commit()
+    db.close()
+
+
+def test_qoi_3_of_a_stored_plan_is_every_action_but_the_partial_joins(tmp_path):
+    from gisdsl.campaign.executors import Outcome
+    from gisdsl.campaign.run import RunKey, run_from_outcome
+    from gisdsl.campaign.store import CampaignInfo, Store
+    from gisdsl.planners.backend import SolveResult
+    from gisdsl.planners.plans import parse_plan
+
+    result = SolveResult("lpg", "solved", parse_plan(PLAN_WITH_ACTIVATIONS), val_ok=True)
+    assert (result.n_actions, result.n_updates) == (6, 2)
+    with Store(tmp_path / "results.sqlite") as store:
+        store.open_campaign(CampaignInfo("c1", "site", "site.gis", "hash", {}, 1, "now"))
+        store.add("c1", run_from_outcome(RunKey("s1", 4, 0, "lpg", 1), Outcome(result)))
+        runs = store.runs("c1")
+    assert [(r.n_actions, r.n_updates) for r in runs] == [(6, 2)]
+    assert summarise(runs, ["lpg"], [4]).cell("lpg", 4).mean_actions == 6.0
+
+
+def test_an_old_results_file_is_recounted_from_its_plans_when_it_is_opened(tmp_path):
+    """Version 1 stored the agents' actions alone (4) and update + join (3)."""
+    import sqlite3
+
+    from gisdsl.campaign.store import SCHEMA_VERSION, Store
+
+    _results_file(tmp_path / "old.sqlite", 4, 3, 1)
+    with Store(tmp_path / "old.sqlite") as store:
+        runs = store.runs("c1")
+    assert [(r.n_actions, r.n_updates) for r in runs] == [(6, 2), (None, None)]
+    assert runs[0].plan == PLAN_WITH_ACTIVATIONS  # nothing else changes
+    assert summarise(runs, ["lpg", "kairos"], [4]).cell("lpg", 4).mean_actions == 6.0
+    db = sqlite3.connect(tmp_path / "old.sqlite")
+    assert db.execute("PRAGMA user_version").fetchone()[0] == SCHEMA_VERSION == 2
+    db.close()

@@ -16,7 +16,11 @@ from typing import IO, Iterable, Iterator
 
 import attrs
 
-SCHEMA_VERSION = 1
+# 2: n_actions is QoI 3, every action of the plan (update_type* included; see
+# planners.plans.Plan.n_actions), n_updates the update_type* alone. Version 1 stored the
+# agents' actions alone in n_actions and update_type* + join_type* in n_updates; a file of
+# version 1 is recounted from its stored plans when it is opened (`_recount`).
+SCHEMA_VERSION = 2
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS campaign (
@@ -120,8 +124,30 @@ class Store:
         # In WAL mode NORMAL survives a killed process (only a power cut may lose the last
         # commits), and it keeps a commit per run cheap.
         self.db.execute("PRAGMA synchronous=NORMAL")
+        version = self.db.execute("PRAGMA user_version").fetchone()[0]
         self.db.executescript(_SCHEMA)
+        if version < SCHEMA_VERSION:
+            self._recount()
         self.db.execute(f"PRAGMA user_version={SCHEMA_VERSION}")
+
+    def _recount(self) -> None:
+        """n_actions and n_updates of every stored plan, counted as this version counts
+        them (idempotent: two processes opening one old file at once agree)."""
+        from gisdsl.planners.plans import PlanParseError, parse_plan
+
+        rows = self.db.execute("SELECT rowid, plan FROM run WHERE plan IS NOT NULL").fetchall()
+        counts = []
+        for rowid, text in rows:
+            try:
+                plan = parse_plan(text)
+            except PlanParseError:
+                continue  # not a plan this version reads: keep the row as it was
+            if plan is not None:
+                counts.append((plan.n_actions, plan.n_updates, rowid))
+        with self.db:
+            self.db.execute("BEGIN IMMEDIATE")
+            self.db.executemany("UPDATE run SET n_actions = ?, n_updates = ? WHERE rowid = ?",
+                                counts)
 
     def close(self) -> None:
         self.db.close()

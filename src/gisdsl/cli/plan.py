@@ -119,15 +119,21 @@ def _agent_and_args(action, families) -> tuple[str, list[str]]:
     return ", ".join(agents), list(action.args[len(agents):])
 
 
+def _joins(plan) -> str:
+    """The partial joins of the --max-join form, which the action count leaves out."""
+    n = plan.n_joins if plan is not None else 0
+    return f" + {plural(n, 'partial join')}" if n else ""
+
+
 def print_result(result, families=None) -> None:
     out = console()
     head = f"{result.planner} {result.version}".strip()
     if result.status.is_solved:
         val = {True: f"valid ({result.validator})", None: "not validated"}.get(result.val_ok, "?")
         out.print(f"{head}: [bold green]solved[/] in {result.wall_time:.2f} s, makespan "
-                  f"{result.makespan:.3f}, {plural(result.n_actions, 'action')} + "
-                  f"{plural(result.n_updates, 'activation')}; plan {val}" + (f"; time scale {result.time_scale}"
-                                                  if result.time_scale else ""))
+                  f"{result.makespan:.3f}, {plural(result.n_actions, 'action')} (of them "
+                  f"{plural(result.n_updates, 'activation')}){_joins(result.plan)}; plan {val}"
+                  + (f"; time scale {result.time_scale}" if result.time_scale else ""))
     else:
         out.print(f"{head}: [bold red]{result.status.value}[/] after {result.wall_time:.2f} s"
                   + (f": {result.message}" if result.message else ""))

@@ -76,9 +76,10 @@ class Capabilities:
 class SolveResult:
     """What one solve produced. Picklable; `as_json()` / `from_json()` for stores and `--json`.
 
-    Times are in the units of the unscaled problem. `n_actions` counts the agents' actions,
-    `n_updates` the activation actions `update_type*`. `anytime` is the setting the planner
-    actually ran with. `message` says in one line why the status is what it is.
+    Times are in the units of the unscaled problem. `n_actions` is QoI 3, every action of
+    the plan (`update_type*` included, the partial joins `join_type*` left out: see
+    `Plan.n_actions`); `n_updates` the `update_type*` among them. `anytime` is the setting
+    the planner actually ran with. `message` says in one line why the status is what it is.
     """
 
     planner: str

@@ -154,8 +154,8 @@ def draw_gantt(plan: Plan, path: str | os.PathLike, title: str | None = None,
     ax.set_xlim(0, makespan * 1.02)
     ax.set_xlabel("time")
     ax.grid(axis="x", alpha=0.3)
-    ax.set_title(title or f"makespan {makespan:.3f}, {plan.n_actions} actions, "
-                          f"{plan.n_updates} activations", fontsize=10)
+    ax.set_title(title or f"makespan {makespan:.3f}, {plan.n_actions} actions (of them "
+                          f"{plan.n_updates} activations)", fontsize=10)
     handles = [Patch(facecolor=FAMILY_COLOURS.get(f, "#7f7f7f"), label=f) for f in used if f != "update"]
     if has_updates:
         handles.append(Line2D([], [], marker="D", color=FAMILY_COLOURS["update"], linestyle="none",

@@ -15,10 +15,13 @@ from typing import Iterable
 
 import attrs
 
-# Activation actions: they move the process forward, no agent performs them (`join_type*`
-# are the partial joins of a domain compiled with --max-join).
+# Activation actions: they move the process forward, no agent performs them. `update_typeK`
+# are the published ones; `join_typeJ` are the partial joins of a domain compiled with
+# --max-join, which the published domain does not have. Whole names, so that a derived
+# action such as `update_typed` is an agent's action.
 UPDATE_PREFIX = "update_type"
-ACTIVATION_PREFIXES = (UPDATE_PREFIX, "join_type")
+_UPDATE = re.compile(r"update_type[0-9]+")
+_JOIN = re.compile(r"join_type[0-9]+")
 
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 # `12.5: (name args) [3.0]`, colon optional, trailing `)` (LPG), `[D:3.0; C:1.0]` (LPG stdout),
@@ -65,7 +68,13 @@ class PlanAction:
 
     @property
     def is_update(self) -> bool:
-        return self.name.startswith(ACTIVATION_PREFIXES)
+        """An activation action: `update_typeK`, or a partial join `join_typeJ`."""
+        return _UPDATE.fullmatch(self.name) is not None or self.is_join
+
+    @property
+    def is_join(self) -> bool:
+        """A partial join of the --max-join form (not an action of the published domain)."""
+        return _JOIN.fullmatch(self.name) is not None
 
     def to_text(self, decimals: int = 6) -> str:
         head = f"{self.start:.{decimals}f}: ({' '.join((self.name, *self.args))})"
@@ -94,12 +103,22 @@ class Plan:
 
     @property
     def n_actions(self) -> int:
-        """Actions of the agents; the activation actions `update_type*` are counted apart."""
-        return sum(not a.is_update for a in self.actions)
+        """QoI 3, the published number of actions: every action of the plan, the agents' and
+        the activations `update_typeK`, as the plan reads in the published domain. The
+        partial joins `join_typeJ` of the --max-join form are left out (`n_joins`): the
+        published domain has none, and with them LPG-td's plans (it always gets that form)
+        would count more actions than another planner's plan of the same schedule."""
+        return sum(not a.is_join for a in self.actions)
 
     @property
     def n_updates(self) -> int:
-        return sum(a.is_update for a in self.actions)
+        """The activation actions `update_typeK`, which `n_actions` includes."""
+        return sum(a.is_update and not a.is_join for a in self.actions)
+
+    @property
+    def n_joins(self) -> int:
+        """The partial joins `join_typeJ` (--max-join form), which `n_actions` leaves out."""
+        return sum(a.is_join for a in self.actions)
 
     def __len__(self) -> int:
         return len(self.actions)

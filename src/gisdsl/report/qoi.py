@@ -15,8 +15,11 @@ The "virtual best" is the portfolio that runs every planner and keeps the best a
 situation counts as solved when any planner solved it; its makespan is the shortest valid
 makespan, its number of actions the smallest valid number of actions.
 
-Rows are anything with `situation`, `planner`, `n_ps`, `status`, `makespan` and `n_actions`
-attributes (the store's `Run`, or a hand-made stand-in in a test).
+The number of actions of a plan is the published *nr_actions*: every action of the plan,
+activations `update_typeK` included (`Plan.n_actions`; the partial joins of the --max-join
+form, which the published domain has not, are left out so that planners compare on one
+form). Rows are anything with `situation`, `planner`, `n_ps`, `status`, `makespan` and
+`n_actions` attributes (the store's `Run`, or a hand-made stand-in in a test).
 """
 
 from __future__ import annotations

@@ -67,7 +67,8 @@ def mean_grid(summary: Summary, attr: str) -> Grid:
     raw, norm, title, digits, heading = {
         "makespan": ("mean_makespan", "norm_makespan", "QoI 2: mean makespan (normalised)", 1,
                      "makespan (norm.)"),
-        "actions": ("mean_actions", "norm_actions", "QoI 3: mean number of actions (normalised)",
+        "actions": ("mean_actions", "norm_actions",
+                    "QoI 3: mean number of actions, activations included (normalised)",
                     1, "actions (norm.)"),
     }[attr]
     rows = []
