@@ -256,3 +256,16 @@ def test_a_user_step_named_like_a_partial_join_keeps_its_own_facts(tmp_path):
     assert "(process_step_join_type3 a s1 b s1 c s1 e s5-join1)" in problem
     assert "(process_step_precedence_type2 d s1 e s5-join1 e s5)" in problem
     assert "(process_step_precedence_type1 e s5 e s5_join1)" in problem
+
+
+def test_a_plugin_doc_with_line_breaks_stays_inside_its_comment():
+    kinds = {f: ActionKind(f, f) for f in ("connect", "fetch", "discard", "manipulate",
+                                           "collaborate")}
+    kinds["glue"] = ActionKind("glue", "manipulate", doc="glues\n(:durative-action x)\n",
+                               source="gisdsl-x")
+    text = site_text(BASE).replace("action weld from manipulate\n", "").replace(
+        "s6 weld", "s6 glue")
+    site, kinds, _ = load_text(text, "site.gis", kinds=kinds)
+    domain = compile_domain(site, kinds)
+    assert "; process step `glue` (derived from manipulate): glues (:durative-action x)\n" in domain
+    assert "\n(:durative-action x)" not in domain

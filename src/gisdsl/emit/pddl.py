@@ -24,7 +24,7 @@ StepKey = tuple[str, str]
 
 @lru_cache(maxsize=1)
 def _templates() -> jinja2.Environment:
-    return jinja2.Environment(
+    env = jinja2.Environment(
         loader=jinja2.PackageLoader("gisdsl.emit", "templates"),
         trim_blocks=True,
         lstrip_blocks=True,
@@ -32,6 +32,14 @@ def _templates() -> jinja2.Environment:
         undefined=jinja2.StrictUndefined,
         autoescape=False,
     )
+    env.filters["one_line"] = one_line
+    return env
+
+
+def one_line(text: str) -> str:
+    """Text for a `;` comment: a plugin's doc with a line break would end the comment and
+    put the rest of its text into the PDDL."""
+    return " ".join(str(text).split())
 
 
 def number(value: float) -> str:
