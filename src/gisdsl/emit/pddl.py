@@ -24,7 +24,7 @@ StepKey = tuple[str, str]
 
 @lru_cache(maxsize=1)
 def _templates() -> jinja2.Environment:
-    return jinja2.Environment(
+    env = jinja2.Environment(
         loader=jinja2.PackageLoader("gisdsl.emit", "templates"),
         trim_blocks=True,
         lstrip_blocks=True,
@@ -32,6 +32,14 @@ def _templates() -> jinja2.Environment:
         undefined=jinja2.StrictUndefined,
         autoescape=False,
     )
+    env.filters["one_line"] = one_line
+    return env
+
+
+def one_line(text: str) -> str:
+    """Text for a `;` comment: a plugin's doc with a line break would end the comment and
+    put the rest of its text into the PDDL."""
+    return " ".join(str(text).split())
 
 
 def number(value: float) -> str:
@@ -91,11 +99,22 @@ class Join:
     Emitted only with `max_join`: LPG-td crashes on predicates of more than eight
     arguments, and `process_step_precedence_typeK` has 2K + 2. A step with more parents than
     `max_join` is then activated by a tree of `join_typeJ` actions over auxiliary steps
-    named `<step>_joinN`, each over at most `max_join` inputs; the AND is the same.
+    named `<step>-joinN` (see `join_step_name`), each over at most `max_join` inputs; the
+    AND is the same.
     """
 
     inputs: tuple[StepKey, ...]
     output: StepKey
+
+
+def join_step_name(step: ProcessStep, n: int) -> str:
+    """The auxiliary step object of the n-th partial join of `step`: `<step>-join<n>`.
+
+    The `-` makes it a name no `.gis` file can write (names there are `[a-z_][a-z0-9_]*`),
+    while PDDL, every planner and VAL read it: a user's step can never be taken for it. (A
+    step `s5_join1` beside `s5` was, and the plan then skipped that step.)
+    """
+    return f"{step.name}-join{n}"
 
 
 def activation_plan(step: ProcessStep, max_join: int | None = None
@@ -107,7 +126,7 @@ def activation_plan(step: ProcessStep, max_join: int | None = None
         return joins, tuple(inputs)
     while len(inputs) > max_join:
         group, inputs = inputs[:max_join], inputs[max_join:]
-        output = (step.item, f"{step.name}_join{len(joins) + 1}")
+        output = (step.item, join_step_name(step, len(joins) + 1))
         joins.append(Join(tuple(group), output))
         inputs.append(output)
     return joins, tuple(inputs)
