@@ -43,7 +43,8 @@ def test_the_same_situation_has_the_same_id_whether_listed_sampled_or_found_by_a
     assert len({s.id for s in sampled}) == 50
     assert all(every[s.id] == s for s in sampled)
     paper = {s.id for s in situations(graph, [4], scenes=1, method="paper")}
-    assert {s.id for s in situations(graph, [4], scenes=1)} <= paper
+    # every exact situation whose D holds the published start (base.step1) is a published one
+    assert {s.id for s in situations(graph, [4], scenes=1) if ("base", "step1") in s.done} <= paper
 
 
 def test_a_sample_as_large_as_the_campaign_is_the_campaign():

@@ -92,12 +92,15 @@ def test_compare_lists_the_pairs_only_the_published_method_yields(site):
     assert result.exit_code == 0
     assert "without all its parents" in result.output and "corner1.step1 without profile_big2.step1" in result.output
     data = json.loads(run("situations", site, "--nps", "4", "--compare", "--count-only", "--json").output)
-    assert data["compare"][0]["exact"] == 276 and data["compare"][0]["missed"] == []
+    assert data["compare"][0]["exact"] == 276 and data["published_start"] == "base.step1"
+    # the pairs it misses are those with D = ∅: its start base.step1 is in every sub-graph
+    assert len(data["compare"][0]["missed"]) == 4 and all(m["done"] == [] for m in data["compare"][0]["missed"])
+    assert "(its start base.step1 is in every sub-graph, so in every D)" in result.output
 
 
 def test_the_paper_method_counts_its_own_pairs(site):
     data = json.loads(run("situations", site, "--nps", "4", "--method", "paper", "--count-only", "--json").output)
-    assert data["pairs"]["4"] == 3390
+    assert data["pairs"]["4"] == 3366
 
 
 @pytest.mark.parametrize("args, words", [
@@ -144,6 +147,52 @@ def test_graph_of_a_problem_file_equals_the_graph_of_its_site(site, tmp_path):
     from_site = json.loads(run("graph", site, "--json").output)
     from_file = json.loads(run("graph", path, "--json").output)
     assert from_site["steps"] == from_file["steps"] and sorted(from_site["edges"]) == sorted(from_file["edges"])
+
+
+LISTING11 = Path(__file__).parent / "fixtures" / "listing11_published.pddl"
+
+
+@pytest.mark.parametrize("reading, edges, pairs", [
+    # the published Definition 4: item1.step2 is the parent of item2.step1 and item3.step1
+    # (Figure 8), whose pairs are the published simple process's 6, 4, 3, 1
+    ("published", [["item1.step1", "item1.step2"], ["item1.step2", "item2.step1"], ["item1.step2", "item3.step1"]],
+     {"1": 6, "2": 4, "3": 3, "4": 1}),
+    # gisdsl's encoding: item1.step2 and item2.step1 are the parents of item3.step1 (an AND-join);
+    # by hand, 7 ideals and 8, 6, 3, 1 pairs
+    ("gisdsl", [["item1.step1", "item1.step2"], ["item1.step2", "item3.step1"], ["item2.step1", "item3.step1"]],
+     {"1": 8, "2": 6, "3": 3, "4": 1}),
+])
+def test_a_hand_written_problem_file_reads_in_the_precedence_meaning_asked_for(reading, edges, pairs):
+    graph = json.loads(run("graph", LISTING11, "--precedence", reading, "--json").output)
+    assert graph["precedence"] == reading and sorted(graph["edges"]) == edges
+    counted = json.loads(run("situations", LISTING11, "--nps", "1,2,3,4", "--precedence", reading,
+                             "--json").output)
+    assert counted["precedence"] == reading and counted["pairs"] == pairs
+    assert f"precedence read as {reading}" in run("graph", LISTING11, "--precedence", reading).output
+
+
+def test_a_problem_file_reads_in_gisdsl_s_meaning_unless_told_otherwise():
+    assert json.loads(run("graph", LISTING11, "--json").output)["precedence"] == "gisdsl"
+    assert json.loads(run("situations", LISTING11, "--count-only", "--json").output)["precedence"] == "gisdsl"
+
+
+@pytest.mark.parametrize("command", ["graph", "situations"])
+def test_precedence_on_a_site_is_refused_with_exit_code_2(site, command):
+    result = CliRunner().invoke(cli, [command, str(site), "--precedence", "published"])
+    assert result.exit_code == 2 and "--precedence reads the precedence facts of a problem file" in result.output
+
+
+def test_a_cycle_in_one_precedence_meaning_suggests_the_other(tmp_path):
+    # published meaning: p.s1 is the parent of c1.s1 and c2.s1, and c2.s1 of c1.s1: no cycle;
+    # read as gisdsl's, the first fact makes c1.s1 a parent of c2.s1: a cycle with the second
+    path = tmp_path / "hand.pddl"
+    path.write_text("(define (problem hand) (:domain gpp) (:init\n"
+                    "  (process_step_precedence_type2 p s1 c1 s1 c2 s1)\n"
+                    "  (process_step_precedence_type1 c2 s1 c1 s1)\n"
+                    "  (process_step_todo p s1)) (:goal (process_step_done c1 s1)))\n")
+    result = CliRunner().invoke(cli, ["graph", str(path)])
+    assert result.exit_code == 2 and "cycle" in result.output and "--precedence published" in result.output
+    assert run("graph", path, "--precedence", "published").exit_code == 0
 
 
 EXAMPLE = ROOT / "examples" / "custom_grippers.gis"
@@ -251,7 +300,7 @@ def test_graph_counts_its_levels_as_it_lists_them_and_edges_agree_in_number(site
 
 def test_compare_writes_the_empty_set_as_the_empty_set_sign(site):
     result = run("situations", site, "--nps", "4", "--compare", "--count-only")
-    assert "D = ∅  F \\ D = {base.step1, " in result.output
+    assert "D = ∅  F \\ D = {base.step1, " in result.output  # a missed pair
     assert "{∅}" not in result.output
 
 

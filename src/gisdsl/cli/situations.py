@@ -24,18 +24,32 @@ SUBGRAPH_LIMIT = 300_000
 PAIRING_LIMIT = 50_000_000
 
 
+# docs/gpp-domain.md (the precedence predicate): the two meanings of the same fact
+precedence_option = click.option(
+    "--precedence", type=click.Choice(["gisdsl", "published"]), default=None,
+    help="How a problem file's process_step_precedence_typeK facts read: gisdsl (K parents, then the "
+         "child they activate; the default) or published (the parent, then its K children).")
+
+
 def _is_pddl(path: str) -> bool:
     return Path(path).suffix.lower() == ".pddl"
 
 
-def load_graph(path: str, as_json: bool):
-    """(graph, scenario, kinds); scenario and kinds are None for a problem file."""
+def load_graph(path: str, as_json: bool, precedence: str | None = None):
+    """(graph, scenario, kinds); scenario and kinds are None for a problem file.
+
+    `precedence` is how a problem file's precedence facts read (None: gisdsl's encoding); a
+    site has no such facts, so asking for a reading of one is an error rather than ignored."""
     from gisdsl.situations.graph import process_graph, read_problem_graph
 
     if not Path(path).is_file():
         fail(f"no such file: {path}", as_json=as_json)
     if _is_pddl(path):
-        return read_problem_graph(path), None, None
+        return read_problem_graph(path, precedence or "gisdsl"), None, None
+    if precedence is not None:
+        fail(f"--precedence reads the precedence facts of a problem file; {path} is a site",
+             hint="a site's process comes from its `after` lists; leave out --precedence, or give "
+                  "a .pddl problem file", as_json=as_json)
     scenario, kinds, _ = load_site(path, as_json)
     return process_graph(scenario), scenario, kinds
 
@@ -68,7 +82,7 @@ def _steps(keys, order) -> str:
               help="Random scenes per step-set pair.")
 @click.option("--seed", type=int, default=1, show_default=True, help="Seed of the scenes and of --sample.")
 @click.option("--method", type=click.Choice(["exact", "paper"]), default="exact", show_default=True,
-              help="exact: every pair of parent-closed sets; paper: the published algorithms as written.")
+              help="exact: every pair of parent-closed sets; paper: the published Algorithms 1 and 2 as written.")
 @click.option("--sample", type=click.IntRange(min=1), default=None,
               help="Only K situations, drawn uniformly from all scene x pair combinations.")
 @click.option("-o", "--output", "out_dir", type=click.Path(file_okay=False), default=None,
@@ -79,13 +93,14 @@ def _steps(keys, order) -> str:
               help="List where the published method and the exact one differ.")
 @click.option("--time-scale", type=click.IntRange(min=1), default=None,
               help="Multiply every duration by N in the written problems (as `gisdsl compile`).")
+@precedence_option
 @click.option("--max-problems", type=click.IntRange(min=1), default=200_000, show_default=True,
               help="Refuse to write more problems than this with -o (use --sample, or raise it).")
 @json_option
 @guarded
 def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sample: int | None,
                out_dir: str | None, count_only: bool, compare: bool, time_scale: int | None,
-               max_problems: int, as_json: bool) -> None:
+               precedence: str | None, max_problems: int, as_json: bool) -> None:
     """Count the situations of FILE (a .gis site or a GPP problem file) for each n_ps, and
     with -o write one problem per situation plus the domain and a manifest."""
     from rich.table import Table
@@ -93,7 +108,8 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
     from gisdsl.situations.graph import free_graph, topological_order
     from gisdsl.situations.problems import SituationSet, write_problem_file_situations, write_situations
     from gisdsl.situations.scenes import draw_scenes
-    from gisdsl.situations.stepsets import TooManySubgraphs, compare_methods, paper_subgraphs, unclosed_subgraphs
+    from gisdsl.situations.stepsets import (VIRTUAL_ROOT, TooManySubgraphs, compare_methods, paper_subgraphs,
+                                            published_start, unclosed_subgraphs)
 
     nps = int_list(nps_text, "--nps")
     if count_only and out_dir:
@@ -102,14 +118,15 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
     if out_dir:
         check_writable(out_dir, as_json, folder=True)
     started = time.perf_counter()
-    graph, scenario, kinds = load_graph(file, as_json)
+    graph, scenario, kinds = load_graph(file, as_json, precedence)
     order = topological_order(graph)
     loaded = time.perf_counter() - started
 
-    subgraphs, pairable = None, True
+    subgraphs, pairable, start = None, True, None
     if method == "paper" or compare:
+        start = published_start(free_graph(graph))
         try:
-            subgraphs = paper_subgraphs(free_graph(graph), limit=SUBGRAPH_LIMIT)
+            subgraphs = paper_subgraphs(free_graph(graph), start, limit=SUBGRAPH_LIMIT)
         except TooManySubgraphs as exc:
             fail(f"{exc}, and its Algorithm 2 compares every two of them",
                  hint="use --method exact (the default): it gives every pair an execution reaches",
@@ -168,6 +185,8 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
     if as_json:
         print_json({
             "ok": True, "file": file, "method": method, "seed": seed, "steps": graph.number_of_nodes(),
+            "published_start": None if start in (None, VIRTUAL_ROOT) else f"{start[0]}.{start[1]}",
+            "precedence": graph.graph.get("precedence"),
             "scenes": scene_count, "scenes_requested": scenes,
             "distinct_scenes": scene_set.distinct if scene_set else None,
             "pairs": {str(n): c for n, c in counts.items()},
@@ -197,6 +216,8 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
 
     out = console()
     title = f"{graph.graph.get('name') or file}: {plural(graph.number_of_nodes(), 'step')}, method {method}"
+    if graph.graph.get("precedence"):
+        title += f", precedence read as {graph.graph['precedence']}"
     table = Table(title=title)
     table.add_column("n_ps", justify="right")
     table.add_column("step-set pairs", justify="right")
@@ -237,7 +258,13 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
             if len(c.unreachable) > 10:
                 out.print(f"    ... and {len(c.unreachable) - 10:,} more (--json lists them all)")
         if c.missed:
-            out.print(f"  {len(c.missed):,} exact pairs the published method does not yield")
+            out.print(f"  {len(c.missed):,} exact pairs the published method does not yield"
+                      + (f" (its start {start[0]}.{start[1]} is in every sub-graph, so in every D):"
+                         if start != VIRTUAL_ROOT else ":"))
+            for pair in c.missed[:10]:
+                out.print(f"    D = {_steps(pair.done, order)}  F \\ D = {_steps(pair.todo, order)}")
+            if len(c.missed) > 10:
+                out.print(f"    ... and {len(c.missed) - 10:,} more (--json lists them all)")
         if not c.unreachable and not c.missed:
             out.print("  [green]the two methods agree[/green]")
     if written is not None:
@@ -249,9 +276,10 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
 @click.argument("file", type=click.Path(dir_okay=False))
 @click.option("-o", "--output", "out_file", type=click.Path(dir_okay=False), default=None,
               help="Draw into FILE: .png, .svg or .pdf (matplotlib), or .dot (graphviz text).")
+@precedence_option
 @json_option
 @guarded
-def graph(file: str, out_file: str | None, as_json: bool) -> None:
+def graph(file: str, out_file: str | None, precedence: str | None, as_json: bool) -> None:
     """The dependency graph of the process steps of FILE (a .gis site or a GPP problem file):
     listed by depth, or drawn left to right with -o."""
     from gisdsl.situations.draw import draw_graph
@@ -261,14 +289,14 @@ def graph(file: str, out_file: str | None, as_json: bool) -> None:
         fail(f"cannot draw into {out_file}", hint="name a .png, .svg, .pdf or .dot file", as_json=as_json)
     if out_file:
         check_writable(out_file, as_json)
-    g, _, _ = load_graph(file, as_json)
+    g, _, _ = load_graph(file, as_json, precedence)
     depth = depths(g)
     order = topological_order(g)
     if out_file:
         draw_graph(g, out_file)
     if as_json:
         print_json({
-            "ok": True, "name": g.graph.get("name"), "output": out_file,
+            "ok": True, "name": g.graph.get("name"), "output": out_file, "precedence": g.graph.get("precedence"),
             "steps": [{"item": v[0], "step": v[1], "action": g.nodes[v].get("action"), "depth": depth[v],
                        "parents": [f"{p[0]}.{p[1]}" for p in g.predecessors(v)]} for v in order],
             "edges": [[f"{u[0]}.{u[1]}", f"{v[0]}.{v[1]}"] for u, v in g.edges],
@@ -281,7 +309,8 @@ def graph(file: str, out_file: str | None, as_json: bool) -> None:
     levels = max(depth.values(), default=-1) + 1
     out.print(f"[bold]{g.graph.get('name') or file}[/bold]: {plural(g.number_of_nodes(), 'step')}, "
               f"{plural(g.number_of_edges(), 'edge')}, {plural(levels, 'level')}"
-              + (f" (0 to {levels - 1})" if levels > 1 else ""))
+              + (f" (0 to {levels - 1})" if levels > 1 else "")
+              + (f"; precedence read as {g.graph['precedence']}" if g.graph.get("precedence") else ""))
     for d in range(max(depth.values(), default=-1) + 1):
         layer = [v for v in order if depth[v] == d]
         out.print(f"  {d}: " + ", ".join(f"{v[0]}.{v[1]}" for v in layer))

@@ -29,6 +29,11 @@ _PREDICATE_ACTIONS = {"fetch_item": "fetch", "collaboration": "collaborate"}
 _STATUS = ("todo", "done")
 _PRECEDENCE = re.compile(r"^process_step_precedence_type(\d+)$")
 
+# How a `process_step_precedence_typeK` fact of 2K + 2 arguments reads (K = 1: both agree):
+# gisdsl: K parents, then the child they activate together (an AND-join; what gisdsl emits);
+# published: the parent, then its K children (the paper's Definition 4).
+PRECEDENCE_READINGS = ("gisdsl", "published")
+
 
 def step_label(key: StepKey) -> str:
     return f"{key[0]}_{key[1]}"
@@ -150,13 +155,18 @@ def _is_number(token: str) -> bool:
     return True
 
 
-def problem_graph(text: str, uri: str = "<string>") -> nx.DiGraph:
+def problem_graph(text: str, uri: str = "<string>", precedence: str = "gisdsl") -> nx.DiGraph:
     """The graph of a GPP problem file, from its configuration and precedence facts.
 
     Vertices: the first two arguments of every `process_step_*` fact of the init other than
-    `todo`, `done` and `precedence_type*`; edges: `process_step_precedence_typeK` facts (K parent
-    pairs, then the child pair). Start, finish and done sets as the module docstring says.
+    `todo`, `done` and `precedence_type*`; edges: `process_step_precedence_typeK` facts, read as
+    `precedence` says (`PRECEDENCE_READINGS`): K parent pairs then the child pair (gisdsl's
+    encoding, the default), or the parent pair then K child pairs (the published Definition 4,
+    for hand-written files in that meaning). Start, finish and done sets as the module
+    docstring says; `graph.graph["precedence"]` names the reading.
     """
+    if precedence not in PRECEDENCE_READINGS:
+        raise ValueError(f"unknown precedence reading {precedence!r}; use one of {', '.join(PRECEDENCE_READINGS)}")
     forms = read_sexpr(text, uri)
     problem = next((f for f in forms if isinstance(f, list) and len(f) > 1 and f[0] == "define"
                     and isinstance(f[1], list) and f[1][:1] == ["problem"]), None)
@@ -170,7 +180,7 @@ def problem_graph(text: str, uri: str = "<string>") -> nx.DiGraph:
     goal = _section(problem, ":goal")
 
     graph = _new_graph(str(name))
-    todo, done, edges = set(), set(), []
+    todo, done, edges, wide = set(), set(), [], 0  # wide: facts with K >= 2, where the readings differ
     for fact in _facts(["and", *init[1:]]):
         pred = fact[0]
         if not pred.startswith("process_step_"):
@@ -183,7 +193,11 @@ def problem_graph(text: str, uri: str = "<string>") -> nx.DiGraph:
                 raise _pddl_error(uri, fact[0].line,
                                   f"`{pred}` needs {2 * k + 2} arguments, this one has {len(fact) - 1}")
             pairs = [(fact[i], fact[i + 1]) for i in range(1, 2 * k + 3, 2)]
-            edges += [(parent, pairs[-1]) for parent in pairs[:-1]]
+            wide += k >= 2
+            if precedence == "published":
+                edges += [(pairs[0], child) for child in pairs[1:]]
+            else:
+                edges += [(parent, pairs[-1]) for parent in pairs[:-1]]
             continue
         if len(fact) < 3:
             raise _pddl_error(uri, fact[0].line,
@@ -210,23 +224,29 @@ def problem_graph(text: str, uri: str = "<string>") -> nx.DiGraph:
                 _add_step(graph, key, None)
     if not graph:
         raise _pddl_error(uri, 1, "no process steps in this problem: it has no `process_step_*` facts")
-    _check_acyclic(graph, uri)
-    graph.graph.update(start=frozenset(todo), finish=frozenset(finish), done=frozenset(done))
+    other = PRECEDENCE_READINGS[1 - PRECEDENCE_READINGS.index(precedence)]
+    _check_acyclic(graph, uri, hint=None if not wide else (
+        f"read with --precedence {precedence}; if the file means "
+        + ("the parent first, then its children (the published Definition 4)" if other == "published"
+           else "the parents first, then the child they activate (gisdsl's encoding)")
+        + f", use --precedence {other}"))
+    graph.graph.update(start=frozenset(todo), finish=frozenset(finish), done=frozenset(done),
+                       precedence=precedence)
     return graph
 
 
-def read_problem_graph(path: str | Path) -> nx.DiGraph:
+def read_problem_graph(path: str | Path, precedence: str = "gisdsl") -> nx.DiGraph:
     path = Path(path)
-    return problem_graph(path.read_text(encoding="utf-8"), str(path))
+    return problem_graph(path.read_text(encoding="utf-8"), str(path), precedence)
 
 
-def _check_acyclic(graph: nx.DiGraph, uri: str) -> None:
+def _check_acyclic(graph: nx.DiGraph, uri: str, hint: str | None = None) -> None:
     try:
         cycle = nx.find_cycle(graph)
     except nx.NetworkXNoCycle:
         return
     steps = " -> ".join(f"{u[0]}.{u[1]}" for u, _ in cycle) + f" -> {cycle[0][0][0]}.{cycle[0][0][1]}"
-    raise _pddl_error(uri, 1, f"the precedence facts form a cycle: {steps}")
+    raise _pddl_error(uri, 1, f"the precedence facts form a cycle: {steps}", hint=hint)
 
 
 # ---- shape ------------------------------------------------------------------------------

@@ -8,8 +8,9 @@ n_ps = 1, 2, 3, 4 only when ∅ counts.
 Four ways to get them:
 
 - `exact_pairs`: every pair, output-sensitive (each branch of the search yields a pair);
-- `paper_pairs`: the published algorithms as written (sub-graphs grown by combinations of
-  children, then quadratic pairing), the baseline;
+- `paper_pairs`: the published algorithms as written (Algorithm 1: one breadth-first pass
+  that grows sub-graphs from Definition 5's start vertex by combinations of children;
+  Algorithm 2: quadratic pairing), the baseline;
 - `count_pairs` / `pair_counts`: how many pairs, without listing them;
 - `sample_pairs`: k pairs drawn uniformly, from the counts.
 
@@ -181,7 +182,7 @@ def exact_pairs(graph: nx.DiGraph | Poset, nps: int) -> Iterator[StepPair]:
 
 # ---- the published algorithms ----------------------------------------------------------
 
-VIRTUAL_ROOT = ("", "")  # the start vertex Algorithm 1 grows from when a graph has several
+VIRTUAL_ROOT = ("", "")  # Definition 5's start vertex when the graph has several start steps
 
 
 class TooManySubgraphs(ValueError):
@@ -192,50 +193,82 @@ class TooManySubgraphs(ValueError):
         self.limit = limit
 
 
-def paper_subgraphs(graph: nx.DiGraph, start: StepKey | None = None, limit: int | None = None) -> list[frozenset]:
-    """Algorithm 1 as published: sub-graphs grown from the start vertex, in BFS order.
+def published_start(graph: nx.DiGraph, start: StepKey | None = None) -> StepKey:
+    """Definition 5's start vertex: `start` when given, else the graph's one start step (a step
+    without parents), else `VIRTUAL_ROOT`, a vertex that is no step, parent of every start step.
 
-    A sub-graph is extended at each of its leaves (its vertices with no child inside it) by
-    every non-empty combination of that leaf's children; every new sub-graph goes to the back
-    of the queue. With joins this adds a child before its other parents: the algorithm does
-    not look at parents.
-
-    The start vertex: `start` when given (every sub-graph then holds it), else a virtual root
-    whose children are the start steps. The root is not a step, so the first sub-graph is the
-    empty set of steps ("nothing done yet"), which makes the published method agree with
-    `exact_pairs` on every graph without joins (forests included).
-
-    The family grows exponentially with the joins (260,934 sub-graphs for the 25 steps of the
-    grippers example); `limit` stops it with `TooManySubgraphs`.
+    Definition 5 asks for one start vertex of the graph and every sub-graph holds it, so on a
+    graph with one start step that step is in every D. With several start steps the paper has
+    no start vertex; the virtual one, dropped from every sub-graph, makes the first sub-graph ∅.
+    (`start=VIRTUAL_ROOT` grows from it on any graph: D = ∅ is then a D there too.)
     """
-    order = topological_order(graph)
-    children = {v: tuple(graph.successors(v)) for v in order}
-    if start is None:
-        start = VIRTUAL_ROOT
-        children[start] = tuple(v for v in order if graph.in_degree(v) == 0)
-        order.insert(0, start)
-    below_sets = {v: frozenset(c) for v, c in children.items()}
+    if start is not None:
+        if start != VIRTUAL_ROOT and start not in graph:
+            raise ValueError(f"the start vertex {start!r} is not a step of the graph")
+        return start
+    roots = [v for v in graph if graph.in_degree(v) == 0]
+    return roots[0] if len(roots) == 1 else VIRTUAL_ROOT
 
-    first = frozenset([start])
-    seen = {first}
-    queue = deque([first])
-    found = []
+
+def _children(graph: nx.DiGraph, v) -> list:
+    """A vertex's children in the graph's order; the virtual root's are the start steps."""
+    return [r for r in graph if graph.in_degree(r) == 0] if v == VIRTUAL_ROOT else list(graph.successors(v))
+
+
+def bfs_vertices(graph: nx.DiGraph, start: StepKey) -> list:
+    """Algorithm 1, line 2: the vertices in breadth-first order from `start`, each vertex's
+    children in the graph's order (the file's). Steps that `start` does not reach are left out:
+    no sub-graph can hold them."""
+    order, seen, queue = [start], {start}, deque([start])
     while queue:
-        sub = queue.popleft()
-        found.append(sub)
-        for v in order:  # the sub-graph's vertices, in topological order
-            if v not in sub or not below_sets[v].isdisjoint(sub):
-                continue  # not in it, or not a leaf of it
-            below = children[v]
-            for r in range(1, len(below) + 1):
-                for combination in itertools.combinations(below, r):
-                    grown = sub.union(combination)
+        v = queue.popleft()
+        for c in _children(graph, v):
+            if c not in seen:
+                seen.add(c)
+                order.append(c)
+                queue.append(c)
+    return order
+
+
+def paper_subgraphs(graph: nx.DiGraph, start: StepKey | None = None, limit: int | None = None) -> list[frozenset]:
+    """Algorithm 1 as published: one pass over the vertices in breadth-first order; each vertex
+    extends every sub-graph found so far that holds it, by every combination of its children.
+
+    The first sub-graph is {start} (`published_start`; the virtual root is dropped from every
+    sub-graph, so then it is ∅). The algorithm never looks at parents: with joins it adds a
+    child when one parent is in, whatever the others, so it yields sets no execution reaches.
+    Every parent-closed set holding the start is among its sub-graphs all the same (a step's
+    breadth-first parent comes before it and is in every parent-closed set that holds it).
+
+    Sub-graphs are listed in the order found, each once (line 12 is a set union). Within one
+    vertex the loop runs over the sub-graphs found before that vertex: those it adds itself
+    hold the vertex too, but extending them again gives only unions already added. 167,984
+    sub-graphs on the 25-step grippers (examples/grippers_extended.gis); `limit` stops the
+    growth with `TooManySubgraphs`.
+    """
+    root = published_start(graph, start)
+    order = bfs_vertices(graph, root)
+    index = {v: i for i, v in enumerate(order)}
+    first = 1 << index[root]
+    found, seen = [first], {first}
+    for v in order:
+        bit = 1 << index[v]
+        masks = [1 << index[c] for c in _children(graph, v)]  # lines 4-5: the children's combinations
+        combinations = [sum(c) for r in range(1, len(masks) + 1) for c in itertools.combinations(masks, r)]
+        if not combinations:
+            continue
+        for j in range(len(found)):  # the sub-graphs found before this vertex (see above)
+            sub = found[j]
+            if sub & bit:
+                for combination in combinations:
+                    grown = sub | combination
                     if grown not in seen:
                         seen.add(grown)
-                        queue.append(grown)
-                        if limit is not None and len(seen) > limit:
+                        found.append(grown)
+                        if limit is not None and len(found) > limit:
                             raise TooManySubgraphs(limit)
-    return [sub - {VIRTUAL_ROOT} for sub in found]
+    steps = [v if v != VIRTUAL_ROOT else None for v in order]
+    return [frozenset(steps[i] for i in _bits(sub) if steps[i] is not None) for sub in found]
 
 
 def paper_pairs(graph: nx.DiGraph, nps: int, subgraphs: Sequence[frozenset] | None = None) -> Iterator[StepPair]:
