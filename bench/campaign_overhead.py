@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/campaign_overhead.py [--sample 24] [--jobs 2] [--planners ...]
 
-Runs a sampled campaign on examples/custom_grippers.gis (into a temporary results file) and
+Runs a sampled campaign on examples/grippers_extended.gis (into a temporary results file) and
 prints
 
     overhead = wall time / (sum of planner wall times / jobs)      target <= 1.05
@@ -23,7 +23,7 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-SITE = ROOT / "examples" / "custom_grippers.gis"
+SITE = ROOT / "examples" / "grippers_extended.gis"
 
 
 def main() -> int:

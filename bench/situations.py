@@ -3,16 +3,19 @@
     .venv/bin/python bench/situations.py
 
 1. The 12-step grippers process of the language reference, for n_ps in {4, 6, 8, 10, 12}:
-   the published pairs whose sets are parent-closed must be exactly the exact pairs; the
+   the published pairs whose sets are parent-closed must be exactly the exact pairs whose D
+   holds the published start (Definition 5: the start vertex is in every sub-graph); the
    others are counted as unreachable. Prints the time of each method and the ratio.
-2. The same process with every join cut to its first parent: there the two methods must give
-   the same pairs.
-3. examples/custom_grippers.gis (25 steps), when it exists. Algorithm 1 runs in full; the
-   literal quadratic Algorithm 2 would compare 6.8e10 pairs of sub-graphs for each n_ps, so
-   it runs on a seeded sample of first sub-graphs and its full time is extrapolated (said so
-   in the output). Agreement is checked in full all the same: the closed published pairs are
-   the exact pairs exactly when every ideal is a published sub-graph. Target ratio: >= 100x.
-4. The pair counts of a 60-step graph of 10 interleaved chains with joins (target: < 1 s).
+2. The same process with every join cut to its first parent: there the published pairs must
+   be exactly those exact pairs.
+3. examples/custom_grippers.gis, the published site (13 steps): as 1, in full.
+4. examples/grippers_extended.gis (25 steps). Algorithm 1 runs in full (167,984 sub-graphs);
+   the literal quadratic Algorithm 2 would compare 2.8e10 pairs of sub-graphs for each n_ps,
+   so it runs on a seeded sample of first sub-graphs and its full time is extrapolated (said
+   so in the output). Agreement is checked in full all the same: the closed published pairs
+   are the exact pairs exactly when every ideal is a published sub-graph. Target ratio:
+   >= 100x.
+5. The pair counts of a 60-step graph of 10 interleaved chains with joins (target: < 1 s).
 
 Prints sizes and ratios; asserts only that the pairs agree, never a time.
 """
@@ -30,14 +33,14 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "src"))
 
 from gisdsl.situations.graph import is_closed, process_graph  # noqa: E402
-from gisdsl.situations.stepsets import (PairTable, Poset, exact_pairs, paper_pairs,  # noqa: E402
-                                        paper_subgraphs)
+from gisdsl.situations.stepsets import (VIRTUAL_ROOT, PairTable, Poset, exact_pairs,  # noqa: E402
+                                        paper_pairs, paper_subgraphs, published_start)
 
 NPS = (4, 6, 8, 10, 12)
 
 
-def example_graph() -> nx.DiGraph | None:
-    example = ROOT / "examples" / "custom_grippers.gis"
+def example_graph(name: str) -> nx.DiGraph | None:
+    example = ROOT / "examples" / name
     if not example.is_file():
         return None
     try:
@@ -49,6 +52,12 @@ def example_graph() -> nx.DiGraph | None:
 
         scenario = parse_file(example)
     return process_graph(scenario)
+
+
+def from_start(graph: nx.DiGraph, pairs) -> set:
+    """The exact pairs the published method can yield: those whose D holds its start."""
+    start = published_start(graph)
+    return {p for p in pairs if start == VIRTUAL_ROOT or start in p.done}
 
 
 def grippers_graph(corners: int = 4) -> tuple[nx.DiGraph, str]:
@@ -114,12 +123,13 @@ def compare(graph: nx.DiGraph, title: str, repeat: int = 5) -> None:
     t_paper, paper = best_of(lambda: paper_all(graph), max(1, repeat // 2))
     t_exact, exact = best_of(lambda: exact_all(graph), repeat)
     t_count, counts = best_of(lambda: counts_all(graph), repeat)
-    print(f"{'n_ps':>5} {'paper':>8} {'closed':>8} {'exact':>8} {'counted':>8} {'unreachable':>12}")
+    print(f"published start: {'a virtual root (several start steps)' if published_start(graph) == VIRTUAL_ROOT else published_start(graph)}")
+    print(f"{'n_ps':>5} {'paper':>8} {'closed':>8} {'exact':>8} {'D∋start':>8} {'counted':>8} {'unreachable':>12}")
     for n in NPS:
         closed = {p for p in paper[n] if is_closed(graph, p.done) and is_closed(graph, p.final)}
-        assert closed == set(exact[n]), f"n_ps={n}: the published closed pairs differ from the exact ones"
+        assert closed == from_start(graph, exact[n]), f"n_ps={n}: the published closed pairs differ from the exact ones"
         assert counts[n] == len(exact[n])
-        print(f"{n:>5} {len(paper[n]):>8} {len(closed):>8} {len(exact[n]):>8} {counts[n]:>8} "
+        print(f"{n:>5} {len(paper[n]):>8} {len(closed):>8} {len(exact[n]):>8} {len(from_start(graph, exact[n])):>8} {counts[n]:>8} "
               f"{len(paper[n]) - len(closed):>12}")
     print(f"published (Algorithm 1 + Algorithm 2 for each n_ps): {t_paper * 1e3:9.2f} ms")
     print(f"exact enumeration of the pairs:                    {t_exact * 1e3:9.2f} ms   "
@@ -135,10 +145,12 @@ def compare_sampled(graph: nx.DiGraph, title: str, sample: int = 40, seed: int =
     t_alg1, subgraphs = best_of(lambda: paper_subgraphs(graph), 1)
     t_exact, exact = best_of(lambda: exact_all(graph), 2)
     t_count, counts = best_of(lambda: counts_all(graph), 3)
+    start = published_start(graph)
     ideal_sets = [p.final for p in exact_pairs(graph, 1)] + [frozenset()]
     family = set(subgraphs)
     closed = sum(1 for s in subgraphs if is_closed(graph, s))
-    assert all(i in family for i in ideal_sets), "an ideal is missing from the published sub-graphs"
+    assert all(i in family for i in ideal_sets if start == VIRTUAL_ROOT or start in i), \
+        "an ideal is missing from the published sub-graphs"
     print(f"Algorithm 1: {len(subgraphs):,} sub-graphs in {t_alg1:.1f} s, of which {closed:,} are "
           "parent-closed (every ideal among them, so the closed published pairs are the exact pairs)")
 
@@ -154,7 +166,7 @@ def compare_sampled(graph: nx.DiGraph, title: str, sample: int = 40, seed: int =
     closed_firsts = rng.sample([s for s in subgraphs if is_closed(graph, s)], min(sample, closed))
     for n in NPS:  # the same loop on closed first sub-graphs: its closed answers are the exact F
         by_done: dict[frozenset, set] = {}
-        for p in exact[n]:
+        for p in from_start(graph, exact[n]):
             by_done.setdefault(p.done, set()).add(p.final)
         for first in closed_firsts:
             seconds = {s for s in subgraphs if len(s) == len(first) + n and first <= s and is_closed(graph, s)}
@@ -179,18 +191,23 @@ def main() -> None:
 
     tree = without_joins(graph)
     subgraphs = paper_subgraphs(tree)
-    same = all(set(paper_pairs(tree, n, subgraphs)) == set(exact_pairs(tree, n)) for n in NPS)
-    assert same, "without joins the published method must give the exact pairs"
-    print(f"\n== the same with every join cut to its first parent: the two methods give the same "
-          f"pairs for every n_ps ({sum(len(list(exact_pairs(tree, n))) for n in NPS)} pairs)")
+    same = all(set(paper_pairs(tree, n, subgraphs)) == from_start(tree, exact_pairs(tree, n)) for n in NPS)
+    assert same, "without joins the published method must give the exact pairs whose D holds its start"
+    print(f"\n== the same with every join cut to its first parent: the published pairs are the exact "
+          f"pairs whose D holds its start, for every n_ps ({sum(len(list(exact_pairs(tree, n))) for n in NPS)} "
+          "exact pairs)")
 
-    example = example_graph()
-    if example is None:
-        print("\n(examples/custom_grippers.gis is not there yet: skipped)")
+    published = example_graph("custom_grippers.gis")
+    if published is not None:
+        compare(published, "examples/custom_grippers.gis (the published site)", repeat=2)
+
+    extended = example_graph("grippers_extended.gis")
+    if extended is None:
+        print("\n(examples/grippers_extended.gis is not there: skipped)")
     elif quick:
-        print("\n(--quick: examples/custom_grippers.gis skipped; its Algorithm 1 alone takes ~20 s)")
+        print("\n(--quick: examples/grippers_extended.gis skipped; its Algorithm 1 alone takes a few seconds)")
     else:
-        compare_sampled(example, "examples/custom_grippers.gis")
+        compare_sampled(extended, "examples/grippers_extended.gis")
 
     chains = interleaved_chains()
     t, counts = best_of(lambda: counts_all(chains), 3)

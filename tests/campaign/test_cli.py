@@ -26,7 +26,7 @@ def db(tmp_path) -> Path:
               "timeout": 10.0, "sample": 60, "memory_mb": None}
     with Store(path) as store:
         for ident in IDS:
-            store.open_campaign(CampaignInfo(ident, "grippers", "examples/custom_grippers.gis",
+            store.open_campaign(CampaignInfo(ident, "grippers", "examples/grippers_extended.gis",
                                              "0" * 64, config, 180, "2024-01-01T00:00:00",
                                              9_308_000))
             for n in NPS:

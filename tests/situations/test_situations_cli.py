@@ -195,19 +195,19 @@ def test_a_cycle_in_one_precedence_meaning_suggests_the_other(tmp_path):
     assert run("graph", path, "--precedence", "published").exit_code == 0
 
 
-EXAMPLE = ROOT / "examples" / "custom_grippers.gis"
-needs_example = pytest.mark.skipif(not EXAMPLE.is_file(), reason="examples/custom_grippers.gis is not there")
+PUBLISHED = ROOT / "examples" / "custom_grippers.gis"   # the published site
+EXTENDED = ROOT / "examples" / "grippers_extended.gis"  # the richer 25-step one
 
 
-@needs_example
-def test_the_grippers_example_counts_equal_its_enumeration_and_its_problem_file_gives_its_graph(tmp_path):
+@pytest.mark.parametrize("example", [PUBLISHED, EXTENDED], ids=["custom_grippers", "grippers_extended"])
+def test_each_grippers_example_counts_equal_its_enumeration_and_its_problem_file_gives_its_graph(tmp_path, example):
     from gisdsl.check import load
     from gisdsl.situations.graph import process_graph, read_problem_graph, same_graph
     from gisdsl.situations.stepsets import exact_pairs, pair_counts
 
-    scenario, kinds, _ = load(EXAMPLE)
+    scenario, kinds, _ = load(example)
     graph = process_graph(scenario)
-    data = json.loads(run("situations", EXAMPLE, "--count-only", "--json").output)
+    data = json.loads(run("situations", example, "--count-only", "--json").output)
     assert data["pairs"]["12"] == len(list(exact_pairs(graph, 12)))
     assert data["pairs"] == {str(n): c for n, c in pair_counts(graph, [4, 6, 8, 10, 12]).items()}
     path = tmp_path / "main.pddl"
@@ -215,16 +215,35 @@ def test_the_grippers_example_counts_equal_its_enumeration_and_its_problem_file_
     assert same_graph(read_problem_graph(path), graph)
 
 
+def test_the_published_site_has_190_exact_pairs_and_26666_published_ones_against_the_published_338():
+    # the published study counts 141 + 101 + 55 + 27 + 14 = 338 pairs; its process graph
+    # (Appendix A) is a figure only, so examples/custom_grippers.gis chooses one (docs/situations.md)
+    exact = json.loads(run("situations", PUBLISHED, "--count-only", "--json").output)
+    assert exact["pairs"] == {"4": 80, "6": 64, "8": 31, "10": 13, "12": 2}
+    paper = json.loads(run("situations", PUBLISHED, "--count-only", "--method", "paper", "--json").output)
+    assert paper["pairs"] == {"4": 18904, "6": 6560, "8": 1118, "10": 83, "12": 1}
+    assert paper["published_start"] == "base.step1"
+
+
+def test_the_published_pass_grows_167984_sub_graphs_on_the_extended_grippers():
+    from gisdsl.check import load
+    from gisdsl.situations.graph import process_graph
+    from gisdsl.situations.stepsets import VIRTUAL_ROOT, paper_subgraphs, published_start
+
+    graph = process_graph(load(EXTENDED)[0])
+    assert published_start(graph) == VIRTUAL_ROOT  # three start steps: base.step1 and the fingers' drilling
+    assert len(paper_subgraphs(graph)) == 167_984
+
+
 @pytest.mark.slow
-@needs_example
-def test_the_grippers_example_problems_of_a_small_nps_parse_in_unified_planning(tmp_path):
+def test_the_extended_grippers_problems_of_a_small_nps_parse_in_unified_planning(tmp_path):
     from unified_planning.io import PDDLReader
 
     out = tmp_path / "out"
-    result = run("situations", EXAMPLE, "--nps", "24", "--scenes", "2", "-o", out)
+    result = run("situations", EXTENDED, "--nps", "24", "--scenes", "2", "-o", out)
     assert result.exit_code == 0, result.output
     problems = sorted((out / "problems").glob("*.pddl"))
-    assert len(problems) == 2 * json.loads(run("situations", EXAMPLE, "--nps", "24", "--count-only",
+    assert len(problems) == 2 * json.loads(run("situations", EXTENDED, "--nps", "24", "--count-only",
                                                 "--json").output)["pairs"]["24"]
     for path in problems[:2]:
         assert PDDLReader().parse_problem(str(out / "domain.pddl"), str(path)).goals

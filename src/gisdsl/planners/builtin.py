@@ -177,7 +177,7 @@ def _kairos_reason(stderr: str) -> str:
 # --------------------------------------------------------------------------- lpg
 
 # Measured (LPG-td 1.4, up-lpg 0.1.3): with predicates of more than 8 arguments (the
-# activation rules of joins of 4 or 5 parents) it segfaulted on examples/custom_grippers.gis,
+# activation rules of joins of 4 or 5 parents) it segfaulted on examples/grippers_extended.gis,
 # hence `max_arguments` and the partial joins. With 8 arguments at most it still segfaults,
 # within 0.1 s, on sites a little bigger than the grippers: every compiled domain declares
 # the collaboration family (the 11-parameter `collaborate`, the 8-argument
