@@ -11,9 +11,9 @@ from hypothesis import given, settings, strategies as st
 from scipy.stats import chisquare
 
 from gisdsl.situations.graph import is_closed, process_graph
-from gisdsl.situations.stepsets import (VIRTUAL_ROOT, PairTable, StepPair, compare_methods, count_pairs,
-                                        exact_pairs, ideals, pair_counts, paper_pairs, paper_subgraphs,
-                                        published_start, sample_pairs)
+from gisdsl.situations.stepsets import (VIRTUAL_ROOT, PairTable, StepPair, TooManySubgraphs, compare_methods,
+                                        count_pairs, exact_pairs, ideals, pair_counts, paper_pairs,
+                                        paper_subgraphs, published_start, sample_pairs)
 
 from situation_sites import chain_graph, grippers, simple_process
 
@@ -108,6 +108,12 @@ def test_the_published_pass_grows_from_a_virtual_start_when_the_graph_has_severa
     assert published_start(graph) == VIRTUAL_ROOT
     assert set(paper_subgraphs(graph)) == _sets("", "p", "q", "p q", "p r", "p q r", "q r")
     assert len(paper_subgraphs(graph)) == 7
+
+
+def test_the_published_pass_stops_at_its_limit_before_the_combinations_of_a_wide_fork_fill_the_memory():
+    graph = chain_graph([(("hub", "s"), (f"leaf{k}", "s")) for k in range(40)])  # 2^40 - 1 combinations
+    with pytest.raises(TooManySubgraphs):
+        paper_subgraphs(graph, limit=1000)
 
 
 def _algorithm_1_as_printed(graph: nx.DiGraph) -> set[frozenset]:

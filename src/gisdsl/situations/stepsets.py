@@ -20,6 +20,7 @@ graph down to what is still to do.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import random
 from collections import deque
@@ -230,6 +231,20 @@ def bfs_vertices(graph: nx.DiGraph, start: StepKey) -> list:
     return order
 
 
+@functools.lru_cache(maxsize=64)
+def _combination_table(masks: tuple[int, ...]) -> tuple[int, ...]:
+    return tuple(sum(c) for r in range(1, len(masks) + 1) for c in itertools.combinations(masks, r))
+
+
+def _combinations(masks: list[int]) -> Iterable[int]:
+    """Every non-empty combination of the masks, as one mask each, by size. Listed once for a
+    few children; for many (2^k of them) made one at a time, so that the sub-graph limit stops
+    the growth before the combinations fill the memory."""
+    if len(masks) <= 16:
+        return _combination_table(tuple(masks))
+    return (sum(c) for r in range(1, len(masks) + 1) for c in itertools.combinations(masks, r))
+
+
 def paper_subgraphs(graph: nx.DiGraph, start: StepKey | None = None, limit: int | None = None) -> list[frozenset]:
     """Algorithm 1 as published: one pass over the vertices in breadth-first order; each vertex
     extends every sub-graph found so far that holds it, by every combination of its children.
@@ -254,13 +269,12 @@ def paper_subgraphs(graph: nx.DiGraph, start: StepKey | None = None, limit: int 
     for v in order:
         bit = 1 << index[v]
         masks = [1 << index[c] for c in _children(graph, v)]  # lines 4-5: the children's combinations
-        combinations = [sum(c) for r in range(1, len(masks) + 1) for c in itertools.combinations(masks, r)]
-        if not combinations:
+        if not masks:
             continue
         for j in range(len(found)):  # the sub-graphs found before this vertex (see above)
             sub = found[j]
             if sub & bit:
-                for combination in combinations:
+                for combination in _combinations(masks):
                     grown = sub | combination
                     if grown not in seen:
                         seen.add(grown)
