@@ -26,14 +26,13 @@ test: $(STAMP)
 test-all: $(STAMP)
 	$(BIN)/python -m pytest -q -m ''
 
-# The main job on the extended grippers site (examples/grippers_extended.gis): a sampled
-# validation campaign with the installed portfolio (a few minutes on 2 cores). Run it again
-# and it resumes: stored runs are kept.
+# The main job on the grippers site: a sampled validation campaign with the installed
+# portfolio (a few minutes on 2 cores). Run it again and it resumes: stored runs are kept.
 DEMO_SAMPLE ?= 20
 demo: $(STAMP)
-	$(BIN)/gisdsl check examples/grippers_extended.gis
-	$(BIN)/gisdsl compile examples/grippers_extended.gis
-	$(BIN)/gisdsl validate examples/grippers_extended.gis --sample $(DEMO_SAMPLE) --timeout 10 \
+	$(BIN)/gisdsl check examples/custom_grippers.gis
+	$(BIN)/gisdsl compile examples/custom_grippers.gis
+	$(BIN)/gisdsl validate examples/custom_grippers.gis --sample $(DEMO_SAMPLE) --timeout 10 \
 		--db build/demo/results.sqlite --report build/demo/report
 
 bench: $(STAMP)
