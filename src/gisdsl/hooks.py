@@ -2,14 +2,18 @@
 
 Each hook takes a `register` callback, so one plugin adds several things with one hook
 (as simonw/llm does). Built-in kinds and backends register through the same hooks as any
-plugin; third-party plugins come from the `gisdsl` entry-point group. Set
-`GISDSL_TRACE_HOOKS=1` to print every hook call.
+plugin; third-party plugins come from the `gisdsl` entry-point group, each distribution
+loaded on its own so that a broken one hides nothing else. Every hook is called one plugin
+at a time (`call_hook`), so one that raises cannot stop the others; `GISDSL_TRACE_HOOKS=1`
+prints each call and each registration to stderr.
 """
 
 from __future__ import annotations
 
 import importlib
+import importlib.metadata
 import os
+import re
 import sys
 from functools import lru_cache
 from typing import Callable
@@ -17,7 +21,7 @@ from typing import Callable
 import attrs
 import pluggy
 
-from gisdsl.diagnostics import Collector, GisError
+from gisdsl.diagnostics import Collector, Diagnostic, GisError
 from gisdsl.model import DERIVABLE_FAMILIES, FAMILIES, ActionKind
 
 PROJECT = "gisdsl"
@@ -45,6 +49,8 @@ class Specs:
 
 @attrs.frozen
 class PluginInfo:
+    """One plugin for `gisdsl plugins`; a distribution that failed to load has `error` set."""
+
     name: str
     version: str
     builtin: bool
@@ -54,48 +60,181 @@ class PluginInfo:
     error: str | None = None
 
 
+@attrs.frozen
+class _Loaded:
+    """What loading found: the manager, the distribution of each entry-point plugin (by
+    plugin name), the distributions that failed, and the problems to report."""
+
+    pm: pluggy.PluginManager
+    dists: dict[str, tuple[str, str]]
+    failed: tuple[PluginInfo, ...]
+    problems: tuple[Diagnostic, ...]
+
+
+def tracing() -> bool:
+    return bool(os.environ.get("GISDSL_TRACE_HOOKS"))
+
+
+def _trace(message: str) -> None:
+    print(f"gisdsl hooks: {message}", file=sys.stderr, flush=True)
+
+
 @lru_cache(maxsize=1)
-def plugin_manager() -> pluggy.PluginManager:
-    """Built-ins first, then entry points, then `check_pending` so a misspelt hook fails loudly."""
+def _load() -> _Loaded:
+    """Built-ins first, then each distribution of the `gisdsl` entry-point group on its own
+    (not pluggy's all-or-nothing `load_setuptools_entrypoints`): a distribution that fails to
+    import is reported by name and version, and every other one is kept."""
     pm = pluggy.PluginManager(PROJECT)
     pm.add_hookspecs(Specs)
-    _broken.clear()
+    if tracing():
+        pm.add_hookcall_monitoring(_trace_before, _trace_after)
+    dists: dict[str, tuple[str, str]] = {}
+    failed: list[PluginInfo] = []
+    problems: list[Diagnostic] = []
     for module_name in BUILTIN_PLUGINS:
         try:
             pm.register(importlib.import_module(module_name), name=module_name)
         except ImportError as exc:  # a stage under construction must not hide the others
-            _broken.append(f"built-in plugin {module_name} failed to load: {exc}")
-    try:
-        pm.load_setuptools_entrypoints(PROJECT)
-    except Exception as exc:  # a plugin that fails to import must not take gisdsl down
-        _broken.append(f"a plugin failed to load: {type(exc).__name__}: {exc}")
-    try:
-        pm.check_pending()
-    except pluggy.PluginValidationError as exc:
-        _broken.append(f"a plugin has a hook gisdsl does not know: {exc}")
-    if os.environ.get("GISDSL_TRACE_HOOKS"):
-        pm.trace.root.setwriter(lambda msg: print(msg, end="", file=sys.stderr))
-        pm.enable_tracing()
-    return pm
+            problems.append(Diagnostic("error", "plugin-broken", f"built-in plugin {module_name} "
+                                       f"failed to load: {type(exc).__name__}: {exc}"))
+    for dist, entry_points in _plugin_distributions():
+        _load_distribution(pm, dist, entry_points, dists, failed, problems)
+    return _Loaded(pm, dists, tuple(failed), tuple(problems))
 
 
-_broken: list[str] = []
+def _plugin_distributions() -> list[tuple[importlib.metadata.Distribution, list]]:
+    """Each installed distribution with entry points in the `gisdsl` group, once: a copy
+    later on sys.path (an editable install seen twice) is shadowed, as for imports."""
+    seen: set[str] = set()
+    out = []
+    for dist in importlib.metadata.distributions():
+        entry_points = [ep for ep in dist.entry_points if ep.group == PROJECT]
+        name = _dist_name(dist)
+        key = re.sub(r"[-_.]+", "-", name).lower()
+        if entry_points and key not in seen:
+            seen.add(key)
+            out.append((dist, entry_points))
+    return out
 
 
-def broken_plugins() -> list[str]:
-    plugin_manager()
-    return list(_broken)
+def _dist_name(dist: importlib.metadata.Distribution) -> str:
+    return dist.metadata["Name"] or "(a distribution without a name)"
+
+
+def _load_distribution(pm: pluggy.PluginManager, dist, entry_points: list,
+                       dists: dict, failed: list, problems: list) -> None:
+    """Register every entry point of one distribution, or none of them: a half-loaded
+    distribution would add some of its kinds and planners without the rest."""
+    name, version = _dist_name(dist), dist.version or "?"
+    label = f"{name} {version}"
+    loaded: list[str] = []
+    for ep in entry_points:
+        if pm.get_plugin(ep.name) is not None:
+            problems.append(Diagnostic(
+                "error", "plugin-clash", f"plugin `{label}` has entry point `{ep.name}`, a name "
+                f"`{plugin_label(pm, pm.get_plugin(ep.name), dists)}` already uses; it is not "
+                f"loaded", hint=f"rename the entry point in one of them, or uninstall one"))
+            continue
+        try:
+            pm.register(ep.load(), name=ep.name)
+        except (Exception, SystemExit) as exc:  # a plugin's import must not take gisdsl down
+            for done in loaded:
+                pm.unregister(name=done)
+                del dists[done]
+            error = f"{type(exc).__name__}: {exc}"
+            failed.append(PluginInfo(name, version, builtin=False, hooks=(), error=error))
+            problems.append(Diagnostic(
+                "error", "plugin-broken", f"plugin `{label}` failed to load (entry point "
+                f"`{ep.name} = {ep.value}`): {error}; its action kinds and planners are missing",
+                hint=f"fix the plugin, or uninstall it: pip uninstall {name}"))
+            return
+        loaded.append(ep.name)
+        dists[ep.name] = (name, version)
+    for plugin_name_ in loaded:
+        unknown = sorted(c.name for c in pm.get_hookcallers(pm.get_plugin(plugin_name_)) or ()
+                         if not c.has_spec())
+        if unknown:  # a misspelt hook would otherwise be silently never called
+            problems.append(Diagnostic(
+                "error", "plugin-broken", f"plugin `{label}` implements hook"
+                f"{'s' * (len(unknown) > 1)} {', '.join(f'`{u}`' for u in unknown)} that gisdsl "
+                f"does not know; it is never called",
+                hint="the hooks are " + ", ".join(f"`{h}`" for h in _SPEC_NAMES)))
+
+
+_SPEC_NAMES = tuple(n for n in vars(Specs) if n.startswith("gisdsl_"))
+
+
+def plugin_manager() -> pluggy.PluginManager:
+    return _load().pm
+
+
+def broken_plugins() -> list[PluginInfo]:
+    """The installed distributions that failed to load, with their errors."""
+    return list(_load().failed)
+
+
+def load_problems() -> list[Diagnostic]:
+    """Problems found while loading the plugins (a distribution that failed, a clash of
+    entry-point names, an unknown hook): for every command that depends on plugins."""
+    return list(_load().problems)
 
 
 def plugin_name(pm: pluggy.PluginManager, plugin: object) -> str:
-    return pm.get_name(plugin) or getattr(plugin, "__name__", repr(plugin))
+    return pm.get_name(plugin) or getattr(plugin, "__name__", None) or type(plugin).__name__
 
 
-def _dist_version(pm: pluggy.PluginManager, plugin: object) -> tuple[str, str | None]:
-    for p, dist in pm.list_plugin_distinfo():
-        if p is plugin:
-            return dist.metadata["name"], dist.version
-    return plugin_name(pm, plugin), None
+def plugin_label(pm: pluggy.PluginManager, plugin: object, dists: dict | None = None) -> str:
+    """A plugin in messages and traces: `gisdsl.actions (built-in)`, `gisdsl-assembly 0.1.0`
+    (its distribution), or the name it was registered under; never a module's repr."""
+    name = plugin_name(pm, plugin)
+    if name in BUILTIN_PLUGINS:
+        return f"{name} (built-in)"
+    dist = (_load().dists if dists is None else dists).get(name)
+    return f"{dist[0]} {dist[1]}" if dist else name
+
+
+def plugin_source(pm: pluggy.PluginManager, plugin: object) -> str:
+    """Who a plugin is in an action kind's `source`: `builtin`, or its distribution's name."""
+    name = plugin_name(pm, plugin)
+    if name in BUILTIN_PLUGINS:
+        return "builtin"
+    dist = _load().dists.get(name)
+    return dist[0] if dist else name
+
+
+def call_hook(hook_name: str, impl: pluggy.HookImpl, **kwargs) -> None:
+    """Call one plugin's implementation of a hook, through pluggy (so GISDSL_TRACE_HOOKS sees
+    it), and let its exception out to the caller: one plugin that raises cannot stop the
+    others, as one call of `pm.hook.NAME` would."""
+    pm = plugin_manager()
+    if tracing():
+        kwargs = {k: _traced_register(v) if k == "register" else v for k, v in kwargs.items()}
+    others = [p for p in pm.get_plugins() if p is not impl.plugin]
+    pm.subset_hook_caller(hook_name, remove_plugins=others)(**kwargs)
+
+
+def _traced_register(register: Callable[..., None]) -> Callable[..., None]:
+    def traced(*args, **kwargs):
+        shown = [repr(a) for a in args] + [f"{k}={v!r}" for k, v in kwargs.items()]
+        _trace(f"  register({', '.join(shown)})")
+        return register(*args, **kwargs)
+
+    return traced
+
+
+def _trace_before(hook_name: str, hook_impls, kwargs) -> None:
+    pm = plugin_manager()
+    names = ", ".join(plugin_label(pm, impl.plugin) for impl in hook_impls) or "no plugin"
+    _trace(f"{hook_name}({', '.join(kwargs)}) -> {names}")
+
+
+def _trace_after(outcome, hook_name: str, hook_impls, kwargs) -> None:
+    if outcome.exception is not None:
+        exc = outcome.exception
+        _trace(f"  {hook_name} raised {type(exc).__name__}: {exc}")
+    else:
+        result = outcome.get_result()
+        _trace(f"  {hook_name} done" + (f", returned {result!r}" if result else ""))
 
 
 def action_kinds() -> dict[str, ActionKind]:
@@ -107,12 +246,6 @@ def action_kinds() -> dict[str, ActionKind]:
     return dict(_collect_action_kinds()[0])
 
 
-def plugin_source(pm: pluggy.PluginManager, plugin: object) -> str:
-    """Who a plugin is in messages: `builtin`, or the name of its distribution."""
-    name = plugin_name(pm, plugin)
-    return "builtin" if name in BUILTIN_PLUGINS else _dist_version(pm, plugin)[0]
-
-
 @lru_cache(maxsize=1)
 def _collect_action_kinds() -> tuple[dict[str, ActionKind], tuple, dict[str, tuple[str, ...]]]:
     """(kinds by name, diagnostics, kind names by plugin name), built-ins first."""
@@ -121,7 +254,7 @@ def _collect_action_kinds() -> tuple[dict[str, ActionKind], tuple, dict[str, tup
     by_plugin: dict[str, list[str]] = {}
     problems = Collector()
     for impl in pm.hook.gisdsl_action_kinds.get_hookimpls():  # registration order
-        source = plugin_source(pm, impl.plugin)
+        source, label = plugin_source(pm, impl.plugin), plugin_label(pm, impl.plugin)
         added = by_plugin.setdefault(impl.plugin_name, [])
 
         def register(name: str, family: str, duration: float = 1.0, doc: str = "",
@@ -146,20 +279,17 @@ def _collect_action_kinds() -> tuple[dict[str, ActionKind], tuple, dict[str, tup
             _added.append(name)
 
         try:
-            impl.function(register=register)
+            call_hook("gisdsl_action_kinds", impl, register=register)
         except Exception as exc:
-            problems.error("plugin-broken", f"plugin `{source}` failed in gisdsl_action_kinds: "
-                           f"{type(exc).__name__}: {exc}", hint="fix or uninstall the plugin")
+            problems.error("plugin-broken", f"plugin `{label}` failed in gisdsl_action_kinds: "
+                           f"{type(exc).__name__}: {exc}; the kinds it registered before are kept",
+                           hint="fix the plugin, or uninstall it")
     return kinds, tuple(problems.diagnostics), {k: tuple(v) for k, v in by_plugin.items()}
 
 
-def plugin_problems() -> list:
+def plugin_problems() -> list[Diagnostic]:
     """Diagnostics about broken or clashing plugins (shown by `gisdsl plugins` and `check`)."""
-    from gisdsl.diagnostics import Diagnostic
-
-    diags = list(_collect_action_kinds()[1])
-    diags += [Diagnostic("error", "plugin-broken", msg) for msg in broken_plugins()]
-    return diags
+    return load_problems() + list(_collect_action_kinds()[1])
 
 
 def _backend_names(pm: pluggy.PluginManager, plugin: object) -> tuple[str, ...]:
@@ -167,22 +297,23 @@ def _backend_names(pm: pluggy.PluginManager, plugin: object) -> tuple[str, ...]:
     for impl in pm.hook.gisdsl_planner_backends.get_hookimpls():
         if impl.plugin is plugin:
             try:
-                impl.function(register=lambda backend, *a, **k: names.append(
-                    getattr(backend, "name", str(backend))))
-            except Exception:
+                call_hook("gisdsl_planner_backends", impl, register=lambda backend, *a, **k:
+                          names.append(getattr(backend, "name", str(backend))))
+            except Exception:  # reported by gisdsl.planners.planner_problems
                 pass
     return tuple(names)
 
 
 def plugins() -> list[PluginInfo]:
-    """Every registered plugin with its version, hooks and what it adds (`gisdsl plugins`)."""
+    """Every plugin with its version, hooks and what it adds (`gisdsl plugins`), and every
+    distribution that failed to load, with its error."""
     pm = plugin_manager()
     by_plugin = _collect_action_kinds()[2]
-    out = []
+    out = list(broken_plugins())
     for plugin in pm.get_plugins():
         name = plugin_name(pm, plugin)
         builtin = name in BUILTIN_PLUGINS
-        dist, version = _dist_version(pm, plugin)
+        dist, version = _load().dists.get(name, (name, None))
         out.append(PluginInfo(
             name=name if builtin else dist,
             version=_gisdsl_version() if builtin else (version or "?"),
@@ -203,8 +334,9 @@ def _gisdsl_version() -> str:
 
 def reset() -> None:
     """Forget the cached manager (tests that register a throw-away plugin call this)."""
-    plugin_manager.cache_clear()
+    _load.cache_clear()
     _collect_action_kinds.cache_clear()
 
 
-__all__ = ["hookimpl", "hookspec", "plugin_manager", "action_kinds", "plugins", "reset", "GisError"]
+__all__ = ["hookimpl", "hookspec", "plugin_manager", "action_kinds", "plugins", "call_hook",
+           "load_problems", "broken_plugins", "reset", "GisError"]

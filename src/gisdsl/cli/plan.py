@@ -245,10 +245,11 @@ def _capabilities(caps: dict) -> str:
 @guarded
 def planners(as_json: bool) -> None:
     """The planner backends: available or not (and why), version, capabilities."""
+    from gisdsl.hooks import load_problems
     from gisdsl.planners import DEFAULT_PLANNER, backends, planner_problems
 
     infos = [b.describe() for b in backends().values()]
-    problems = planner_problems()
+    problems = load_problems() + planner_problems()  # a broken plugin may be a missing planner
     if as_json:
         print_json({"default": DEFAULT_PLANNER, "planners": infos,
                     "problems": [d.as_json() for d in problems]})

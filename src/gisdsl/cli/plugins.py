@@ -14,7 +14,8 @@ from gisdsl.hooks import action_kinds, plugin_problems, plugins
 @click.command("plugins")
 @json_option
 def plugins_command(as_json: bool) -> None:
-    """List every plugin with its version and the action kinds and planners it adds."""
+    """List every plugin with its version and the action kinds and planners it adds, and
+    every installed plugin that failed to load, with its error."""
     infos = plugins()
     kinds = action_kinds()
     problems = plugin_problems()
@@ -28,7 +29,7 @@ def plugins_command(as_json: bool) -> None:
         print_json({
             "plugins": [{"name": p.name, "version": p.version, "builtin": p.builtin,
                          "hooks": list(p.hooks), "action_kinds": list(p.action_kinds),
-                         "planners": list(p.backends)} for p in infos],
+                         "planners": list(p.backends), "error": p.error} for p in infos],
             "action_kinds": [{"name": k.name, "family": k.family, "duration": k.duration,
                               "doc": k.doc, "source": k.source} for k in kinds.values()],
             "problems": [d.as_json() for d in problems],
@@ -39,6 +40,9 @@ def plugins_command(as_json: bool) -> None:
     for col in ("plugin", "version", "action kinds", "planners"):
         table.add_column(col)
     for p in infos:
+        if p.error:
+            table.add_row(p.name, p.version, "failed to load (below)", "-")
+            continue
         table.add_row(p.name + (" (built-in)" if p.builtin else ""), p.version,
                       ", ".join(p.action_kinds) or "-", ", ".join(p.backends) or "-")
     out.print(table)

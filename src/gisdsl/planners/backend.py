@@ -315,7 +315,7 @@ def _config_key() -> tuple:
 
 @lru_cache(maxsize=4)
 def _collect(key: tuple) -> _Registry:
-    from gisdsl.hooks import plugin_manager, plugin_source
+    from gisdsl.hooks import call_hook, plugin_label, plugin_manager, plugin_source
 
     pm = plugin_manager()
     found: dict[str, Backend] = {}
@@ -347,10 +347,10 @@ def _collect(key: tuple) -> _Registry:
             source_of[name] = _source
 
         try:
-            impl.function(register=register)
+            call_hook("gisdsl_planner_backends", impl, register=register)
         except Exception as exc:
             problems.append(Diagnostic("error", "planner-broken",
-                                       f"plugin `{source}` failed in gisdsl_planner_backends: "
+                                       f"plugin `{plugin_label(pm, impl.plugin)}` failed in gisdsl_planner_backends: "
                                        f"{type(exc).__name__}: {exc}", hint="fix or uninstall the plugin"))
     from gisdsl.planners.command import config_problems
 
