@@ -5,6 +5,7 @@ Each sub-command lives in its own module; this group only gathers them.
 
 from __future__ import annotations
 
+import errno
 import importlib
 import os
 import sys
@@ -29,7 +30,51 @@ COMMANDS = {
 }
 
 
+# Every exit code of every command: one table, shown by `gisdsl --help` and in the README.
+EXIT_CODES = (
+    (0, "success: the site checks clean (warnings allowed), the files are written, plan found "
+        "a valid plan, validate --check met the target"),
+    (1, "plan: no valid plan (the status says why); validate --check: the target is not met; "
+        "an internal error (a bug in gisdsl)"),
+    (2, "bad input: a file with errors, check --strict with warnings, an unknown option, "
+        "planner or campaign, an output path that cannot be written"),
+    (130, "interrupted (Ctrl-C); validate prints how to resume, and every stored run is kept"),
+    (141, "the output was cut: the reader of a pipe went away (`gisdsl ... | head -1`)"),
+)
+EXIT_INTERRUPTED = 130  # 128 + SIGINT
+EXIT_PIPE_CLOSED = 141  # 128 + SIGPIPE, what a shell reports for a program a pipe ended
+
+
+class PipeClosed(Exception):
+    """The reader of stdout (or stderr) went away. Not an OSError, so click does not turn it
+    into its exit code 1, which means "no plan" or "target not met" here."""
+
+
+def _pipe_guarded(call):
+    try:
+        return call()
+    except OSError as exc:
+        if exc.errno == errno.EPIPE:
+            raise PipeClosed() from None
+        raise
+
+
+def _epilog() -> str:
+    rows = "\n".join(f"  {code:<5}{meaning}" for code, meaning in EXIT_CODES)
+    return f"\b\nExit codes (every command):\n{rows}"
+
+
 class _Commands(click.Group):
+    def make_context(self, *args, **kwargs) -> click.Context:  # --help, --version, usage errors
+        return _pipe_guarded(lambda: super(_Commands, self).make_context(*args, **kwargs))
+
+    def invoke(self, ctx: click.Context):  # every command and its own --help
+        try:
+            return _pipe_guarded(lambda: super(_Commands, self).invoke(ctx))
+        except KeyboardInterrupt:  # click's own answer is "Aborted!" and 1, the "no plan" code
+            click.echo("interrupted", err=True)
+            sys.exit(EXIT_INTERRUPTED)
+
     def list_commands(self, ctx: click.Context) -> list[str]:
         return list(COMMANDS)
 
@@ -40,7 +85,8 @@ class _Commands(click.Group):
         return next(c for c in importlib.import_module(module).COMMANDS if c.name == name)
 
 
-@click.group(cls=_Commands, context_settings={"help_option_names": ["-h", "--help"]})
+@click.group(cls=_Commands, context_settings={"help_option_names": ["-h", "--help"]},
+             epilog=_epilog())
 @click.version_option(__version__, prog_name="gisdsl")
 def cli() -> None:
     """Compile a .gis site to temporal PDDL, plan for it and validate the plans."""
@@ -48,9 +94,15 @@ def cli() -> None:
 
 def main() -> None:
     """The console script. An unexpected failure is a bug in gisdsl: say so in one line
-    (with `GISDSL_DEBUG=1` for the traceback) instead of dumping a traceback on a user."""
+    (with `GISDSL_DEBUG=1` for the traceback) instead of dumping a traceback on a user.
+    Output cut by a closed pipe ends quietly with 141, whenever it is noticed."""
     try:
-        cli(prog_name="gisdsl", standalone_mode=True)
+        try:
+            cli(prog_name="gisdsl", standalone_mode=True)
+        finally:
+            _flush()  # a closed pipe noticed now, not by the interpreter at shutdown
+    except PipeClosed:
+        _exit_pipe_closed()
     except SystemExit:
         raise
     except Exception as exc:  # pragma: no cover - only reached through a bug
@@ -60,3 +112,21 @@ def main() -> None:
                    "  this is a bug in gisdsl; run again with GISDSL_DEBUG=1 for the traceback "
                    "and report it", err=True)
         sys.exit(1)
+
+
+def _flush() -> None:
+    for stream in (sys.stdout, sys.stderr):
+        _pipe_guarded(stream.flush)
+
+
+def _exit_pipe_closed() -> None:
+    """Exit 141 without a message. Python flushes stdout and stderr again at shutdown: point
+    both at /dev/null first (as the Python docs advise for SIGPIPE), so that the data still
+    buffered for the closed pipe is dropped instead of reported."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            os.dup2(devnull, stream.fileno())
+        except (OSError, ValueError):  # a stream without a file descriptor (a test runner)
+            pass
+    sys.exit(EXIT_PIPE_CLOSED)

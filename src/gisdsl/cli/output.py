@@ -20,12 +20,20 @@ from gisdsl.diagnostics import Diagnostic, GisError, render
 EXIT_BAD_INPUT = 2
 
 
+class _Console(Console):
+    def on_broken_pipe(self) -> None:
+        """Rich exits 1 on a closed pipe, the code of "no plan" here: let the error through to
+        `gisdsl.cli.main`, which ends every command the same way (quietly, 141)."""
+        self.quiet = True
+        raise BrokenPipeError(errno.EPIPE, os.strerror(errno.EPIPE))
+
+
 def console(stderr: bool = False) -> Console:
     """Rich on a terminal; plain text, no colour, no wrapping when piped into a file."""
     stream = sys.stderr if stderr else sys.stdout
     tty = stream.isatty()
-    return Console(file=stream, force_terminal=tty, no_color=not tty, soft_wrap=not tty,
-                   highlight=False, width=None if tty else 120)
+    return _Console(file=stream, force_terminal=tty, no_color=not tty, soft_wrap=not tty,
+                    highlight=False, width=None if tty else 120)
 
 
 def print_json(data: Any) -> None:

@@ -7,12 +7,13 @@ import sys
 import click
 from rich.table import Table
 
-from gisdsl.cli.output import console, json_option, print_diagnostics, print_json
+from gisdsl.cli.output import console, guarded, json_option, print_diagnostics, print_json
 from gisdsl.hooks import action_kinds, plugin_problems, plugins
 
 
 @click.command("plugins")
 @json_option
+@guarded
 def plugins_command(as_json: bool) -> None:
     """List every plugin with its version and the action kinds and planners it adds, and
     every installed plugin that failed to load, with its error."""

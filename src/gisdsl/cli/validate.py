@@ -230,6 +230,8 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
         except (ExecutorUnavailable, WorkersFailing) as exc:
             fail(str(exc), hint=f"{store.count(campaign.id)} runs are stored; resume with: "
                  f"{resume}", as_json=as_json)
+        except BrokenPipeError:  # the progress's reader went away: gisdsl.cli.main ends it
+            raise
         except (sqlite3.Error, OSError) as exc:
             fail(f"cannot write {db}: {_reason(exc)}", hint="free some space or give --db a "
                  f"file you can write to; what was stored stays there. Resume with: {resume}",
