@@ -40,7 +40,8 @@ def test_a_warn_fixture_checks_with_exactly_the_expected_warnings(path):
 
 @pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.gis")), ids=lambda p: p.stem)
 def test_an_example_checks_clean_with_the_installed_plugins(path):
-    pytest.importorskip("gisdsl_assembly")
+    import gisdsl_assembly  # noqa: F401  (make install installs it: its absence is a failure)
+
     _, _, warnings = load(path)
     assert [w for w in warnings if not w.code.startswith("plugin")] == []
 

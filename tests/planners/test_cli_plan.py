@@ -80,10 +80,7 @@ def test_planners_lists_every_backend_with_availability_version_and_capabilities
 
 
 def test_plan_compiles_the_product_a_example():
-    pytest.importorskip("gisdsl.emit.pddl")
     site = ROOT / "examples" / "product_a.gis"
-    if not site.is_file():
-        pytest.skip("examples/product_a.gis is not written yet")
     result = invoke("plan", str(site), "--json")
     assert result.exit_code == 0, result.output
     assert json.loads(result.output)["result"]["val_ok"] is True
@@ -158,7 +155,6 @@ def test_a_file_that_is_not_a_pddl_domain_or_problem_is_bad_input_with_its_locat
 
 
 def test_the_gantt_chart_of_a_site_is_titled_with_the_scenario_name_and_title(tmp_path, monkeypatch):
-    pytest.importorskip("gisdsl.emit.pddl")
     import gisdsl.planners.gantt as gantt
 
     titles = []

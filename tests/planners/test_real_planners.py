@@ -78,20 +78,25 @@ def test_kairos_solves_a_chain_of_sixteen_steps_and_lpg_gives_up_on_it():
     kairos = run_task(PlanTask("kairos", read("gpp-domain.pddl"), problem, timeout=60))
     assert kairos.status is Status.SOLVED and kairos.val_ok is True
     assert kairos.n_updates == 15 and kairos.n_actions >= 8 * 4
+    # LPG-td's search is fixed by its seed and its restarts are counted, not timed: with
+    # seed 1 it gives up on this chain every time (measured: 20-27 s on 2 busy cores, under
+    # the 60 s of CPU it may use).
     lpg = run_task(PlanTask("lpg", read("gpp-domain.pddl"), problem, timeout=60, seed=1))
-    assert lpg.status in (Status.ERROR, Status.SOLVED)
-    if lpg.status is Status.ERROR:
-        assert "gave up" in lpg.message or "too large" in lpg.message
+    assert lpg.status is Status.ERROR and lpg.plan is None
+    assert lpg.message == "LPG gave up after its restarts without a plan"
 
 
 @pytest.mark.slow
-def test_aries_does_not_solve_the_small_site_within_a_minute():
-    """Recorded, not wished for: Aries times out on gpp-small (2 agents, 3 items, 4 steps)."""
+def test_aries_on_a_problem_without_a_plan_searches_until_the_timeout_and_reports_a_timeout():
+    """No plan exists (nobody may grasp the base), and Aries cannot prove it: it deepens its
+    search until it is killed, and that is a timeout, not an error and not a plan. (That
+    Aries also times out on the solvable gpp-small is a measurement, in the module's
+    docstring, not something a test may decide on a wall clock.)"""
     _require("aries")
-    result = run_task(task("aries", "gpp-small.pddl", timeout=60))
-    assert result.status in (Status.TIMEOUT, Status.SOLVED)
-    if result.status is Status.SOLVED:
-        assert result.val_ok is True
+    problem = read("gpp-tiny.pddl").replace("(thing_for_agent base robot1)", "")
+    result = run_task(PlanTask("aries", read("gpp-domain.pddl"), problem, timeout=5))
+    assert result.status is Status.TIMEOUT, result.message
+    assert result.plan is None and result.val_ok is not True
 
 
 def test_makespans_compare_across_planners_in_the_units_of_the_problem():
@@ -182,11 +187,10 @@ def test_kairos_anytime_uses_the_budget_and_says_so():
 
 
 def test_the_real_product_a_example_is_solved_by_kairos_and_validated():
-    pddl = pytest.importorskip("gisdsl.emit.pddl")
-    check = pytest.importorskip("gisdsl.check")
+    from gisdsl import check
+    from gisdsl.emit import pddl
+
     path = ROOT / "examples" / "product_a.gis"
-    if not path.is_file():
-        pytest.skip("examples/product_a.gis is not written yet")
     _require("kairos")
     scenario, kinds, _ = check.load(path)
     domain = pddl.compile_domain(scenario, kinds)
