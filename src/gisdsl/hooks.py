@@ -133,11 +133,13 @@ def _load_distribution(pm: pluggy.PluginManager, dist, entry_points: list,
             problems.append(Diagnostic(
                 "error", "plugin-clash", f"plugin `{label}` has entry point `{ep.name}`, a name "
                 f"`{plugin_label(pm, pm.get_plugin(ep.name), dists)}` already uses; it is not "
-                f"loaded", hint=f"rename the entry point in one of them, or uninstall one"))
+                f"loaded", hint="rename the entry point in one of them, or uninstall one"))
             continue
         try:
             pm.register(ep.load(), name=ep.name)
         except (Exception, SystemExit) as exc:  # a plugin's import must not take gisdsl down
+            if pm.get_plugin(ep.name) is not None:  # pluggy registers before it validates
+                pm.unregister(name=ep.name)
             for done in loaded:
                 pm.unregister(name=done)
                 del dists[done]

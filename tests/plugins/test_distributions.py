@@ -194,3 +194,20 @@ def test_a_misspelt_hook_is_reported_with_the_distribution_and_the_hooks_gisdsl_
                                   "that gisdsl does not know; it is never called")
     assert "`gisdsl_action_kinds`" in problem["hint"]
     assert "glue" not in {k["name"] for k in data["action_kinds"]}
+
+
+def test_a_distribution_with_a_hook_of_the_wrong_signature_is_left_out_whole(tmp_path):
+    """pluggy refuses a hook whose arguments the spec does not have, after it registered the
+    plugin's name: the distribution is reported and nothing of it stays registered."""
+    folder = write_distribution(tmp_path / "site", ("gisdsl-wrong", "2.0", "gisdsl_wrong", """
+        from gisdsl.hooks import hookimpl
+
+        @hookimpl
+        def gisdsl_action_kinds(register, site):
+            register("glue", "manipulate", 5, "")
+    """))
+    data = json.loads(gisdsl("plugins", "--json", site_dirs=[folder], cwd=tmp_path).stdout)
+    wrong = next(p for p in data["plugins"] if p["name"] == "gisdsl-wrong")
+    assert wrong["error"].startswith("PluginValidationError") and wrong["hooks"] == []
+    assert "glue" not in {k["name"] for k in data["action_kinds"]}
+    assert sum(p["name"] == "gisdsl-wrong" for p in data["plugins"]) == 1
