@@ -211,3 +211,13 @@ def test_a_distribution_with_a_hook_of_the_wrong_signature_is_left_out_whole(tmp
     assert wrong["error"].startswith("PluginValidationError") and wrong["hooks"] == []
     assert "glue" not in {k["name"] for k in data["action_kinds"]}
     assert sum(p["name"] == "gisdsl-wrong" for p in data["plugins"]) == 1
+
+
+def test_an_unknown_planner_beside_a_broken_plugin_names_the_plugin(site_dirs, tmp_path):
+    fixtures = Path(__file__).resolve().parents[1] / "planners" / "fixtures"
+    result = gisdsl("plan", "--domain", str(fixtures / "gpp-domain.pddl"), "--problem",
+                    str(fixtures / "gpp-tiny.pddl"), "--planner", "popf",
+                    site_dirs=site_dirs, cwd=tmp_path)
+    assert result.returncode == 2
+    assert "unknown planner `popf`" in result.stderr
+    assert "failed to load may have brought it: `gisdsl-broken-import 0.2.0`" in result.stderr

@@ -186,7 +186,12 @@ def plan(file, domain_path, problem_path, planner, timeout, seed, time_scale, an
     try:
         backend = get_backend(planner)
     except UnknownPlanner as exc:
-        fail(str(exc), hint="`gisdsl planners` lists them", as_json=as_json)
+        from gisdsl.hooks import broken_plugins
+
+        broken = ", ".join(f"`{p.name} {p.version}`" for p in broken_plugins())
+        fail(str(exc), hint="`gisdsl planners` lists them" + (
+            f"; plugins that failed to load may have brought it: {broken} (`gisdsl plugins` "
+            f"says why)" if broken else ""), as_json=as_json)
     _check_output(plan_out, "plan", as_json)
     _check_output(gantt_path, "Gantt chart", as_json, GANTT_SUFFIXES)
     needs_whole = backend.capabilities.whole_durations
