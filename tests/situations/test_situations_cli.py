@@ -147,10 +147,8 @@ def test_graph_of_a_problem_file_equals_the_graph_of_its_site(site, tmp_path):
 
 
 EXAMPLE = ROOT / "examples" / "custom_grippers.gis"
-needs_example = pytest.mark.skipif(not EXAMPLE.is_file(), reason="examples/custom_grippers.gis is not there")
 
 
-@needs_example
 def test_the_grippers_example_counts_equal_its_enumeration_and_its_problem_file_gives_its_graph(tmp_path):
     from gisdsl.check import load
     from gisdsl.situations.graph import process_graph, read_problem_graph, same_graph
@@ -167,7 +165,6 @@ def test_the_grippers_example_counts_equal_its_enumeration_and_its_problem_file_
 
 
 @pytest.mark.slow
-@needs_example
 def test_the_grippers_example_problems_of_a_small_nps_parse_in_unified_planning(tmp_path):
     from unified_planning.io import PDDLReader
 
