@@ -202,7 +202,12 @@ def plan(file, domain_path, problem_path, planner, timeout, seed, time_scale, an
     try:
         backend = get_backend(planner)
     except UnknownPlanner as exc:
-        fail(str(exc), hint="`gisdsl planners` lists them", as_json=as_json)
+        from gisdsl.hooks import broken_plugins
+
+        broken = ", ".join(f"`{p.name} {p.version}`" for p in broken_plugins())
+        fail(str(exc), hint="`gisdsl planners` lists them" + (
+            f"; plugins that failed to load may have brought it: {broken} (`gisdsl plugins` "
+            f"says why)" if broken else ""), as_json=as_json)
     if clock == "cpu" and anytime:
         fail("--anytime and --clock cpu do not go together: an anytime planner stops itself by "
              "its own clock to print its best plan", hint="use --clock wall with --anytime",
@@ -268,10 +273,11 @@ def _capabilities(caps: dict) -> str:
 @guarded
 def planners(as_json: bool) -> None:
     """The planner backends: available or not (and why), version, capabilities."""
+    from gisdsl.hooks import load_problems
     from gisdsl.planners import DEFAULT_PLANNER, backends, planner_problems
 
     infos = [b.describe() for b in backends().values()]
-    problems = planner_problems()
+    problems = load_problems() + planner_problems()  # a broken plugin may be a missing planner
     if as_json:
         print_json({"default": DEFAULT_PLANNER, "planners": infos,
                     "problems": [d.as_json() for d in problems]})
