@@ -18,6 +18,7 @@ from gisdsl import __version__
 # results` does not pay for networkx, the emitter or the planners.
 COMMANDS = {
     "check": "gisdsl.cli.check",
+    "fmt": "gisdsl.cli.fmt",
     "compile": "gisdsl.cli.compile",
     "plugins": "gisdsl.cli.plugins",
     "graph": "gisdsl.cli.situations",

@@ -1,0 +1,171 @@
+"""`gisdsl fmt FILE...`: rewrite `.gis` files in the one canonical layout (gisdsl.format).
+
+As formatters of other languages do (black, gofmt), the files are rewritten in place,
+`--check` only says which would change (exit 1), `--diff` shows how, and the status lines go
+to stderr so that a diff (or the formatted text of `-`, standard input) can be piped. A file
+that does not parse is left untouched and gets the located error `gisdsl check` prints.
+"""
+
+from __future__ import annotations
+
+import difflib
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+import click
+
+from gisdsl.cli.output import EXIT_BAD_INPUT, guarded, json_option, print_diagnostics, print_json
+from gisdsl.diagnostics import Diagnostic, GisError, SourcePosition, plural
+
+EXIT_WOULD_CHANGE = 1
+STDIN = "-"
+
+
+def gis_files(paths: tuple[str, ...]) -> tuple[list[str], list[Diagnostic]]:
+    """The files to format: each FILE as given, and the `.gis` files under each folder (sorted;
+    hidden folders such as `.venv` skipped). A folder without any is bad input."""
+    files: list[str] = []
+    problems: list[Diagnostic] = []
+    for given in paths:
+        p = Path(given)
+        if given != STDIN and p.is_dir():
+            found = sorted(f for f in p.rglob("*.gis")
+                           if f.is_file() and not any(part.startswith(".")
+                                                      for part in f.relative_to(p).parts))
+            if not found:
+                problems.append(Diagnostic("error", "io", f"no .gis files under {given}",
+                                           SourcePosition(given, 0, 0),
+                                           hint="name .gis files or a folder that holds some"))
+            files += [str(f) for f in found]
+        else:
+            files.append(given)
+    return list(dict.fromkeys(files)), problems
+
+
+def read_gis(path: str) -> bytes:
+    """The bytes of a file; one that cannot be read raises the `GisError` of `gisdsl check`."""
+    if path == STDIN:
+        return sys.stdin.buffer.read()
+    try:
+        return Path(path).read_bytes()
+    except OSError:
+        from gisdsl.parse import parse_file
+
+        parse_file(path)  # raises the located io error (missing, a folder, no permission)
+        raise
+
+
+def write_atomically(path: str, text: str) -> None:
+    """Replace the file in one step (a temporary file beside it, then a rename), keeping its
+    permissions: an interrupted `fmt` never leaves half a file."""
+    target = Path(path)
+    mode = target.stat().st_mode & 0o7777
+    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as out:
+            out.write(text)
+            out.flush()
+            os.fsync(out.fileno())
+        os.chmod(tmp, mode)
+        os.replace(tmp, target)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def unified_diff(path: str, before: str, after: str) -> str:
+    return "".join(difflib.unified_diff(before.splitlines(keepends=True),
+                                        after.splitlines(keepends=True),
+                                        fromfile=f"{path}\t(original)",
+                                        tofile=f"{path}\t(formatted)"))
+
+
+@click.command("fmt")
+@click.argument("files", nargs=-1, required=True, type=click.Path())
+@click.option("--check", is_flag=True,
+              help="Write nothing; list the files that would change and exit 1 if any would.")
+@click.option("--diff", "show_diff", is_flag=True,
+              help="Write nothing; print a unified diff of the changes instead.")
+@json_option
+@guarded
+def fmt(files: tuple[str, ...], check: bool, show_diff: bool, as_json: bool) -> None:
+    """Rewrite FILE... (or the .gis files under a folder) in the canonical layout.
+
+    `-` formats standard input to standard output. Exit code 0 when done, 1 with --check when
+    a file would change, 2 when a file cannot be read or does not parse (it is left as it was).
+    """
+    from gisdsl.format import format_text
+
+    paths, problems = gis_files(files)
+    write = not (check or show_diff)
+    results: list[dict] = []
+    errors = changed = 0
+    for problem in problems:
+        errors += 1
+        results.append({"path": problem.pos.uri, "status": "error",
+                        "diagnostics": [problem.as_json()]})
+        if not as_json:
+            print_diagnostics([problem])
+    for path in paths:
+        shown = "<stdin>" if path == STDIN else path
+        entry: dict = {"path": shown}
+        try:
+            data = read_gis(path)
+            after = format_text(data, shown)
+            before = data.decode("utf-8-sig")  # it decodes: format_text has read it
+            if path == STDIN and write:
+                entry["text"] = after
+                if not as_json:
+                    sys.stdout.write(after)
+            elif write and before != after:
+                write_atomically(path, after)
+        except GisError as exc:
+            errors += 1
+            entry.update(status="error", diagnostics=[d.as_json() for d in exc.diagnostics])
+            results.append(entry)
+            if not as_json:
+                print_diagnostics(exc.diagnostics, getattr(exc, "sources", None))
+            continue
+        except OSError as exc:  # the formatted file cannot be written
+            errors += 1
+            problem = Diagnostic("error", "io", f"cannot write {shown}: "
+                                 f"{exc.strerror or type(exc).__name__}",
+                                 SourcePosition(shown, 0, 0),
+                                 hint="check that you may write the file and its folder")
+            entry.update(status="error", diagnostics=[problem.as_json()])
+            results.append(entry)
+            if not as_json:
+                print_diagnostics([problem])
+            continue
+        differs = data != after.encode("utf-8")  # a BOM or CRLF line ends are changes too
+        changed += differs
+        entry["status"] = ("unchanged" if not differs else
+                           "reformatted" if write else "would-reformat")
+        if show_diff and differs:
+            entry["diff"] = unified_diff(shown, before, after)
+            if not as_json:
+                sys.stdout.write(entry["diff"])
+        results.append(entry)
+        if differs and not as_json and path != STDIN:
+            verb = "reformatted" if write else "would reformat"
+            click.echo(f"{verb} {shown}", err=True)
+
+    unchanged = sum(r["status"] == "unchanged" for r in results)
+    code = EXIT_BAD_INPUT if errors else EXIT_WOULD_CHANGE if check and changed else 0
+    if as_json:
+        print_json({"ok": code == 0, "changed": changed, "unchanged": unchanged,
+                    "errors": errors, "files": results})
+    elif paths != [STDIN]:
+        verb = "reformatted" if write else "would be reformatted"
+        parts = [f"{plural(changed, 'file')} {verb}"] if changed else []
+        if unchanged:
+            parts.append(f"{plural(unchanged, 'file')} already formatted")
+        if errors:
+            parts.append(f"{plural(errors, 'file')} not formatted (errors above)")
+        click.echo(", ".join(parts) or "nothing to format", err=True)
+    sys.exit(code)
+
+
+COMMANDS = [fmt]
