@@ -276,14 +276,18 @@ class _Printer:
         opening = f"room {name}"
         if not benches and self._one_line(depth, opening, [], room_kw, lbrace, rbrace):
             return
-        self._open(depth, opening, room_kw, lbrace)
         rows = []
         for b in benches:
             kind, bname, _, *counts, _ = b.children
             body = "  ".join(_inline(c.children) for c in counts)
             rows.append([_inline([kind]), str(bname), f"{{ {body} }}" if body else "{ }"])
-        for b, code in zip(benches, _pad(rows)):
-            leaves = _leaves(b)
+        self._table(depth, opening, room_kw, lbrace, benches, rows, rbrace)
+
+    def _table(self, depth, opening, first, lbrace, children, rows, rbrace) -> None:
+        """An open block whose entries, one a line, are aligned as the rows of a table."""
+        self._open(depth, opening, first, lbrace)
+        for child, code in zip(children, _pad(rows)):
+            leaves = _leaves(child)
             self.line(depth + 1, code, leaves[0], leaves[-1])
         self._close(depth, rbrace)
 
@@ -301,11 +305,7 @@ class _Printer:
         if self._one_line(depth, opening, [" ".join(r) for r in rows], keyword, lbrace,
                          rbrace):
             return
-        self._open(depth, opening, keyword, lbrace)
-        for e, code in zip(entries, _pad(rows)):
-            leaves = _leaves(e)
-            self.line(depth + 1, code, leaves[0], leaves[-1])
-        self._close(depth, rbrace)
+        self._table(depth, opening, keyword, lbrace, entries, rows, rbrace)
 
     def process_block(self, tree: Tree, depth: int) -> None:
         keyword, lbrace, *blocks, rbrace = tree.children
@@ -323,12 +323,8 @@ class _Printer:
         if len(steps) <= 1 and self._one_line(depth, opening, [_inline([s]) for s in steps],
                                               first, lbrace, rbrace):
             return
-        self._open(depth, opening, first, lbrace)
         rows = [[str(s.children[0]), str(s.children[1]), _inline(s.children[2:])] for s in steps]
-        for s, code in zip(steps, _pad(rows)):
-            leaves = _leaves(s)
-            self.line(depth + 1, code, leaves[0], leaves[-1])
-        self._close(depth, rbrace)
+        self._table(depth, opening, first, lbrace, steps, rows, rbrace)
 
 
 __all__ = ["format_text", "INDENT", "WIDTH"]

@@ -91,7 +91,7 @@ def unified_diff(path: str, before: str, after: str) -> str:
 @json_option
 @guarded
 def fmt(files: tuple[str, ...], check: bool, show_diff: bool, as_json: bool) -> None:
-    """Rewrite FILE... (or the .gis files under a folder) in the canonical layout.
+    """Rewrite each FILE (or the .gis files under a folder) in the canonical layout.
 
     `-` formats standard input to standard output. Exit code 0 when done, 1 with --check when
     a file would change, 2 when a file cannot be read or does not parse (it is left as it was).
