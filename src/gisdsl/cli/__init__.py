@@ -19,6 +19,7 @@ from gisdsl import __version__
 COMMANDS = {
     "check": "gisdsl.cli.check",
     "fmt": "gisdsl.cli.fmt",
+    "lsp": "gisdsl.cli.lsp",
     "compile": "gisdsl.cli.compile",
     "plugins": "gisdsl.cli.plugins",
     "graph": "gisdsl.cli.situations",

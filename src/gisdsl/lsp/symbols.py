@@ -1,0 +1,65 @@
+"""The outline of a site: agents, rooms with their benches, things, action kinds defined by
+the file, and the process with each item's steps, as LSP document symbols."""
+
+from __future__ import annotations
+
+from lsprotocol import types
+
+from gisdsl.lsp.convert import lsp_range
+from gisdsl.model import Scenario
+
+K = types.SymbolKind
+
+
+def _symbol(name: str, detail: str, kind: K, pos, children=None) -> types.DocumentSymbol:
+    rng = lsp_range(pos)
+    children = children or []
+    whole = rng
+    for child in children:  # a parent's range holds its children (VS Code's outline wants it)
+        whole = types.Range(min(whole.start, child.range.start, key=_key),
+                            max(whole.end, child.range.end, key=_key))
+    return types.DocumentSymbol(name=name, detail=detail, kind=kind, range=whole,
+                                selection_range=rng, children=children or None)
+
+
+def _key(p: types.Position) -> tuple[int, int]:
+    return (p.line, p.character)
+
+
+def document_symbols(site: Scenario) -> list[types.DocumentSymbol]:
+    out = []
+    for a in site.agents:
+        out.append(_symbol(a.name, f"{a.kind}, {a.hands} hand{'s' * (a.hands != 1)}",
+                           K.Object, a.pos))
+    benches = {b.name: b for b in site.benches}
+    for room in site.rooms:
+        children = [_symbol(b.name, f"{b.kind}: {b.agentposes} agent, {b.itemposes} item, "
+                            f"{b.toolposes} tool poses", K.Struct, b.pos)
+                    for b in (benches[n] for n in room.benches if n in benches)]
+        out.append(_symbol(room.name, "room", K.Namespace, room.pos, children))
+    for t in site.things:
+        where = f" at {t.at}" if t.at else (f", stored {', '.join(t.stored)}" if t.stored else "")
+        out.append(_symbol(t.name, t.kind + where, K.Variable if t.kind == "item" else K.Property,
+                           t.pos))
+    for action in site.actions:
+        out.append(_symbol(action.name, f"action from {action.family}, {action.duration:g}",
+                           K.Function, action.pos))
+    items: dict[str, list] = {}
+    for step in site.steps:
+        items.setdefault(step.item, []).append(step)
+    process = []
+    for item, steps in items.items():
+        children = [_symbol(s.name, s.action + (f" after {', '.join(map(str, s.parents))}"
+                                                if s.parents else ""), K.Event, s.pos)
+                    for s in steps]
+        item_pos = next((p for clause, _, p in steps[0].ref_pos if clause == "item"), steps[0].pos)
+        process.append(_symbol(item, f"{len(steps)} step{'s' * (len(steps) != 1)}", K.Module,
+                               item_pos, children))
+    if process:
+        first = process[0]
+        out.append(types.DocumentSymbol(
+            name="process", detail=f"{len(site.steps)} steps", kind=K.Namespace,
+            range=types.Range(min((p.range.start for p in process), key=_key),
+                              max((p.range.end for p in process), key=_key)),
+            selection_range=first.selection_range, children=process))
+    return out
