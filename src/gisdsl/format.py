@@ -21,18 +21,22 @@ editor can format on save. The rules (docs/editors.md says them for users):
 
 The formatter reads only what the grammar says: a file that `gisdsl.parse.parse_text`
 refuses gets the same located `GisError`, and formatting never changes the model a file
-parses to (tests/format checks both on generated sites).
+parses to (tests/format checks both on generated sites). As a last safety net, the output
+must hold the same words and comments in the same order as the input, or `format_text`
+raises an internal error instead of returning it.
 """
 
 from __future__ import annotations
 
 import functools
+import re
 import threading
 from typing import Iterable
 
 import attrs
 from lark import Lark, Token, Tree
 
+from gisdsl.diagnostics import Diagnostic, GisError, SourcePosition
 from gisdsl.parse import grammar_text, parse_text
 
 INDENT = "    "
@@ -93,7 +97,37 @@ def format_text(text: str | bytes, uri: str = "<string>") -> str:
         comments.sink = []
         tree = lark.parse(text)
         found = sorted(comments.sink, key=lambda t: t.start_pos)
-    return _Printer(tree, found).text()
+    out = _Printer(tree, found).text()
+    _same_words(tree, found, out, uri, text)
+    return out
+
+
+# A scanner for the words of a formatted text: the grammar's terminals, told apart by their
+# text alone (keywords are names here), which is all a comparison of words needs.
+_WORDS = re.compile(r'"(?:\\.|[^"\\\n])*"|#[^\n]*|[a-z_][a-z0-9_]*|[0-9]+(?:\.[0-9]+)?|\.\.|\S')
+
+
+def _same_words(tree: Tree, comments: list[Token], out: str, uri: str, text: str) -> None:
+    """The safety net of a formatter (as black's --safe): the output must hold the same words
+    and the same comments in the same order as the input, or nothing is written. A layout
+    rule that forgot a token (after a change of the grammar, say) is a located internal
+    error, never a file with a word less."""
+    code: list[str] = []
+    notes: list[str] = []
+    for match in _WORDS.finditer(out):
+        word = match.group(0)
+        if word.startswith("#"):
+            notes.append(word.rstrip())
+        else:
+            code.append(word)
+    if code == [str(t) for t in _leaves(tree)] and notes == [str(c).rstrip() for c in comments]:
+        return
+    exc = GisError([Diagnostic(
+        "error", "internal", "the formatter would change the words or comments of the file "
+        "(a bug of gisdsl fmt); the file is left as it was", SourcePosition(uri, 1, 1, 1, 2),
+        hint="please report this with the file")])
+    exc.sources = {uri: text}
+    raise exc
 
 
 # ---- output lines ----------------------------------------------------------------------------
@@ -242,7 +276,8 @@ class _Printer:
         head, *statements = self.tree.children
         self.line(0, _inline(head.children), _leaves(head)[0], _leaves(head)[-1])
         for st in statements:
-            getattr(self, st.data)(st, 0)
+            # a statement the layout has no rule for (a newer grammar) stays one line
+            getattr(self, st.data, self._simple)(st, 0)
 
     def _simple(self, tree: Tree, depth: int) -> None:
         leaves = _leaves(tree)

@@ -20,8 +20,8 @@ MESSY = "scenario   s\nrobot  r1 ,r2\n"
 TIDY = "scenario s\nrobot r1, r2\n"
 BROKEN = "scenario s\nrobot a,\nhuman b\n"
 
-# Examples another branch rewrites; the lead runs `gisdsl fmt examples/` after merging it and
-# then empties this set (the test below fails when a file here is already formatted).
+# Examples another branch rewrites: after merging it, the lead runs `gisdsl fmt examples/`
+# and empties this set, so that from then on every example must stay formatted.
 NOT_YET_FORMATTED = {"custom_grippers.gis"}
 
 

@@ -199,3 +199,26 @@ def test_a_text_that_does_not_parse_raises_the_parsers_located_error(text):
     with pytest.raises(GisError) as parsed:
         parse_text(text, "x.gis")
     assert formatted.value.diagnostics == parsed.value.diagnostics
+
+
+def test_a_layout_rule_that_loses_a_word_is_an_internal_error_not_a_shorter_file(monkeypatch):
+    import gisdsl.format as layout_module
+
+    real = layout_module._inline
+    monkeypatch.setattr(layout_module, "_inline",
+                        lambda nodes: real(nodes).replace(", r2", ""))  # a bug that drops r2
+    with pytest.raises(GisError) as caught:
+        format_text("scenario s\nrobot r1, r2\n", "x.gis")
+    [problem] = caught.value.diagnostics
+    assert problem.code == "internal" and "the file is left as it was" in problem.message
+
+
+def test_a_statement_without_a_layout_rule_is_written_on_one_line(monkeypatch):
+    from gisdsl.format import _Printer
+
+    monkeypatch.delattr(_Printer, "action_line")  # as a statement a newer grammar adds
+    assert fmt("""
+        scenario s
+        action   drill from
+           manipulate
+    """) == "scenario s\naction drill from manipulate\n"
