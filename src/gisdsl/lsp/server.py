@@ -7,6 +7,7 @@ end the server (an unexpected failure is logged and the request answered empty).
 
 from __future__ import annotations
 
+import asyncio
 import logging
 from pathlib import Path
 
@@ -28,6 +29,7 @@ class GisLanguageServer(LanguageServer):
         super().__init__("gisdsl", __version__,
                          text_document_sync_kind=types.TextDocumentSyncKind.Full)
         self.last_parsed: dict[str, Scenario] = {}  # uri -> the site of its last version that parsed
+        self.unchecked_outline: dict[str, str] = {}  # uri -> a newer text with errors, not parsed yet
 
     def path_of(self, uri: str) -> str:
         return to_fs_path(uri) or uri
@@ -45,7 +47,6 @@ class GisLanguageServer(LanguageServer):
     def check_document(self, uri: str) -> None:
         """Parse and check the text as `gisdsl check` does, and publish what it says."""
         from gisdsl.check import load_text
-        from gisdsl.parse import parse_text
 
         document = self.workspace.get_text_document(uri)
         path = self.path_of(uri)
@@ -53,12 +54,12 @@ class GisLanguageServer(LanguageServer):
             try:
                 site, _, found = load_text(document.source, path)
                 self.last_parsed[uri] = site
+                self.unchecked_outline.pop(uri, None)
             except GisError as exc:
                 found = exc.diagnostics
-                try:  # a site that parses but does not check still has an outline
-                    self.last_parsed[uri] = parse_text(document.source, path)
-                except GisError:
-                    pass
+                # a site that parses but does not check still has an outline: parsed when
+                # it is asked for, not on every keystroke
+                self.unchecked_outline[uri] = document.source
             convert = self.uri_of(uri)
             diagnostics = [lsp_diagnostic(d, convert) for d in found]
         except Exception as exc:  # a bug of gisdsl must not end the session
@@ -70,6 +71,18 @@ class GisLanguageServer(LanguageServer):
         self.text_document_publish_diagnostics(types.PublishDiagnosticsParams(
             uri=uri, version=document.version, diagnostics=diagnostics))
 
+    def outline_site(self, uri: str) -> Scenario | None:
+        """The site of the newest text that parses: this one, or the last one that did."""
+        from gisdsl.parse import parse_text
+
+        text = self.unchecked_outline.pop(uri, None)
+        if text is not None:
+            try:
+                self.last_parsed[uri] = parse_text(text, self.path_of(uri))
+            except GisError:
+                pass
+        return self.last_parsed.get(uri)
+
 
 def build_server() -> GisLanguageServer:
     """A new server with its features (tests and `gisdsl lsp` each build their own)."""
@@ -80,8 +93,12 @@ def build_server() -> GisLanguageServer:
         ls.check_document(params.text_document.uri)
 
     @server.feature(types.TEXT_DOCUMENT_DID_CHANGE)
-    def did_change(ls: GisLanguageServer, params: types.DidChangeTextDocumentParams) -> None:
-        ls.check_document(params.text_document.uri)
+    async def did_change(ls: GisLanguageServer, params: types.DidChangeTextDocumentParams) -> None:
+        await asyncio.sleep(0)  # let the changes that are already queued land first
+        uri = params.text_document.uri
+        if ls.workspace.get_text_document(uri).version != params.text_document.version:
+            return  # typing went on: the handler of the newest change checks it
+        ls.check_document(uri)
 
     @server.feature(types.TEXT_DOCUMENT_DID_SAVE)
     def did_save(ls: GisLanguageServer, params: types.DidSaveTextDocumentParams) -> None:
@@ -91,15 +108,14 @@ def build_server() -> GisLanguageServer:
     def did_close(ls: GisLanguageServer, params: types.DidCloseTextDocumentParams) -> None:
         uri = params.text_document.uri
         ls.last_parsed.pop(uri, None)
+        ls.unchecked_outline.pop(uri, None)
         ls.text_document_publish_diagnostics(types.PublishDiagnosticsParams(uri=uri, diagnostics=[]))
 
     @server.feature(types.TEXT_DOCUMENT_DOCUMENT_SYMBOL)
     def symbols(ls: GisLanguageServer, params: types.DocumentSymbolParams):
-        site = ls.last_parsed.get(params.text_document.uri)
-        if site is None:
-            return []
         try:
-            return document_symbols(site)
+            site = ls.outline_site(params.text_document.uri)
+            return document_symbols(site) if site is not None else []
         except Exception:
             log.exception("the outline of %s failed", params.text_document.uri)
             return []
