@@ -4,6 +4,7 @@ for formatting. The diagnostics must be what `gisdsl check --json` says of the s
 
 from __future__ import annotations
 
+import asyncio
 import json
 import shutil
 import sys
@@ -172,3 +173,25 @@ async def test_formatting_gives_the_layout_of_gisdsl_fmt(client):
 
     await change_text(client, path, "scenario s\nrobot a,\n")
     assert await format_request(client, path) is None
+
+
+async def test_after_a_burst_of_changes_the_last_diagnostics_are_those_of_the_newest_text(client):
+    path = EXAMPLES / "burst.gis"
+    text = (EXAMPLES / "product_a.gis").read_text()
+    await open_text(client, path, text)
+    uri = path.as_uri()
+    benches = ["pallet2", "pallet3", "pallet4", "pallet5", "pallet6"]
+    for bench in benches:  # sent at once, as fast typing does
+        _versions[uri] += 1
+        client.text_document_did_change(types.DidChangeTextDocumentParams(
+            types.VersionedTextDocumentIdentifier(uri=uri, version=_versions[uri]),
+            [types.TextDocumentContentChangeWholeDocument(
+                text.replace("stored pallet1", f"stored {bench}"))]))
+    while True:
+        params = await asyncio.wait_for(  # a lost last check fails here, it does not hang
+            client.wait_for_notification(types.TEXT_DOCUMENT_PUBLISH_DIAGNOSTICS), 60)
+        if params.uri == uri and params.version == _versions[uri]:
+            break
+        assert params.version is None or params.version < _versions[uri]
+    [error] = [d for d in params.diagnostics if d.code == "unknown-name"]
+    assert error.message.startswith("unknown bench `pallet6`")
