@@ -19,6 +19,8 @@ from gisdsl import __version__
 # results` does not pay for networkx, the emitter or the planners.
 COMMANDS = {
     "check": "gisdsl.cli.check",
+    "fmt": "gisdsl.cli.fmt",
+    "lsp": "gisdsl.cli.lsp",
     "compile": "gisdsl.cli.compile",
     "plugins": "gisdsl.cli.plugins",
     "graph": "gisdsl.cli.situations",
