@@ -22,7 +22,7 @@ BROKEN = "scenario s\nrobot a,\nhuman b\n"
 
 # Examples another branch rewrites: after merging it, the lead runs `gisdsl fmt examples/`
 # and empties this set, so that from then on every example must stay formatted.
-NOT_YET_FORMATTED = {"custom_grippers.gis"}
+NOT_YET_FORMATTED: set[str] = set()
 
 
 def run(*args, input=None):
