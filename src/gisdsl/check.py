@@ -75,6 +75,11 @@ WARNING_CODES = {
 }
 
 CLAUSES = ("at", "with", "by", "after")
+
+# The initial state of the main problem holds at most this many facts (chosen by measurement:
+# bench/compile_scale.py, docs/language.md (Limits)). A site beyond it is refused by `check`
+# before emit writes anything.
+MAX_FACTS = 5_000_000
 # Predicates a derived action NAME creates (`process_step_NAME`) that the domain already has.
 _TAKEN_PREDICATE_SUFFIX = re.compile(r"(todo|done|connect|fetch_item|discard|manipulate|"
                                      r"collaboration|precedence_type[0-9]+)")
@@ -169,10 +174,10 @@ class _Report:
                pos.uri if pos else None, pos.line if pos else 0, pos.column if pos else 0)
         entry = self._entries.get(key)
         if entry is None:
-            self._entries[key] = [severity, code, message, pos, hint, tuple(related), []]
+            self._entries[key] = [severity, code, message, pos, hint, tuple(related), {}]
             entry = self._entries[key]
-        if subject is not None and subject not in entry[6]:
-            entry[6].append(subject)
+        if subject is not None:
+            entry[6][subject] = None  # a dict: ordered, and a block of 5,000 items stays linear
 
     def error(self, code, message, pos, hint=None, related=(), subject=None, merge=None):
         self.add("error", code, message, pos, hint, related, subject, merge)
@@ -184,7 +189,7 @@ class _Report:
         out = []
         for severity, code, message, pos, hint, related, subjects in self._entries.values():
             if "{subject}" in message:
-                message = message.replace("{subject}", _join(subjects))
+                message = message.replace("{subject}", _join(list(subjects)))
             out.append(Diagnostic(severity, code, message, pos, hint, related))
         out.sort(key=lambda d: (d.pos.line if d.pos else 0, d.pos.column if d.pos else 0))
         return [d for d in out if d.is_error], [d for d in out if not d.is_error]
@@ -244,6 +249,14 @@ class _Checker:
         # every user declaration by name: (kind word, node); the first one wins
         self.declared: dict[str, tuple[str, object]] = {}
         self.fetched = {st.item for st in scenario.steps if self.family(st) == "fetch"}
+        # Built once, used by every diagnostic: a site with 5,000 misspelt references must
+        # not scan every declaration (or fuzzy-match them) 5,000 times.
+        self._known: dict[tuple, list[str]] = {}
+        self._guesses: dict[tuple, str | None] = {}
+        self._hints: dict[tuple, str] = {}
+        self.workbenches = {b.name for b in scenario.benches if b.kind == "workbench"}
+        self.handy_names = frozenset(a.name for a in scenario.agents if a.hands > 0)
+        self.handless = [a.name for a in scenario.agents if a.hands == 0]
 
     # helpers
     def family(self, step: ProcessStep) -> str | None:
@@ -257,6 +270,12 @@ class _Checker:
     def known_for(self, thing: Thing) -> bool:
         """The thing has a `for` list and every name in it is an agent (else that is the error)."""
         return bool(thing.for_agents) and all(a in self.s.agent for a in thing.for_agents)
+
+    def allowed(self, thing: str) -> frozenset[str] | None:
+        """Who may handle a thing by its `for` list; None: everyone (no list, `nothing`, or a
+        name that is not a thing, which is an error of its own)."""
+        t = self.s.thing.get(thing) if thing != NOTHING else None
+        return frozenset(t.for_agents) if t is not None and t.for_agents else None
 
     def lookup(self, name: str, want: tuple[str, ...], pos: SourcePosition, what: str,
                subject: str | None = None, allow_nothing: bool = False) -> object | None:
@@ -272,27 +291,48 @@ class _Checker:
                          pos, hint=self._candidates_hint(want, what), subject=subject,
                          related=[(f"{kind_word} `{name}` is declared here", found[1].pos)])
             return None
-        candidates = [n for n, (k, _) in self.declared.items() if k in want]
-        if allow_nothing:
-            candidates.append(NOTHING)
-        guess = did_you_mean(name, candidates)
+        guess = self.guess(name, self.known(want, allow_nothing), key=(want, allow_nothing))
         meant = f"; did you mean `{guess}`?" if guess else ""
         self.r.error("unknown-name", f"unknown {what} `{name}`{meant}", pos,
                      hint=self._candidates_hint(want, what, allow_nothing), subject=subject)
         return None
 
+    def known(self, want: tuple[str, ...], allow_nothing: bool = False) -> list[str]:
+        """The declared names of the kinds in `want`, in file order (once per `want`)."""
+        key = (want, allow_nothing)
+        names = self._known.get(key)
+        if names is None:
+            names = [n for n, (k, _) in self.declared.items() if k in want]
+            if allow_nothing:
+                names.append(NOTHING)
+            self._known[key] = names
+        return names
+
+    def guess(self, name: str, candidates: Iterable[str], key: object) -> str | None:
+        """`did_you_mean`, once per distinct (name, candidate set): `key` names the set."""
+        memo = (name, key)
+        if memo not in self._guesses:
+            self._guesses[memo] = did_you_mean(name, candidates)
+        return self._guesses[memo]
+
     def _candidates_hint(self, want, what, allow_nothing=False) -> str:
-        names = [n for n, (k, _) in self.declared.items() if k in want]
-        if allow_nothing:
-            names.append(NOTHING)
+        key = (want, what, allow_nothing)
+        hint = self._hints.get(key)
+        if hint is not None:
+            return hint
+        names = self.known(want, allow_nothing)
         if not names:
-            return f"declare {_article(what)} first"
-        if len(names) == 1:
-            return f"the only {what} is `{names[0]}`"
-        return f"the {_plural_word(what)} are {_list(names, 8)}"
+            hint = f"declare {_article(what)} first"
+        elif len(names) == 1:
+            hint = f"the only {what} is `{names[0]}`"
+        else:
+            hint = f"the {_plural_word(what)} are {_list(names, 8)}"
+        self._hints[key] = hint
+        return hint
 
     # the pass
     def run(self) -> None:
+        self.size()
         self.declarations()
         self.reserved_and_pddl_names()
         self.object_collisions()
@@ -304,6 +344,138 @@ class _Checker:
         self.durations()
         if graph is not None:
             self.lifecycle(graph)
+
+    # -- size ----------------------------------------------------------------------------
+    def size(self) -> None:
+        """The initial state must stay within MAX_FACTS: counted here, from the model, before
+        emit writes a single fact (the parser has already bounded agents, things, steps,
+        poses and references), and said at the line that contributes the most."""
+        groups = self.fact_groups()
+        total = sum(n for n, _, _ in groups.values())
+        if total <= MAX_FACTS:
+            return
+        n, what, pos = max(groups.values(), key=lambda g: g[0])
+        self.r.error("too-large", f"the initial state would hold {total:,} facts, more than the "
+                     f"{MAX_FACTS:,} gisdsl writes: {n:,} of them are {what}", pos,
+                     hint="name the agents (`by`) or the agent poses (`at BENCH.agentposeK`) "
+                          "that may do the steps, or split the site; docs/language.md (Limits)")
+
+    def fact_groups(self) -> dict[object, tuple[int, str, SourcePosition | None]]:
+        """The facts of the main problem's initial state, counted (never listed) per line of
+        the file that makes them: {key: (facts, what they are, where)}. Mirrors the sections
+        of `emit.pddl.compile_problem` (tests/emit/test_fact_count.py keeps the two equal)."""
+        s = self.s
+        groups: dict[object, list] = {}
+
+        def add(key, n: int, what: str, pos) -> None:
+            if n:
+                entry = groups.setdefault(key, [0, what, pos])
+                entry[0] += n
+
+        agentposes = sum(b.agentposes for b in s.benches)
+        thingposes = sum(b.itemposes + b.toolposes for b in s.benches)
+        hands = sum(a.hands for a in s.agents)
+        for b in s.benches:
+            add(("reach", b.name), (b.itemposes + b.toolposes) * b.agentposes,
+                f"reachability facts of bench `{b.name}`", b.pos)
+        work = sum(b.agentposes for b in s.benches if b.kind == "workbench")
+        for t in s.things:
+            homes = [n for n in dict.fromkeys([*t.stored, *([t.at.bench] if t.at else [])])
+                     if n in s.bench and n not in self.workbenches]
+            allowed = self.allowed(t.name)
+            handlers = len(s.agents) if allowed is None else sum(a in s.agent for a in t.for_agents)
+            add(("thing", t.pos), work + sum(s.bench[n].agentposes for n in homes) + handlers
+                + (not t.fixed),
+                "facts of the things declared here (where each may be put down, who may "
+                "handle it)", t.pos)
+        for st in s.steps:
+            add(("step", st.pos), self.configurations(st) + bool(st.parents),
+                f"configurations of the steps of this line ({st} and every item of its block)",
+                st.pos)
+        add("agents", hands + 2 * len(s.agents) + agentposes + thingposes + hands,
+            "facts of the agents, their hands and the scene", s.pos)
+        add("todo", sum(not st.parents for st in s.steps), "start steps to do", s.pos)
+        if s.travel is not None:
+            add("travel", agentposes * (agentposes - 1),
+                f"travel times between every two of the {agentposes:,} agent poses", s.travel.pos)
+        return {k: tuple(v) for k, v in groups.items()}
+
+    def configurations(self, st: ProcessStep) -> int:
+        """How many configuration facts `emit.pddl.configuration` writes for a step, from
+        counts and `for` lists (no agent list per step)."""
+        family = self.family(st)
+        if family is None:
+            return 0
+        if family == "connect":
+            return sum(r.kind is not None and r.index is not None for r in st.at)
+        where = [self._agentposes(r) for r in st.at] or [("all",)]
+        poses = self._pose_count(where[0])
+        if family == "discard":
+            return poses
+        if family == "fetch":
+            return self._able_count(st, [st.item]) * poses
+        if family == "manipulate":
+            return sum(self._able_count(st, [t, st.item]) for t in (st.with_ or (NOTHING,))) * poses
+        tools = list(st.with_) + [NOTHING, NOTHING] if len(st.with_) != 1 else [st.with_[0]] * 2
+        first, second = (self._able(tools[k], st.item) for k in (0, 1))
+        size = len(self.handy_names)
+        n1 = size if first is None else len(first)
+        n2 = size if second is None else len(second)
+        both = (n1 if second is None else n2 if first is None else len(first & second))
+        if len(st.by) >= 2:
+            pairs = 1
+        elif len(st.by) == 1:
+            b = st.by[0]
+            in1 = b in (self.handy_names if first is None else first)
+            in2 = b in (self.handy_names if second is None else second)
+            pairs = in1 * (n2 - in2) + in2 * (n1 - in1)
+        else:
+            pairs = n1 * n2 - both
+        other = where[min(1, len(where) - 1)]
+        return pairs * (poses * self._pose_count(other) - self._pose_overlap(where[0], other))
+
+    def _able(self, *things: str) -> frozenset[str] | None:
+        """The agents with hands that may handle all `things`; None: every agent with hands."""
+        out = None
+        for t in things:
+            limit = self.allowed(t)
+            if limit is not None:
+                out = (self.handy_names if out is None else out) & limit
+        return out
+
+    def _able_count(self, st: ProcessStep, things: list[str]) -> int:
+        if st.by:
+            return len(st.by)
+        able = self._able(*things)
+        return len(self.handy_names) if able is None else len(able)
+
+    def _agentposes(self, ref: PoseRef) -> tuple:
+        """What `Scenario.agentposes_at` gives, as a description: one pose, or a bench."""
+        if ref.kind == "agentpose" and ref.index is not None:
+            return ("pose", ref.bench, ref.index)
+        return ("bench", ref.bench)
+
+    def _pose_count(self, where: tuple) -> int:
+        if where[0] == "all":
+            return len(self.s.agentpose_names)
+        if where[0] == "pose":
+            return 1
+        bench = self.s.bench.get(where[1])
+        return bench.agentposes if bench is not None else 0
+
+    def _pose_overlap(self, a: tuple, b: tuple) -> int:
+        """How many agent poses two descriptions share (a collaboration needs two distinct)."""
+        if a == b:
+            return self._pose_count(a)
+        if a[0] == "pose" and b[0] == "pose":
+            return 0
+        if a[0] == "pose" or b[0] == "all":
+            a, b = b, a
+        if b[0] != "pose":  # ("all", bench) or (bench, other bench)
+            return self._pose_count(b) if a[0] == "all" else 0
+        bench = self.s.bench.get(b[1])
+        exists = bench is not None and 1 <= b[2] <= bench.agentposes
+        return int(exists and (a[0] == "all" or a[1] == b[1]))
 
     # -- names ---------------------------------------------------------------------------
     def declarations(self) -> None:
@@ -444,7 +616,7 @@ class _Checker:
                                   f"`{known[0].name}` `hands 1`")
             for b in t.stored:
                 bench = self.lookup(b, ("bench",), ref_position(t, "stored", b), "bench")
-                if bench is not None and not bench.poses(t.pose_kind):
+                if bench is not None and not _pose_count(bench, t.pose_kind):
                     self.r.error("no-poses-of-kind", f"{t.kind} `{t.name}` is stored on `{b}`, "
                                  f"which has no {t.pose_kind.replace('pose', ' poses')}",
                                  ref_position(t, "stored", b),
@@ -488,7 +660,7 @@ class _Checker:
                          f"{_article(ref.kind.replace('pose', ' pose'))} (`{ref}`)", ref.pos,
                          hint=f"write {examples}", subject=subject)
             return False
-        count = len(bench.poses(ref.kind))
+        count = _pose_count(bench, ref.kind)
         if not 1 <= (ref.index or 0) <= count:
             words = ref.kind.replace("pose", " pose")
             has = f"has {plural(count, words)}" if count else f"has no {words}s"
@@ -519,7 +691,7 @@ class _Checker:
             elif t.at is None and len(set(t.stored)) == 1 and t.stored[0] in benches:
                 by_bench[(t.stored[0], t.pose_kind)].append(t)
         for (b, kind), things in by_bench.items():
-            count = len(benches[b].poses(kind))
+            count = _pose_count(benches[b], kind)
             if count and len(things) > count:
                 reported = True
                 words = kind.replace("pose", " pose")
@@ -536,7 +708,7 @@ class _Checker:
                 for t in needing:
                     ref = t.at
                     if ref is not None and ref.bench in benches and ref.kind == kind \
-                            and 1 <= (ref.index or 0) <= len(benches[ref.bench].poses(kind)):
+                            and 1 <= (ref.index or 0) <= _pose_count(benches[ref.bench], kind):
                         taken[ref.bench].add(ref.pose_name)
                 groups: dict[frozenset[str], list[Thing]] = defaultdict(list)
                 for t in needing:
@@ -546,7 +718,7 @@ class _Checker:
                             groups[home].append(t)
                 if not any(len(g) > 1 for g in groups):
                     continue  # one bench each: the count above is exact
-                free = {b: len(benches[b].poses(kind)) - len(taken[b])
+                free = {b: _pose_count(benches[b], kind) - len(taken[b])
                         for g in groups for b in g}
                 homeless = _fits(groups, free)
                 if homeless:
@@ -566,9 +738,10 @@ class _Checker:
                                  hint="give those benches `agentposes N`, or widen `starts`")
             groups = defaultdict(list)
             nowhere = []
+            anywhere = frozenset(b for b in benches if benches[b].agentposes)  # no `starts`
             for a in s.agents:
-                home = frozenset(b for b in (a.starts or benches) if b in benches
-                                 and benches[b].agentposes)
+                home = (frozenset(b for b in a.starts if b in benches and benches[b].agentposes)
+                        if a.starts else anywhere)
                 if home:
                     groups[home].append(a)
                 elif not a.starts:
@@ -580,12 +753,15 @@ class _Checker:
                              f"(the site has {plural(total, 'agent pose')}): no place is left for "
                              f"{_list(a.name for a in stuck)}", stuck[0].pos,
                              hint="add agent poses to the benches, or widen the agents' `starts`")
-        # a bench nobody can reach
+        # a bench nobody can reach (the things on each bench gathered in one pass)
+        on_bench: dict[str, list[str]] = defaultdict(list)
+        for t in s.things:
+            for b in dict.fromkeys([*t.stored, *([t.at.bench] if t.at is not None else [])]):
+                on_bench[b].append(t.name)
         for b in s.benches:
             if b.agentposes:
                 continue
-            users = [t.name for t in s.things
-                     if b.name in t.stored or (t.at is not None and t.at.bench == b.name)]
+            users = on_bench.get(b.name)
             if users:
                 self.r.warning("unreachable", f"bench `{b.name}` has no agent poses, so nobody can "
                                f"reach {_list(users)} on it", b.pos,
@@ -922,7 +1098,7 @@ class _Checker:
             places = {item.at.bench} if item.at is not None else set(item.stored)
         else:
             places = set(item.stored) | ({item.at.bench} if item.at is not None else set())
-            places |= {b.name for b in s.benches if b.kind == "workbench"}
+            places |= self.workbenches
         places = {p for p in places if p in s.bench and s.bench[p].itemposes > 0}
         if bench_name not in places:
             self.r.warning("item-not-there", f"the item can never lie at `{bench_name}` for "
@@ -933,38 +1109,45 @@ class _Checker:
 
     def able_agents(self, st: ProcessStep, family: str, item: Thing) -> None:
         """Someone must be able to do the step: an agent with a hand that may hold what the
-        step needs held."""
+        step needs held.
+
+        Without `by`, the able agents are the agents with hands, cut down by the `for` lists
+        of what is held: set operations over those lists, not a test of every agent per step
+        (which made this check quadratic on a large site).
+        """
         s = self.s
         subject = str(st)
-        pool = [s.agent[a] for a in st.by if a in s.agent] if st.by else list(s.agents)
-        if st.by and len(pool) != len(st.by):
-            return  # an unknown agent is already an error
-        if not pool:
-            return
-
-        def may(agent: Agent, thing: str) -> bool:
-            if thing == NOTHING:
-                return True
-            t = s.thing.get(thing)
-            return t is None or not t.for_agents or agent.name in t.for_agents
-
-        held = {"connect": [item.name], "fetch": [item.name], "discard": [item.name]}.get(family)
+        needed = 2 if family == "collaborate" else 1
         if st.by:
+            pool = [s.agent[a] for a in st.by if a in s.agent]
+            if len(pool) != len(st.by):
+                return  # an unknown agent is already an error
             # who may hold what is an error of its own (agent-may-not-handle); here: hands
             if family == "collaborate" and len(set(st.by)) < 2:
                 return
-            able = [a for a in pool if a.hands > 0]
-        elif family == "manipulate":
-            able = [a for a in pool if a.hands > 0 and may(a, item.name)
-                    and any(may(a, t) for t in (st.with_ or (NOTHING,)))]
-        elif family == "collaborate":
-            able = [a for a in pool if a.hands > 0]
+            if len({a.name for a in pool if a.hands > 0}) >= needed:
+                return
+            handless = [a.name for a in pool if a.hands == 0]
         else:
-            able = [a for a in pool if a.hands > 0 and all(may(a, t) for t in held)]
-        needed = 2 if family == "collaborate" else 1
-        if len({a.name for a in able}) >= needed:
-            return
-        handless = [a.name for a in pool if a.hands == 0]
+            if not s.agents:
+                return
+            pool = s.agents
+            if family == "manipulate":
+                tools = [self.allowed(t) for t in (st.with_ or (NOTHING,))]
+                any_tool = None if any(t is None for t in tools) else set().union(*tools)
+                limits = [self.allowed(item.name), any_tool]
+            elif family == "collaborate":
+                limits = []
+            else:
+                limits = [self.allowed(item.name)]
+            able = self.handy_names
+            for limit in limits:
+                if limit is not None:
+                    able = able & limit
+            if len(able) >= needed:
+                return
+            handless = self.handless
+        held = family in ("connect", "fetch", "discard")
         if handless and len(handless) == len(pool):
             what = ("hold " + _list(t for t in st.with_ if t != NOTHING)
                     if family in ("manipulate", "collaborate") and any(t != NOTHING for t in st.with_)
@@ -979,6 +1162,19 @@ class _Checker:
                        hint="give the agent `hands 1`, or let another agent do the step")
 
 
+def estimated_facts(scenario: Scenario, kinds: Mapping[str, ActionKind]) -> int:
+    """The number of facts of the main problem's initial state, counted from the model."""
+    checker = _Checker(scenario, dict(kinds), _Report())
+    return sum(n for n, _, _ in checker.fact_groups().values())
+
+
+def _pose_count(bench, kind: str) -> int:
+    """How many poses of a kind a bench has, without building their names (once per
+    reference, that was quadratic in the size of a large bench)."""
+    return {"agentpose": bench.agentposes, "itempose": bench.itemposes,
+            "toolpose": bench.toolposes}[kind]
+
+
 def _plural_word(word: str) -> str:
     return word + ("es" if word.endswith(("ch", "s", "sh", "x")) else "s")
 
@@ -987,5 +1183,5 @@ def _article(word: str) -> str:
     return ("an " if word[:1] in "aeiou" else "a ") + word
 
 
-__all__ = ["check", "load", "load_text", "action_kinds_for", "ref_position", "ERROR_CODES",
-           "WARNING_CODES"]
+__all__ = ["check", "load", "load_text", "action_kinds_for", "ref_position", "estimated_facts",
+           "ERROR_CODES", "WARNING_CODES", "MAX_FACTS"]

@@ -6,6 +6,7 @@ at once (as miniwdl's multi-error collector does). `GisError` carries the whole 
 
 from __future__ import annotations
 
+import functools
 import re
 from typing import Iterable, Sequence
 
@@ -106,6 +107,13 @@ def did_you_mean(name: str, candidates: Iterable[str]) -> str | None:
     return best[0] if best else None
 
 
+@functools.lru_cache(maxsize=8)
+def _lines(text: str) -> list[str]:
+    """The lines of a source, split once however many diagnostics it has (splitting per
+    diagnostic made 20,000 warnings on one file take minutes); a str caches its own hash."""
+    return text.splitlines()
+
+
 def render(diagnostic: Diagnostic, sources: dict[str, str] | None = None) -> str:
     """`file:line:col: error: message`, then the source line and a caret under the spot."""
     pos = diagnostic.pos
@@ -113,7 +121,7 @@ def render(diagnostic: Diagnostic, sources: dict[str, str] | None = None) -> str
     lines = [f"{head}{diagnostic.severity}: {diagnostic.message}"]
     text = (sources or {}).get(pos.uri) if pos is not None else None
     if text is not None and pos is not None and pos.line > 0:
-        source_lines = text.splitlines()
+        source_lines = _lines(text)
         if pos.line <= len(source_lines):
             # control characters from the file would drive the terminal: show them as `?`
             src = _PRINTABLE.sub("?", source_lines[pos.line - 1].expandtabs(1))

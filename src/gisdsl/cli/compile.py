@@ -7,7 +7,7 @@ from pathlib import Path
 import click
 
 from gisdsl.cli.output import check_writable, console, guarded, json_option, load_site, print_json
-from gisdsl.emit.pddl import compile_scenario, domain_actions, init_facts
+from gisdsl.emit.pddl import compile_scenario, domain_actions
 
 
 @click.command("compile")
@@ -43,7 +43,7 @@ def compile_command(file: str, out_dir: str | None, time_scale: int | None,
         "problem": str(problem),
         "time_scale": time_scale,
         "actions": actions,
-        "init_facts": len(init_facts(compiled.problem)),
+        "init_facts": compiled.init_facts,
         "warnings": [w.as_json() for w in warnings],
     }
     if as_json:

@@ -284,6 +284,7 @@ def connected_items(scenario: Scenario, done: frozenset[StepKey],
 class Compiled:
     domain: str
     problem: str
+    init_facts: int = 0  # the number of facts of the problem's initial state
 
 
 def compile_problem(scenario: Scenario, kinds: Mapping[str, ActionKind], scene: Scene | None = None,
@@ -294,6 +295,17 @@ def compile_problem(scenario: Scenario, kinds: Mapping[str, ActionKind], scene: 
 
     Defaults give the main problem: the main scene, nothing done, every step to finish.
     """
+    return problem_and_facts(scenario, kinds, scene, done, goal, time_scale, name, description,
+                             max_join)[0]
+
+
+def problem_and_facts(scenario: Scenario, kinds: Mapping[str, ActionKind],
+                      scene: Scene | None = None, done: Iterable[StepKey] = (),
+                      goal: Iterable[StepKey] | None = None, time_scale: int | None = None,
+                      name: str | None = None, description: str | None = None,
+                      max_join: int | None = None) -> tuple[str, int]:
+    """`compile_problem` and the number of facts of its initial state, counted while they are
+    written (re-reading a problem of hundreds of MB to count them cost a sixth of compile)."""
     _check_max_join(max_join)
     done = frozenset(done)
     joins = _joins(scenario, max_join)
@@ -364,6 +376,7 @@ def compile_problem(scenario: Scenario, kinds: Mapping[str, ActionKind], scene: 
     ]
     if scenario.travel is not None:
         init.append(("travel times", travel_facts(scenario, time_scale)))
+    n_facts = sum(len(facts) for _, facts in init)
     init = [(section, "\n    ".join(facts)) for section, facts in init if facts]
 
     return _templates().get_template("problem.pddl.j2").render(
@@ -375,7 +388,7 @@ def compile_problem(scenario: Scenario, kinds: Mapping[str, ActionKind], scene: 
         objects=objects,
         init=init,
         goal=[f"(process_step_done {i} {s})" for i, s in goal_keys],
-    )
+    ), n_facts
 
 
 def travel_facts(scenario: Scenario, time_scale: int | None) -> list[str]:
@@ -395,5 +408,5 @@ def travel_facts(scenario: Scenario, time_scale: int | None) -> list[str]:
 def compile_scenario(scenario: Scenario, kinds: Mapping[str, ActionKind],
                      time_scale: int | None = None, max_join: int | None = None) -> Compiled:
     """The domain and the main problem of a site."""
-    return Compiled(compile_domain(scenario, kinds, time_scale, max_join),
-                    compile_problem(scenario, kinds, time_scale=time_scale, max_join=max_join))
+    problem, n_facts = problem_and_facts(scenario, kinds, time_scale=time_scale, max_join=max_join)
+    return Compiled(compile_domain(scenario, kinds, time_scale, max_join), problem, n_facts)
