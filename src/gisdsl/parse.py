@@ -49,7 +49,9 @@ PARSE_CODES = {
     "duplicate-clause": "a clause written twice in one line (`hands 1 hands 2`)",
     "duplicate-block": "a second `travel` block",
     "unknown-name": "an `action` line whose family is neither manipulate nor collaborate",
-    "too-large": "a file, range or count beyond what a site can need",
+    "too-large": "a file, or a site's total (agents, things, steps, poses, references) beyond "
+                 "what gisdsl compiles in reasonable time",
+    "out-of-range": "a number outside the range of its field (a count, a bound, a duration)",
     "encoding": "bytes that are not UTF-8 text, or a NUL byte (a binary file)",
     "io": "a file that is missing, a directory, or unreadable",
     "internal": "a bug of gisdsl, still reported as a located error",
@@ -63,7 +65,40 @@ MAX_NAMES = 10_000
 # hundred kB, so a larger file is a mistake (a log, a dump) and gets an error, not a minute's wait.
 MAX_BYTES = 4_000_000
 
+# The numbers of the grammar, each checked on its digits (never through a float): a range
+# bound is part of a name (`part20240001`), a duration is written into the PDDL with at most
+# six decimals (a 1e-7 would become 0), and nothing of a site lasts longer than 1e6.
+MAX_BOUND = 999_999_999
+MAX_DURATION = 1_000_000
+MAX_DECIMALS = 6
+DURATION_RULE = (f"a duration is more than 0 and at most {MAX_DURATION:,}, with at most "
+                 f"{MAX_DECIMALS} digits after the point")
+
 _POSE_SUFFIX = re.compile(r"(agentpose|itempose|toolpose)([0-9]+)")
+
+
+def _bounded(digits: str, high: int) -> int | None:
+    """The whole number written as `digits` when it is at most `high`, else None; exact, and
+    never converting a 400-digit string (Python refuses ints of more than 4,300 digits)."""
+    digits = digits.lstrip("0") or "0"
+    if len(digits) > len(str(high)):
+        return None
+    value = int(digits)
+    return value if value <= high else None
+
+
+def _fill(what: str, number: str | None) -> str:
+    """`the duration {n} of `screw`` with the number as written (or without it)."""
+    if number is None:
+        return what.replace(" {n}", "").replace("{n}", "")
+    return what.replace("{n}", f"`{_shown(number)}`")
+
+
+def _shown(text: str) -> str:
+    """A number or name as written; only one longer than a line is cut in the middle."""
+    if len(text) <= 120:
+        return text
+    return f"{text[:24]}...{text[-24:]} ({len(text):,} characters)"
 
 
 # ---- the parser ------------------------------------------------------------------------------
@@ -565,23 +600,41 @@ class _Builder:
         return SourcePosition(self.uri, a.line, a.column, b.end_line, b.end_column)
 
     # numbers and names
-    def number(self, token: Token) -> float:
-        return float(str(token))
+    def number(self, token: Token, what: str) -> float | None:
+        """A duration or travel time: at most MAX_DURATION, at most MAX_DECIMALS decimals.
 
-    def whole(self, token: Token, what: str, limit: bool = True) -> int:
-        value = str(token)
-        if "." in value and float(value) != int(float(value)):
-            self.problems.error("syntax", f"{what} must be a whole number, not `{value}`",
-                                self.pos(token), hint=f"write `{int(float(value))}` or "
-                                f"`{int(float(value)) + 1}`")
-            return int(float(value))
-        number = int(float(value))
-        if limit and number > MAX_NAMES:
-            self.problems.error("too-large", f"{what} `{number}` is larger than gisdsl accepts "
-                                f"({MAX_NAMES})", self.pos(token),
-                                hint="a site this large is a typo; check the number")
-            return 0
-        return number
+        Checked on the digits before any float is made: `float` of a 400-digit number is
+        `inf`, and more decimals than the output writes would turn 1e-7 into a duration 0.
+        """
+        text = str(token)
+        digits, _, decimals = text.partition(".")
+        if len(decimals.rstrip("0")) > MAX_DECIMALS or _bounded(digits, MAX_DURATION) is None \
+                or float(text) > MAX_DURATION:
+            self.problems.error("out-of-range", f"{_fill(what, text)} is out of range: "
+                                f"{DURATION_RULE}", self.pos(token),
+                                hint="check the number; docs/language.md (Limits) lists the "
+                                     "ranges of every number")
+            return None
+        return float(text)
+
+    def whole(self, token: Token, what: str, rule: str, high: int = MAX_NAMES) -> int | None:
+        """A count or a range bound: a whole number from 0 to `high`, read exactly (no float:
+        `int(float("1" + "0" * 400))` is an OverflowError, and 10**17 + 1 is not exact)."""
+        text = str(token)
+        digits, _, decimals = text.partition(".")
+        if decimals.strip("0"):
+            below = _bounded(digits, 10**15)
+            fix = (f"write `{below}` or `{below + 1}`" if below is not None
+                   else f"write a whole number: {rule}")
+            self.problems.error("syntax", f"{_fill(what, None)} must be a whole number, not "
+                                f"`{_shown(text)}`", self.pos(token), hint=fix)
+            return None
+        value = _bounded(digits, high)
+        if value is None:
+            self.problems.error("out-of-range", f"{_fill(what, text)} is out of range: {rule}",
+                                self.pos(token), hint="check the number; docs/language.md "
+                                "(Limits) lists the ranges of every number")
+        return value
 
     def names(self, tree: Tree) -> list[tuple[str, SourcePosition]]:
         """A `names` list with ranges expanded, each name with the place it was written."""
@@ -595,15 +648,20 @@ class _Builder:
             return [(str(node), self.pos(node))]
         base, lo_tok, _, hi_tok = node.children
         pos = self.pos(node)
-        lo = self.whole(lo_tok, "a range bound", limit=False)
-        hi = self.whole(hi_tok, "a range bound", limit=False)
+        written = f"{base}[{_shown(str(lo_tok))}..{_shown(str(hi_tok))}]"  # as the file has it
+        lo, hi = (self.whole(t, "the range bound {n}", f"in `{written}`, a bound is a whole "
+                             f"number from 0 to {MAX_BOUND:,}", high=MAX_BOUND)
+                  for t in (lo_tok, hi_tok))
+        if lo is None or hi is None:
+            return []
         if lo > hi:
-            self.problems.error("bad-range", f"the range `{base}[{lo}..{hi}]` is empty: it counts "
-                                "down", pos, hint=f"write `{base}[{hi}..{lo}]`")
+            self.problems.error("bad-range", f"the range `{written}` is empty: it counts "
+                                "down", pos, hint=f"write `{base}[{hi_tok}..{lo_tok}]`")
             return []
         if hi - lo + 1 > MAX_NAMES:
-            self.problems.error("bad-range", f"the range `{base}[{lo}..{hi}]` names more than "
-                                f"{MAX_NAMES} things", pos, hint="check the bounds")
+            self.problems.error("bad-range", f"the range `{written}` names {hi - lo + 1:,} "
+                                f"things: a range names at most {MAX_NAMES:,}", pos,
+                                hint="check the bounds")
             return []
         return [(f"{base}{k}", pos) for k in range(lo, hi + 1)]
 
@@ -622,7 +680,12 @@ class _Builder:
                                     hint="a pose is agentposeK, itemposeK or toolposeK, "
                                          "e.g. `pallet1.itempose2`")
             else:
-                kind, index = match.group(1), int(match.group(2))
+                kind, index = match.group(1), _bounded(match.group(2), MAX_NAMES)
+                if index is None:
+                    self.problems.error("out-of-range", f"the pose index of `{_shown(str(suffix))}`"
+                                        f" is out of range: a bench has at most {MAX_NAMES:,} "
+                                        "poses of a kind", self.pos(suffix),
+                                        hint=f"write e.g. `{kind}1`")
         pos = self.pos(tree)
         return [PoseRef(bench, kind, index, pos) for bench, _ in self.name(children[0])]
 
@@ -664,7 +727,9 @@ class _Builder:
             elif kind == "durations_block":
                 for entry in st.children:
                     n, value = entry.children
-                    durations.append((str(n), self.number(value), self.span(n, value)))
+                    number = self.number(value, f"the duration {{n}} of `{n}`")
+                    if number is not None:
+                        durations.append((str(n), number, self.span(n, value)))
             elif kind == "travel_block":
                 new = self.travel_block(st)
                 if travel_pos is not None:
@@ -698,7 +763,9 @@ class _Builder:
         owner = f"`{names[0][0]}`" if names else "the agent"
         for clause in clauses:
             if clause.data == "hands_clause" and self.once(seen, "hands", clause, owner):
-                hands = self.whole(clause.children[0], "the number of hands")
+                hands = self.whole(clause.children[0], "the number of hands {n}",
+                                   f"an agent has 0 to {MAX_NAMES:,} hands")
+                hands = 1 if hands is None else hands
             elif clause.data == "starts_clause" and self.once(seen, "starts", clause, owner):
                 listed = self.names(clause.children[0])
                 starts = tuple(n for n, _ in listed)
@@ -715,7 +782,10 @@ class _Builder:
             for c in counts:
                 what = str(c.children[0].children[0])
                 if self.once(seen, what, c, f"bench `{bname}`"):
-                    values[what] = self.whole(c.children[1], f"`{what}`")
+                    words = what.replace("poses", " poses")
+                    count = self.whole(c.children[1], f"the number of {words} {{n}}",
+                                       f"a bench has 0 to {MAX_NAMES:,} {words}")
+                    values[what] = count or 0
             benches.append(Bench(str(bname), str(kind_tree.children[0]), str(name_tok),
                                  values["agentposes"], values["itemposes"], values["toolposes"],
                                  self.pos(bname)))
@@ -762,7 +832,7 @@ class _Builder:
         for entry in tree.children:
             key = "within room" if entry.data == "travel_within" else "between rooms"
             if self.once(seen, key, entry, "`travel`"):
-                values[key] = self.number(entry.children[0])
+                values[key] = self.number(entry.children[0], f"the travel time {{n}} ({key})") or 1.0
         missing = [k for k in ("within room", "between rooms") if k not in values]
         if missing:
             self.problems.error("syntax", f"`travel` needs `{missing[0]} N`", self.pos(tree),
@@ -781,7 +851,9 @@ class _Builder:
                                 hint="an `action` line derives from manipulate or collaborate")
             return None
         if duration_tree is not None:
-            duration = self.number(duration_tree.children[0])
+            duration = self.number(duration_tree.children[0],
+                                   f"the duration {{n}} of `{name_tok}`")
+            duration = DEFAULT_DURATIONS.get(family, 1.0) if duration is None else duration
         else:
             duration = DEFAULT_DURATIONS.get(family, 1.0)
         return ActionKind(str(name_tok), family, duration,
