@@ -795,6 +795,8 @@ class _Checker:
                 has = f"has the steps {_list(names)}" if names else "has no steps"
                 self.r.error("unknown-name", f"unknown step `{parent}`{meant}", parent.pos,
                              hint=f"`{parent.item}` {has}", subject=subject)
+        if nx.is_directed_acyclic_graph(graph):
+            return graph  # (the components below are for saying where a cycle is)
         cyclic = False
         order = {st.key: i for i, st in reversed(list(enumerate(s.steps)))}  # first declaration
         components = sorted(nx.strongly_connected_components(graph),
@@ -994,28 +996,41 @@ class _Checker:
                                hint="remove `stored`/`at` from the item, or the fetch step",
                                related=[(f"item `{t.name}`", t.pos)])
 
-        # The connect, fetch and discard steps before each step, as bit sets over `events`
-        # filled in topological order: linear in the graph, where ancestors per step would
-        # be quadratic on a long process.
-        events = [st for st in s.steps if self.family(st) in ("connect", "fetch", "discard")]
-        bit = {}
-        for i, e in enumerate(events):
-            bit.setdefault(e.key, 1 << i)
-        item_mask: dict[str, int] = defaultdict(int)
-        for e in events:
-            item_mask[e.item] |= bit[e.key]
-        before: dict[tuple[str, str], int] = {}
-        for key in nx.topological_sort(graph):
-            mask = 0
+        # The connect, fetch and discard steps of its own item before each step: bit sets
+        # over each item's own events, carried along the graph in topological order per item
+        # (one global bit set per step was quadratic: 50,000 connects made 50,000-bit ints).
+        # An item's entry is dropped once the order is past the item's last step, since no
+        # later step can use it, and a step's sets are freed once its children have them.
+        events: dict[str, list[ProcessStep]] = defaultdict(list)
+        bit: dict[tuple[str, str], int] = {}
+        for st in s.steps:
+            if self.family(st) in ("connect", "fetch", "discard") and st.key not in bit:
+                bit[st.key] = 1 << len(events[st.item])
+                events[st.item].append(st)
+        order = list(nx.topological_sort(graph))
+        last = {key[0]: i for i, key in enumerate(order)}
+        waiting = {key: graph.out_degree(key) for key in order}
+        carried: dict[tuple[str, str], dict[str, int]] = {}
+        own_before: dict[tuple[str, str], int] = {}
+        for i, key in enumerate(order):
+            sets: dict[str, int] = {}
             for parent in graph.predecessors(key):
-                mask |= before[parent] | bit.get(parent, 0)
-            before[key] = mask
+                for item, mask in carried[parent].items():
+                    sets[item] = sets.get(item, 0) | mask
+                if parent in bit:
+                    sets[parent[0]] = sets.get(parent[0], 0) | bit[parent]
+                waiting[parent] -= 1
+                if not waiting[parent]:
+                    del carried[parent]
+            own_before[key] = sets.get(key[0], 0)
+            if waiting[key]:
+                carried[key] = {item: mask for item, mask in sets.items() if last[item] > i}
 
-        def earlier(mask: int) -> list[ProcessStep]:
+        def earlier(item: str, mask: int) -> list[ProcessStep]:
             out = []
             while mask:
                 low = mask & -mask
-                out.append(events[low.bit_length() - 1])
+                out.append(events[item][low.bit_length() - 1])
                 mask ^= low
             return out
 
@@ -1026,7 +1041,7 @@ class _Checker:
             item = s.thing.get(st.item)
             if item is None or item.kind != "item":
                 continue
-            own = earlier(before.get(st.key, 0) & item_mask[st.item])
+            own = earlier(st.item, own_before.get(st.key, 0))
             connects = [a for a in own if self.family(a) == "connect"]
             fetches = [a for a in own if self.family(a) == "fetch"]
             discards = [a for a in own if self.family(a) == "discard"]
@@ -1044,7 +1059,8 @@ class _Checker:
                                "any more",
                                st.pos, subject=subject, hint="discard it before connecting it",
                                related=[(f"`{connects[0]}`", connects[0].pos)])
-            if discards and not any(before[f.key] & bit[d.key] for d in discards for f in fetches):
+            if discards and not any(own_before[f.key] & bit[d.key] for d in discards
+                                    for f in fetches):
                 self.r.warning("after-discard", f"work on a discarded item in {{subject}}: its step "
                                f"`{discards[0].name}` discarded it before", st.pos, subject=subject,
                                hint="fetch the item again first, or drop the discard step",

@@ -321,6 +321,16 @@ class Scenario:
         return tuple(a.name for a in self.agents)
 
     @cached_property
+    def agent_order(self) -> dict[str, int]:
+        """Each agent's place in the file: lists of agents keep file order without a scan."""
+        return {a.name: k for k, a in reversed(list(enumerate(self.agents)))}
+
+    @cached_property
+    def handy_agent_names(self) -> tuple[str, ...]:
+        """The agents with hands, in file order (those that may do a step without `by`)."""
+        return tuple(a.name for a in self.agents if a.hands > 0)
+
+    @cached_property
     def bench_agentposes(self) -> dict[str, tuple[str, ...]]:
         """The agent pose names of each bench, computed once (emit asks for them per step)."""
         return {b.name: b.agentpose_names for b in self.benches}

@@ -193,12 +193,15 @@ def _agents(scenario: Scenario, step: ProcessStep, things: Iterable[str]) -> tup
     """`by` as written, else every agent that may handle all the involved things."""
     if step.by:
         return step.by
-    allowed = [a.name for a in scenario.agents if a.hands > 0]
+    order = scenario.agent_order
+    allowed = None  # every agent with hands, the same tuple for every step
     for thing in things:
-        if thing != NOTHING:
-            may = set(scenario.agents_for(thing))
-            allowed = [a for a in allowed if a in may]
-    return tuple(allowed)
+        t = scenario.thing.get(thing) if thing != NOTHING else None
+        if t is not None and t.for_agents:  # narrowed by its `for` list, not agent by agent
+            may = set(t.for_agents) if allowed is None else set(t.for_agents) & set(allowed)
+            allowed = sorted((a for a in may if a in order and scenario.agent[a].hands > 0),
+                             key=order.__getitem__)
+    return scenario.handy_agent_names if allowed is None else tuple(allowed)
 
 
 def _agentposes(scenario: Scenario, step: ProcessStep, index: int = 0) -> tuple[str, ...]:

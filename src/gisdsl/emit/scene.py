@@ -94,6 +94,37 @@ def first_fit(allowed: Mapping[str, Iterable[str]], taken: Iterable[str] = ()) -
     return placed
 
 
+def _count(scenario: Scenario, bench: str, kind: str) -> int:
+    b = scenario.bench.get(bench)
+    return 0 if b is None else {"itempose": b.itemposes, "toolpose": b.toolposes}[kind]
+
+
+def _first_fit_stored(scenario: Scenario, things: list[Thing], taken: Iterable[str]
+                      ) -> dict[str, str] | None:
+    """`first_fit` over the `stored` poses of things without `at`, without listing them: the
+    first free pose of a bench only moves forward, so one cursor per bench and pose kind
+    finds it (listing every pose for every thing was quadratic: 10,000 items on one pallet of
+    10,000 item poses made 10^8 names)."""
+    used = set(taken)
+    cursor: dict[tuple[str, str], int] = {}
+    placed = {}
+    for t in things:
+        kind = t.pose_kind
+        for b in t.stored:
+            count = _count(scenario, b, kind)
+            k = cursor.get((b, kind), 1)
+            while k <= count and f"{b}_{kind}{k}" in used:
+                k += 1
+            cursor[(b, kind)] = k
+            if k <= count:
+                placed[t.name] = f"{b}_{kind}{k}"
+                used.add(placed[t.name])
+                break
+        else:
+            return None
+    return placed
+
+
 def main_scene(scenario: Scenario) -> Scene:
     """The scene of the main problem: explicit `at` and `starts` first, then first-fit over
     `stored`; when first-fit paints itself into a corner, a matching finds a placement if one
@@ -112,10 +143,12 @@ def main_scene(scenario: Scenario) -> Scene:
     # Not fetched yet, or stored nowhere (`check` warns `thing-nowhere`): in no pose.
     things = [t for t in scenario.things
               if not (t.kind == "item" and t.name in fetched and t.at is None)
-              and allowed_thingposes(scenario, t)]
+              and (t.at is not None or any(_count(scenario, b, t.pose_kind) for b in t.stored))]
     fixed = {t.name: t.at.pose_name for t in things if t.at is not None}
-    loose = {t.name: allowed_thingposes(scenario, t) for t in things if t.name not in fixed}
-    placed = first_fit(loose, fixed.values()) or match(loose, fixed.values())
+    placed = _first_fit_stored(scenario, [t for t in things if t.name not in fixed], fixed.values())
+    if placed is None:
+        loose = {t.name: allowed_thingposes(scenario, t) for t in things if t.name not in fixed}
+        placed = match(loose, fixed.values())
     if placed is None:
         crowded = [t for t in things if t.name in loose]
         problems.error(
