@@ -65,6 +65,27 @@ MAX_NAMES = 10_000
 # hundred kB, so a larger file is a mistake (a log, a dump) and gets an error, not a minute's wait.
 MAX_BYTES = 4_000_000
 
+# The totals of a site, counted on the syntax tree before any range is expanded: each range
+# stays within MAX_NAMES, but a hundred of them (or a range of items times a hundred step
+# lines) would otherwise make a million objects before a message. Chosen by measurement
+# (bench/compile_scale.py): a site at every limit at once still checks in seconds, and the
+# facts it can make are bounded apart (check.MAX_FACTS). docs/language.md (Limits).
+LIMITS = {
+    "agents": 2_000,
+    "things": 50_000,
+    "steps": 100_000,
+    "poses": 100_000,
+    "references": 1_000_000,
+}
+_TOTAL_WORDS = {
+    "agents": "agents",
+    "things": "items and tools",
+    "steps": "process steps",
+    "poses": "poses (agent, item and tool poses of the benches, and the agents' hands)",
+    "references": "references (the names in `for`, `stored`, `starts`, `with`, `by`, `at` "
+                  "and `after`, counted for each thing, agent and step)",
+}
+
 # The numbers of the grammar, each checked on its digits (never through a float): a range
 # bound is part of a name (`part20240001`), a duration is written into the PDDL with at most
 # six decimals (a 1e-7 would become 0), and nothing of a site lasts longer than 1e6.
@@ -85,6 +106,21 @@ def _bounded(digits: str, high: int) -> int | None:
         return None
     value = int(digits)
     return value if value <= high else None
+
+
+def _quiet_whole(token: Token, high: int = MAX_NAMES) -> int | None:
+    """A whole number as `_Builder.whole` reads it, without reporting (the builder does)."""
+    digits, _, decimals = str(token).partition(".")
+    return None if decimals.strip("0") else _bounded(digits, high)
+
+
+def _range_size(node: Tree) -> int:
+    """How many names a range expands to; 0 for a bad one (the builder reports it)."""
+    _, lo_tok, _, hi_tok = node.children
+    lo, hi = _quiet_whole(lo_tok, MAX_BOUND), _quiet_whole(hi_tok, MAX_BOUND)
+    if lo is None or hi is None or lo > hi or hi - lo + 1 > MAX_NAMES:
+        return 0
+    return hi - lo + 1
 
 
 def _fill(what: str, number: str | None) -> str:
@@ -714,6 +750,7 @@ class _Builder:
 
         head, *statements = tree.children
         name_tok, title_tok = head.children
+        self.totals(statements)
         for st in statements:
             kind = st.data
             if kind == "agent_line":
@@ -754,6 +791,70 @@ class _Builder:
             things=tuple(things), steps=tuple(steps), durations=tuple(durations),
             travel=travel, actions=tuple(actions), uri=self.uri, pos=self.pos(head),
         )
+
+    def totals(self, statements: list[Tree]) -> None:
+        """Count what the site declares, on the tree, before any range is expanded; the first
+        line that takes a total over its limit (LIMITS) is an error, raised at once."""
+        counted = dict.fromkeys(LIMITS, 0)
+        crossed: set[str] = set()
+
+        def add(total: str, n: int, node, what: str) -> None:
+            before = counted[total]
+            counted[total] += n
+            if counted[total] > LIMITS[total] and total not in crossed:
+                crossed.add(total)
+                self.problems.error(
+                    "too-large", f"the site has more than {LIMITS[total]:,} "
+                    f"{_TOTAL_WORDS[total]}: {what} {n:,}, after {before:,} before it",
+                    self.pos(node), hint="a range written too wide (`part[1..100000]`), or a "
+                    "site to split; docs/language.md (Limits) has every limit")
+
+        def size(names) -> int:
+            return sum(1 if isinstance(c, Token) else _range_size(c) for c in names.children) \
+                if names is not None else 0
+
+        def clause(tree: Tree, data: str):
+            return next((c for c in tree.children[2:] if c.data == data), None)
+
+        for st in statements:
+            if st.data == "agent_line":
+                names = st.children[1]
+                n = size(names)
+                add("agents", n, names, "this line adds")
+                hands_clause = clause(st, "hands_clause")
+                hands = (_quiet_whole(hands_clause.children[0]) if hands_clause is not None
+                         else 1) or 0
+                add("poses", n * hands, hands_clause.children[0] if hands_clause else names,
+                    "the hands of this line add")
+                starts = clause(st, "starts_clause")
+                add("references", n * size(starts.children[0] if starts else None), names,
+                    "this line adds")
+            elif st.data == "room_block":
+                for bench in st.children[1:]:
+                    for count in bench.children[2:]:
+                        add("poses", _quiet_whole(count.children[1]) or 0, count.children[1],
+                            "this count adds")
+            elif st.data == "thing_line":
+                names = st.children[1]
+                n = size(names)
+                add("things", n, names, "this line adds")
+                listed = sum(size(c.children[0]) for c in st.children[2:]
+                             if c.data in ("for_clause", "stored_clause"))
+                add("references", n * listed, names, "this line adds")
+            elif st.data == "process_block":
+                for block in st.children:
+                    n = size(block.children[0])
+                    for step in block.children[1:]:
+                        refs = 0
+                        for c in step.children[2:]:
+                            if c.data in ("with_clause", "by_clause"):
+                                refs += size(c.children[0])
+                            else:  # at (pose_ref) and after (step_ref): a name or a range first
+                                refs += sum(size(Tree("names", [r.children[0]])) for r in c.children)
+                        add("steps", n, step.children[0], "this step line adds one per item,")
+                        add("references", n * refs, step.children[0],
+                            "this step line adds, for each item,")
+        self.problems.raise_if_errors()
 
     def agent_line(self, tree: Tree) -> list[Agent]:
         kind_tree, names_tree, *clauses = tree.children
@@ -951,4 +1052,4 @@ def _unquote(token: Token) -> str:
 
 
 __all__ = ["parse_text", "parse_file", "read_source", "parser", "grammar_text", "PARSE_CODES",
-           "MAX_NAMES", "MAX_BYTES"]
+           "MAX_NAMES", "MAX_BYTES", "MAX_BOUND", "MAX_DURATION", "MAX_DECIMALS", "LIMITS"]
