@@ -262,10 +262,7 @@ class _Checker:
     def family(self, step: ProcessStep) -> str | None:
         """The step's family; None for an undefined (or wrongly derived) action."""
         kind = self.kinds.get(step.action)
-        if kind is None or (kind.source == "file" and kind.derived
-                            and kind.family not in DERIVABLE_FAMILIES):
-            return None
-        return kind.family
+        return kind.family if kind is not None and self.family_ok(kind) else None
 
     def known_for(self, thing: Thing) -> bool:
         """The thing has a `for` list and every name in it is an agent (else that is the error)."""
@@ -829,17 +826,7 @@ class _Checker:
         if kind is not None and self.family(st) is None:
             return  # the `action` line is wrong, and already reported
         if kind is None:
-            guess = did_you_mean(st.action, self.kinds)
-            meant = f"; did you mean `{guess}`?" if guess else ""
-            hint = (f"add `action {st.action} from manipulate duration 1`, or install the plugin "
-                    "that provides it (`gisdsl plugins` lists them)")
-            clause = min(CLAUSES, key=lambda c: OSA.distance(st.name, c))
-            if OSA.distance(st.name, clause) <= 2 and len(st.name) >= 2 and st.name not in CLAUSES:
-                hint = (f"`{st.name}` looks like a misspelt `{clause}`: a word that is not a "
-                        f"clause starts a new step `{st.name}` whose action is `{st.action}`")
-            self.r.error("undefined-action", f"action `{st.action}` is not defined: no installed "
-                         f"plugin provides it and no `action` line derives it{meant}", pos,
-                         hint=hint, subject=subject)
+            self.undefined_action(st, pos, subject)
             return
         family = kind.family
         allowed = {"connect": ("at",), "fetch": ("by", "at"), "discard": ("at",),
@@ -906,6 +893,43 @@ class _Checker:
                                      related=[(f"tool `{t.name}`", t.pos)])
         if family == "collaborate":
             self.collaboration(st, agents, tools)
+
+    def undefined_action(self, st: ProcessStep, pos: SourcePosition, subject: str) -> None:
+        """An action no kind provides: the hint says how to define it, from the family the
+        step's shape asks for (two agents, tools or places: collaborate), with a known kind
+        of that shape when one is close. Only when the `action` is a name of the site (`wiht
+        driver` reads as step `wiht`, action `driver`) is the step's name taken for a
+        misspelt clause."""
+        declared = self.declared.get(st.action)
+        clause = min(CLAUSES, key=lambda c: OSA.distance(st.name, c))
+        if (declared is not None or st.action == NOTHING) and st.name not in CLAUSES \
+                and OSA.distance(st.name, clause) <= 2:
+            what = f"{_article(declared[0])}" if declared is not None else "the empty hand"
+            self.r.error("undefined-action", f"`{st.action}` is {what}, not an action kind",
+                         pos, subject=subject,
+                         hint=f"`{st.name}` looks like a misspelt `{clause}`: a word that is not a "
+                              f"clause starts a new step `{st.name}` whose action is `{st.action}`")
+            return
+        pair = max(len(st.by), len(st.with_), len(st.at)) == 2
+        family = "collaborate" if pair else "manipulate"
+        shaped = [k for k, v in self.kinds.items()
+                  if (v.family == "collaborate") == pair and self.family_ok(v)]
+        guess = self.guess(st.action, shaped, key=("kinds", pair))
+        meant = f"; did you mean `{guess}`?" if guess else ""
+        why = (" (two agents, tools or places: a collaboration, `with T1, T2 by A1, A2 at P1, "
+               "P2`)" if pair else "")
+        self.r.error("undefined-action", f"action `{st.action}` is not defined: no installed "
+                     f"plugin provides it and no `action` line derives it{meant}", pos,
+                     hint=f"define it with `action {st.action} from {family} duration 1`{why}, "
+                          "or install the plugin that provides it (`gisdsl plugins` lists "
+                          "them); docs/language.md (Action lines) has the syntax",
+                     subject=subject)
+
+    @staticmethod
+    def family_ok(kind: ActionKind) -> bool:
+        """A kind a step may use: not one an `action` line derives from a wrong family."""
+        return not (kind.source == "file" and kind.derived
+                    and kind.family not in DERIVABLE_FAMILIES)
 
     def collaboration(self, st: ProcessStep, agents: list, tools: list) -> None:
         subject = str(st)
