@@ -329,7 +329,8 @@ class _Checker:
 
     # the pass
     def run(self) -> None:
-        self.size()
+        if not self.size():
+            return  # a site too large to write is refused at once, before the other checks
         self.declarations()
         self.reserved_and_pddl_names()
         self.object_collisions()
@@ -343,19 +344,20 @@ class _Checker:
             self.lifecycle(graph)
 
     # -- size ----------------------------------------------------------------------------
-    def size(self) -> None:
+    def size(self) -> bool:
         """The initial state must stay within MAX_FACTS: counted here, from the model, before
         emit writes a single fact (the parser has already bounded agents, things, steps,
         poses and references), and said at the line that contributes the most."""
         groups = self.fact_groups()
         total = sum(n for n, _, _ in groups.values())
         if total <= MAX_FACTS:
-            return
+            return True
         n, what, pos = max(groups.values(), key=lambda g: g[0])
         self.r.error("too-large", f"the initial state would hold {total:,} facts, more than the "
                      f"{MAX_FACTS:,} gisdsl writes: {n:,} of them are {what}", pos,
                      hint="name the agents (`by`) or the agent poses (`at BENCH.agentposeK`) "
                           "that may do the steps, or split the site; docs/language.md (Limits)")
+        return False
 
     def fact_groups(self) -> dict[object, tuple[int, str, SourcePosition | None]]:
         """The facts of the main problem's initial state, counted (never listed) per line of
