@@ -75,6 +75,11 @@ WARNING_CODES = {
 }
 
 CLAUSES = ("at", "with", "by", "after")
+
+# The initial state of the main problem holds at most this many facts (chosen by measurement:
+# bench/compile_scale.py, docs/language.md (Limits)). A site beyond it is refused by `check`
+# before emit writes anything.
+MAX_FACTS = 5_000_000
 # Predicates a derived action NAME creates (`process_step_NAME`) that the domain already has.
 _TAKEN_PREDICATE_SUFFIX = re.compile(r"(todo|done|connect|fetch_item|discard|manipulate|"
                                      r"collaboration|precedence_type[0-9]+|join_type[0-9]+)")
@@ -179,10 +184,10 @@ class _Report:
                pos.uri if pos else None, pos.line if pos else 0, pos.column if pos else 0)
         entry = self._entries.get(key)
         if entry is None:
-            self._entries[key] = [severity, code, message, pos, hint, tuple(related), []]
+            self._entries[key] = [severity, code, message, pos, hint, tuple(related), {}]
             entry = self._entries[key]
-        if subject is not None and subject not in entry[6]:
-            entry[6].append(subject)
+        if subject is not None:
+            entry[6][subject] = None  # a dict: ordered, and a block of 5,000 items stays linear
 
     def error(self, code, message, pos, hint=None, related=(), subject=None, merge=None):
         self.add("error", code, message, pos, hint, related, subject, merge)
@@ -194,7 +199,7 @@ class _Report:
         out = []
         for severity, code, message, pos, hint, related, subjects in self._entries.values():
             if "{subject}" in message:
-                message = message.replace("{subject}", _join(subjects))
+                message = message.replace("{subject}", _join(list(subjects)))
             out.append(Diagnostic(severity, code, message, pos, hint, related))
         out.sort(key=lambda d: (d.pos.line if d.pos else 0, d.pos.column if d.pos else 0))
         return [d for d in out if d.is_error], [d for d in out if not d.is_error]
@@ -254,19 +259,30 @@ class _Checker:
         # every user declaration by name: (kind word, node); the first one wins
         self.declared: dict[str, tuple[str, object]] = {}
         self.fetched = {st.item for st in scenario.steps if self.family(st) == "fetch"}
+        # Built once, used by every diagnostic: a site with 5,000 misspelt references must
+        # not scan every declaration (or fuzzy-match them) 5,000 times.
+        self._known: dict[tuple, list[str]] = {}
+        self._guesses: dict[tuple, str | None] = {}
+        self._hints: dict[tuple, str] = {}
+        self.workbenches = {b.name for b in scenario.benches if b.kind == "workbench"}
+        self.handy_names = frozenset(a.name for a in scenario.agents if a.hands > 0)
+        self.handless = [a.name for a in scenario.agents if a.hands == 0]
 
     # helpers
     def family(self, step: ProcessStep) -> str | None:
         """The step's family; None for an undefined (or wrongly derived) action."""
         kind = self.kinds.get(step.action)
-        if kind is None or (kind.source == "file" and kind.derived
-                            and kind.family not in DERIVABLE_FAMILIES):
-            return None
-        return kind.family
+        return kind.family if kind is not None and self.family_ok(kind) else None
 
     def known_for(self, thing: Thing) -> bool:
         """The thing has a `for` list and every name in it is an agent (else that is the error)."""
         return bool(thing.for_agents) and all(a in self.s.agent for a in thing.for_agents)
+
+    def allowed(self, thing: str) -> frozenset[str] | None:
+        """Who may handle a thing by its `for` list; None: everyone (no list, `nothing`, or a
+        name that is not a thing, which is an error of its own)."""
+        t = self.s.thing.get(thing) if thing != NOTHING else None
+        return frozenset(t.for_agents) if t is not None and t.for_agents else None
 
     def lookup(self, name: str, want: tuple[str, ...], pos: SourcePosition, what: str,
                subject: str | None = None, allow_nothing: bool = False) -> object | None:
@@ -282,27 +298,49 @@ class _Checker:
                          pos, hint=self._candidates_hint(want, what), subject=subject,
                          related=[(f"{kind_word} `{name}` is declared here", found[1].pos)])
             return None
-        candidates = [n for n, (k, _) in self.declared.items() if k in want]
-        if allow_nothing:
-            candidates.append(NOTHING)
-        guess = did_you_mean(name, candidates)
+        guess = self.guess(name, self.known(want, allow_nothing), key=(want, allow_nothing))
         meant = f"; did you mean `{guess}`?" if guess else ""
         self.r.error("unknown-name", f"unknown {what} `{name}`{meant}", pos,
                      hint=self._candidates_hint(want, what, allow_nothing), subject=subject)
         return None
 
+    def known(self, want: tuple[str, ...], allow_nothing: bool = False) -> list[str]:
+        """The declared names of the kinds in `want`, in file order (once per `want`)."""
+        key = (want, allow_nothing)
+        names = self._known.get(key)
+        if names is None:
+            names = [n for n, (k, _) in self.declared.items() if k in want]
+            if allow_nothing:
+                names.append(NOTHING)
+            self._known[key] = names
+        return names
+
+    def guess(self, name: str, candidates: Iterable[str], key: object) -> str | None:
+        """`did_you_mean`, once per distinct (name, candidate set): `key` names the set."""
+        memo = (name, key)
+        if memo not in self._guesses:
+            self._guesses[memo] = did_you_mean(name, candidates)
+        return self._guesses[memo]
+
     def _candidates_hint(self, want, what, allow_nothing=False) -> str:
-        names = [n for n, (k, _) in self.declared.items() if k in want]
-        if allow_nothing:
-            names.append(NOTHING)
+        key = (want, what, allow_nothing)
+        hint = self._hints.get(key)
+        if hint is not None:
+            return hint
+        names = self.known(want, allow_nothing)
         if not names:
-            return f"declare {_article(what)} first"
-        if len(names) == 1:
-            return f"the only {what} is `{names[0]}`"
-        return f"the {_plural_word(what)} are {_list(names, 8)}"
+            hint = f"declare {_article(what)} first"
+        elif len(names) == 1:
+            hint = f"the only {what} is `{names[0]}`"
+        else:
+            hint = f"the {_plural_word(what)} are {_list(names, 8)}"
+        self._hints[key] = hint
+        return hint
 
     # the pass
     def run(self) -> None:
+        if not self.size():
+            return  # a site too large to write is refused at once, before the other checks
         self.declarations()
         self.reserved_and_pddl_names()
         self.object_collisions()
@@ -315,6 +353,139 @@ class _Checker:
         self.durations()
         if graph is not None:
             self.lifecycle(graph)
+
+    # -- size ----------------------------------------------------------------------------
+    def size(self) -> bool:
+        """The initial state must stay within MAX_FACTS: counted here, from the model, before
+        emit writes a single fact (the parser has already bounded agents, things, steps,
+        poses and references), and said at the line that contributes the most."""
+        groups = self.fact_groups()
+        total = sum(n for n, _, _ in groups.values())
+        if total <= MAX_FACTS:
+            return True
+        n, what, pos = max(groups.values(), key=lambda g: g[0])
+        self.r.error("too-large", f"the initial state would hold {total:,} facts, more than the "
+                     f"{MAX_FACTS:,} gisdsl writes: {n:,} of them are {what}", pos,
+                     hint="name the agents (`by`) or the agent poses (`at BENCH.agentposeK`) "
+                          "that may do the steps, or split the site; docs/language.md (Limits)")
+        return False
+
+    def fact_groups(self) -> dict[object, tuple[int, str, SourcePosition | None]]:
+        """The facts of the main problem's initial state, counted (never listed) per line of
+        the file that makes them: {key: (facts, what they are, where)}. Mirrors the sections
+        of `emit.pddl.compile_problem` (tests/emit/test_fact_count.py keeps the two equal)."""
+        s = self.s
+        groups: dict[object, list] = {}
+
+        def add(key, n: int, what: str, pos) -> None:
+            if n:
+                entry = groups.setdefault(key, [0, what, pos])
+                entry[0] += n
+
+        agentposes = sum(b.agentposes for b in s.benches)
+        thingposes = sum(b.itemposes + b.toolposes for b in s.benches)
+        hands = sum(a.hands for a in s.agents)
+        for b in s.benches:
+            add(("reach", b.name), (b.itemposes + b.toolposes) * b.agentposes,
+                f"reachability facts of bench `{b.name}`", b.pos)
+        work = sum(b.agentposes for b in s.benches if b.kind == "workbench")
+        for t in s.things:
+            homes = [n for n in dict.fromkeys([*t.stored, *([t.at.bench] if t.at else [])])
+                     if n in s.bench and n not in self.workbenches]
+            allowed = self.allowed(t.name)
+            handlers = len(s.agents) if allowed is None else sum(a in s.agent for a in t.for_agents)
+            add(("thing", t.pos), work + sum(s.bench[n].agentposes for n in homes) + handlers
+                + (not t.fixed),
+                "facts of the things declared here (where each may be put down, who may "
+                "handle it)", t.pos)
+        for st in s.steps:
+            add(("step", st.pos), self.configurations(st) + bool(st.parents),
+                f"configurations of the steps of this line ({st} and every item of its block)",
+                st.pos)
+        add("agents", hands + 2 * len(s.agents) + agentposes + thingposes + hands,
+            "facts of the agents, their hands and the scene", s.pos)
+        add("todo", sum(not st.parents for st in s.steps), "start steps to do", s.pos)
+        if s.travel is not None:
+            add("travel", agentposes * (agentposes - 1),
+                f"travel times between every two of the {agentposes:,} agent poses", s.travel.pos)
+        return {k: tuple(v) for k, v in groups.items()}
+
+    def configurations(self, st: ProcessStep) -> int:
+        """How many configuration facts `emit.pddl.configuration` writes for a step, from
+        counts and `for` lists (no agent list per step)."""
+        family = self.family(st)
+        if family is None:
+            return 0
+        if family == "connect":
+            return sum(r.kind is not None and r.index is not None for r in st.at)
+        where = [self._agentposes(r) for r in st.at] or [("all",)]
+        poses = self._pose_count(where[0])
+        if family == "discard":
+            return poses
+        if family == "fetch":
+            return self._able_count(st, [st.item]) * poses
+        if family == "manipulate":
+            return sum(self._able_count(st, [t, st.item]) for t in (st.with_ or (NOTHING,))) * poses
+        tools = list(st.with_) + [NOTHING, NOTHING] if len(st.with_) != 1 else [st.with_[0]] * 2
+        first, second = (self._able(tools[k], st.item) for k in (0, 1))
+        size = len(self.handy_names)
+        n1 = size if first is None else len(first)
+        n2 = size if second is None else len(second)
+        both = (n1 if second is None else n2 if first is None else len(first & second))
+        if len(st.by) >= 2:
+            pairs = 1
+        elif len(st.by) == 1:
+            b = st.by[0]
+            in1 = b in (self.handy_names if first is None else first)
+            in2 = b in (self.handy_names if second is None else second)
+            pairs = in1 * (n2 - in2) + in2 * (n1 - in1)
+        else:
+            pairs = n1 * n2 - both
+        other = where[min(1, len(where) - 1)]
+        return pairs * (poses * self._pose_count(other) - self._pose_overlap(where[0], other))
+
+    def _able(self, *things: str) -> frozenset[str] | None:
+        """The agents with hands that may handle all `things`; None: every agent with hands."""
+        out = None
+        for t in things:
+            limit = self.allowed(t)
+            if limit is not None:
+                out = (self.handy_names if out is None else out) & limit
+        return out
+
+    def _able_count(self, st: ProcessStep, things: list[str]) -> int:
+        if st.by:
+            return len(st.by)
+        able = self._able(*things)
+        return len(self.handy_names) if able is None else len(able)
+
+    def _agentposes(self, ref: PoseRef) -> tuple:
+        """What `Scenario.agentposes_at` gives, as a description: one pose, or a bench."""
+        if ref.kind == "agentpose" and ref.index is not None:
+            return ("pose", ref.bench, ref.index)
+        return ("bench", ref.bench)
+
+    def _pose_count(self, where: tuple) -> int:
+        if where[0] == "all":
+            return len(self.s.agentpose_names)
+        if where[0] == "pose":
+            return 1
+        bench = self.s.bench.get(where[1])
+        return bench.agentposes if bench is not None else 0
+
+    def _pose_overlap(self, a: tuple, b: tuple) -> int:
+        """How many agent poses two descriptions share (a collaboration needs two distinct)."""
+        if a == b:
+            return self._pose_count(a)
+        if a[0] == "pose" and b[0] == "pose":
+            return 0
+        if a[0] == "pose" or b[0] == "all":
+            a, b = b, a
+        if b[0] != "pose":  # ("all", bench) or (bench, other bench)
+            return self._pose_count(b) if a[0] == "all" else 0
+        bench = self.s.bench.get(b[1])
+        exists = bench is not None and 1 <= b[2] <= bench.agentposes
+        return int(exists and (a[0] == "all" or a[1] == b[1]))
 
     # -- names ---------------------------------------------------------------------------
     def declarations(self) -> None:
@@ -508,7 +679,7 @@ class _Checker:
                                   f"`{known[0].name}` `hands 1`")
             for b in t.stored:
                 bench = self.lookup(b, ("bench",), ref_position(t, "stored", b), "bench")
-                if bench is not None and not bench.poses(t.pose_kind):
+                if bench is not None and not _pose_count(bench, t.pose_kind):
                     self.r.error("no-poses-of-kind", f"{t.kind} `{t.name}` is stored on `{b}`, "
                                  f"which has no {t.pose_kind.replace('pose', ' poses')}",
                                  ref_position(t, "stored", b),
@@ -552,7 +723,7 @@ class _Checker:
                          f"{_article(ref.kind.replace('pose', ' pose'))} (`{ref}`)", ref.pos,
                          hint=f"write {examples}", subject=subject)
             return False
-        count = len(bench.poses(ref.kind))
+        count = _pose_count(bench, ref.kind)
         if not 1 <= (ref.index or 0) <= count:
             words = ref.kind.replace("pose", " pose")
             has = f"has {plural(count, words)}" if count else f"has no {words}s"
@@ -583,7 +754,7 @@ class _Checker:
             elif t.at is None and len(set(t.stored)) == 1 and t.stored[0] in benches:
                 by_bench[(t.stored[0], t.pose_kind)].append(t)
         for (b, kind), things in by_bench.items():
-            count = len(benches[b].poses(kind))
+            count = _pose_count(benches[b], kind)
             if count and len(things) > count:
                 reported = True
                 words = kind.replace("pose", " pose")
@@ -600,7 +771,7 @@ class _Checker:
                 for t in needing:
                     ref = t.at
                     if ref is not None and ref.bench in benches and ref.kind == kind \
-                            and 1 <= (ref.index or 0) <= len(benches[ref.bench].poses(kind)):
+                            and 1 <= (ref.index or 0) <= _pose_count(benches[ref.bench], kind):
                         taken[ref.bench].add(ref.pose_name)
                 groups: dict[frozenset[str], list[Thing]] = defaultdict(list)
                 for t in needing:
@@ -610,7 +781,7 @@ class _Checker:
                             groups[home].append(t)
                 if not any(len(g) > 1 for g in groups):
                     continue  # one bench each: the count above is exact
-                free = {b: len(benches[b].poses(kind)) - len(taken[b])
+                free = {b: _pose_count(benches[b], kind) - len(taken[b])
                         for g in groups for b in g}
                 homeless = _fits(groups, free)
                 if homeless:
@@ -630,9 +801,10 @@ class _Checker:
                                  hint="give those benches `agentposes N`, or widen `starts`")
             groups = defaultdict(list)
             nowhere = []
+            anywhere = frozenset(b for b in benches if benches[b].agentposes)  # no `starts`
             for a in s.agents:
-                home = frozenset(b for b in (a.starts or benches) if b in benches
-                                 and benches[b].agentposes)
+                home = (frozenset(b for b in a.starts if b in benches and benches[b].agentposes)
+                        if a.starts else anywhere)
                 if home:
                     groups[home].append(a)
                 elif not a.starts:
@@ -644,12 +816,15 @@ class _Checker:
                              f"(the site has {plural(total, 'agent pose')}): no place is left for "
                              f"{_list(a.name for a in stuck)}", stuck[0].pos,
                              hint="add agent poses to the benches, or widen the agents' `starts`")
-        # a bench nobody can reach
+        # a bench nobody can reach (the things on each bench gathered in one pass)
+        on_bench: dict[str, list[str]] = defaultdict(list)
+        for t in s.things:
+            for b in dict.fromkeys([*t.stored, *([t.at.bench] if t.at is not None else [])]):
+                on_bench[b].append(t.name)
         for b in s.benches:
             if b.agentposes:
                 continue
-            users = [t.name for t in s.things
-                     if b.name in t.stored or (t.at is not None and t.at.bench == b.name)]
+            users = on_bench.get(b.name)
             if users:
                 self.r.warning("unreachable", f"bench `{b.name}` has no agent poses, so nobody can "
                                f"reach {_list(users)} on it", b.pos,
@@ -683,6 +858,8 @@ class _Checker:
                 has = f"has the steps {_list(names)}" if names else "has no steps"
                 self.r.error("unknown-name", f"unknown step `{parent}`{meant}", parent.pos,
                              hint=f"`{parent.item}` {has}", subject=subject)
+        if nx.is_directed_acyclic_graph(graph):
+            return graph  # (the components below are for saying where a cycle is)
         cyclic = False
         order = {st.key: i for i, st in reversed(list(enumerate(s.steps)))}  # first declaration
         components = sorted(nx.strongly_connected_components(graph),
@@ -715,17 +892,7 @@ class _Checker:
         if kind is not None and self.family(st) is None:
             return  # the `action` line is wrong, and already reported
         if kind is None:
-            guess = did_you_mean(st.action, self.kinds)
-            meant = f"; did you mean `{guess}`?" if guess else ""
-            hint = (f"add `action {st.action} from manipulate duration 1`, or install the plugin "
-                    "that provides it (`gisdsl plugins` lists them)")
-            clause = min(CLAUSES, key=lambda c: OSA.distance(st.name, c))
-            if OSA.distance(st.name, clause) <= 2 and len(st.name) >= 2 and st.name not in CLAUSES:
-                hint = (f"`{st.name}` looks like a misspelt `{clause}`: a word that is not a "
-                        f"clause starts a new step `{st.name}` whose action is `{st.action}`")
-            self.r.error("undefined-action", f"action `{st.action}` is not defined: no installed "
-                         f"plugin provides it and no `action` line derives it{meant}", pos,
-                         hint=hint, subject=subject)
+            self.undefined_action(st, pos, subject)
             return
         family = kind.family
         allowed = {"connect": ("at",), "fetch": ("by", "at"), "discard": ("at",),
@@ -792,6 +959,43 @@ class _Checker:
                                      related=[(f"tool `{t.name}`", t.pos)])
         if family == "collaborate":
             self.collaboration(st, agents, tools)
+
+    def undefined_action(self, st: ProcessStep, pos: SourcePosition, subject: str) -> None:
+        """An action no kind provides: the hint says how to define it, from the family the
+        step's shape asks for (two agents, tools or places: collaborate), with a known kind
+        of that shape when one is close. Only when the `action` is a name of the site (`wiht
+        driver` reads as step `wiht`, action `driver`) is the step's name taken for a
+        misspelt clause."""
+        declared = self.declared.get(st.action)
+        clause = min(CLAUSES, key=lambda c: OSA.distance(st.name, c))
+        if (declared is not None or st.action == NOTHING) and st.name not in CLAUSES \
+                and OSA.distance(st.name, clause) <= 2:
+            what = f"{_article(declared[0])}" if declared is not None else "the empty hand"
+            self.r.error("undefined-action", f"`{st.action}` is {what}, not an action kind",
+                         pos, subject=subject,
+                         hint=f"`{st.name}` looks like a misspelt `{clause}`: a word that is not a "
+                              f"clause starts a new step `{st.name}` whose action is `{st.action}`")
+            return
+        pair = max(len(st.by), len(st.with_), len(st.at)) == 2
+        family = "collaborate" if pair else "manipulate"
+        shaped = [k for k, v in self.kinds.items()
+                  if (v.family == "collaborate") == pair and self.family_ok(v)]
+        guess = self.guess(st.action, shaped, key=("kinds", pair))
+        meant = f"; did you mean `{guess}`?" if guess else ""
+        why = (" (two agents, tools or places: a collaboration, `with T1, T2 by A1, A2 at P1, "
+               "P2`)" if pair else "")
+        self.r.error("undefined-action", f"action `{st.action}` is not defined: no installed "
+                     f"plugin provides it and no `action` line derives it{meant}", pos,
+                     hint=f"define it with `action {st.action} from {family} duration 1`{why}, "
+                          "or install the plugin that provides it (`gisdsl plugins` lists "
+                          "them); docs/language.md (Action lines) has the syntax",
+                     subject=subject)
+
+    @staticmethod
+    def family_ok(kind: ActionKind) -> bool:
+        """A kind a step may use: not one an `action` line derives from a wrong family."""
+        return not (kind.source == "file" and kind.derived
+                    and kind.family not in DERIVABLE_FAMILIES)
 
     def collaboration(self, st: ProcessStep, agents: list, tools: list) -> None:
         subject = str(st)
@@ -882,28 +1086,41 @@ class _Checker:
                                hint="remove `stored`/`at` from the item, or the fetch step",
                                related=[(f"item `{t.name}`", t.pos)])
 
-        # The connect, fetch and discard steps before each step, as bit sets over `events`
-        # filled in topological order: linear in the graph, where ancestors per step would
-        # be quadratic on a long process.
-        events = [st for st in s.steps if self.family(st) in ("connect", "fetch", "discard")]
-        bit = {}
-        for i, e in enumerate(events):
-            bit.setdefault(e.key, 1 << i)
-        item_mask: dict[str, int] = defaultdict(int)
-        for e in events:
-            item_mask[e.item] |= bit[e.key]
-        before: dict[tuple[str, str], int] = {}
-        for key in nx.topological_sort(graph):
-            mask = 0
+        # The connect, fetch and discard steps of its own item before each step: bit sets
+        # over each item's own events, carried along the graph in topological order per item
+        # (one global bit set per step was quadratic: 50,000 connects made 50,000-bit ints).
+        # An item's entry is dropped once the order is past the item's last step, since no
+        # later step can use it, and a step's sets are freed once its children have them.
+        events: dict[str, list[ProcessStep]] = defaultdict(list)
+        bit: dict[tuple[str, str], int] = {}
+        for st in s.steps:
+            if self.family(st) in ("connect", "fetch", "discard") and st.key not in bit:
+                bit[st.key] = 1 << len(events[st.item])
+                events[st.item].append(st)
+        order = list(nx.topological_sort(graph))
+        last = {key[0]: i for i, key in enumerate(order)}
+        waiting = {key: graph.out_degree(key) for key in order}
+        carried: dict[tuple[str, str], dict[str, int]] = {}
+        own_before: dict[tuple[str, str], int] = {}
+        for i, key in enumerate(order):
+            sets: dict[str, int] = {}
             for parent in graph.predecessors(key):
-                mask |= before[parent] | bit.get(parent, 0)
-            before[key] = mask
+                for item, mask in carried[parent].items():
+                    sets[item] = sets.get(item, 0) | mask
+                if parent in bit:
+                    sets[parent[0]] = sets.get(parent[0], 0) | bit[parent]
+                waiting[parent] -= 1
+                if not waiting[parent]:
+                    del carried[parent]
+            own_before[key] = sets.get(key[0], 0)
+            if waiting[key]:
+                carried[key] = {item: mask for item, mask in sets.items() if last[item] > i}
 
-        def earlier(mask: int) -> list[ProcessStep]:
+        def earlier(item: str, mask: int) -> list[ProcessStep]:
             out = []
             while mask:
                 low = mask & -mask
-                out.append(events[low.bit_length() - 1])
+                out.append(events[item][low.bit_length() - 1])
                 mask ^= low
             return out
 
@@ -914,7 +1131,7 @@ class _Checker:
             item = s.thing.get(st.item)
             if item is None or item.kind != "item":
                 continue
-            own = earlier(before.get(st.key, 0) & item_mask[st.item])
+            own = earlier(st.item, own_before.get(st.key, 0))
             connects = [a for a in own if self.family(a) == "connect"]
             fetches = [a for a in own if self.family(a) == "fetch"]
             discards = [a for a in own if self.family(a) == "discard"]
@@ -932,7 +1149,8 @@ class _Checker:
                                "any more",
                                st.pos, subject=subject, hint="discard it before connecting it",
                                related=[(f"`{connects[0]}`", connects[0].pos)])
-            if discards and not any(before[f.key] & bit[d.key] for d in discards for f in fetches):
+            if discards and not any(own_before[f.key] & bit[d.key] for d in discards
+                                    for f in fetches):
                 self.r.warning("after-discard", f"work on a discarded item in {{subject}}: its step "
                                f"`{discards[0].name}` discarded it before", st.pos, subject=subject,
                                hint="fetch the item again first, or drop the discard step",
@@ -986,7 +1204,7 @@ class _Checker:
             places = {item.at.bench} if item.at is not None else set(item.stored)
         else:
             places = set(item.stored) | ({item.at.bench} if item.at is not None else set())
-            places |= {b.name for b in s.benches if b.kind == "workbench"}
+            places |= self.workbenches
         places = {p for p in places if p in s.bench and s.bench[p].itemposes > 0}
         if bench_name not in places:
             self.r.warning("item-not-there", f"the item can never lie at `{bench_name}` for "
@@ -997,38 +1215,45 @@ class _Checker:
 
     def able_agents(self, st: ProcessStep, family: str, item: Thing) -> None:
         """Someone must be able to do the step: an agent with a hand that may hold what the
-        step needs held."""
+        step needs held.
+
+        Without `by`, the able agents are the agents with hands, cut down by the `for` lists
+        of what is held: set operations over those lists, not a test of every agent per step
+        (which made this check quadratic on a large site).
+        """
         s = self.s
         subject = str(st)
-        pool = [s.agent[a] for a in st.by if a in s.agent] if st.by else list(s.agents)
-        if st.by and len(pool) != len(st.by):
-            return  # an unknown agent is already an error
-        if not pool:
-            return
-
-        def may(agent: Agent, thing: str) -> bool:
-            if thing == NOTHING:
-                return True
-            t = s.thing.get(thing)
-            return t is None or not t.for_agents or agent.name in t.for_agents
-
-        held = {"connect": [item.name], "fetch": [item.name], "discard": [item.name]}.get(family)
+        needed = 2 if family == "collaborate" else 1
         if st.by:
+            pool = [s.agent[a] for a in st.by if a in s.agent]
+            if len(pool) != len(st.by):
+                return  # an unknown agent is already an error
             # who may hold what is an error of its own (agent-may-not-handle); here: hands
             if family == "collaborate" and len(set(st.by)) < 2:
                 return
-            able = [a for a in pool if a.hands > 0]
-        elif family == "manipulate":
-            able = [a for a in pool if a.hands > 0 and may(a, item.name)
-                    and any(may(a, t) for t in (st.with_ or (NOTHING,)))]
-        elif family == "collaborate":
-            able = [a for a in pool if a.hands > 0]
+            if len({a.name for a in pool if a.hands > 0}) >= needed:
+                return
+            handless = [a.name for a in pool if a.hands == 0]
         else:
-            able = [a for a in pool if a.hands > 0 and all(may(a, t) for t in held)]
-        needed = 2 if family == "collaborate" else 1
-        if len({a.name for a in able}) >= needed:
-            return
-        handless = [a.name for a in pool if a.hands == 0]
+            if not s.agents:
+                return
+            pool = s.agents
+            if family == "manipulate":
+                tools = [self.allowed(t) for t in (st.with_ or (NOTHING,))]
+                any_tool = None if any(t is None for t in tools) else set().union(*tools)
+                limits = [self.allowed(item.name), any_tool]
+            elif family == "collaborate":
+                limits = []
+            else:
+                limits = [self.allowed(item.name)]
+            able = self.handy_names
+            for limit in limits:
+                if limit is not None:
+                    able = able & limit
+            if len(able) >= needed:
+                return
+            handless = self.handless
+        held = family in ("connect", "fetch", "discard")
         if handless and len(handless) == len(pool):
             what = ("hold " + _list(t for t in st.with_ if t != NOTHING)
                     if family in ("manipulate", "collaborate") and any(t != NOTHING for t in st.with_)
@@ -1059,6 +1284,19 @@ def _taken_kind_name(name: str) -> bool:
             or _TAKEN_PREDICATE_SUFFIX.fullmatch(name) is not None)
 
 
+def estimated_facts(scenario: Scenario, kinds: Mapping[str, ActionKind]) -> int:
+    """The number of facts of the main problem's initial state, counted from the model."""
+    checker = _Checker(scenario, dict(kinds), _Report())
+    return sum(n for n, _, _ in checker.fact_groups().values())
+
+
+def _pose_count(bench, kind: str) -> int:
+    """How many poses of a kind a bench has, without building their names (once per
+    reference, that was quadratic in the size of a large bench)."""
+    return {"agentpose": bench.agentposes, "itempose": bench.itemposes,
+            "toolpose": bench.toolposes}[kind]
+
+
 def _plural_word(word: str) -> str:
     return word + ("es" if word.endswith(("ch", "s", "sh", "x")) else "s")
 
@@ -1067,5 +1305,5 @@ def _article(word: str) -> str:
     return ("an " if word[:1] in "aeiou" else "a ") + word
 
 
-__all__ = ["check", "load", "load_text", "action_kinds_for", "ref_position", "ERROR_CODES",
-           "WARNING_CODES"]
+__all__ = ["check", "load", "load_text", "action_kinds_for", "ref_position", "estimated_facts",
+           "ERROR_CODES", "WARNING_CODES", "MAX_FACTS"]

@@ -49,7 +49,9 @@ PARSE_CODES = {
     "duplicate-clause": "a clause written twice in one line (`hands 1 hands 2`)",
     "duplicate-block": "a second `travel` block",
     "unknown-name": "an `action` line whose family is neither manipulate nor collaborate",
-    "too-large": "a file, range or count beyond what a site can need",
+    "too-large": "a file, or a site's total (agents, things, steps, poses, references) beyond "
+                 "what gisdsl compiles in reasonable time",
+    "out-of-range": "a number outside the range of its field (a count, a bound, a duration)",
     "encoding": "bytes that are not UTF-8 text, or a NUL byte (a binary file)",
     "io": "a file that is missing, a directory, or unreadable",
     "internal": "a bug of gisdsl, still reported as a located error",
@@ -63,7 +65,76 @@ MAX_NAMES = 10_000
 # hundred kB, so a larger file is a mistake (a log, a dump) and gets an error, not a minute's wait.
 MAX_BYTES = 4_000_000
 
+# The totals of a site, counted on the syntax tree before any range is expanded: each range
+# stays within MAX_NAMES, but a hundred of them (or a range of items times a hundred step
+# lines) would otherwise make a million objects before a message. Chosen by measurement
+# (bench/compile_scale.py): a site at every limit at once still checks in seconds, and the
+# facts it can make are bounded apart (check.MAX_FACTS). docs/language.md (Limits).
+LIMITS = {
+    "agents": 2_000,
+    "things": 50_000,
+    "steps": 100_000,
+    "poses": 100_000,
+    "references": 1_000_000,
+}
+_TOTAL_WORDS = {
+    "agents": "agents",
+    "things": "items and tools",
+    "steps": "process steps",
+    "poses": "poses (agent, item and tool poses of the benches, and the agents' hands)",
+    "references": "references (the names in `for`, `stored`, `starts`, `with`, `by`, `at` "
+                  "and `after`, counted for each thing, agent and step)",
+}
+
+# The numbers of the grammar, each checked on its digits (never through a float): a range
+# bound is part of a name (`part20240001`), a duration is written into the PDDL with at most
+# six decimals (a 1e-7 would become 0), and nothing of a site lasts longer than 1e6.
+MAX_BOUND = 999_999_999
+MAX_DURATION = 1_000_000
+MAX_DECIMALS = 6
+DURATION_RULE = (f"a duration is more than 0 and at most {MAX_DURATION:,}, with at most "
+                 f"{MAX_DECIMALS} digits after the point")
+
 _POSE_SUFFIX = re.compile(r"(agentpose|itempose|toolpose)([0-9]+)")
+
+
+def _bounded(digits: str, high: int) -> int | None:
+    """The whole number written as `digits` when it is at most `high`, else None; exact, and
+    never converting a 400-digit string (Python refuses ints of more than 4,300 digits)."""
+    digits = digits.lstrip("0") or "0"
+    if len(digits) > len(str(high)):
+        return None
+    value = int(digits)
+    return value if value <= high else None
+
+
+def _quiet_whole(token: Token, high: int = MAX_NAMES) -> int | None:
+    """A whole number as `_Builder.whole` reads it, without reporting (the builder does)."""
+    digits, _, decimals = str(token).partition(".")
+    return None if decimals.strip("0") else _bounded(digits, high)
+
+
+def _range_size(node: Tree) -> int:
+    """How many names a range expands to; 0 for a bad one (the builder reports it)."""
+    _, lo_tok, _, hi_tok = node.children
+    lo, hi = _quiet_whole(lo_tok, MAX_BOUND), _quiet_whole(hi_tok, MAX_BOUND)
+    if lo is None or hi is None or lo > hi or hi - lo + 1 > MAX_NAMES:
+        return 0
+    return hi - lo + 1
+
+
+def _fill(what: str, number: str | None) -> str:
+    """`the duration {n} of `screw`` with the number as written (or without it)."""
+    if number is None:
+        return what.replace(" {n}", "").replace("{n}", "")
+    return what.replace("{n}", f"`{_shown(number)}`")
+
+
+def _shown(text: str) -> str:
+    """A number or name as written; only one longer than a line is cut in the middle."""
+    if len(text) <= 120:
+        return text
+    return f"{text[:24]}...{text[-24:]} ({len(text):,} characters)"
 
 
 # ---- the parser ------------------------------------------------------------------------------
@@ -565,23 +636,41 @@ class _Builder:
         return SourcePosition(self.uri, a.line, a.column, b.end_line, b.end_column)
 
     # numbers and names
-    def number(self, token: Token) -> float:
-        return float(str(token))
+    def number(self, token: Token, what: str) -> float | None:
+        """A duration or travel time: at most MAX_DURATION, at most MAX_DECIMALS decimals.
 
-    def whole(self, token: Token, what: str, limit: bool = True) -> int:
-        value = str(token)
-        if "." in value and float(value) != int(float(value)):
-            self.problems.error("syntax", f"{what} must be a whole number, not `{value}`",
-                                self.pos(token), hint=f"write `{int(float(value))}` or "
-                                f"`{int(float(value)) + 1}`")
-            return int(float(value))
-        number = int(float(value))
-        if limit and number > MAX_NAMES:
-            self.problems.error("too-large", f"{what} `{number}` is larger than gisdsl accepts "
-                                f"({MAX_NAMES})", self.pos(token),
-                                hint="a site this large is a typo; check the number")
-            return 0
-        return number
+        Checked on the digits before any float is made: `float` of a 400-digit number is
+        `inf`, and more decimals than the output writes would turn 1e-7 into a duration 0.
+        """
+        text = str(token)
+        digits, _, decimals = text.partition(".")
+        if len(decimals.rstrip("0")) > MAX_DECIMALS or _bounded(digits, MAX_DURATION) is None \
+                or float(text) > MAX_DURATION:
+            self.problems.error("out-of-range", f"{_fill(what, text)} is out of range: "
+                                f"{DURATION_RULE}", self.pos(token),
+                                hint="check the number; docs/language.md (Limits) lists the "
+                                     "ranges of every number")
+            return None
+        return float(text)
+
+    def whole(self, token: Token, what: str, rule: str, high: int = MAX_NAMES) -> int | None:
+        """A count or a range bound: a whole number from 0 to `high`, read exactly (no float:
+        `int(float("1" + "0" * 400))` is an OverflowError, and 10**17 + 1 is not exact)."""
+        text = str(token)
+        digits, _, decimals = text.partition(".")
+        if decimals.strip("0"):
+            below = _bounded(digits, 10**15)
+            fix = (f"write `{below}` or `{below + 1}`" if below is not None
+                   else f"write a whole number: {rule}")
+            self.problems.error("syntax", f"{_fill(what, None)} must be a whole number, not "
+                                f"`{_shown(text)}`", self.pos(token), hint=fix)
+            return None
+        value = _bounded(digits, high)
+        if value is None:
+            self.problems.error("out-of-range", f"{_fill(what, text)} is out of range: {rule}",
+                                self.pos(token), hint="check the number; docs/language.md "
+                                "(Limits) lists the ranges of every number")
+        return value
 
     def names(self, tree: Tree) -> list[tuple[str, SourcePosition]]:
         """A `names` list with ranges expanded, each name with the place it was written."""
@@ -595,15 +684,20 @@ class _Builder:
             return [(str(node), self.pos(node))]
         base, lo_tok, _, hi_tok = node.children
         pos = self.pos(node)
-        lo = self.whole(lo_tok, "a range bound", limit=False)
-        hi = self.whole(hi_tok, "a range bound", limit=False)
+        written = f"{base}[{_shown(str(lo_tok))}..{_shown(str(hi_tok))}]"  # as the file has it
+        lo, hi = (self.whole(t, "the range bound {n}", f"in `{written}`, a bound is a whole "
+                             f"number from 0 to {MAX_BOUND:,}", high=MAX_BOUND)
+                  for t in (lo_tok, hi_tok))
+        if lo is None or hi is None:
+            return []
         if lo > hi:
-            self.problems.error("bad-range", f"the range `{base}[{lo}..{hi}]` is empty: it counts "
-                                "down", pos, hint=f"write `{base}[{hi}..{lo}]`")
+            self.problems.error("bad-range", f"the range `{written}` is empty: it counts "
+                                "down", pos, hint=f"write `{base}[{hi_tok}..{lo_tok}]`")
             return []
         if hi - lo + 1 > MAX_NAMES:
-            self.problems.error("bad-range", f"the range `{base}[{lo}..{hi}]` names more than "
-                                f"{MAX_NAMES} things", pos, hint="check the bounds")
+            self.problems.error("bad-range", f"the range `{written}` names {hi - lo + 1:,} "
+                                f"things: a range names at most {MAX_NAMES:,}", pos,
+                                hint="check the bounds")
             return []
         return [(f"{base}{k}", pos) for k in range(lo, hi + 1)]
 
@@ -622,7 +716,12 @@ class _Builder:
                                     hint="a pose is agentposeK, itemposeK or toolposeK, "
                                          "e.g. `pallet1.itempose2`")
             else:
-                kind, index = match.group(1), int(match.group(2))
+                kind, index = match.group(1), _bounded(match.group(2), MAX_NAMES)
+                if index is None:
+                    self.problems.error("out-of-range", f"the pose index of `{_shown(str(suffix))}`"
+                                        f" is out of range: a bench has at most {MAX_NAMES:,} "
+                                        "poses of a kind", self.pos(suffix),
+                                        hint=f"write e.g. `{kind}1`")
         pos = self.pos(tree)
         return [PoseRef(bench, kind, index, pos) for bench, _ in self.name(children[0])]
 
@@ -651,6 +750,7 @@ class _Builder:
 
         head, *statements = tree.children
         name_tok, title_tok = head.children
+        self.totals(statements)
         for st in statements:
             kind = st.data
             if kind == "agent_line":
@@ -664,7 +764,9 @@ class _Builder:
             elif kind == "durations_block":
                 for entry in st.children:
                     n, value = entry.children
-                    durations.append((str(n), self.number(value), self.span(n, value)))
+                    number = self.number(value, f"the duration {{n}} of `{n}`")
+                    if number is not None:
+                        durations.append((str(n), number, self.span(n, value)))
             elif kind == "travel_block":
                 new = self.travel_block(st)
                 if travel_pos is not None:
@@ -690,6 +792,70 @@ class _Builder:
             travel=travel, actions=tuple(actions), uri=self.uri, pos=self.pos(head),
         )
 
+    def totals(self, statements: list[Tree]) -> None:
+        """Count what the site declares, on the tree, before any range is expanded; the first
+        line that takes a total over its limit (LIMITS) is an error, raised at once."""
+        counted = dict.fromkeys(LIMITS, 0)
+        crossed: set[str] = set()
+
+        def add(total: str, n: int, node, what: str) -> None:
+            before = counted[total]
+            counted[total] += n
+            if counted[total] > LIMITS[total] and total not in crossed:
+                crossed.add(total)
+                self.problems.error(
+                    "too-large", f"the site has more than {LIMITS[total]:,} "
+                    f"{_TOTAL_WORDS[total]}: {what} {n:,}, after {before:,} before it",
+                    self.pos(node), hint="a range written too wide (`part[1..100000]`), or a "
+                    "site to split; docs/language.md (Limits) has every limit")
+
+        def size(names) -> int:
+            return sum(1 if isinstance(c, Token) else _range_size(c) for c in names.children) \
+                if names is not None else 0
+
+        def clause(tree: Tree, data: str):
+            return next((c for c in tree.children[2:] if c.data == data), None)
+
+        for st in statements:
+            if st.data == "agent_line":
+                names = st.children[1]
+                n = size(names)
+                add("agents", n, names, "this line adds")
+                hands_clause = clause(st, "hands_clause")
+                hands = (_quiet_whole(hands_clause.children[0]) if hands_clause is not None
+                         else 1) or 0
+                add("poses", n * hands, hands_clause.children[0] if hands_clause else names,
+                    "the hands of this line add")
+                starts = clause(st, "starts_clause")
+                add("references", n * size(starts.children[0] if starts else None), names,
+                    "this line adds")
+            elif st.data == "room_block":
+                for bench in st.children[1:]:
+                    for count in bench.children[2:]:
+                        add("poses", _quiet_whole(count.children[1]) or 0, count.children[1],
+                            "this count adds")
+            elif st.data == "thing_line":
+                names = st.children[1]
+                n = size(names)
+                add("things", n, names, "this line adds")
+                listed = sum(size(c.children[0]) for c in st.children[2:]
+                             if c.data in ("for_clause", "stored_clause"))
+                add("references", n * listed, names, "this line adds")
+            elif st.data == "process_block":
+                for block in st.children:
+                    n = size(block.children[0])
+                    for step in block.children[1:]:
+                        refs = 0
+                        for c in step.children[2:]:
+                            if c.data in ("with_clause", "by_clause"):
+                                refs += size(c.children[0])
+                            else:  # at (pose_ref) and after (step_ref): a name or a range first
+                                refs += sum(size(Tree("names", [r.children[0]])) for r in c.children)
+                        add("steps", n, step.children[0], "this step line adds one per item,")
+                        add("references", n * refs, step.children[0],
+                            "this step line adds, for each item,")
+        self.problems.raise_if_errors()
+
     def agent_line(self, tree: Tree) -> list[Agent]:
         kind_tree, names_tree, *clauses = tree.children
         kind = str(kind_tree.children[0])
@@ -698,7 +864,9 @@ class _Builder:
         owner = f"`{names[0][0]}`" if names else "the agent"
         for clause in clauses:
             if clause.data == "hands_clause" and self.once(seen, "hands", clause, owner):
-                hands = self.whole(clause.children[0], "the number of hands")
+                hands = self.whole(clause.children[0], "the number of hands {n}",
+                                   f"an agent has 0 to {MAX_NAMES:,} hands")
+                hands = 1 if hands is None else hands
             elif clause.data == "starts_clause" and self.once(seen, "starts", clause, owner):
                 listed = self.names(clause.children[0])
                 starts = tuple(n for n, _ in listed)
@@ -715,7 +883,10 @@ class _Builder:
             for c in counts:
                 what = str(c.children[0].children[0])
                 if self.once(seen, what, c, f"bench `{bname}`"):
-                    values[what] = self.whole(c.children[1], f"`{what}`")
+                    words = what.replace("poses", " poses")
+                    count = self.whole(c.children[1], f"the number of {words} {{n}}",
+                                       f"a bench has 0 to {MAX_NAMES:,} {words}")
+                    values[what] = count or 0
             benches.append(Bench(str(bname), str(kind_tree.children[0]), str(name_tok),
                                  values["agentposes"], values["itemposes"], values["toolposes"],
                                  self.pos(bname)))
@@ -762,7 +933,7 @@ class _Builder:
         for entry in tree.children:
             key = "within room" if entry.data == "travel_within" else "between rooms"
             if self.once(seen, key, entry, "`travel`"):
-                values[key] = self.number(entry.children[0])
+                values[key] = self.number(entry.children[0], f"the travel time {{n}} ({key})") or 1.0
         missing = [k for k in ("within room", "between rooms") if k not in values]
         if missing:
             self.problems.error("syntax", f"`travel` needs `{missing[0]} N`", self.pos(tree),
@@ -781,7 +952,9 @@ class _Builder:
                                 hint="an `action` line derives from manipulate or collaborate")
             return None
         if duration_tree is not None:
-            duration = self.number(duration_tree.children[0])
+            duration = self.number(duration_tree.children[0],
+                                   f"the duration {{n}} of `{name_tok}`")
+            duration = DEFAULT_DURATIONS.get(family, 1.0) if duration is None else duration
         else:
             duration = DEFAULT_DURATIONS.get(family, 1.0)
         return ActionKind(str(name_tok), family, duration,
@@ -879,4 +1052,4 @@ def _unquote(token: Token) -> str:
 
 
 __all__ = ["parse_text", "parse_file", "read_source", "parser", "grammar_text", "PARSE_CODES",
-           "MAX_NAMES", "MAX_BYTES"]
+           "MAX_NAMES", "MAX_BYTES", "MAX_BOUND", "MAX_DURATION", "MAX_DECIMALS", "LIMITS"]

@@ -212,12 +212,15 @@ def _agents(scenario: Scenario, step: ProcessStep, things: Iterable[str]) -> tup
     """`by` as written, else every agent that may handle all the involved things."""
     if step.by:
         return step.by
-    allowed = [a.name for a in scenario.agents if a.hands > 0]
+    order = scenario.agent_order
+    allowed = None  # every agent with hands, the same tuple for every step
     for thing in things:
-        if thing != NOTHING:
-            may = set(scenario.agents_for(thing))
-            allowed = [a for a in allowed if a in may]
-    return tuple(allowed)
+        t = scenario.thing.get(thing) if thing != NOTHING else None
+        if t is not None and t.for_agents:  # narrowed by its `for` list, not agent by agent
+            may = set(t.for_agents) if allowed is None else set(t.for_agents) & set(allowed)
+            allowed = sorted((a for a in may if a in order and scenario.agent[a].hands > 0),
+                             key=order.__getitem__)
+    return scenario.handy_agent_names if allowed is None else tuple(allowed)
 
 
 def _agentposes(scenario: Scenario, step: ProcessStep, index: int = 0) -> tuple[str, ...]:
@@ -303,6 +306,7 @@ def connected_items(scenario: Scenario, done: frozenset[StepKey],
 class Compiled:
     domain: str
     problem: str
+    init_facts: int = 0  # the number of facts of the problem's initial state
 
 
 def compile_problem(scenario: Scenario, kinds: Mapping[str, ActionKind], scene: Scene | None = None,
@@ -313,6 +317,17 @@ def compile_problem(scenario: Scenario, kinds: Mapping[str, ActionKind], scene: 
 
     Defaults give the main problem: the main scene, nothing done, every step to finish.
     """
+    return problem_and_facts(scenario, kinds, scene, done, goal, time_scale, name, description,
+                             max_join)[0]
+
+
+def problem_and_facts(scenario: Scenario, kinds: Mapping[str, ActionKind],
+                      scene: Scene | None = None, done: Iterable[StepKey] = (),
+                      goal: Iterable[StepKey] | None = None, time_scale: int | None = None,
+                      name: str | None = None, description: str | None = None,
+                      max_join: int | None = None) -> tuple[str, int]:
+    """`compile_problem` and the number of facts of its initial state, counted while they are
+    written (re-reading a problem of hundreds of MB to count them cost a sixth of compile)."""
     _check_max_join(max_join)
     done = frozenset(done)
     joins = _joins(scenario, max_join)
@@ -383,6 +398,7 @@ def compile_problem(scenario: Scenario, kinds: Mapping[str, ActionKind], scene: 
     ]
     if scenario.travel is not None:
         init.append(("travel times", travel_facts(scenario, time_scale)))
+    n_facts = sum(len(facts) for _, facts in init)
     init = [(section, "\n    ".join(facts)) for section, facts in init if facts]
 
     return _templates().get_template("problem.pddl.j2").render(
@@ -394,7 +410,7 @@ def compile_problem(scenario: Scenario, kinds: Mapping[str, ActionKind], scene: 
         objects=objects,
         init=init,
         goal=[f"(process_step_done {i} {s})" for i, s in goal_keys],
-    )
+    ), n_facts
 
 
 def travel_facts(scenario: Scenario, time_scale: int | None) -> list[str]:
@@ -414,5 +430,5 @@ def travel_facts(scenario: Scenario, time_scale: int | None) -> list[str]:
 def compile_scenario(scenario: Scenario, kinds: Mapping[str, ActionKind],
                      time_scale: int | None = None, max_join: int | None = None) -> Compiled:
     """The domain and the main problem of a site."""
-    return Compiled(compile_domain(scenario, kinds, time_scale, max_join),
-                    compile_problem(scenario, kinds, time_scale=time_scale, max_join=max_join))
+    problem, n_facts = problem_and_facts(scenario, kinds, time_scale=time_scale, max_join=max_join)
+    return Compiled(compile_domain(scenario, kinds, time_scale, max_join), problem, n_facts)
