@@ -240,11 +240,29 @@ def _capabilities(caps: dict) -> str:
     return ", ".join(words)
 
 
-@click.command("planners")
+class _PlannersGroup(click.Group):
+    """`gisdsl planners` lists the backends; `install` and `remove` load their module only
+    when they run."""
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return ["install", "remove"]
+
+    def get_command(self, ctx: click.Context, name: str) -> click.Command | None:
+        from gisdsl.cli.install import SUBCOMMANDS
+
+        return next((c for c in SUBCOMMANDS if c.name == name), None)
+
+
+@click.group("planners", cls=_PlannersGroup, invoke_without_command=True)
 @json_option
+@click.pass_context
 @guarded
-def planners(as_json: bool) -> None:
-    """The planner backends: available or not (and why), version, capabilities."""
+def planners(ctx: click.Context, as_json: bool) -> None:
+    """The planner backends: available or not (and why), version, capabilities.
+
+    `gisdsl planners install NAME...` builds popf, optic, tfd or nextflap."""
+    if ctx.invoked_subcommand is not None:
+        return
     from gisdsl.planners import DEFAULT_PLANNER, backends, planner_problems
 
     infos = [b.describe() for b in backends().values()]

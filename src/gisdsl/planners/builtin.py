@@ -5,6 +5,7 @@
   wrapper misreads LPG's `[1.0000])` plan lines).
 - `aries`: the up-aries server binary in its `solve` mode, on the time-scaled PDDL (Aries
   takes only whole-number durations), converted to unified-planning's protobuf first.
+- `popf`, `optic` (planners/popf.py): built from pinned sources by `gisdsl planners install`.
 - every `[planners.NAME]` of gisdsl-planners.toml, as an external command.
 
 Measured on GPP problems, see docs/planners.md.
@@ -464,7 +465,11 @@ def _aries_hint(stderr: str) -> str:
 # --------------------------------------------------------------------------- registration
 
 def builtin_backends() -> list[ProcessBackend]:
-    return [KairosBackend(), LpgBackend(), AriesBackend()]
+    """The shipped backends, then the ones `gisdsl planners install` builds (listed whether
+    installed or not, so that `gisdsl planners` says how to install them)."""
+    from gisdsl.planners.popf import OpticBackend, PopfBackend
+
+    return [KairosBackend(), LpgBackend(), AriesBackend(), PopfBackend(), OpticBackend()]
 
 
 @hookimpl

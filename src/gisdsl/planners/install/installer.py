@@ -1,0 +1,289 @@
+"""Build and install planners from their recipes, all or nothing.
+
+For each planner: skip it when the same pin and recipe revision is already installed
+(unless forced); check every prerequisite of every planner asked for before compiling
+anything; verify the source against the pin; unpack and build in a temporary folder; stage
+the install beside its final place (same filesystem) and move it there with a rename.
+A failed build leaves the planner as it was (absent, or the previous install), and keeps
+its log under `<home>/logs/`.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import fcntl
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Callable, Sequence
+
+import attrs
+
+from gisdsl.planners.install import prerequisites
+from gisdsl.planners.install.manifest import (Manifest, install_folder, planners_home,
+                                              pointer_file, read_manifest)
+from gisdsl.planners.install.recipe import BuildContext, BuildFailed, Recipe
+from gisdsl.planners.install.source import SourceError, obtain, unpack
+
+
+class InstallError(Exception):
+    """Refused before building: bad name, missing prerequisites, source not found or not
+    matching its pin (a user error: exit 2)."""
+
+
+@attrs.frozen
+class Installed:
+    """What happened to one planner: "installed", "skipped" (already there), "failed"."""
+
+    name: str
+    action: str
+    folder: Path | None = None
+    manifest: Manifest | None = None
+    message: str = ""
+    log: Path | None = None
+    log_tail: str = ""
+    seconds: float = 0.0
+
+    def to_json(self) -> dict:
+        data = {"name": self.name, "action": self.action, "message": self.message,
+                "folder": str(self.folder) if self.folder else None,
+                "log": str(self.log) if self.log else None, "seconds": round(self.seconds, 1)}
+        if self.manifest is not None:
+            data["manifest"] = self.manifest.to_json()
+        if self.log_tail:
+            data["log_tail"] = self.log_tail
+        return data
+
+
+def default_jobs() -> int:
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
+def compiler_version(cxx: str) -> str:
+    try:
+        done = subprocess.run([cxx, "--version"], capture_output=True, text=True, timeout=30)
+        return done.stdout.splitlines()[0].strip() if done.stdout else ""
+    except (OSError, subprocess.SubprocessError, IndexError):
+        return ""
+
+
+def check_prerequisites(recipes: Sequence[Recipe]) -> None:
+    """InstallError naming every missing prerequisite of every recipe, and the one command
+    that installs them all."""
+    needed_by: dict = {}
+    wanted = []
+    for recipe in recipes:
+        for p in recipe.prerequisites:
+            needed_by.setdefault((p.what, p.check), []).append(recipe.name)
+            wanted.append(p)
+    absent = prerequisites.missing(wanted)
+    if absent:
+        error = InstallError(prerequisites.missing_message(absent, needed_by))
+        error.missing = absent
+        error.commands = prerequisites.install_commands(absent)
+        raise error
+
+
+@contextmanager
+def _locked(root: Path, name: str):
+    """One install or removal of `name` at a time (two CI jobs sharing a home)."""
+    root.mkdir(parents=True, exist_ok=True)
+    with open(root / f".{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
+
+
+def _target(name: str, prefix: Path | None) -> Path:
+    return (prefix / name) if prefix is not None else planners_home() / name
+
+
+def current(recipe: Recipe, prefix: Path | None = None) -> Manifest | None:
+    """The install of this recipe's pin and revision at the target place, if complete."""
+    folder = _target(recipe.name, prefix) if prefix is not None else install_folder(recipe.name)
+    manifest = read_manifest(folder)
+    if manifest is None or manifest.missing_files() or not manifest.matches(recipe.pin, recipe.version):
+        return None
+    return manifest
+
+
+def _keep_log(log: Path, name: str) -> Path:
+    logs = planners_home() / "logs"
+    try:
+        logs.mkdir(parents=True, exist_ok=True)
+        stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+        kept = logs / f"{name}-{stamp}.log"
+        shutil.copyfile(log, kept)
+        return kept
+    except OSError:
+        return log
+
+
+def _replace(staging: Path, target: Path) -> None:
+    """Put `staging` at `target`: a rename; a previous install is moved aside first and
+    removed after."""
+    old = None
+    if target.exists() or target.is_symlink():
+        old = target.with_name(f".old-{target.name}-{os.getpid()}")
+        if old.exists():
+            shutil.rmtree(old, ignore_errors=True)
+        os.rename(target, old)
+    try:
+        os.rename(staging, target)
+    except OSError:
+        if old is not None:
+            os.rename(old, target)
+        raise
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+def build_one(recipe: Recipe, *, source: str | None, jobs: int, prefix: Path | None,
+              on_stage: Callable[[str, str], None]) -> Installed:
+    """Build and install one planner (its prerequisites already checked). SourceError and
+    InstallError propagate; a failing build is an `Installed(action="failed")`."""
+    name = recipe.name
+    target = _target(name, prefix)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    scratch = Path(tempfile.mkdtemp(prefix=f"gisdsl-build-{name}-"))
+    staging = Path(tempfile.mkdtemp(prefix=f".staging-{name}-", dir=target.parent))
+    log = scratch / "build.log"
+    log.write_text(f"gisdsl planners install {name}: {recipe.pin.repository}@{recipe.pin.commit}"
+                   f" (recipe revision {recipe.version})\n")
+    t0 = time.monotonic()
+    try:
+        on_stage(name, "verifying the source")
+        archive, origin, verified_by = obtain(recipe.pin, source, scratch)
+        on_stage(name, "unpacking")
+        tree = unpack(archive, scratch / "src")
+        cxx = prerequisites.compiler()
+        ctx = BuildContext(source=tree, prefix=staging, jobs=jobs, python=sys.executable,
+                           log_path=log, cxx=cxx, cc=os.environ.get("CC") or "gcc",
+                           on_stage=lambda text: on_stage(name, text),
+                           on_progress=lambda text: on_stage(name, None, text))
+        try:
+            returned = recipe.build(ctx)
+            paths = _check_paths(returned, staging)
+        except BuildFailed as exc:
+            kept = _keep_log(log, name)
+            return Installed(name, "failed", message=str(exc), log=kept, log_tail=exc.tail,
+                             seconds=time.monotonic() - t0)
+        except Exception as exc:  # a bug in a recipe: still no half install, still the log
+            kept = _keep_log(log, name)
+            return Installed(name, "failed", message=f"the recipe raised {type(exc).__name__}: {exc}",
+                             log=kept, log_tail=_log_tail(log), seconds=time.monotonic() - t0)
+        on_stage(name, "installing")
+        from gisdsl import __version__
+
+        seconds = time.monotonic() - t0
+        pin = recipe.pin
+        manifest = Manifest(
+            name=name, folder=target, repository=pin.repository, ref=pin.ref, commit=pin.commit,
+            archive=pin.archive, archive_sha256=pin.archive_sha256, tree_sha256=pin.tree_sha256,
+            license=pin.license, recipe_version=recipe.version,
+            paths={k: target / v for k, v in paths.items()}, compiler=cxx,
+            compiler_version=compiler_version(cxx), flags=dict(ctx.flags),
+            patches=tuple(ctx.patches), build_seconds=round(seconds, 1),
+            installed_at=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+            source=origin, verified_by=verified_by, gisdsl_version=__version__,
+            python=sys.executable)
+        manifest.write(staging)
+        shutil.copyfile(log, staging / "build.log")
+        _replace(staging, target)
+        _point(name, target, prefix)
+        return Installed(name, "installed", folder=target, manifest=manifest,
+                         log=target / "build.log", seconds=seconds)
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+        if staging.exists():
+            shutil.rmtree(staging, ignore_errors=True)
+
+
+def _log_tail(log: Path, lines: int = 25) -> str:
+    try:
+        return "\n".join(log.read_text(errors="replace").splitlines()[-lines:])
+    except OSError:
+        return ""
+
+
+def _check_paths(returned, staging: Path) -> dict[str, str]:
+    if not isinstance(returned, dict) or not returned:
+        raise BuildFailed("the recipe returned no installed paths")
+    for key, rel in returned.items():
+        full = staging / rel
+        if os.path.isabs(rel) or not full.exists():
+            raise BuildFailed(f"the recipe lists `{key}` = {rel}, which it did not install")
+    return {str(k): str(v) for k, v in returned.items()}
+
+
+def _point(name: str, target: Path, prefix: Path | None) -> None:
+    """Record where an install outside the home is (the pointer), or drop a stale one."""
+    pointer = pointer_file(name)
+    if prefix is None:
+        if pointer.exists():
+            pointer.unlink()
+        return
+    if target.resolve() == (planners_home() / name).resolve():
+        return
+    pointer.parent.mkdir(parents=True, exist_ok=True)
+    pointer.write_text(str(target.resolve()) + "\n")
+
+
+def install(recipes: Sequence[Recipe], *, source: str | None = None, jobs: int | None = None,
+            force: bool = False, prefix: str | os.PathLike | None = None,
+            on_stage: Callable[..., None] = lambda *a: None) -> list[Installed]:
+    """Install each recipe's planner. Refuses (InstallError/SourceError) before building
+    anything when a prerequisite is missing; returns one Installed per recipe."""
+    jobs = jobs or default_jobs()
+    prefix_path = Path(prefix).expanduser().resolve() if prefix is not None else None
+    results: dict[str, Installed] = {}
+    todo = []
+    for recipe in recipes:
+        have = None if force else current(recipe, prefix_path)
+        if have is not None:
+            results[recipe.name] = Installed(recipe.name, "skipped", folder=have.folder,
+                                             manifest=have, message="already installed "
+                                             f"(commit {recipe.pin.short}, recipe revision "
+                                             f"{recipe.version}); --force rebuilds it")
+        else:
+            todo.append(recipe)
+    if todo:
+        check_prerequisites(todo)
+    for recipe in todo:
+        with _locked(planners_home(), recipe.name):
+            results[recipe.name] = build_one(recipe, source=source, jobs=jobs,
+                                             prefix=prefix_path, on_stage=on_stage)
+    return [results[r.name] for r in recipes]
+
+
+def remove(name: str) -> Path | None:
+    """Remove an installed planner (and its pointer); the folder it was in, or None when it
+    was not installed."""
+    home = planners_home()
+    folder = install_folder(name)
+    with _locked(home, name):
+        found = read_manifest(folder) is not None
+        pointer = pointer_file(name)
+        if pointer.exists():
+            pointer.unlink()
+            found = True
+        if folder.exists() and (read_manifest(folder) is not None or folder.parent == home):
+            gone = folder.with_name(f".removing-{folder.name}-{os.getpid()}")
+            os.rename(folder, gone)  # vanish at once, then delete
+            shutil.rmtree(gone, ignore_errors=True)
+            found = True
+    return folder if found else None
+
+
+__all__ = ["install", "remove", "Installed", "InstallError", "SourceError", "current",
+           "check_prerequisites", "default_jobs"]

@@ -1,0 +1,83 @@
+"""Temporal Fast Downward 0.4, from the `porting_python3_2ndattemp` branch of roveri-marco/tfd.
+
+Why that branch: its C++ (`preprocess`, `search`) is the same as the `master` branch's
+(which the published study ran, with a Python 2.7 translator), and its translator is ported
+to Python 3 and reads numeric initial values (the sea-bass port crashes on them:
+`unhashable type: 'Assign'`). The translator runs on the interpreter that runs gisdsl. The
+C++ builds unchanged with g++ 12 (`make release`: -O3, static binaries).
+"""
+
+from __future__ import annotations
+
+import shutil
+
+from gisdsl.planners.install.recipe import (CXX_COMPILER, MAKE, PATCH, BuildContext, Pin,
+                                            Recipe, patches_for)
+
+PIN = Pin(name="tfd", repository="roveri-marco/tfd", ref="porting_python3_2ndattemp",
+          commit="20293e9bb7f360561029e0efa0a146ccf4479b2b",
+          archive="tfd-py3port-20293e9bb7f3.tar.gz",
+          archive_sha256="d7b673252bb9ee450ed6452e3a1d3884eee156cc03f033d71eb4a52c1b49caad",
+          tree_sha256="5d84325f04ec0b158723d3f86f84e528220b4af8dda392bd5ad0ddad252bc22c",
+          license="GPL-2.0 (COPYRIGHT)")
+
+# upstream's release flags (downward/*/Makefile, CCOPT_RELEASE and LINKOPT_RELEASE)
+RELEASE_FLAGS = "-O3 -DNDEBUG -fomit-frame-pointer; linked -static -static-libgcc"
+
+
+# A task with what GPP domains use (types, durative actions, a numeric duration from a
+# fluent given in the initial state): the install fails unless all three stages plan it.
+CHECK_DOMAIN = """(define (domain check)
+  (:requirements :typing :durative-actions :numeric-fluents)
+  (:types place)
+  (:predicates (at ?p - place))
+  (:functions (distance ?a - place ?b - place))
+  (:durative-action go
+    :parameters (?a - place ?b - place)
+    :duration (= ?duration (distance ?a ?b))
+    :condition (at start (at ?a))
+    :effect (and (at start (not (at ?a))) (at end (at ?b)))))
+"""
+CHECK_PROBLEM = """(define (problem check) (:domain check)
+  (:objects here there - place)
+  (:init (at here) (= (distance here there) 2.5) (= (distance there here) 2.5))
+  (:goal (at there)))
+"""
+
+
+def build(ctx: BuildContext) -> dict[str, str]:
+    downward = ctx.source / "downward"
+    for patch in patches_for("tfd"):
+        ctx.stage(f"applying {patch.name}")
+        ctx.apply_patch(patch)
+    for part in ("preprocess", "search"):
+        ctx.stage(f"compiling {part}")
+        ctx.run(["make", "-j", ctx.cores(), "release", f"CC={ctx.cxx}"], cwd=downward / part)
+    ctx.flags["CXXFLAGS"] = RELEASE_FLAGS
+    ctx.flags["make"] = "make release (preprocess, search)"
+
+    ctx.stage("installing the binaries and the translator")
+    (ctx.prefix / "bin").mkdir()
+    for part in ("preprocess", "search"):
+        shutil.copy2(downward / part / part, ctx.prefix / "bin" / part)
+    shutil.copytree(downward / "translate", ctx.prefix / "translate",
+                    ignore=shutil.ignore_patterns("*.pyc", "__pycache__"))
+    shutil.copy2(ctx.source / "COPYRIGHT", ctx.prefix / "COPYRIGHT")
+    # compiled once here, so that no run writes into the install (the driver runs it with -B)
+    ctx.run([ctx.python, "-m", "compileall", "-q", str(ctx.prefix / "translate")])
+    ctx.stage("checking the translator on this Python (a numeric temporal task)")
+    check = ctx.source / "gisdsl-check"
+    check.mkdir()
+    (check / "domain.pddl").write_text(CHECK_DOMAIN)
+    (check / "problem.pddl").write_text(CHECK_PROBLEM)
+    ctx.run([ctx.python, "-B", str(ctx.prefix / "translate" / "translate.py"),
+             "domain.pddl", "problem.pddl"], cwd=check)
+    ctx.run(["sh", "-c", "bin_dir=$0; $bin_dir/preprocess < output.sas && "
+             "$bin_dir/search y Y e r O 1 C 1 b p plan < output && test -s plan",
+             str(ctx.prefix / "bin")], cwd=check)
+    return {"translate": "translate/translate.py", "preprocess": "bin/preprocess",
+            "search": "bin/search", "license": "COPYRIGHT"}
+
+
+RECIPE = Recipe(pin=PIN, description="Temporal Fast Downward 0.4 (Python 3 translator)",
+                prerequisites=(CXX_COMPILER, MAKE, PATCH), build=build, version=1)
