@@ -67,14 +67,14 @@ def test_a_planner_failure_is_a_result_with_exit_code_one(planners_toml):
 
 
 def test_planners_lists_every_backend_with_availability_version_and_capabilities(planners_toml):
-    planners_toml(toml_entry("optic", ["optic-not-here", "{domain}", "{problem}"]))
+    planners_toml(toml_entry("optic-local", ["optic-not-here", "{domain}", "{problem}"]))
     data = json.loads(invoke("planners", "--json").output)
     by_name = {p["name"]: p for p in data["planners"]}
     assert data["default"] == "kairos"
     assert by_name["kairos"]["available"] and by_name["kairos"]["version"]
     assert by_name["aries"]["capabilities"]["whole_durations"] is True
-    assert by_name["optic"]["available"] is False
-    assert "not on PATH" in by_name["optic"]["reason"]
+    assert by_name["optic-local"]["available"] is False
+    assert "not on PATH" in by_name["optic-local"]["reason"]
     text = invoke("planners").output
     assert "optic" in text and "aries" in text and "whole-number" in text
 

@@ -81,10 +81,10 @@ def test_a_memory_limit_turns_a_hog_into_a_memory_status(planners_toml, tiny):
 
 
 def test_a_missing_binary_is_unavailable_with_the_reason(planners_toml, tiny):
-    planners_toml(toml_entry("optic", ["optic-that-is-not-installed", "{domain}", "{problem}"]))
-    backend = planners.get_backend("optic")
+    planners_toml(toml_entry("optic-local", ["optic-that-is-not-installed", "{domain}", "{problem}"]))
+    backend = planners.get_backend("optic-local")
     assert backend.available() == (False, "`optic-that-is-not-installed` is not on PATH")
-    result = run_task(tiny("optic"))
+    result = run_task(tiny("optic-local"))
     assert result.status is Status.UNAVAILABLE and "not on PATH" in result.message
 
 

@@ -324,3 +324,16 @@ def test_gisdsl_planners_without_a_subcommand_still_lists_the_backends(home):
 
 def test_the_home_follows_the_environment(home):
     assert planners_home() == home
+
+
+def test_ci_installs_every_debian_package_that_a_written_recipe_names():
+    text = (ROOT / ".ci" / "run").read_text()
+    listed = set(text.split("PACKAGES=(", 1)[1].split(")", 1)[0].split())
+    for name in registry.recipe_names():
+        try:
+            recipe = registry.get_recipe(name)
+        except registry.RecipeMissing:
+            continue
+        wanted = {pkg for p in recipe.prerequisites for pkg in p.debian}
+        assert wanted <= listed, f"{name}: .ci/run does not install {sorted(wanted - listed)}"
+        assert name in text.split("PLANNERS=(", 1)[1].split(")", 1)[0].split()

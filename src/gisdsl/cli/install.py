@@ -30,6 +30,7 @@ class _Stages:
         self.tasks: dict[str, int] = {}
         self.stage_of: dict[str, str] = {}
         self.started: dict[str, float] = {}
+        self.quarter_of: dict[tuple[str, str], int] = {}
 
     def __enter__(self):
         if self.live:
@@ -54,14 +55,26 @@ class _Stages:
             if name not in self.tasks:
                 self.tasks[name] = self.progress.add_task(text, name=name, total=None)
             self.progress.update(self.tasks[name], description=text)
-        elif detail is None and not self.quiet:
+        elif not self.quiet:
+            if detail is not None:  # a plain log gets a line per quarter of the compile
+                quarter = _quarter(detail)
+                if quarter is None or quarter <= self.quarter_of.get((name, stage), 0):
+                    return
+                self.quarter_of[(name, stage)] = quarter
             self.started.setdefault(name, time.monotonic())
             elapsed = time.monotonic() - self.started[name]
-            click.echo(f"{name}: {stage} ({elapsed:.0f} s)", err=True)
+            click.echo(f"{name}: {text} ({elapsed:.0f} s)", err=True)
 
     def done(self, name: str, text: str) -> None:
         if self.progress is not None and name in self.tasks:
             self.progress.update(self.tasks[name], description=text, total=1, completed=1)
+
+
+def _quarter(detail: str) -> int | None:
+    """25, 50, 75 or 100 for a "NN%" progress text (the last quarter reached)."""
+    if not detail.endswith("%") or not detail[:-1].isdigit():
+        return None
+    return int(detail[:-1]) // 25 * 25 or None
 
 
 @click.command("install")
