@@ -467,9 +467,12 @@ def _aries_hint(stderr: str) -> str:
 def builtin_backends() -> list[ProcessBackend]:
     """The shipped backends, then the ones `gisdsl planners install` builds (listed whether
     installed or not, so that `gisdsl planners` says how to install them)."""
+    from gisdsl.planners.nextflap import NextflapBackend
     from gisdsl.planners.popf import OpticBackend, PopfBackend
+    from gisdsl.planners.tfd import TfdBackend
 
-    return [KairosBackend(), LpgBackend(), AriesBackend(), PopfBackend(), OpticBackend()]
+    return [KairosBackend(), LpgBackend(), AriesBackend(), PopfBackend(), OpticBackend(),
+            TfdBackend(), NextflapBackend()]
 
 
 @hookimpl

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import shutil
 
+from gisdsl.planners import tfd_driver
+from gisdsl.planners.install.check_task import write_check_task
 from gisdsl.planners.install.recipe import (CXX_COMPILER, MAKE, PATCH, BuildContext, Pin,
                                             Recipe, patches_for)
 
@@ -23,26 +25,6 @@ PIN = Pin(name="tfd", repository="roveri-marco/tfd", ref="porting_python3_2ndatt
 
 # upstream's release flags (downward/*/Makefile, CCOPT_RELEASE and LINKOPT_RELEASE)
 RELEASE_FLAGS = "-O3 -DNDEBUG -fomit-frame-pointer; linked -static -static-libgcc"
-
-
-# A task with what GPP domains use (types, durative actions, a numeric duration from a
-# fluent given in the initial state): the install fails unless all three stages plan it.
-CHECK_DOMAIN = """(define (domain check)
-  (:requirements :typing :durative-actions :numeric-fluents)
-  (:types place)
-  (:predicates (at ?p - place))
-  (:functions (distance ?a - place ?b - place))
-  (:durative-action go
-    :parameters (?a - place ?b - place)
-    :duration (= ?duration (distance ?a ?b))
-    :condition (at start (at ?a))
-    :effect (and (at start (not (at ?a))) (at end (at ?b)))))
-"""
-CHECK_PROBLEM = """(define (problem check) (:domain check)
-  (:objects here there - place)
-  (:init (at here) (= (distance here there) 2.5) (= (distance there here) 2.5))
-  (:goal (at there)))
-"""
 
 
 def build(ctx: BuildContext) -> dict[str, str]:
@@ -63,18 +45,18 @@ def build(ctx: BuildContext) -> dict[str, str]:
     shutil.copytree(downward / "translate", ctx.prefix / "translate",
                     ignore=shutil.ignore_patterns("*.pyc", "__pycache__"))
     shutil.copy2(ctx.source / "COPYRIGHT", ctx.prefix / "COPYRIGHT")
-    # compiled once here, so that no run writes into the install (the driver runs it with -B)
-    ctx.run([ctx.python, "-m", "compileall", "-q", str(ctx.prefix / "translate")])
-    ctx.stage("checking the translator on this Python (a numeric temporal task)")
+    # compiled once here, so that no run writes into the install (the driver runs it with
+    # -B); `-d translate`: no staging path in the compiled files
+    ctx.run([ctx.python, "-m", "compileall", "-q", "-d", "translate",
+             str(ctx.prefix / "translate")])
+
+    ctx.stage("checking the three stages on this Python (a numeric temporal task)")
     check = ctx.source / "gisdsl-check"
-    check.mkdir()
-    (check / "domain.pddl").write_text(CHECK_DOMAIN)
-    (check / "problem.pddl").write_text(CHECK_PROBLEM)
-    ctx.run([ctx.python, "-B", str(ctx.prefix / "translate" / "translate.py"),
-             "domain.pddl", "problem.pddl"], cwd=check)
-    ctx.run(["sh", "-c", "bin_dir=$0; $bin_dir/preprocess < output.sas && "
-             "$bin_dir/search y Y e r O 1 C 1 b p plan < output && test -s plan",
-             str(ctx.prefix / "bin")], cwd=check)
+    domain, problem = write_check_task(check)
+    bin_dir = ctx.prefix / "bin"
+    ctx.run([ctx.python, tfd_driver.__file__, "--translate", ctx.prefix / "translate" / "translate.py",
+             "--preprocess", bin_dir / "preprocess", "--search", bin_dir / "search",
+             "--deadline", "120", domain, problem], cwd=check)
     return {"translate": "translate/translate.py", "preprocess": "bin/preprocess",
             "search": "bin/search", "license": "COPYRIGHT"}
 

@@ -1,0 +1,64 @@
+"""The `nextflap` backend: NextFLAP, built by `gisdsl planners install nextflap` as the
+standalone program `gisdsl-nextflap` (the up-nextflap sources with gisdsl's command-line
+driver; never the Python extension inside gisdsl).
+
+`gisdsl-nextflap DOMAIN PROBLEM --timeout T --deadline T [--anytime]`: the first plan that
+NextFLAP's Z3 check accepts ends the run (as up-nextflap's solve()); `--anytime` prints each
+shorter plan until the time runs out, and the last one counts. `--timeout` is NextFLAP's
+own limit, in CPU time (its clock()); `--deadline` is wall-clock time, after which the
+program ends itself, keeping the plans it printed (the isolation's hard limit, a little
+later, is the backstop).
+Measured on GPP problems, see docs/planners.md.
+"""
+
+from __future__ import annotations
+
+from gisdsl.planners.backend import Capabilities, Outcome, ProcessBackend, Status, read_plan
+from gisdsl.planners.installed import InstalledProgram
+from gisdsl.planners.isolate import Finished, last_line
+
+# gisdsl-nextflap's exit codes (patches/nextflap-command-line-driver.patch)
+EXIT_PLAN, EXIT_ERROR, EXIT_USAGE, EXIT_NO_PLAN, EXIT_TIMEOUT = 0, 1, 2, 3, 4
+
+
+class NextflapBackend(InstalledProgram, ProcessBackend):
+    """The installed `gisdsl-nextflap` program."""
+
+    name = "nextflap"
+    install_name = "nextflap"
+    # Measured on GPP problems (docs/planners.md): the numeric `travel_time` fluent, 0.1
+    # durations and predicates of 12 arguments (the grippers site's 5-parent joins) all plan.
+    capabilities = Capabilities(whole_durations=False, anytime=True, numeric_fluents=True)
+    description = ("NextFLAP (aiplan4eu/up-nextflap C++ sources, gisdsl's command-line "
+                   "driver), built by gisdsl planners install nextflap")
+
+    @property
+    def version(self) -> str:
+        return f"NextFLAP {InstalledProgram.version.fget(self)}" if self.manifest() else "?"
+
+    def command(self, domain, problem, timeout, seed, workdir, anytime, memory_mb):
+        argv = [self.executable(), str(domain), str(problem), "--timeout", f"{timeout:g}",
+                "--deadline", f"{timeout:g}"]
+        return argv + (["--anytime"] if anytime else [])
+
+    def interpret(self, run: Finished, workdir, timeout, anytime) -> Outcome:
+        if run.returncode == EXIT_PLAN:
+            plan = read_plan(run.stdout)
+            if plan is None:
+                return Outcome(Status.ERROR, None, "NextFLAP exited 0 without a plan")
+            return Outcome(Status.SOLVED, plan)
+        reason = last_line(run.stderr)
+        if run.returncode == EXIT_TIMEOUT:
+            return Outcome(Status.TIMEOUT, None, reason or "NextFLAP ran out of time")
+        if run.returncode == EXIT_NO_PLAN:
+            return Outcome(Status.ERROR, None, "NextFLAP's search ended without a plan (not a "
+                           "proof that none exists)")
+        if run.returncode == EXIT_ERROR:
+            return Outcome(Status.ERROR, None, reason or "NextFLAP reported an error")
+        if run.returncode == EXIT_USAGE:
+            return Outcome(Status.CRASHED, None, f"gisdsl-nextflap refused its arguments: {reason}")
+        return Outcome(Status.CRASHED, None, f"NextFLAP exited with code {run.returncode}"
+                       + (f": {reason}" if reason else ""))
+
+
+__all__ = ["NextflapBackend"]
