@@ -26,7 +26,8 @@ from gisdsl.planners.installed import InstalledProgram
 from gisdsl.planners.isolate import Finished, last_line
 from gisdsl.planners.plans import PlanParseError
 
-_SOLVED = re.compile(r"^;;;; Solution Found", re.MULTILINE)
+# not at the start of a line: the search's progress (`b (13.000 | 11.001)...`) precedes it
+_SOLVED = re.compile(r";;;; Solution Found")
 _UNSOLVABLE = ";; Problem unsolvable!"
 # the VAL parser inside both: "Errors: 2, warnings: 0" and located messages before it
 _PARSE_ERRORS = re.compile(r"^Errors:\s*(\d+),\s*warnings:\s*\d+", re.MULTILINE)

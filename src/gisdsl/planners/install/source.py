@@ -149,7 +149,7 @@ def obtain(pin: Pin, source: str | os.PathLike | None, scratch: Path) -> tuple[P
     `source` (or $GISDSL_PLANNER_SOURCES) first; otherwise a download into `scratch`."""
     origin = source if source is not None else os.environ.get(SOURCES_ENV) or None
     if origin is not None:
-        archive = find_local(pin, origin)
+        archive = find_local(pin, origin).resolve()
         return archive, str(archive), verify(archive, pin)
     archive = download(pin, scratch)
     return archive, pin.url, verify(archive, pin)
