@@ -49,10 +49,11 @@ def test_the_planner_solves_a_site_with_a_join_of_three_parents(planner, require
 @pytest.mark.parametrize("planner", FAMILY)
 def test_the_planner_plans_with_the_numeric_travel_fluent(planner, require_planner):
     require_planner(planner)
-    result = run_task(PlanTask(planner, read("gpp-domain.pddl"), read("gpp-small.pddl"),
-                               timeout=60))
-    assert result.status is Status.SOLVED, result.message
-    assert result.val_ok is True
+    result = plan_site(FIXTURES / "travel_site.gis", planner, "--timeout", "60")
+    assert result["status"] == "solved", result["message"]
+    assert result["val_ok"] is True
+    navigate = [a for a in result["plan"] if a["name"] == "navigate"]
+    assert navigate and {a["duration"] for a in navigate} <= {5.0, 15.0}  # travel_time, not 10
 
 
 @pytest.mark.parametrize("planner", FAMILY)

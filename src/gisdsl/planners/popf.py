@@ -31,6 +31,7 @@ _SOLVED = re.compile(r";;;; Solution Found")
 _UNSOLVABLE = ";; Problem unsolvable!"
 # the VAL parser inside both: "Errors: 2, warnings: 0" and located messages before it
 _PARSE_ERRORS = re.compile(r"^Errors:\s*(\d+),\s*warnings:\s*\d+", re.MULTILINE)
+_LOCATED_ERROR = re.compile(r"line: \d+: Error:")  # `domain.pddl: line: 3: Error: Syntax error ...`
 _UNSUPPORTED = re.compile(r"(?i)(not (currently )?(supported|handled)|cannot handle|"
                           r"unsupported|Unrecognised command-line switch)[^\n]*")
 
@@ -81,8 +82,7 @@ class PopfFamilyBackend(InstalledProgram, ProcessBackend):
         text = out + "\n" + run.stderr
         errors = _PARSE_ERRORS.search(text)
         if errors and int(errors.group(1)) > 0:
-            first = next((ln.strip() for ln in text.splitlines()
-                          if re.search(r"(?i)error", ln) and not _PARSE_ERRORS.match(ln)), "")
+            first = next((ln.strip() for ln in text.splitlines() if _LOCATED_ERROR.search(ln)), "")
             return Outcome(Status.ERROR, None,
                            f"{self.name} rejects the PDDL ({errors.group(1)} parse errors)"
                            + (f": {first[:200]}" if first else ""))
