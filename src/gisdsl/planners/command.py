@@ -4,7 +4,7 @@ A command backend is a name and an argument template such as
 `["optic", "-N", "{domain}", "{problem}"]`. It is declared in `gisdsl-planners.toml` (in the
 current directory, or the file `GISDSL_PLANNERS` names) or registered by a plugin:
 
-    [planners.optic]
+    [planners.optic-local]        # `optic` itself is the backend `gisdsl planners install` builds
     command = ["optic", "-N", "{domain}", "{problem}"]
     anytime_command = ["optic", "{domain}", "{problem}"]   # optional: with --anytime
     whole_durations = false       # true: give it the time-scaled PDDL
