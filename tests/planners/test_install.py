@@ -127,7 +127,7 @@ def test_the_tree_digest_changes_with_a_file_its_contents_or_its_executable_bit(
     assert tree_digest_of_archive(x) != base
 
 
-@pytest.mark.parametrize("name", ["popf", "optic"])
+@pytest.mark.parametrize("name", ["popf", "optic", "tfd", "nextflap"])
 def test_the_pins_match_the_archives_of_the_shared_planner_sources(name):
     pin = registry.get_recipe(name).pin
     archive = SHARED / pin.archive
@@ -337,3 +337,18 @@ def test_ci_installs_every_debian_package_that_a_written_recipe_names():
         wanted = {pkg for p in recipe.prerequisites for pkg in p.debian}
         assert wanted <= listed, f"{name}: .ci/run does not install {sorted(wanted - listed)}"
         assert name in text.split("PLANNERS=(", 1)[1].split(")", 1)[0].split()
+
+
+def test_a_bad_source_of_one_planner_stops_all_before_any_is_built(home, fake, monkeypatch):
+    import attrs
+
+    other = attrs.evolve(fake.pin, name="fakeplan2", archive="fakeplan2-0123.tar.gz",
+                         archive_sha256="0" * 64, tree_sha256="1" * 64)
+    module = type(sys)("fake_recipe_module2")
+    module.RECIPE = attrs.evolve(sys.modules["fake_recipe_module"].RECIPE, pin=other)
+    monkeypatch.setitem(sys.modules, "fake_recipe_module2", module)
+    monkeypatch.setitem(registry.RECIPES, "fakeplan2", "fake_recipe_module2")
+    make_archive(fake.tmp / "fakeplan2-0123.tar.gz", SOURCE_FILES)
+    result = gisdsl("planners", "install", FAKE, "fakeplan2", "--source", fake.tmp)
+    assert result.exit_code == 2 and "checksum mismatch for fakeplan2" in result.stderr
+    assert fake.builds == 0 and installed(FAKE) is None

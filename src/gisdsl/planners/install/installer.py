@@ -148,22 +148,43 @@ def _replace(staging: Path, target: Path) -> None:
         shutil.rmtree(old, ignore_errors=True)
 
 
-def build_one(recipe: Recipe, *, source: str | None, jobs: int, prefix: Path | None,
-              on_stage: Callable[[str, str], None]) -> Installed:
-    """Build and install one planner (its prerequisites already checked). SourceError and
-    InstallError propagate; a failing build is an `Installed(action="failed")`."""
+@attrs.frozen
+class _Fetched:
+    """A recipe's verified source, in its own scratch folder (removed after the build)."""
+
+    recipe: Recipe
+    scratch: Path
+    archive: Path
+    origin: str
+    verified_by: str
+
+
+def fetch(recipe: Recipe, source: str | None, on_stage: Callable[..., None]) -> _Fetched:
+    scratch = Path(tempfile.mkdtemp(prefix=f"gisdsl-build-{recipe.name}-"))
+    try:
+        on_stage(recipe.name, "verifying the source")
+        archive, origin, verified_by = obtain(recipe.pin, source, scratch)
+    except BaseException:
+        shutil.rmtree(scratch, ignore_errors=True)
+        raise
+    return _Fetched(recipe, scratch, archive, origin, verified_by)
+
+
+def build_one(fetched: _Fetched, *, jobs: int, prefix: Path | None,
+              on_stage: Callable[..., None]) -> Installed:
+    """Build and install one planner from its verified source (its prerequisites already
+    checked); a failing build is an `Installed(action="failed")`."""
+    recipe, scratch = fetched.recipe, fetched.scratch
+    archive, origin, verified_by = fetched.archive, fetched.origin, fetched.verified_by
     name = recipe.name
     target = _target(name, prefix)
     target.parent.mkdir(parents=True, exist_ok=True)
-    scratch = Path(tempfile.mkdtemp(prefix=f"gisdsl-build-{name}-"))
     staging = Path(tempfile.mkdtemp(prefix=f".staging-{name}-", dir=target.parent))
     log = scratch / "build.log"
     log.write_text(f"gisdsl planners install {name}: {recipe.pin.repository}@{recipe.pin.commit}"
                    f" (recipe revision {recipe.version})\n")
     t0 = time.monotonic()
     try:
-        on_stage(name, "verifying the source")
-        archive, origin, verified_by = obtain(recipe.pin, source, scratch)
         on_stage(name, "unpacking")
         tree = unpack(archive, scratch / "src")
         cxx = prerequisites.compiler()
@@ -243,7 +264,8 @@ def install(recipes: Sequence[Recipe], *, source: str | None = None, jobs: int |
             force: bool = False, prefix: str | os.PathLike | None = None,
             on_stage: Callable[..., None] = lambda *a: None) -> list[Installed]:
     """Install each recipe's planner. Refuses (InstallError/SourceError) before building
-    anything when a prerequisite is missing; returns one Installed per recipe."""
+    anything when a prerequisite is missing or a source is missing or does not match its
+    pin; returns one Installed per recipe."""
     jobs = jobs or default_jobs()
     prefix_path = Path(prefix).expanduser().resolve() if prefix is not None else None
     results: dict[str, Installed] = {}
@@ -259,10 +281,18 @@ def install(recipes: Sequence[Recipe], *, source: str | None = None, jobs: int |
             todo.append(recipe)
     if todo:
         check_prerequisites(todo)
-    for recipe in todo:
-        with _locked(planners_home(), recipe.name):
-            results[recipe.name] = build_one(recipe, source=source, jobs=jobs,
-                                             prefix=prefix_path, on_stage=on_stage)
+    fetched: list[_Fetched] = []
+    try:  # every source found and verified before anything is compiled
+        for recipe in todo:
+            fetched.append(fetch(recipe, source, on_stage))
+        while fetched:
+            one = fetched.pop(0)
+            with _locked(planners_home(), one.recipe.name):
+                results[one.recipe.name] = build_one(one, jobs=jobs, prefix=prefix_path,
+                                                     on_stage=on_stage)
+    finally:
+        for left in fetched:
+            shutil.rmtree(left.scratch, ignore_errors=True)
     return [results[r.name] for r in recipes]
 
 
