@@ -62,4 +62,4 @@ def build(ctx: BuildContext) -> dict[str, str]:
 
 
 RECIPE = Recipe(pin=PIN, description="Temporal Fast Downward 0.4 (Python 3 translator)",
-                prerequisites=(CXX_COMPILER, MAKE, PATCH), build=build, version=1)
+                prerequisites=(CXX_COMPILER, MAKE, PATCH), build=build, version=2)
