@@ -352,3 +352,16 @@ def test_a_bad_source_of_one_planner_stops_all_before_any_is_built(home, fake, m
     result = gisdsl("planners", "install", FAKE, "fakeplan2", "--source", fake.tmp)
     assert result.exit_code == 2 and "checksum mismatch for fakeplan2" in result.stderr
     assert fake.builds == 0 and installed(FAKE) is None
+
+
+def test_a_backend_that_found_no_install_finds_one_made_later_in_the_same_process(home, fake):
+    from gisdsl.planners.installed import InstalledProgram
+
+    class Fake(InstalledProgram):
+        install_name = FAKE
+
+    backend = Fake()
+    assert backend.executable() is None and "gisdsl planners install fakeplan" in backend.missing_reason()
+    assert gisdsl("planners", "install", FAKE, "--source", fake.tmp).exit_code == 0
+    assert backend.executable() == str(home / FAKE / "bin" / "plan")
+    assert backend.version == f"example/fakeplan@{fake.pin.short} (gisdsl build r1)"

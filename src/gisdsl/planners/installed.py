@@ -6,22 +6,26 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from gisdsl.planners.install import Manifest, install_command, installed
+from gisdsl.planners.install import Manifest, install_command, installed, planners_home
 
 
 class InstalledProgram:
     """Mixin for a ProcessBackend: `install_name` (the recipe) and `program_key` (the key of
-    the manifest's paths) say where the program is; `manifest()` is read once per backend
-    object (`planners.reset()` makes new objects after an install)."""
+    the manifest's paths) say where the program is."""
 
     install_name: str = ""
     program_key: str = "planner"
-    _manifest: Manifest | None | bool = False
+    _found: tuple | None = None  # (the install root it was found under, its manifest)
 
     def manifest(self) -> Manifest | None:
-        if self._manifest is False:
-            self._manifest = installed(self.install_name)
-        return self._manifest
+        """The install's manifest. A found one is kept while the install root stays the
+        same; a missing one is looked for again each time (it may be installed since)."""
+        home = str(planners_home())
+        if self._found is not None and self._found[0] == home:
+            return self._found[1]
+        manifest = installed(self.install_name)
+        self._found = (home, manifest) if manifest is not None else None
+        return manifest
 
     def installed_path(self, key: str) -> Path | None:
         manifest = self.manifest()
