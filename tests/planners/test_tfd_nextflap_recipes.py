@@ -134,3 +134,13 @@ def test_nextflaps_driver_patch_adds_a_file_and_changes_none_of_upstream():
     text = patch.read_text()
     assert re.findall(r"(?m)^\+\+\+ b/(\S+)", text) == ["nextflap/gisdsl_nextflap.cpp"]
     assert "@@ -0,0 +1," in text and "int main(" in text
+
+
+def test_the_library_a_program_loads_is_found_and_a_missing_one_fails_the_build():
+    from gisdsl.planners.install.recipe import BuildFailed
+
+    program = Path(sys.executable).resolve()
+    libc = nextflap_recipe.linked_library(program, "libc")
+    assert libc.is_file() and libc.name.startswith("libc.so")
+    with pytest.raises(BuildFailed, match="not linked with libz3"):
+        nextflap_recipe.linked_library(program, "libz3")
