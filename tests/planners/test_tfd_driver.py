@@ -191,6 +191,7 @@ def finished(code: int, stdout: str = "", stderr: str = "") -> Finished:
     (3, "NextFLAP: search space exhausted without a plan", Status.ERROR, "not a proof"),
     (4, "NextFLAP: deadline reached without a plan", Status.TIMEOUT, "deadline reached"),
     (1, "NextFLAP error: Type robot undefined", Status.ERROR, "Type robot undefined"),
+    (1, "NextFLAP error: Goals not reached", Status.UNSOLVABLE, "relaxed reachability"),
     (2, "gisdsl-nextflap: bad --timeout", Status.CRASHED, "refused its arguments"),
     (-11, "", Status.CRASHED, "code -11"),
 ])

@@ -49,3 +49,17 @@ def test_nextflap_loads_the_libz3_inside_its_install(require_planner):
     linked = subprocess.run(["ldd", backend.executable()], capture_output=True, text=True).stdout
     line = next(ln for ln in linked.splitlines() if "libz3" in ln)
     assert Path(line.split("=>")[1].split("(")[0].strip()).resolve() == libz3.resolve()
+
+
+@pytest.mark.parametrize("planner", ["tfd", "nextflap"])
+def test_a_goal_that_relaxed_reachability_rules_out_is_unsolvable(planner, require_planner,
+                                                                  tmp_path):
+    """product_a with item1 nowhere: nothing can grasp it, so its steps can never be done
+    (TFD's translator and NextFLAP's grounder both prove it before searching)."""
+    require_planner(planner)
+    domain, problem = compiled(ROOT / "examples" / "product_a.gis", tmp_path)
+    lost = "\n".join(ln for ln in problem.splitlines() if not ln.strip().startswith("(at item1 "))
+    assert lost != problem
+    result = run_task(PlanTask(planner, domain, lost, timeout=60))
+    assert result.status is Status.UNSOLVABLE, result.message
+    assert "relaxed reachability" in result.message

@@ -19,6 +19,9 @@ from gisdsl.planners.isolate import Finished, last_line
 
 # gisdsl-nextflap's exit codes (patches/nextflap-command-line-driver.patch)
 EXIT_PLAN, EXIT_ERROR, EXIT_USAGE, EXIT_NO_PLAN, EXIT_TIMEOUT = 0, 1, 2, 3, 4
+# the grounder's error when the relaxed reachability analysis reaches none of the goals
+# (grounder.cpp); measured on product_a without an item's position: exit 1 within 0.1 s
+GOALS_UNREACHABLE = "Goals not reached"
 
 
 class NextflapBackend(InstalledProgram, ProcessBackend):
@@ -53,6 +56,9 @@ class NextflapBackend(InstalledProgram, ProcessBackend):
         if run.returncode == EXIT_NO_PLAN:
             return Outcome(Status.ERROR, None, "NextFLAP's search ended without a plan (not a "
                            "proof that none exists)")
+        if run.returncode == EXIT_ERROR and GOALS_UNREACHABLE in run.stderr:
+            return Outcome(Status.UNSOLVABLE, None, "NextFLAP's grounding reached no goal "
+                           "(relaxed reachability: a goal cannot be reached)")
         if run.returncode == EXIT_ERROR:
             return Outcome(Status.ERROR, None, reason or "NextFLAP reported an error")
         if run.returncode == EXIT_USAGE:
