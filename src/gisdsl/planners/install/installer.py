@@ -269,14 +269,20 @@ def install(recipes: Sequence[Recipe], *, source: str | None = None, jobs: int |
     jobs = jobs or default_jobs()
     prefix_path = Path(prefix).expanduser().resolve() if prefix is not None else None
     results: dict[str, Installed] = {}
+
+    def skipped(recipe: Recipe) -> Installed | None:
+        have = None if force else current(recipe, prefix_path)
+        if have is None:
+            return None
+        return Installed(recipe.name, "skipped", folder=have.folder, manifest=have,
+                         message=f"already installed (commit {recipe.pin.short}, recipe "
+                                 f"revision {recipe.version}); --force rebuilds it")
+
     todo = []
     for recipe in recipes:
-        have = None if force else current(recipe, prefix_path)
-        if have is not None:
-            results[recipe.name] = Installed(recipe.name, "skipped", folder=have.folder,
-                                             manifest=have, message="already installed "
-                                             f"(commit {recipe.pin.short}, recipe revision "
-                                             f"{recipe.version}); --force rebuilds it")
+        done = skipped(recipe)
+        if done is not None:
+            results[recipe.name] = done
         else:
             todo.append(recipe)
     if todo:
@@ -288,6 +294,12 @@ def install(recipes: Sequence[Recipe], *, source: str | None = None, jobs: int |
         while fetched:
             one = fetched.pop(0)
             with _locked(planners_home(), one.recipe.name):
+                # another install of it may have finished while this one waited for the lock
+                done = skipped(one.recipe)
+                if done is not None:
+                    shutil.rmtree(one.scratch, ignore_errors=True)
+                    results[one.recipe.name] = done
+                    continue
                 results[one.recipe.name] = build_one(one, jobs=jobs, prefix=prefix_path,
                                                      on_stage=on_stage)
     finally:
