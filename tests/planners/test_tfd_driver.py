@@ -215,3 +215,14 @@ def test_nextflap_gets_its_cpu_limit_and_the_wall_clock_deadline(monkeypatch):
     argv = backend.command(Path("d"), Path("p"), 10, 1, Path("."), False, None)
     assert argv == ["/x/gisdsl-nextflap", "d", "p", "--timeout", "10", "--deadline", "10"]
     assert backend.command(Path("d"), Path("p"), 10, 1, Path("."), True, None)[-1] == "--anytime"
+
+
+def test_other_search_options_replace_the_studys_when_given(tmp_path):
+    argv = stages(tmp_path / "bin", search=(
+        "assert ARGS == ['x', 'X', 'p', 'plan'], ARGS\npathlib.Path('plan').write_text(PLAN)"))
+    run = drive(tmp_path, argv + ["--option", "x", "--option", "X"])
+    assert run.returncode == tfd_driver.EXIT_PLAN, run.stderr
+    backend = TfdBackend(options=("x", "X"))
+    backend.installed_path = lambda key: tmp_path / key
+    command = backend.command(Path("d"), Path("p"), 10, 1, tmp_path, False, None)
+    assert [a for a in command if a.startswith("--option")] == ["--option=x", "--option=X"]
