@@ -147,7 +147,8 @@ def test_an_unreachable_goal_found_by_the_translator_is_unsolvable(tmp_path):
     assert outcome.status is Status.UNSOLVABLE
 
 
-@pytest.mark.parametrize("hung", ["translate", "preprocess", "search"])
+@pytest.mark.parametrize("hung", [pytest.param("translate", marks=pytest.mark.slow),
+                                  pytest.param("preprocess", marks=pytest.mark.slow), "search"])
 def test_one_deadline_covers_the_three_stages_and_ends_the_stage_that_runs_over(tmp_path, hung):
     sleeper = ("pathlib.Path(os.environ.get('X', 'pid')).write_text(str(os.getpid()))\n"
                "time.sleep(120)")

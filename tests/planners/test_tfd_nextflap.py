@@ -15,6 +15,7 @@ from gisdsl.planners.install import installed
 from test_installed_planners import ROOT, compiled
 
 
+@pytest.mark.slow  # each anytime run takes its whole timeout
 @pytest.mark.parametrize("planner", ["tfd", "nextflap"])
 def test_anytime_is_an_explicit_setting_and_still_gives_a_valid_plan(planner, require_planner,
                                                                     tmp_path):

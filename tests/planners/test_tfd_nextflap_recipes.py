@@ -104,6 +104,7 @@ def test_a_non_ascii_comment_crashed_the_ported_translator_and_no_longer_does(tr
     assert patched.returncode == 0, patched.stderr[-2000:]
 
 
+@pytest.mark.slow
 def test_the_translation_is_the_same_for_every_hash_seed(translators, tmp_path):
     domain, problem = gpp(tmp_path, travel=True)
     outputs = set()
