@@ -57,6 +57,10 @@ class PopfFamilyBackend(InstalledProgram, ProcessBackend):
               memory_mb=None) -> SolveResult:
         result = super().solve(domain_path, problem_path, timeout, seed, workdir,
                                anytime=anytime, memory_mb=memory_mb)
+        if result.status is Status.TIMEOUT and "killed at the hard limit" in result.message:
+            result = result.with_plan(None, message=f"no plan within the deadline of {timeout:g} s"
+                                      f" (killed at it: {self.name} has no time limit of its "
+                                      f"own; wall {result.wall_time:.1f} s)")
         if result.status is Status.TIMEOUT and result.anytime:
             # killed at the deadline while improving: the best plan printed so far counts
             try:
