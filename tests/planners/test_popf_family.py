@@ -7,8 +7,6 @@ from pathlib import Path
 
 from gisdsl.planners import PlanTask, Status, run_task
 from planner_testkit import read
-# test_tfd_nextflap.py imports these from here (until it moves to test_installed_planners)
-from test_installed_planners import plan_site, still_running as _still_running  # noqa: F401
 
 
 def test_optic_anytime_is_an_explicit_setting_and_its_default_is_the_first_plan(require_planner):
