@@ -165,7 +165,8 @@ def test_a_planner_installs_from_a_source_folder_with_its_manifest(home, fake):
     assert data["recipe_version"] == 1 and data["flags"] == {"CXXFLAGS": "-O2"}
     assert data["paths"] == {"planner": "bin/plan"}  # relative: the folder can move
     assert data["compiler"] and data["compiler_version"]
-    assert data["build_seconds"] >= 0 and data["installed_at"]
+    assert data["build_seconds"] >= 0 and data["build_cpu_seconds"] >= 0 and data["installed_at"]
+    assert data["jobs"] >= 1
     assert (home / FAKE / "build.log").read_text().count("==> compiling") == 1
     assert leftovers(home) == []
 

@@ -184,6 +184,7 @@ def build_one(fetched: _Fetched, *, jobs: int, prefix: Path | None,
     log.write_text(f"gisdsl planners install {name}: {recipe.pin.repository}@{recipe.pin.commit}"
                    f" (recipe revision {recipe.version})\n")
     t0 = time.monotonic()
+    cpu0 = _children_cpu()
     try:
         on_stage(name, "unpacking")
         tree = unpack(archive, scratch / "src")
@@ -215,6 +216,7 @@ def build_one(fetched: _Fetched, *, jobs: int, prefix: Path | None,
             paths={k: target / v for k, v in paths.items()}, compiler=cxx,
             compiler_version=compiler_version(cxx), flags=dict(ctx.flags),
             patches=tuple(ctx.patches), build_seconds=round(seconds, 1),
+            build_cpu_seconds=round(_children_cpu() - cpu0, 1), jobs=jobs,
             installed_at=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
             source=origin, verified_by=verified_by, gisdsl_version=__version__,
             python=sys.executable)
@@ -228,6 +230,15 @@ def build_one(fetched: _Fetched, *, jobs: int, prefix: Path | None,
         shutil.rmtree(scratch, ignore_errors=True)
         if staging.exists():
             shutil.rmtree(staging, ignore_errors=True)
+
+
+def _children_cpu() -> float:
+    """CPU seconds of the build commands so far (user + system, every finished child and
+    what it waited for): the build's cost whatever the machine's load."""
+    import resource
+
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 def _log_tail(log: Path, lines: int = 25) -> str:

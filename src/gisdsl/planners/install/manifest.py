@@ -68,7 +68,9 @@ class Manifest:
     compiler_version: str = ""
     flags: dict = attrs.field(factory=dict)
     patches: tuple = ()
-    build_seconds: float = 0.0
+    build_seconds: float = 0.0  # wall time
+    build_cpu_seconds: float = 0.0  # CPU time of the compile (load-independent)
+    jobs: int = 0
     installed_at: str = ""
     source: str = ""
     verified_by: str = ""
