@@ -28,8 +28,18 @@ FAKE = "fakeplan"
 
 
 def make_archive(path: Path, files: dict[str, bytes], top: str = "fakeplan-0123",
-                 mode: str = "w:gz", executable: tuple[str, ...] = ()) -> Path:
-    with tarfile.open(path, mode) as tar:
+                 mode: str = "w:gz", executable: tuple[str, ...] = (),
+                 pax_comment: str | None = None) -> Path:
+    """A source archive; `pax_comment`: a pax global header as GitHub's tarballs have
+    (the commit as its comment), with a folder entry for the top folder."""
+    extra = {}
+    if pax_comment is not None:
+        extra = dict(format=tarfile.PAX_FORMAT, pax_headers={"comment": pax_comment})
+    with tarfile.open(path, mode, **extra) as tar:
+        if pax_comment is not None:
+            folder = tarfile.TarInfo(top)
+            folder.type, folder.mode = tarfile.DIRTYPE, 0o775
+            tar.addfile(folder)
         for name in files:  # in the order given
             info = tarfile.TarInfo(f"{top}/{name}")
             info.size = len(files[name])
@@ -180,8 +190,10 @@ def test_an_archive_given_directly_or_through_the_environment_is_used(home, fake
 
 
 def test_the_same_commit_packed_differently_is_accepted_by_its_tree_digest(home, fake):
-    other = make_archive(fake.tmp / "github.tar", dict(reversed(list(SOURCE_FILES.items()))),
-                         top="fakeplan-" + fake.pin.commit, mode="w", executable=("src/plan.sh",))
+    other = make_archive(fake.tmp / "github.tar.gz", dict(reversed(list(SOURCE_FILES.items()))),
+                         top="fakeplan-" + fake.pin.commit, executable=("src/plan.sh",),
+                         pax_comment=fake.pin.commit)
+    assert file_sha256(other) != fake.pin.archive_sha256
     result = gisdsl("planners", "install", FAKE, "--source", other)
     assert result.exit_code == 0, result.output
     assert installed(FAKE).verified_by == "tree"
