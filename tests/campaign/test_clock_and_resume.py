@@ -93,22 +93,6 @@ def test_the_resume_command_is_built_from_every_field_of_the_configuration(monke
     assert output.invoked_program() == [sys.executable, "-m", "gisdsl"]
 
 
-@pytest.fixture
-def planners_toml(tmp_path, monkeypatch):
-    """`write(text)` puts a planner configuration in place (GISDSL_PLANNERS)."""
-    path = tmp_path / "gisdsl-planners.toml"
-
-    def write(text: str) -> Path:
-        path.write_text(text)
-        monkeypatch.setenv("GISDSL_PLANNERS", str(path))
-        planners.reset()
-        return path
-
-    yield write
-    monkeypatch.delenv("GISDSL_PLANNERS", raising=False)
-    planners.reset()
-
-
 def _escaper(planners_toml, tmp_path, name="escaper"):
     pidfile = tmp_path / "escaped"
     planners_toml(f'[planners.{name}]\ncommand = {json.dumps([sys.executable, str(FAKE), "escape", str(pidfile)])}\n')

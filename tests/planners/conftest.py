@@ -21,21 +21,6 @@ def fixtures() -> Path:
     return FIXTURES
 
 
-@pytest.fixture
-def planners_toml(tmp_path, monkeypatch):
-    """`write(text)` puts a planner configuration in place (GISDSL_PLANNERS) and forgets the
-    collected backends; the registry is reset again afterwards."""
-    path = tmp_path / "gisdsl-planners.toml"
-
-    def write(text: str) -> Path:
-        path.write_text(text)
-        monkeypatch.setenv("GISDSL_PLANNERS", str(path))
-        planners.reset()
-        return path
-
-    yield write
-    monkeypatch.delenv("GISDSL_PLANNERS", raising=False)
-    planners.reset()
 
 
 REQUIRE_ENV = "GISDSL_REQUIRE_PLANNERS"
