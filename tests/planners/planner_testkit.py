@@ -11,6 +11,17 @@ FIXTURES = HERE / "fixtures"
 FAKE = HERE / "fake_planners" / "fake_planner.py"
 
 
+def planner_sources() -> Path:
+    """The folder of the planners' source archives: $GISDSL_PLANNER_SOURCES when it is a
+    folder (CI on a fresh clone sets it), else ../shared/planner-src beside the checkout."""
+    import os
+
+    env = os.environ.get("GISDSL_PLANNER_SOURCES")
+    if env and Path(env).is_dir():
+        return Path(env)
+    return HERE.parents[1].parent / "shared" / "planner-src"
+
+
 def read(name: str) -> str:
     return (FIXTURES / name).read_text()
 

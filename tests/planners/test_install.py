@@ -21,9 +21,10 @@ from gisdsl.planners.install.recipe import (PROGRAM, HEADER, Pin, Prerequisite, 
                                             patches_for)
 from gisdsl.planners.install.source import (file_sha256, tree_digest_of_archive,
                                             tree_digest_of_folder)
+from planner_testkit import planner_sources
 
 ROOT = Path(__file__).resolve().parents[2]
-SHARED = ROOT.parent / "shared" / "planner-src"
+SHARED = planner_sources()
 FAKE = "fakeplan"
 
 
