@@ -18,7 +18,7 @@ def test_optic_anytime_is_an_explicit_setting_and_its_default_is_the_first_plan(
     assert argv[1:] == ["d.pddl", "p.pddl"]
     first = run_task(PlanTask("optic", read("gpp-domain.pddl"), read("gpp-small.pddl"), timeout=5))
     anytime = run_task(PlanTask("optic", read("gpp-domain.pddl"), read("gpp-small.pddl"),
-                                timeout=5, anytime=True))
+                                timeout=3, anytime=True))
     assert first.status is Status.SOLVED and first.anytime is False, first.message
     assert anytime.status is Status.SOLVED and anytime.anytime is True, anytime.message
     assert anytime.val_ok is True
