@@ -86,9 +86,10 @@ def test_the_planner_plans_with_the_numeric_travel_fluent_as_its_capabilities_sa
 @pytest.mark.parametrize("planner", INSTALLABLE)
 def test_a_planner_that_does_not_finish_is_ended_at_its_deadline(planner, require_planner,
                                                                  tmp_path):
-    """The full grippers problem (25 steps) is far beyond a second of planning for each."""
+    """The full extended grippers problem (25 steps) is far beyond a second of planning for
+    each."""
     require_planner(planner)
-    domain, problem = compiled(ROOT / "examples" / "custom_grippers.gis", tmp_path / "pddl")
+    domain, problem = compiled(ROOT / "examples" / "grippers_extended.gis", tmp_path / "pddl")
     t0 = time.monotonic()
     result = run_task(PlanTask(planner, domain, problem, timeout=1.0), keep_dir=tmp_path / "run")
     elapsed = time.monotonic() - t0

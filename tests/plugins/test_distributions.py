@@ -146,7 +146,8 @@ def test_gisdsl_plugins_lists_the_healthy_and_the_broken_distributions(site_dirs
     assert by_name["gisdsl-assembly"]["action_kinds"] == ["screw", "press_button", "drill", "hold_and_screw"]
     assert by_name["gisdsl-broken-import"]["version"] == "0.2.0"
     assert by_name["gisdsl-broken-import"]["error"].startswith("ModuleNotFoundError")
-    assert by_name["gisdsl.planners.builtin"]["planners"] == ["kairos", "lpg", "aries"]
+    assert by_name["gisdsl.planners.builtin"]["planners"] == [
+        "kairos", "lpg", "aries", "popf", "optic", "tfd", "nextflap"]
     codes = sorted(p["code"] for p in data["problems"])
     assert codes == ["planner-broken", "plugin-broken", "plugin-broken"]
     text = gisdsl("plugins", site_dirs=site_dirs, cwd=tmp_path).stdout
@@ -216,8 +217,8 @@ def test_a_distribution_with_a_hook_of_the_wrong_signature_is_left_out_whole(tmp
 def test_an_unknown_planner_beside_a_broken_plugin_names_the_plugin(site_dirs, tmp_path):
     fixtures = Path(__file__).resolve().parents[1] / "planners" / "fixtures"
     result = gisdsl("plan", "--domain", str(fixtures / "gpp-domain.pddl"), "--problem",
-                    str(fixtures / "gpp-tiny.pddl"), "--planner", "popf",
+                    str(fixtures / "gpp-tiny.pddl"), "--planner", "weldbot",
                     site_dirs=site_dirs, cwd=tmp_path)
     assert result.returncode == 2
-    assert "unknown planner `popf`" in result.stderr
+    assert "unknown planner `weldbot`" in result.stderr
     assert "failed to load may have brought it: `gisdsl-broken-import 0.2.0`" in result.stderr
