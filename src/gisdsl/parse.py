@@ -933,7 +933,9 @@ class _Builder:
         for entry in tree.children:
             key = "within room" if entry.data == "travel_within" else "between rooms"
             if self.once(seen, key, entry, "`travel`"):
-                values[key] = self.number(entry.children[0], f"the travel time {{n}} ({key})") or 1.0
+                value = self.number(entry.children[0], f"the travel time {{n}} ({key})")
+                # None: out of range, already reported; 0 stays 0 for check's bad-duration
+                values[key] = 1.0 if value is None else value
         missing = [k for k in ("within room", "between rooms") if k not in values]
         if missing:
             self.problems.error("syntax", f"`travel` needs `{missing[0]} N`", self.pos(tree),

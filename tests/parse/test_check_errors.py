@@ -232,6 +232,11 @@ def test_a_duration_must_be_positive():
     assert d.code == "bad-duration"
 
 
+def test_a_travel_time_of_zero_is_refused_not_read_as_one():
+    d = only_error("zero_travel_time")
+    assert d.code == "bad-duration" and d.message == "travel times must be positive"
+
+
 def test_an_unknown_duration_entry_is_reported_with_a_suggestion():
     d = only_error("unknown_duration")
     assert d.message == "unknown action `navigat` in `durations`; did you mean `navigate`?"
