@@ -287,6 +287,50 @@ def test_a_cached_install_is_skipped_even_when_a_prerequisite_has_gone_since(hom
     assert gisdsl("planners", "install", FAKE, "--source", fake.tmp).exit_code == 0
 
 
+def test_an_archive_with_a_hard_link_is_refused_though_its_files_match_the_pin(home, fake):
+    # a hard link was once left out of the digest but extracted, so build.sh could hold
+    # another file's contents while the tree digest still matched
+    linked = fake.tmp / "linked" / "fakeplan-0123.tar.gz"
+    linked.parent.mkdir()
+    make_archive(linked, SOURCE_FILES, executable=("src/plan.sh",))
+    with tarfile.open(linked, "r:gz") as tar:
+        members = [(m, tar.extractfile(m).read()) for m in tar]
+    with tarfile.open(linked, "w:gz") as tar:
+        for member, data in members:
+            tar.addfile(member, io.BytesIO(data))
+        link = tarfile.TarInfo("fakeplan-0123/build.sh")
+        link.type, link.linkname = tarfile.LNKTYPE, "fakeplan-0123/src/plan.sh"
+        tar.addfile(link)
+    result = gisdsl("planners", "install", FAKE, "--source", linked.parent)
+    assert result.exit_code == 2 and "neither a file, a folder nor a symbolic link" in result.stderr
+    assert fake.builds == 0 and installed(FAKE) is None
+
+
+def test_an_unpacked_tree_that_differs_from_its_pin_is_not_built(tmp_path, fake):
+    from gisdsl.planners.install.source import SourceError, unpack
+
+    other = make_archive(tmp_path / "other.tar.gz", dict(SOURCE_FILES, README=b"swapped\n"))
+    with pytest.raises(SourceError, match="tree digest differs"):
+        unpack(other, tmp_path / "src", fake.pin)
+
+
+def test_an_install_under_prefix_never_replaces_a_folder_that_is_not_an_install(home, fake, tmp_path):
+    mine = tmp_path / "projects" / FAKE
+    mine.mkdir(parents=True)
+    (mine / "thesis.tex").write_text("mine")
+    result = gisdsl("planners", "install", FAKE, "--source", fake.tmp, "--prefix", mine.parent)
+    assert result.exit_code == 2 and "is not a gisdsl install" in result.stderr
+    assert (mine / "thesis.tex").read_text() == "mine" and fake.builds == 0
+
+
+def test_remove_takes_only_the_names_of_planners_gisdsl_installs(home, fake):
+    (home / "logs").mkdir(parents=True)
+    result = gisdsl("planners", "remove", "logs")
+    assert result.exit_code == 2 and "is not a planner gisdsl installs" in result.stderr
+    assert (home / "logs").is_dir()
+    assert gisdsl("planners", "remove", "../x").exit_code == 2
+
+
 def test_remove_deletes_the_install_and_says_so_when_there_was_none(home, fake):
     gisdsl("planners", "install", FAKE, "--source", fake.tmp)
     result = gisdsl("planners", "remove", FAKE, "--json")

@@ -156,11 +156,15 @@ def install(names, source, jobs, force, prefix, as_json):
 def remove(names, as_json):
     """Remove installed planners."""
     from gisdsl.planners import reset
-    from gisdsl.planners.install.installer import remove as run
+    from gisdsl.planners.install.installer import InstallError, remove as run
 
     done = []
     for name in dict.fromkeys(names):
-        folder = run(name)
+        try:
+            folder = run(name)
+        except InstallError as exc:
+            fail(str(exc), hint="`gisdsl planners` lists the planners and whether each is "
+                                "installed", as_json=as_json)
         done.append({"name": name, "removed": folder is not None,
                      "folder": str(folder) if folder else None})
     reset()

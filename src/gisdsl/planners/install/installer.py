@@ -187,7 +187,11 @@ def build_one(fetched: _Fetched, *, jobs: int, prefix: Path | None,
     cpu0 = _children_cpu()
     try:
         on_stage(name, "unpacking")
-        tree = unpack(archive, scratch / "src")
+        try:
+            tree = unpack(archive, scratch / "src", recipe.pin)
+        except SourceError as exc:
+            return Installed(name, "failed", message=str(exc), log=_keep_log(log, name),
+                             seconds=time.monotonic() - t0)
         cxx = prerequisites.compiler()
         ctx = BuildContext(source=tree, prefix=staging, jobs=jobs, python=sys.executable,
                            log_path=log, cxx=cxx, cc=os.environ.get("CC") or "gcc",
@@ -296,6 +300,8 @@ def install(recipes: Sequence[Recipe], *, source: str | None = None, jobs: int |
             results[recipe.name] = done
         else:
             todo.append(recipe)
+    for recipe in todo:
+        _refuse_foreign(_target(recipe.name, prefix_path), recipe.name)
     if todo:
         check_prerequisites(todo)
     fetched: list[_Fetched] = []
@@ -319,9 +325,22 @@ def install(recipes: Sequence[Recipe], *, source: str | None = None, jobs: int |
     return [results[r.name] for r in recipes]
 
 
+def _refuse_foreign(target: Path, name: str) -> None:
+    """An install replaces `target` whole: refuse when it holds something that is not an
+    install of gisdsl's (a --prefix folder may hold the user's own files)."""
+    if target.is_dir() and any(target.iterdir()) and read_manifest(target) is None:
+        raise InstallError(f"{target} exists and is not a gisdsl install of {name}: refusing "
+                           "to replace it; choose another --prefix, or move it away")
+
+
 def remove(name: str) -> Path | None:
     """Remove an installed planner (and its pointer); the folder it was in, or None when it
-    was not installed."""
+    was not installed. Only the names of the recipes: anything else is an InstallError."""
+    from gisdsl.planners.install.registry import recipe_names
+
+    if name not in recipe_names():
+        raise InstallError(f"{name!r} is not a planner gisdsl installs (those are "
+                           f"{', '.join(recipe_names())})")
     home = planners_home()
     folder = install_folder(name)
     with _locked(home, name):

@@ -50,11 +50,26 @@ def _strip_top(name: str) -> str | None:
     return "/".join(parts[1:]) if len(parts) > 1 else None
 
 
+def _members(tar: tarfile.TarFile, archive: Path):
+    """The members of a source archive: folders, files and symbolic links, each once. A hard
+    link, a device or a path given twice would make the unpacked tree differ from the one
+    the digest was computed over, so the archive is refused."""
+    seen: set[str] = set()
+    for member in tar:
+        if not (member.isdir() or member.isfile() or member.issym()):
+            raise SourceError(f"{archive}: {member.name} is neither a file, a folder nor a "
+                              "symbolic link; a planner source has none of those: refusing it")
+        if member.name.rstrip("/") in seen and not member.isdir():
+            raise SourceError(f"{archive}: {member.name} is in the archive twice: refusing it")
+        seen.add(member.name.rstrip("/"))
+        yield member
+
+
 def tree_digest_of_archive(path: Path) -> str:
     """The tree digest of a .tar.gz without unpacking it (entries sorted by path)."""
     entries = []
     with tarfile.open(path, "r:*") as tar:
-        for member in tar:
+        for member in _members(tar, path):
             rel = _strip_top(member.name)
             if rel is None or member.isdir():
                 continue
@@ -155,16 +170,23 @@ def obtain(pin: Pin, source: str | os.PathLike | None, scratch: Path) -> tuple[P
     return archive, pin.url, verify(archive, pin)
 
 
-def unpack(archive: Path, into: Path) -> Path:
+def unpack(archive: Path, into: Path, pin: Pin | None = None) -> Path:
     """Extract the archive safely (no absolute paths, no escaping links) into `into`, and
-    return its single top folder."""
+    return its single top folder. With `pin`, the unpacked tree must have the pinned tree
+    digest: what is built is what was verified, even if the file changed since."""
     into.mkdir(parents=True, exist_ok=True)
-    with tarfile.open(archive, "r:*") as tar:
-        tar.extractall(into, filter="data")
+    try:
+        with tarfile.open(archive, "r:*") as tar:
+            tar.extractall(into, members=list(_members(tar, archive)), filter="data")
+    except (tarfile.TarError, OSError, EOFError) as exc:
+        raise SourceError(f"{archive}: cannot unpack it ({exc})") from exc
     tops = [p for p in into.iterdir()]
-    if len(tops) == 1 and tops[0].is_dir():
-        return tops[0]
-    raise SourceError(f"{archive}: expected one top folder, found {len(tops)} entries")
+    if not (len(tops) == 1 and tops[0].is_dir()):
+        raise SourceError(f"{archive}: expected one top folder, found {len(tops)} entries")
+    if pin is not None and tree_digest_of_folder(tops[0]) != pin.tree_sha256:
+        raise SourceError(f"{archive}: the unpacked tree is not {pin.repository} at commit "
+                          f"{pin.commit} (its tree digest differs from the pin): refusing it")
+    return tops[0]
 
 
 def scratch_folder(prefix: str) -> Path:
