@@ -120,6 +120,14 @@ def test_the_cpu_time_counts_the_whole_tree_and_the_escaped_grandchild(tmp_path)
     assert run.returncode == 0 and run.cpu_time >= 0.6 - 0.05
 
 
+@pytest.mark.parametrize("cpu_limit", [None, 60.0], ids=["wall clock", "cpu clock"])
+def test_the_cpu_time_of_a_planner_that_ends_by_itself_is_counted_once(tmp_path, cpu_limit):
+    # the leader's wait4 time once held what its last reading had already counted: 2x
+    run = run_isolated(fake_command("burn", "0.4"), tmp_path, limit=60, cpu_limit=cpu_limit)
+    assert run.returncode == 0
+    assert 0.8 - 0.05 <= run.cpu_time < 0.8 + 0.4  # two interpreters' start-up at most
+
+
 def test_a_cpu_limit_stops_a_busy_planner_by_its_cpu_time_not_its_wall_time(tmp_path):
     run = run_isolated(fake_command("burn", "30"), tmp_path, limit=120, cpu_limit=0.5)
     assert run.killed_at_limit and run.stopped_by == "cpu"

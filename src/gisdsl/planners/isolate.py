@@ -190,7 +190,9 @@ class _Tree:
         self.me = os.getpid()
         self.seen: set[int] = {leader}
         self.reaped_cpu = 0.0  # wait4 times of the direct children reaped so far
-        self.live_cpu = 0.0  # own + waited time of the live members at the last look
+        # own + waited time of each live member at the last look; a member reaped here
+        # leaves it, since its wait4 time (in reaped_cpu) already holds all of it
+        self.live_cpu: dict[int, float] = {}
         self.returncode: int | None = None
 
     def members(self, table: dict[int, _Proc]) -> set[int]:
@@ -248,7 +250,7 @@ class _Tree:
         for pid in sorted(members):
             if table[pid].ppid == self.me and self._reap(pid):
                 members.discard(pid)
-        self.live_cpu = sum(table[p].cpu + table[p].waited for p in members)
+        self.live_cpu = {p: table[p].cpu + table[p].waited for p in members}
         return {p for p in members
                 if not table[p].zombie or table[p].ppid in members or table[p].ppid == self.me}
 
@@ -261,13 +263,14 @@ class _Tree:
         if got == 0:
             return False
         self.reaped_cpu += _rusage_cpu(usage)
+        self.live_cpu.pop(pid, None)
         if pid == self.leader:
             self.returncode = os.waitstatus_to_exitcode(status)
         return True
 
     @property
     def cpu(self) -> float:
-        return self.reaped_cpu + self.live_cpu
+        return self.reaped_cpu + sum(self.live_cpu.values())
 
     def signal_all(self, members: set[int], sig: int) -> None:
         try:
@@ -302,6 +305,9 @@ class _Tree:
     def end(self, grace: float = TERM_GRACE) -> None:
         """SIGTERM every member, SIGKILL what is left after `grace`, reap what is ours."""
         if self.surely_over():
+            # nothing is alive: a reading of a member that ended since is in the wait4 time
+            # of whoever reaped it, so it must not count again
+            self.live_cpu.clear()
             return
         members = self.look()
         if not members:
