@@ -162,18 +162,19 @@ def test_qoi_3_of_a_stored_plan_is_every_action_but_the_partial_joins(tmp_path):
     assert summarise(runs, ["lpg"], [4]).cell("lpg", 4).mean_actions == 6.0
 
 
-def test_an_old_results_file_is_recounted_from_its_plans_when_it_is_opened(tmp_path):
-    """Version 1 stored the agents' actions alone (4) and update + join (3)."""
+@pytest.mark.parametrize("version", [1, 2])
+def test_an_old_results_file_is_recounted_from_its_plans_when_it_is_opened(tmp_path, version):
+    """Versions 1 and 2 stored the agents' actions alone (4) and update + join (3)."""
     import sqlite3
 
     from gisdsl.campaign.store import SCHEMA_VERSION, Store
 
-    _results_file(tmp_path / "old.sqlite", 4, 3, 1)
+    _results_file(tmp_path / "old.sqlite", 4, 3, version)
     with Store(tmp_path / "old.sqlite") as store:
         runs = store.runs("c1")
     assert [(r.n_actions, r.n_updates) for r in runs] == [(6, 2), (None, None)]
     assert runs[0].plan == PLAN_WITH_ACTIVATIONS  # nothing else changes
     assert summarise(runs, ["lpg", "kairos"], [4]).cell("lpg", 4).mean_actions == 6.0
     db = sqlite3.connect(tmp_path / "old.sqlite")
-    assert db.execute("PRAGMA user_version").fetchone()[0] == SCHEMA_VERSION == 2
+    assert db.execute("PRAGMA user_version").fetchone()[0] == SCHEMA_VERSION == 3
     db.close()

@@ -17,11 +17,13 @@ from typing import IO, Iterable, Iterator
 import attrs
 
 # 2: run.cpu_time and campaign.population_by_nps (added to a file of version 1 on
-# opening; NULL in its old rows); n_actions is QoI 3, every action of the plan (update_type*
-# included; see planners.plans.Plan.n_actions), n_updates the update_type* alone. Version 1
-# stored the agents' actions alone in n_actions and update_type* + join_type* in n_updates;
-# a file of version 1 is recounted from its stored plans when it is opened (`_recount`).
-SCHEMA_VERSION = 2
+# opening; NULL in its old rows). 3: n_actions is QoI 3, every action of the plan
+# (update_type* included; see planners.plans.Plan.n_actions), n_updates the update_type*
+# alone. Versions 1 and 2 stored the agents' actions alone in n_actions and update_type* +
+# join_type* in n_updates; such a file is recounted from its stored plans when it is opened
+# (`_recount`). (Both changes came in one release; a file of version 2 was written by a
+# development snapshot between them.)
+SCHEMA_VERSION = 3
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS campaign (
@@ -133,12 +135,23 @@ class Store:
         # In WAL mode NORMAL survives a killed process (only a power cut may lose the last
         # commits), and it keeps a commit per run cheap.
         self.db.execute("PRAGMA synchronous=NORMAL")
-        version = self.db.execute("PRAGMA user_version").fetchone()[0]
         self.db.executescript(_SCHEMA)
-        self._migrate()
-        if version < SCHEMA_VERSION:
-            self._recount()
-        self.db.execute(f"PRAGMA user_version={SCHEMA_VERSION}")
+        self._upgrade()
+
+    def _upgrade(self) -> None:
+        """Bring a file of an older schema up to this one, in one transaction: a second
+        process opening the same old file waits, then finds nothing left to do."""
+        self.db.execute("BEGIN IMMEDIATE")
+        try:
+            version = self.db.execute("PRAGMA user_version").fetchone()[0]
+            if version < SCHEMA_VERSION:
+                self._migrate()
+                self._recount()
+                self.db.execute(f"PRAGMA user_version={SCHEMA_VERSION}")
+            self.db.execute("COMMIT")
+        except BaseException:
+            self.db.execute("ROLLBACK")
+            raise
 
     def _migrate(self) -> None:
         """Add the columns a file written by an older gisdsl lacks; no row is touched."""
@@ -149,7 +162,7 @@ class Store:
 
     def _recount(self) -> None:
         """n_actions and n_updates of every stored plan, counted as this version counts
-        them (idempotent: two processes opening one old file at once agree)."""
+        them (idempotent), inside `_upgrade`'s transaction."""
         from gisdsl.planners.plans import PlanParseError, parse_plan
 
         rows = self.db.execute("SELECT rowid, plan FROM run WHERE plan IS NOT NULL").fetchall()
@@ -161,10 +174,8 @@ class Store:
                 continue  # not a plan this version reads: keep the row as it was
             if plan is not None:
                 counts.append((plan.n_actions, plan.n_updates, rowid))
-        with self.db:
-            self.db.execute("BEGIN IMMEDIATE")
-            self.db.executemany("UPDATE run SET n_actions = ?, n_updates = ? WHERE rowid = ?",
-                                counts)
+        self.db.executemany("UPDATE run SET n_actions = ?, n_updates = ? WHERE rowid = ?",
+                            counts)
 
     def close(self) -> None:
         self.db.close()
