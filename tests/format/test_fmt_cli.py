@@ -84,6 +84,15 @@ def test_fmt_json_reports_each_file(site, tmp_path):
         (str(site), "would-reformat"), (str(tidy), "unchanged")]
 
 
+def test_a_formatted_file_with_a_byte_order_mark_loses_it_and_then_checks_clean(tmp_path):
+    path = tmp_path / "bom.gis"
+    clean = format_text((ROOT / "examples" / "product_a.gis").read_bytes(), "product_a.gis")
+    path.write_bytes(b"\xef\xbb\xbf" + clean.encode())
+    assert run(str(path)).exit_code == 0
+    assert path.read_bytes() == clean.encode()
+    assert run("--check", str(path)).exit_code == 0
+
+
 def test_fmt_of_a_folder_formats_the_gis_files_under_it(tmp_path):
     (tmp_path / "sub").mkdir()
     (tmp_path / ".hidden").mkdir()

@@ -119,7 +119,7 @@ def fmt(files: tuple[str, ...], check: bool, show_diff: bool, as_json: bool) -> 
                 entry["text"] = after
                 if not as_json:
                     sys.stdout.write(after)
-            elif write and before != after:
+            elif write and data != after.encode("utf-8"):  # a BOM alone is a change too
                 write_atomically(path, after)
         except GisError as exc:
             errors += 1
