@@ -370,13 +370,15 @@ def run_isolated(argv: Sequence[str], cwd: str | os.PathLike, limit: float,
     become_subreaper()
     with open(out_path, "wb") as out, open(err_path, "wb") as err:
         t0 = time.monotonic()
-        proc = subprocess.Popen(
-            argv, cwd=cwd, stdout=out, stderr=err,
-            stdin=subprocess.PIPE if stdin_text is not None else subprocess.DEVNULL,
-            env=dict(env) if env is not None else None, start_new_session=True,
-            preexec_fn=preexec, close_fds=True)
-        tree = _Tree(proc.pid)
+        # started and registered under the lock: another run's look in between would see
+        # itself alone and could take this new leader for one of its own escaped processes
         with _runs_lock:
+            proc = subprocess.Popen(
+                argv, cwd=cwd, stdout=out, stderr=err,
+                stdin=subprocess.PIPE if stdin_text is not None else subprocess.DEVNULL,
+                env=dict(env) if env is not None else None, start_new_session=True,
+                preexec_fn=preexec, close_fds=True)
+            tree = _Tree(proc.pid)
             _active[proc.pid] = tree
         stopped_by = None
         fd = None
