@@ -37,9 +37,11 @@ EXIT_CODES = (
     (0, "success: the site checks clean (warnings allowed), the files are written, plan found "
         "a valid plan, validate --check met the target"),
     (1, "plan: no valid plan (the status says why); validate --check: the target is not met; "
-        "an internal error (a bug in gisdsl)"),
+        "fmt --check: a file would change; planners install: a build failed (nothing of it "
+        "installed); an internal error (a bug in gisdsl)"),
     (2, "bad input: a file with errors, check --strict with warnings, an unknown option, "
-        "planner or campaign, an output path that cannot be written"),
+        "planner or campaign, an output path that cannot be written; planners install: a "
+        "missing prerequisite or a source that does not match its pin"),
     (130, "interrupted (Ctrl-C); validate prints how to resume, and every stored run is kept"),
     (141, "the output was cut: the reader of a pipe went away (`gisdsl ... | head -1`)"),
 )
