@@ -1,4 +1,5 @@
-"""A tiny planning task that every recipe plans once, before its install is accepted.
+"""A tiny planning task that the tfd and nextflap recipes plan once, before their install is
+accepted (popf and optic are checked by their real-planner tests instead).
 
 It has what GPP domains use (types, durative actions, a duration read from a numeric
 fluent given in the initial state), so an install fails at once, with its log, when a
