@@ -26,13 +26,14 @@ test: $(STAMP)
 test-all: $(STAMP)
 	$(BIN)/python -m pytest -q -m ''
 
-# The main job on the grippers site: a sampled validation campaign with the installed
-# portfolio (a few minutes on 2 cores). Run it again and it resumes: stored runs are kept.
+# The main job on the published grippers site: a sampled validation campaign with every
+# installed planner (a few minutes on 2 cores). Run it again and it resumes: stored runs
+# are kept.
 DEMO_SAMPLE ?= 20
 demo: $(STAMP)
 	$(BIN)/gisdsl check examples/custom_grippers.gis
 	$(BIN)/gisdsl compile examples/custom_grippers.gis
-	$(BIN)/gisdsl validate examples/custom_grippers.gis --sample $(DEMO_SAMPLE) --timeout 10 \
+	$(BIN)/gisdsl validate examples/custom_grippers.gis --planners all --sample $(DEMO_SAMPLE) --timeout 10 \
 		--db build/demo/results.sqlite --report build/demo/report
 
 bench: $(STAMP)

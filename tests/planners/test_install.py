@@ -329,6 +329,9 @@ def test_remove_takes_only_the_names_of_planners_gisdsl_installs(home, fake):
     assert result.exit_code == 2 and "is not a planner gisdsl installs" in result.stderr
     assert (home / "logs").is_dir()
     assert gisdsl("planners", "remove", "../x").exit_code == 2
+    typo = gisdsl("planners", "remove", "popff")
+    assert typo.exit_code == 2 and "did you mean `popf`?" in typo.stderr
+    assert "built in" in gisdsl("planners", "remove", "kairos").stderr
 
 
 def test_remove_deletes_the_install_and_says_so_when_there_was_none(home, fake):

@@ -120,7 +120,8 @@ def main() -> None:
 
 def _flush() -> None:
     for stream in (sys.stdout, sys.stderr):
-        _pipe_guarded(stream.flush)
+        if not stream.closed:  # the language server closes stdout when its client exits
+            _pipe_guarded(stream.flush)
 
 
 def _exit_pipe_closed() -> None:

@@ -336,11 +336,14 @@ def _refuse_foreign(target: Path, name: str) -> None:
 def remove(name: str) -> Path | None:
     """Remove an installed planner (and its pointer); the folder it was in, or None when it
     was not installed. Only the names of the recipes: anything else is an InstallError."""
+    from gisdsl.diagnostics import did_you_mean
     from gisdsl.planners.install.registry import recipe_names
 
     if name not in recipe_names():
-        raise InstallError(f"{name!r} is not a planner gisdsl installs (those are "
-                           f"{', '.join(recipe_names())})")
+        guess = did_you_mean(name, recipe_names())
+        raise InstallError(f"`{name}` is not a planner gisdsl installs"
+                           + (f"; did you mean `{guess}`?" if guess else "")
+                           + f" (those are {', '.join(recipe_names())}; the others are built in)")
     home = planners_home()
     folder = install_folder(name)
     with _locked(home, name):
