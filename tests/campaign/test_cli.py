@@ -150,3 +150,12 @@ def test_validate_takes_the_timeout_and_memory_limits_of_plan(tmp_path):
     result = invoke("validate", SITE, "--timeout", "0.1", "--memory", "16", "--db", db,
                     "--planners", "kairo")
     assert result.exit_code == 2 and "unknown planner 'kairo'" in result.output
+
+
+def test_an_n_ps_past_the_process_is_exit_2_with_the_range_the_site_has(tmp_path):
+    product_a = Path(__file__).resolve().parents[2] / "examples" / "product_a.gis"
+    result = CliRunner().invoke(cli, ["validate", str(product_a), "--nps", "5",
+                                      "--db", str(tmp_path / "r.sqlite")])
+    assert result.exit_code == 2
+    assert "its process has 4 steps, so n_ps is from 1 to 4" in result.output
+    assert "--nps 1,2,3,4" in result.output

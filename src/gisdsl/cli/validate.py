@@ -225,8 +225,13 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
                        timeout=timeout, sample=sample, memory_mb=memory_mb, clock=clock,
                        path=file)
     if campaign.population == 0:
+        from gisdsl.diagnostics import plural
+
+        steps = len(scenario.steps)
+        every = ",".join(map(str, range(1, steps + 1)))
         fail(f"the site has no situation with n_ps in {', '.join(map(str, campaign.config.nps))}",
-             hint=f"`gisdsl situations {file} --count-only --nps 1,2,3` counts them per n_ps",
+             hint=f"its process has {plural(steps, 'step')}, so n_ps is from 1 to {steps}; "
+                  f"`gisdsl situations {file} --count-only --nps {every}` counts them per n_ps",
              as_json=as_json)
     if sample and sample > campaign.population:
         fail(f"--sample {sample} is more than the {campaign.population} situations of the site",
