@@ -25,7 +25,7 @@ from sites import generated_site  # noqa: E402
 from gisdsl.check import check  # noqa: E402
 from gisdsl.diagnostics import GisError, render  # noqa: E402
 from gisdsl.emit.pddl import compile_domain, problem_and_facts  # noqa: E402
-from gisdsl.hooks import action_kinds  # noqa: E402
+from gisdsl.plugins import action_kinds  # noqa: E402
 from gisdsl.parse import parse_text  # noqa: E402
 
 # (items, agents, benches): the agents and benches grow with the items, so the PDDL grows

@@ -134,7 +134,7 @@ def action_kinds_for(scenario: Scenario, kinds: Mapping[str, ActionKind] | None 
     which win over a plugin's kind of the same name. Plugin problems come back as warnings."""
     notes: list[Diagnostic] = []
     if kinds is None:
-        from gisdsl import hooks
+        from gisdsl import plugins as hooks
 
         base = dict(hooks.action_kinds())
         for d in hooks.plugin_problems():

@@ -13,7 +13,7 @@ import pytest
 from gisdsl.diagnostics import GisError
 from gisdsl.emit.pddl import compile_domain, compile_problem, compile_scenario
 from gisdsl.emit.scene import main_scene
-from gisdsl.hooks import action_kinds
+from gisdsl.plugins import action_kinds
 
 from sites import product_a
 

@@ -8,7 +8,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 
 from gisdsl.emit.pddl import compile_domain, compile_problem, configuration, init_facts
 from gisdsl.emit.scene import main_scene
-from gisdsl.hooks import action_kinds
+from gisdsl.plugins import action_kinds
 from gisdsl.model import (Agent, Bench, PoseRef, ProcessStep, Room, Scenario, StepRef, Thing)
 
 KINDS = action_kinds()

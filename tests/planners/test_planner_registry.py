@@ -6,7 +6,7 @@ import pickle
 
 import pytest
 
-from gisdsl import hooks, planners
+from gisdsl import hooks, planners, plugins
 from gisdsl.planners import Backend, Capabilities, PlanTask, SolveResult, Status, run_task
 from gisdsl.planners.command import CommandBackend
 from planner_testkit import fake_command, read
@@ -34,7 +34,7 @@ class _Plugin:
 
 @pytest.fixture
 def plugin():
-    pm = hooks.plugin_manager()
+    pm = plugins.plugin_manager()
     added = []
 
     def add(obj, name):

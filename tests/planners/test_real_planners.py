@@ -169,7 +169,7 @@ def test_lpg_reports_unreachable_goals_as_unsolvable():
 
 def test_aries_on_unscaled_real_durations_is_an_error_not_a_crash():
     _require("aries")
-    from gisdsl.planners.backend import get_backend as backend_named
+    from gisdsl.planners import get_backend as backend_named
 
     aries = backend_named("aries")
     import tempfile

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from gisdsl.planners.backend import PlanTask, scaled_texts
+from gisdsl.planners.task import PlanTask, scaled_texts
 from gisdsl.planners.timescale import durations, read_time_scale, scale_pddl, whole_scale
 from planner_testkit import read
 

@@ -14,8 +14,8 @@ from pathlib import Path
 
 import pytest
 
-from gisdsl import hooks
-from gisdsl.planners import backend as planner_backend
+from gisdsl import hooks, plugins
+from gisdsl.planners import registry as planner_registry
 
 GISDSL = Path(sys.executable).with_name("gisdsl")
 
@@ -88,14 +88,14 @@ def installed(site_dirs, monkeypatch):
     for folder in reversed(site_dirs):
         monkeypatch.syspath_prepend(str(folder))
     importlib.invalidate_caches()
-    hooks.reset()
-    planner_backend.reset()
+    plugins.reset()
+    planner_registry.reset()
     yield
     for module in ("gisdsl_gluing", "gisdsl_faulty", "gisdsl_broken_import"):
         sys.modules.pop(module, None)
     monkeypatch.undo()
-    hooks.reset()
-    planner_backend.reset()
+    plugins.reset()
+    planner_registry.reset()
 
 
 def gisdsl(*args: str, site_dirs: list[Path], cwd: Path, **env: str) -> subprocess.CompletedProcess:
@@ -106,17 +106,17 @@ def gisdsl(*args: str, site_dirs: list[Path], cwd: Path, **env: str) -> subproce
 
 
 def test_a_distribution_that_fails_to_import_hides_no_other_plugin(installed):
-    kinds = hooks.action_kinds()
+    kinds = plugins.action_kinds()
     assert kinds["glue"].source == "gisdsl-gluing"
     assert kinds["screw"].source == "gisdsl-assembly"
-    broken = hooks.broken_plugins()
+    broken = plugins.broken_plugins()
     assert [(p.name, p.version) for p in broken] == [("gisdsl-broken-import", "0.2.0")]
     assert broken[0].error.startswith("ModuleNotFoundError: No module named "
                                       "'gisdsl_dependency_that_is_not_installed'")
 
 
 def test_the_broken_distribution_is_named_with_its_version_and_error_never_a_module_repr(installed):
-    messages = [d.message for d in hooks.plugin_problems()]
+    messages = [d.message for d in plugins.plugin_problems()]
     failed = [m for m in messages if "gisdsl-broken-import" in m]
     assert len(failed) == 1
     assert failed[0].startswith("plugin `gisdsl-broken-import 0.2.0` failed to load "
@@ -129,7 +129,7 @@ def test_the_broken_distribution_is_named_with_its_version_and_error_never_a_mod
 
 
 def test_a_plugin_whose_hook_raises_keeps_what_it_registered_and_the_planners_stay(installed):
-    assert hooks.action_kinds()["weld"].source == "gisdsl-faulty"
+    assert plugins.action_kinds()["weld"].source == "gisdsl-faulty"
     from gisdsl.planners import backends, planner_problems
 
     assert {"kairos", "lpg", "aries"} <= set(backends())

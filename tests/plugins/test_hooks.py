@@ -7,7 +7,7 @@ import json
 import pytest
 from click.testing import CliRunner
 
-from gisdsl import hooks
+from gisdsl import hooks, plugins
 from gisdsl.cli import cli
 
 
@@ -17,14 +17,14 @@ def throwaway_plugin():
     registered = []
 
     def register(plugin, name):
-        hooks.reset()
-        hooks.plugin_manager().register(plugin, name=name)
+        plugins.reset()
+        plugins.plugin_manager().register(plugin, name=name)
         registered.append(name)
 
     yield register
     for name in registered:
-        hooks.plugin_manager().unregister(name=name)
-    hooks.reset()
+        plugins.plugin_manager().unregister(name=name)
+    plugins.reset()
 
 
 class Gluing:
@@ -52,7 +52,7 @@ class BadFamily:
 
 
 def test_the_built_in_families_and_the_assembly_plugin_are_registered():
-    kinds = hooks.action_kinds()
+    kinds = plugins.action_kinds()
     assert [k for k in kinds if kinds[k].source == "builtin"] == [
         "connect", "fetch", "discard", "manipulate", "collaborate"]
     assert kinds["screw"].family == "manipulate" and kinds["screw"].source == "gisdsl-assembly"
@@ -62,27 +62,27 @@ def test_the_built_in_families_and_the_assembly_plugin_are_registered():
 
 def test_a_plugin_object_adds_an_action_kind(throwaway_plugin):
     throwaway_plugin(Gluing(), "gluing")
-    assert hooks.action_kinds()["glue"].duration == 5
+    assert plugins.action_kinds()["glue"].duration == 5
 
 
 def test_two_plugins_defining_one_action_differently_clash_by_name(throwaway_plugin):
     throwaway_plugin(ClashingScrew(), "slow-screw")
-    problems = hooks.plugin_problems()
+    problems = plugins.plugin_problems()
     clash = [d for d in problems if d.code == "plugin-clash"]
     assert clash and "screw" in clash[0].message and "gisdsl-assembly" in clash[0].message
-    assert hooks.action_kinds()["screw"].duration == 3  # the first registration is kept
+    assert plugins.action_kinds()["screw"].duration == 3  # the first registration is kept
 
 
 def test_a_plugin_whose_hook_raises_is_reported_and_the_others_still_work(throwaway_plugin):
     throwaway_plugin(Broken(), "broken")
-    assert any(d.code == "plugin-broken" and "boom" in d.message for d in hooks.plugin_problems())
-    assert "screw" in hooks.action_kinds()
+    assert any(d.code == "plugin-broken" and "boom" in d.message for d in plugins.plugin_problems())
+    assert "screw" in plugins.action_kinds()
 
 
 def test_an_action_derived_from_connect_is_rejected(throwaway_plugin):
     throwaway_plugin(BadFamily(), "welding")
-    assert "weld" not in hooks.action_kinds()
-    assert any(d.code == "plugin-family" for d in hooks.plugin_problems())
+    assert "weld" not in plugins.action_kinds()
+    assert any(d.code == "plugin-family" for d in plugins.plugin_problems())
 
 
 def test_gisdsl_plugins_lists_every_plugin_with_the_kinds_it_adds():

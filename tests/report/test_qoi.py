@@ -149,7 +149,7 @@ def test_qoi_3_of_a_stored_plan_is_every_action_but_the_partial_joins(tmp_path):
     from gisdsl.campaign.executors import Outcome
     from gisdsl.campaign.run import RunKey, run_from_outcome
     from gisdsl.campaign.store import CampaignInfo, Store
-    from gisdsl.planners.backend import SolveResult
+    from gisdsl.planners import SolveResult
     from gisdsl.planners.plans import parse_plan
 
     result = SolveResult("lpg", "solved", parse_plan(PLAN_WITH_ACTIVATIONS), val_ok=True)

@@ -6,7 +6,7 @@ import pytest
 
 from gisdsl.diagnostics import GisError
 from gisdsl.emit.pddl import compile_problem
-from gisdsl.hooks import action_kinds
+from gisdsl.plugins import action_kinds
 from gisdsl.situations.draw import draw_graph, layout
 from gisdsl.situations.graph import (depths, free_graph, frontier, problem_graph, process_graph,
                                      read_sexpr, same_graph, to_dot)

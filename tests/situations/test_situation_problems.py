@@ -10,7 +10,7 @@ import pytest
 from scipy.stats import chisquare
 
 from gisdsl.emit.pddl import compile_problem
-from gisdsl.hooks import action_kinds
+from gisdsl.plugins import action_kinds
 from gisdsl.situations.graph import frontier, problem_graph, process_graph, read_problem_graph, same_graph
 from gisdsl.situations.problems import (Situation, SituationSet, rewrite_problem, sample_situations,
                                         situation_problem, situations, write_situations)

@@ -11,7 +11,7 @@ from click.testing import CliRunner
 
 from gisdsl.cli import cli
 from gisdsl.emit.pddl import compile_problem
-from gisdsl.hooks import action_kinds
+from gisdsl.plugins import action_kinds
 
 from situation_sites import grippers
 

@@ -202,7 +202,7 @@ def plan(file, domain_path, problem_path, planner, timeout, seed, time_scale, an
     try:
         backend = get_backend(planner)
     except UnknownPlanner as exc:
-        from gisdsl.hooks import broken_plugins
+        from gisdsl.plugins import broken_plugins
 
         broken = ", ".join(f"`{p.name} {p.version}`" for p in broken_plugins())
         fail(str(exc), hint="`gisdsl planners` lists them" + (
@@ -291,7 +291,7 @@ def planners(ctx: click.Context, as_json: bool) -> None:
     `gisdsl planners install NAME...` builds popf, optic, tfd or nextflap."""
     if ctx.invoked_subcommand is not None:
         return
-    from gisdsl.hooks import load_problems
+    from gisdsl.plugins import load_problems
     from gisdsl.planners import DEFAULT_PLANNER, backends, planner_problems
 
     infos = [b.describe() for b in backends().values()]

@@ -8,7 +8,7 @@ import click
 from rich.table import Table
 
 from gisdsl.cli.output import console, guarded, json_option, print_diagnostics, print_json
-from gisdsl.hooks import action_kinds, plugin_problems, plugins
+from gisdsl.plugins import action_kinds, plugin_problems, plugins
 
 
 @click.command("plugins")

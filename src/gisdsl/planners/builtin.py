@@ -24,8 +24,8 @@ import sys
 from pathlib import Path
 
 from gisdsl.hooks import hookimpl
-from gisdsl.planners.backend import (Capabilities, Outcome, PrepareError, ProcessBackend,
-                                     SolveResult, Status, read_plan)
+from gisdsl.planners.interface import Capabilities, PrepareError, ProcessBackend, read_plan
+from gisdsl.planners.results import Reading, SolveResult, Status
 from gisdsl.planners.command import config_backends
 from gisdsl.planners.isolate import Finished, last_line
 from gisdsl.planners.plans import Plan
@@ -151,20 +151,20 @@ class KairosBackend(_Cached, ProcessBackend):
             argv += ["--memory", str(int(memory_mb))]
         return argv
 
-    def interpret(self, run: Finished, workdir, timeout, anytime) -> Outcome:
+    def interpret(self, run: Finished, workdir, timeout, anytime) -> Reading:
         if run.returncode == 0:
             plan = read_plan(run.stdout)
             if plan is None and not re.search(r"^;\s*makespan\s*=\s*0", run.stdout, re.MULTILINE):
-                return Outcome(Status.ERROR, None, "kairos exited 0 without a plan")
-            return Outcome(Status.SOLVED, plan if plan is not None else Plan(()))
+                return Reading(Status.ERROR, None, "kairos exited 0 without a plan")
+            return Reading(Status.SOLVED, plan if plan is not None else Plan(()))
         status, message = KAIROS_EXIT.get(run.returncode, (Status.CRASHED, "kairos failed"))
         detail = _kairos_reason(run.stderr)
         message = f"{message} (exit {run.returncode})" + (f": {detail}" if detail else "")
         if status is Status.TIMEOUT and anytime:  # anytime: the best plan so far still counts
             plan = read_plan(run.stdout)
             if plan is not None:
-                return Outcome(Status.SOLVED, plan, "the best plan when the time ran out")
-        return Outcome(status, None, message)
+                return Reading(Status.SOLVED, plan, "the best plan when the time ran out")
+        return Reading(status, None, message)
 
 
 def _kairos_reason(stderr: str) -> str:
@@ -300,30 +300,30 @@ class LpgBackend(_Cached, ProcessBackend):
         exact = workdir / self.plan_file
         return exact.read_text(errors="replace") if exact.is_file() else ""
 
-    def interpret(self, run: Finished, workdir, timeout, anytime) -> Outcome:
+    def interpret(self, run: Finished, workdir, timeout, anytime) -> Reading:
         out = run.stdout + "\n" + run.stderr
         text = self._best_plan_text(Path(workdir))
         if "no solution" not in text:
             plan = read_plan(text)
             if plan is not None:
-                return Outcome(Status.SOLVED, plan)
+                return Reading(Status.SOLVED, plan)
         if "Goals of the planning problem can not be reached" in out:
-            return Outcome(Status.UNSOLVABLE, None,
+            return Reading(Status.UNSOLVABLE, None,
                            "LPG: the goals cannot be reached (relaxed reachability)")
         if "Max time exceeded" in out:
-            return Outcome(Status.TIMEOUT, None, "LPG: max time exceeded (-cputime)")
+            return Reading(Status.TIMEOUT, None, "LPG: max time exceeded (-cputime)")
         if "Problem size too large" in out:
-            return Outcome(Status.ERROR, None, "LPG: problem size too large for its compiled-in "
+            return Reading(Status.ERROR, None, "LPG: problem size too large for its compiled-in "
                            "limits (MAX_PLAN_LENGTH)")
         if re.search(r"syntax error|parse error|undeclared|unknown", out, re.IGNORECASE):
             line = next(ln for ln in out.splitlines()
                         if re.search(r"syntax error|parse error|undeclared|unknown", ln, re.I))
-            return Outcome(Status.ERROR, None, f"LPG rejects the input: {line.strip()[:200]}")
+            return Reading(Status.ERROR, None, f"LPG rejects the input: {line.strip()[:200]}")
         if "search limit exceeded" in out:
-            return Outcome(Status.ERROR, None, "LPG gave up after its restarts without a plan")
+            return Reading(Status.ERROR, None, "LPG gave up after its restarts without a plan")
         if run.returncode == 0:
-            return Outcome(Status.ERROR, None, "LPG exited 0 without a plan")
-        return Outcome(Status.CRASHED, None, f"LPG exited with code {run.returncode}: "
+            return Reading(Status.ERROR, None, "LPG exited 0 without a plan")
+        return Reading(Status.CRASHED, None, f"LPG exited with code {run.returncode}: "
                        f"{last_line(out)}")
 
 
@@ -412,27 +412,27 @@ class AriesBackend(_Cached, ProcessBackend):
         return [self.executable(), "-l", "error", "solve", "--timeout", f"{timeout:g}",
                 str(domain)]
 
-    def interpret(self, run: Finished, workdir, timeout, anytime) -> Outcome:
+    def interpret(self, run: Finished, workdir, timeout, anytime) -> Reading:
         found = re.findall(r"\(([A-Z_]+)\)\s*$", run.stdout, re.MULTILINE)
         verdict = next((f for f in reversed(found) if f in _ARIES_STATUS), None)
         if verdict is None:
             error = _first_line(run.stderr)
             if "panicked" in run.stderr:
-                return Outcome(Status.CRASHED, None, f"Aries panicked: {error[:300]}")
+                return Reading(Status.CRASHED, None, f"Aries panicked: {error[:300]}")
             if error.startswith("Error"):
                 causes = _aries_causes(run.stderr)
                 detail = error + (f" ({'; '.join(c[:200] for c in causes)})" if causes else "")
                 hint = _aries_hint(run.stderr)
-                return Outcome(Status.ERROR, None, detail + (f"; {hint}" if hint else ""))
-            return Outcome(Status.CRASHED, None, f"Aries exited with code {run.returncode}"
+                return Reading(Status.ERROR, None, detail + (f"; {hint}" if hint else ""))
+            return Reading(Status.CRASHED, None, f"Aries exited with code {run.returncode}"
                            + (f": {error[:300]}" if error else ""))
         status, message = _ARIES_STATUS[verdict]
         if status is Status.SOLVED:
             plan = read_plan(run.stdout)
             if plan is None:
-                return Outcome(Status.ERROR, None, "Aries reports a plan but printed none")
-            return Outcome(Status.SOLVED, plan, message)
-        return Outcome(status, None, message)
+                return Reading(Status.ERROR, None, "Aries reports a plan but printed none")
+            return Reading(Status.SOLVED, plan, message)
+        return Reading(status, None, message)
 
 
 def _aries_causes(stderr: str) -> list[str]:

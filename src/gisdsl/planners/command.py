@@ -31,8 +31,8 @@ from pathlib import Path
 from typing import Mapping, Sequence
 
 from gisdsl.diagnostics import Diagnostic
-from gisdsl.planners.backend import (Capabilities, Outcome, PrepareError, ProcessBackend,
-                                     Status, read_plan)
+from gisdsl.planners.interface import Capabilities, PrepareError, ProcessBackend, read_plan
+from gisdsl.planners.results import Reading, Status
 from gisdsl.planners.isolate import Finished, last_line
 
 CONFIG_FILE = "gisdsl-planners.toml"
@@ -142,25 +142,25 @@ class CommandBackend(ProcessBackend):
                         key=lambda p: (p.stat().st_mtime_ns, p.name))
         return others[-1].read_text(errors="replace") if others else ""
 
-    def interpret(self, run: Finished, workdir: Path, timeout: float, anytime: bool) -> Outcome:
+    def interpret(self, run: Finished, workdir: Path, timeout: float, anytime: bool) -> Reading:
         code = run.returncode
         mapped = self.exit_codes.get(code)
         if mapped is not None and mapped is not Status.SOLVED:
-            return Outcome(mapped, None, f"exit code {code} means {mapped.value}")
+            return Reading(mapped, None, f"exit code {code} means {mapped.value}")
         plan = read_plan(self._plan_text(run, workdir, anytime))
         if plan is not None:
-            return Outcome(Status.SOLVED, plan, "" if code == 0 else f"a plan, and exit code {code}")
+            return Reading(Status.SOLVED, plan, "" if code == 0 else f"a plan, and exit code {code}")
         text = run.stdout + "\n" + run.stderr
         for status, pattern in self.patterns.items():
             if status is not Status.SOLVED and pattern.search(text):
-                return Outcome(status, None, f"the output matches /{pattern.pattern}/")
+                return Reading(status, None, f"the output matches /{pattern.pattern}/")
         if run.wall_time >= 0.98 * timeout:
-            return Outcome(Status.TIMEOUT, None, f"no plan after {run.wall_time:.1f} s")
+            return Reading(Status.TIMEOUT, None, f"no plan after {run.wall_time:.1f} s")
         last = last_line(run.stderr) or last_line(run.stdout)
         if code == 0:
-            return Outcome(Status.ERROR, None, "exited 0 without printing a plan"
+            return Reading(Status.ERROR, None, "exited 0 without printing a plan"
                            + (f"; last line: {last}" if last else ""))
-        return Outcome(Status.CRASHED, None, f"exited with code {code}"
+        return Reading(Status.CRASHED, None, f"exited with code {code}"
                        + (f": {last}" if last else ""))
 
 

@@ -20,8 +20,8 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from gisdsl.planners.backend import (Capabilities, Outcome, ProcessBackend, SolveResult,
-                                     Status, read_plan)
+from gisdsl.planners.interface import Capabilities, ProcessBackend, read_plan
+from gisdsl.planners.results import Reading, SolveResult, Status
 from gisdsl.planners.installed import InstalledProgram
 from gisdsl.planners.isolate import Finished, last_line
 from gisdsl.planners.plans import PlanParseError
@@ -73,31 +73,31 @@ class PopfFamilyBackend(InstalledProgram, ProcessBackend):
                                         message="the best plan when the deadline came")
         return result
 
-    def interpret(self, run: Finished, workdir, timeout, anytime) -> Outcome:
+    def interpret(self, run: Finished, workdir, timeout, anytime) -> Reading:
         out = run.stdout
         if _SOLVED.search(out) or (anytime and "; Plan found" in out):
             plan = read_plan(out)
             if plan is not None:
-                return Outcome(Status.SOLVED, plan)
-            return Outcome(Status.ERROR, None, f"{self.name} reported a plan but printed none")
+                return Reading(Status.SOLVED, plan)
+            return Reading(Status.ERROR, None, f"{self.name} reported a plan but printed none")
         if _UNSOLVABLE in out:
-            return Outcome(Status.UNSOLVABLE, None,
+            return Reading(Status.UNSOLVABLE, None,
                            f"{self.name} exhausted its search space (;; Problem unsolvable!)")
         text = out + "\n" + run.stderr
         errors = _PARSE_ERRORS.search(text)
         if errors and int(errors.group(1)) > 0:
             first = next((ln.strip() for ln in text.splitlines() if _LOCATED_ERROR.search(ln)), "")
-            return Outcome(Status.ERROR, None,
+            return Reading(Status.ERROR, None,
                            f"{self.name} rejects the PDDL ({errors.group(1)} parse errors)"
                            + (f": {first[:200]}" if first else ""))
         unsupported = _UNSUPPORTED.search(text)
         if unsupported:
-            return Outcome(Status.ERROR, None,
+            return Reading(Status.ERROR, None,
                            f"{self.name} does not support this PDDL: {unsupported.group(0)[:200]}")
         if run.returncode == 0:
-            return Outcome(Status.ERROR, None, f"{self.name} exited 0 without a plan"
+            return Reading(Status.ERROR, None, f"{self.name} exited 0 without a plan"
                            + (f": {last_line(text)}" if last_line(text) else ""))
-        return Outcome(Status.CRASHED, None, f"{self.name} failed with exit code {run.returncode}"
+        return Reading(Status.CRASHED, None, f"{self.name} failed with exit code {run.returncode}"
                        + (f": {last_line(text)}" if last_line(text) else ""))
 
 

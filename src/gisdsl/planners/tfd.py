@@ -14,7 +14,8 @@ import re
 import sys
 from pathlib import Path
 
-from gisdsl.planners.backend import Capabilities, Outcome, PrepareError, ProcessBackend, Status
+from gisdsl.planners.interface import Capabilities, PrepareError, ProcessBackend
+from gisdsl.planners.results import Reading, Status
 from gisdsl.planners.installed import InstalledProgram
 from gisdsl.planners.isolate import Finished, last_line
 from gisdsl.planners.plans import PlanParseError, parse_plan
@@ -89,30 +90,30 @@ class TfdBackend(InstalledProgram, ProcessBackend):
             argv += [f"--option={o}" for o in self.options]
         return argv + [str(domain), str(problem)]
 
-    def interpret(self, run: Finished, workdir, timeout, anytime) -> Outcome:
+    def interpret(self, run: Finished, workdir, timeout, anytime) -> Reading:
         reason = _driver_reason(run.stderr)
         if run.returncode == tfd_driver.EXIT_PLAN:
             plan = best_plan(Path(workdir))
             if plan is None:
-                return Outcome(Status.ERROR, None, "TFD wrote a plan file without a readable plan")
+                return Reading(Status.ERROR, None, "TFD wrote a plan file without a readable plan")
             note = reason if reason.startswith("deadline") else ""
-            return Outcome(Status.SOLVED, plan, note)
+            return Reading(Status.SOLVED, plan, note)
         if run.returncode == tfd_driver.EXIT_NO_PLAN:
             if _UNREACHABLE.search(run.stdout):
-                return Outcome(Status.UNSOLVABLE, None,
+                return Reading(Status.UNSOLVABLE, None,
                                "TFD's translator proved the goal unreachable (relaxed reachability)")
-            return Outcome(Status.ERROR, None, "TFD's search ended without a plan (it is "
+            return Reading(Status.ERROR, None, "TFD's search ended without a plan (it is "
                            "incomplete for temporal problems: not a proof that none exists)")
         if run.returncode == tfd_driver.EXIT_DEADLINE:
-            return Outcome(Status.TIMEOUT, None, f"TFD: {reason}" if reason else "TFD ran out of time")
+            return Reading(Status.TIMEOUT, None, f"TFD: {reason}" if reason else "TFD ran out of time")
         if run.returncode == tfd_driver.EXIT_STAGE_FAILED:
             detail = _traceback_line(run.stderr)
             message = f"TFD: {reason}" if reason else "a TFD stage failed"
-            return Outcome(Status.ERROR, None, message + (f": {detail}" if detail else ""))
+            return Reading(Status.ERROR, None, message + (f": {detail}" if detail else ""))
         if run.returncode == tfd_driver.EXIT_USAGE:
-            return Outcome(Status.CRASHED, None, f"the TFD driver refused its arguments: "
+            return Reading(Status.CRASHED, None, f"the TFD driver refused its arguments: "
                            f"{last_line(run.stderr)}")
-        return Outcome(Status.CRASHED, None, f"TFD exited with code {run.returncode}: "
+        return Reading(Status.CRASHED, None, f"TFD exited with code {run.returncode}: "
                        f"{reason or last_line(run.stderr + run.stdout)}")
 
 

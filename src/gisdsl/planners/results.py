@@ -1,0 +1,121 @@
+"""What a solve produced: its status and its result, as stores, reports and `--json` read it.
+
+`Reading` is a backend's reading of a finished process (status, plan, why); the backend
+turns it into the `SolveResult` that `run_task` returns.
+"""
+
+from __future__ import annotations
+
+import enum
+from typing import Any
+
+import attrs
+
+from gisdsl.planners.plans import Plan
+
+
+class Status(enum.StrEnum):
+    """How a solve ended. Only `solved` counts as solved (as in the IPC, an invalid plan is
+    no plan)."""
+
+    SOLVED = "solved"            # a plan, accepted by the validator (or not checked: val_ok None)
+    UNSOLVABLE = "unsolvable"    # the planner proved that no plan exists
+    TIMEOUT = "timeout"          # no plan within the time limit
+    MEMORY = "memory"            # the planner ran out of memory (its own limit or ours)
+    ERROR = "error"              # the planner ran and gave no plan: bad input, unsupported
+                                 # PDDL, gave up, printed no readable plan
+    CRASHED = "crashed"          # the planner (or the backend code) died: signal, traceback
+    INVALID = "invalid"          # a plan that VAL rejects
+    UNAVAILABLE = "unavailable"  # no such backend here, or its binary is missing
+
+    @property
+    def is_solved(self) -> bool:
+        return self is Status.SOLVED
+
+
+
+@attrs.frozen
+class SolveResult:
+    """What one solve produced. Picklable; `as_json()` / `from_json()` for stores and `--json`.
+
+    Times are in the units of the unscaled problem. `n_actions` is QoI 3, every action of
+    the plan (`update_type*` included, the partial joins `join_type*` left out: see
+    `Plan.n_actions`); `n_updates` the `update_type*` among them. `anytime` is the setting
+    the planner actually ran with. `message` says in one line why the status is what it is.
+    `wall_time` and `cpu_time` are seconds: the wall clock, and the CPU time (user + system)
+    of the planner's whole process tree (None when the backend cannot measure it); `clock`
+    says which of the two the timeout limited ("wall" or "cpu").
+    """
+
+    planner: str
+    status: Status = attrs.field(converter=Status)
+    plan: Plan | None = None
+    makespan: float | None = attrs.field()
+    n_actions: int = attrs.field()
+    n_updates: int = attrs.field()
+    wall_time: float = 0.0
+    anytime: bool = False
+    val_ok: bool | None = None
+    val_reason: str | None = None
+    validator: str | None = None
+    message: str = ""
+    stdout_tail: str = ""
+    stderr_tail: str = ""
+    returncode: int | None = None
+    version: str = ""
+    seed: int | None = None
+    timeout: float | None = None
+    time_scale: int | None = None  # the scale of the PDDL the planner saw; None: unscaled
+    cpu_time: float | None = None
+    clock: str = "wall"
+
+    @makespan.default
+    def _makespan(self) -> float | None:
+        return self.plan.makespan if self.plan is not None else None
+
+    @n_actions.default
+    def _n_actions(self) -> int:
+        return self.plan.n_actions if self.plan is not None else 0
+
+    @n_updates.default
+    def _n_updates(self) -> int:
+        return self.plan.n_updates if self.plan is not None else 0
+
+    @property
+    def solved(self) -> bool:
+        return self.status is Status.SOLVED
+
+    def with_plan(self, plan: Plan | None, **changes: Any) -> SolveResult:
+        """A copy with another plan (and its makespan and counts)."""
+        values = {f.name: getattr(self, f.name) for f in attrs.fields(SolveResult)}
+        for derived in ("makespan", "n_actions", "n_updates"):
+            values.pop(derived)
+        values.update(changes, plan=plan)
+        return SolveResult(**values)
+
+    def as_json(self) -> dict:
+        data = {f.name: getattr(self, f.name) for f in attrs.fields(SolveResult)}
+        data["status"] = self.status.value
+        data["plan"] = self.plan.as_json() if self.plan is not None else None
+        return data
+
+    @classmethod
+    def from_json(cls, data: dict) -> SolveResult:
+        values = dict(data)
+        plan = values.pop("plan", None)
+        for derived in ("makespan", "n_actions", "n_updates"):
+            values.pop(derived, None)
+        return cls(plan=Plan.from_json(plan) if plan is not None else None, **values)
+
+
+
+@attrs.frozen
+class Reading:
+    """A backend's reading of a finished process: status, plan, and why."""
+
+    status: Status
+    plan: Plan | None = None
+    message: str = ""
+
+
+__all__ = ["Status", "SolveResult", "Reading"]

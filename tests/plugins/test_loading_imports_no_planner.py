@@ -1,0 +1,45 @@
+"""Checking a `.gis` file needs the action kinds, never the planners: their modules (seven
+backends, the unified-planning reader) stay unimported until a command asks for a planner."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+EXAMPLE = Path(__file__).parents[2] / "examples" / "product_a.gis"
+
+PROBE = """
+import json, sys
+from gisdsl.cli import cli
+try:
+    cli.main(["check", sys.argv[1]], standalone_mode=False)
+except SystemExit:
+    pass
+from gisdsl import plugins
+kinds = sorted(plugins.action_kinds())
+print(json.dumps({"kinds": kinds,
+                  "planners": sorted(m for m in sys.modules if m.startswith("gisdsl.planners"))}))
+"""
+
+
+def _probe() -> dict:
+    done = subprocess.run([sys.executable, "-c", PROBE, str(EXAMPLE)], capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def test_checking_a_site_imports_no_planner_module():
+    found = _probe()
+    assert "manipulate" in found["kinds"]
+    assert found["planners"] == []
+
+
+def test_asking_for_the_backends_loads_the_built_in_planners_through_the_same_plugin():
+    from gisdsl import plugins
+    from gisdsl.planners import backends
+
+    assert {"kairos", "lpg", "aries"} <= set(backends())
+    by_name = {p.name: p for p in plugins.plugins()}
+    assert by_name["gisdsl.planners.builtin"].builtin
+    assert "kairos" in by_name["gisdsl.planners.builtin"].backends
