@@ -6,9 +6,9 @@ from __future__ import annotations
 import attrs
 import pytest
 
-from gisdsl.campaign.executors import LocalExecutor, Outcome
+from gisdsl.campaign.executors import LocalExecutor, Reply
 from gisdsl.campaign.run import Campaign, CampaignConfig, RunKey, campaign_id, model_hash, \
-    run_from_outcome, run_seed
+    run_from_reply, run_seed
 from gisdsl.campaign.store import Store
 
 import fakes
@@ -74,7 +74,7 @@ def test_a_second_run_skips_what_is_stored_and_plans_the_rest(tmp_path):
         store.open_campaign(c.info())
         first = list(c.tasks())[:5]
         for key, task in first:
-            store.add(c.id, run_from_outcome(key, Outcome(fakes.fake_solve(task))))
+            store.add(c.id, run_from_reply(key, Reply(fakes.fake_solve(task))))
     with Store(db) as store:
         stats = c.run(store, LocalExecutor(2), fakes.fake_solve)
         assert (stats.skipped, stats.ran) == (5, 7) and store.count(c.id) == 12
@@ -110,7 +110,7 @@ def test_a_changed_model_or_configuration_is_a_new_campaign():
 def test_the_store_never_holds_a_run_twice(tmp_path):
     c = campaign()
     key, task = next(iter(c.tasks()))
-    run = run_from_outcome(key, Outcome(fakes.fake_solve(task)))
+    run = run_from_reply(key, Reply(fakes.fake_solve(task)))
     with Store(tmp_path / "r.sqlite") as store:
         store.open_campaign(c.info())
         assert store.add(c.id, run) and not store.add(c.id, run)

@@ -146,8 +146,8 @@ def _results_file(path, n_actions, n_updates, version):
 
 
 def test_qoi_3_of_a_stored_plan_is_every_action_but_the_partial_joins(tmp_path):
-    from gisdsl.campaign.executors import Outcome
-    from gisdsl.campaign.run import RunKey, run_from_outcome
+    from gisdsl.campaign.executors import Reply
+    from gisdsl.campaign.run import RunKey, run_from_reply
     from gisdsl.campaign.store import CampaignInfo, Store
     from gisdsl.planners import SolveResult
     from gisdsl.planners.plans import parse_plan
@@ -156,7 +156,7 @@ def test_qoi_3_of_a_stored_plan_is_every_action_but_the_partial_joins(tmp_path):
     assert (result.n_actions, result.n_updates) == (6, 2)
     with Store(tmp_path / "results.sqlite") as store:
         store.open_campaign(CampaignInfo("c1", "site", "site.gis", "hash", {}, 1, "now"))
-        store.add("c1", run_from_outcome(RunKey("s1", 4, 0, "lpg", 1), Outcome(result)))
+        store.add("c1", run_from_reply(RunKey("s1", 4, 0, "lpg", 1), Reply(result)))
         runs = store.runs("c1")
     assert [(r.n_actions, r.n_updates) for r in runs] == [(6, 2)]
     assert summarise(runs, ["lpg"], [4]).cell("lpg", 4).mean_actions == 6.0

@@ -11,13 +11,13 @@ comes, resumable, on local worker processes or on Dask.
 """
 
 from gisdsl.campaign.executors import (DaskExecutor, ExecutorUnavailable, LocalExecutor,
-                                       Outcome, WorkersFailing, make_executor)
+                                       Reply, WorkersFailing, make_executor)
 from gisdsl.campaign.run import (DEFAULT_PORTFOLIO, Campaign, CampaignConfig, RunKey, RunStats,
                                  campaign_id, model_hash, run_seed)
 from gisdsl.campaign.sites import SiteSource, choose_planners, load_site, prepare
 from gisdsl.campaign.store import CampaignInfo, Run, Store, write_csv
 
 __all__ = ["Campaign", "CampaignConfig", "CampaignInfo", "DaskExecutor", "DEFAULT_PORTFOLIO",
-           "ExecutorUnavailable", "LocalExecutor", "Outcome", "Run", "RunKey", "RunStats",
+           "ExecutorUnavailable", "LocalExecutor", "Reply", "Run", "RunKey", "RunStats",
            "SiteSource", "Store", "WorkersFailing", "campaign_id", "choose_planners",
            "load_site", "make_executor", "model_hash", "prepare", "run_seed", "write_csv"]

@@ -1,6 +1,6 @@
 """Where the runs of a campaign are planned: a pool of local worker processes, or Dask.
 
-An executor takes `(key, task)` pairs and yields `(key, Outcome)` pairs as the runs finish,
+An executor takes `(key, task)` pairs and yields `(key, Reply)` pairs as the runs finish,
 in the order they finish. It keeps only a small window of tasks in flight (twice the number
 of workers), so the next task is always queued when a worker frees up, and a campaign of
 84,500 problems never holds more than a few problem texts in memory. Closing the generator
@@ -9,7 +9,7 @@ already yielded is the caller's to keep.
 
 The solve function runs in the workers and must be picklable (a module-level function such
 as `gisdsl.planners.run_task`). It is wrapped so that an exception in one task becomes an
-`Outcome` with an error, never the end of the campaign; a worker process that dies is
+`Reply` with an error, never the end of the campaign; a worker process that dies is
 replaced, and the tasks it may have taken down are retried one at a time to find the guilty
 one, which is recorded as crashed.
 """
@@ -34,7 +34,7 @@ Item = tuple[Hashable, Any]
 
 
 @attrs.frozen
-class Outcome:
+class Reply:
     """What came back from one task: its result, or why there is none."""
 
     result: Any = None
@@ -47,19 +47,19 @@ class Outcome:
         return self.error is None
 
 
-def attempt(solve: Solve, task: Any) -> Outcome:
+def attempt(solve: Solve, task: Any) -> Reply:
     """Run one task in a worker; an exception becomes an error message, not a crash."""
     start = time.perf_counter()
     try:
         result = solve(task)
-        return Outcome(result=result, elapsed=time.perf_counter() - start)
+        return Reply(result=result, elapsed=time.perf_counter() - start)
     except SystemExit:
         if _stopping:  # SIGTERM from the main process: the task has cleaned up, now leave
             os._exit(143)
-        return Outcome(error="the task called sys.exit()")
+        return Reply(error="the task called sys.exit()")
     except Exception as exc:  # noqa: BLE001 - any failure of one task is that task's result
         tail = traceback.format_exception(exc)[-3:]
-        return Outcome(error=f"{type(exc).__name__}: {exc}\n{''.join(tail)}".strip(),
+        return Reply(error=f"{type(exc).__name__}: {exc}\n{''.join(tail)}".strip(),
                        elapsed=time.perf_counter() - start)
 
 
@@ -138,14 +138,14 @@ class LocalExecutor:
         return ProcessPoolExecutor(self.jobs, mp_context=self.context, initializer=_worker_init,
                                    initargs=(os.getpid(),))
 
-    def map(self, solve: Solve, items: Iterable[Item]) -> Iterator[tuple[Hashable, Outcome]]:
+    def map(self, solve: Solve, items: Iterable[Item]) -> Iterator[tuple[Hashable, Reply]]:
         items = iter(items)
         window = 2 * self.jobs
         pool = self._pool()
         pending: dict[Future, Item] = {}
         suspects: deque[Item] = deque()  # in flight when a worker died: retried one by one
         answered = False  # has any task come back? Until then a dying worker may be no task's fault
-        held: list[tuple[Hashable, Outcome]] = []
+        held: list[tuple[Hashable, Reply]] = []
         try:
             while True:
                 limit = 1 if suspects else window
@@ -164,23 +164,23 @@ class LocalExecutor:
                 for future in done:
                     item = pending.pop(future)
                     try:
-                        outcome = future.result()
+                        reply = future.result()
                     except BrokenProcessPool:
                         broken.append(item)
                         continue
                     except Exception as exc:  # noqa: BLE001 - e.g. a result that cannot be unpickled
-                        outcome = Outcome(error=f"{type(exc).__name__}: {exc}")
+                        reply = Reply(error=f"{type(exc).__name__}: {exc}")
                     answered = True
                     while held:
                         yield held.pop(0)
-                    yield item[0], outcome
+                    yield item[0], reply
                 if broken:
                     # Every future of a broken pool fails; the ones still pending are suspects too.
                     broken += [pending.pop(f) for f in list(pending)]
                     _stop(pool)
                     pool = self._pool()
                     if limit == 1 and len(broken) == 1:  # it ran alone: it is the guilty one
-                        guilty = (broken[0][0], Outcome(
+                        guilty = (broken[0][0], Reply(
                             error="the worker process died while planning this run "
                                   "(killed, out of memory, or a crash in the interpreter)"))
                         if answered:
@@ -243,7 +243,7 @@ class DaskExecutor:
                                dashboard_address=None)
         return Client(cluster), cluster
 
-    def map(self, solve: Solve, items: Iterable[Item]) -> Iterator[tuple[Hashable, Outcome]]:
+    def map(self, solve: Solve, items: Iterable[Item]) -> Iterator[tuple[Hashable, Reply]]:
         from dask.distributed import as_completed
 
         items = iter(items)
@@ -266,11 +266,11 @@ class DaskExecutor:
                 future = next(queue)
                 item = pending.pop(future)
                 try:
-                    outcome = future.result()
+                    reply = future.result()
                 except Exception as exc:  # noqa: BLE001 - KilledWorker and the like
-                    outcome = Outcome(error=f"{type(exc).__name__}: {exc}")
+                    reply = Reply(error=f"{type(exc).__name__}: {exc}")
                 future.release()
-                yield item[0], outcome
+                yield item[0], reply
                 fill()
         finally:
             if pending:

@@ -19,7 +19,7 @@ from typing import Any, Callable, Iterable, Iterator, Mapping, Protocol
 import attrs
 
 from gisdsl import __version__
-from gisdsl.campaign.executors import Outcome
+from gisdsl.campaign.executors import Reply
 from gisdsl.campaign.store import CampaignInfo, Run, Store
 
 PUBLISHED_NPS = (4, 6, 8, 10, 12)
@@ -275,14 +275,14 @@ class Campaign:
                     label=situation.id)
 
     def run(self, store: Store, executor, solve: Callable[[Any], Any] | None = None,
-            to_run: Callable[[RunKey, Outcome], Run] | None = None,
+            to_run: Callable[[RunKey, Reply], Run] | None = None,
             progress: Progress | None = None) -> RunStats:
         """Plan every run not stored yet, committing each as it arrives. A KeyboardInterrupt
         passes through after the executor has stopped its workers; stored runs stay."""
         if solve is None:
             from gisdsl.planners import run_task as solve
         progress = progress or NoProgress()
-        to_run = to_run or run_from_outcome
+        to_run = to_run or run_from_reply
         store.open_campaign(self.info())
         skip = store.done(self.id)
         tally = Tally(self.total)
@@ -293,15 +293,15 @@ class Campaign:
         progress.start(tally)
         try:
             jobs = getattr(executor, "jobs", 1)
-            for key, outcome in executor.map(solve, balanced(self.tasks(skip), tally, jobs)):
+            for key, reply in executor.map(solve, balanced(self.tasks(skip), tally, jobs)):
                 try:
-                    run = to_run(key, outcome)
+                    run = to_run(key, reply)
                 except Exception as exc:  # noqa: BLE001 - a garbled result is that run's result
-                    run = run_from_outcome(key, Outcome(
+                    run = run_from_reply(key, Reply(
                         error=f"the result could not be read: {type(exc).__name__}: {exc}"))
                 store.add(self.id, run)
                 tally.add(run)
-                tally.task_time += outcome.elapsed
+                tally.task_time += reply.elapsed
                 progress.advance(tally, run)
         finally:
             progress.stop(tally)
@@ -337,25 +337,28 @@ def balanced(tasks: Iterable[tuple[RunKey, Any]], tally: Tally, jobs: int,
         yield k, t
 
 
-def run_from_outcome(key: RunKey, outcome: Outcome) -> Run:
+def run_from_reply(key: RunKey, reply: Reply) -> Run:
     """A store row from what a worker sent back: a `planners.SolveResult`, or the error that
-    stood in for one (an exception in the task is a crashed run, with its message)."""
-    if not outcome.ok:
+    stood in for one (an exception in the task is a crashed run, with its message). The
+    fields a result shares with `Run` are taken by name; a run without a plan keeps none
+    of the plan's counts."""
+    if not reply.ok:
         return Run(key.situation, key.n_ps, key.scene, key.planner, key.seed, "crashed",
-                   message=outcome.error)
-    r = outcome.result
+                   message=reply.error)
+    r = reply.result
     status = str(getattr(r.status, "value", r.status))
     message = r.message or None
     if status != "solved" and not message:
         message = getattr(r, "stderr_tail", None) or None
     plan = r.plan
-    return Run(
-        key.situation, key.n_ps, key.scene, key.planner, key.seed, status,
-        wall_time=r.wall_time, cpu_time=getattr(r, "cpu_time", None),
-        makespan=r.makespan if plan is not None else None,
-        n_actions=r.n_actions if plan is not None else None,
-        n_updates=r.n_updates if plan is not None else None,
-        val_ok=r.val_ok, val_reason=r.val_reason,
-        plan=plan if plan is None or isinstance(plan, str) else plan.to_text(),
-        message=message,
-    )
+    shared = {name: getattr(r, name, None) for name in _FROM_RESULT}
+    if plan is None:
+        shared.update(makespan=None, n_actions=None, n_updates=None)
+    return Run(key.situation, key.n_ps, key.scene, key.planner, key.seed, status, **shared,
+               plan=plan if plan is None or isinstance(plan, str) else plan.to_text(),
+               message=message)
+
+
+# what a run takes from a SolveResult as it is: every field of Run but the key and these
+_FROM_RESULT = tuple(f.name for f in attrs.fields(Run)
+                     if f.name not in {*attrs.fields_dict(RunKey), "status", "plan", "message"})

@@ -35,55 +35,42 @@ CREATE TABLE IF NOT EXISTS campaign (
     created TEXT NOT NULL,
     population_by_nps TEXT       -- JSON {n_ps: situations}: what a sample drew from at each n_ps
 );
-CREATE TABLE IF NOT EXISTS run (
-    campaign TEXT NOT NULL REFERENCES campaign(id),
-    situation TEXT NOT NULL,
-    n_ps INTEGER NOT NULL,
-    scene INTEGER NOT NULL,
-    planner TEXT NOT NULL,
-    seed INTEGER NOT NULL,
-    status TEXT NOT NULL,
-    wall_time REAL,
-    cpu_time REAL,               -- CPU seconds of the planner's whole process tree
-    makespan REAL,
-    n_actions INTEGER,
-    n_updates INTEGER,
-    val_ok INTEGER,              -- 1 VAL accepted the plan, 0 it rejected it, NULL no plan
-    val_reason TEXT,
-    plan TEXT,
-    message TEXT,                -- why a run failed (the planner's stderr tail, an exception)
-    PRIMARY KEY (campaign, situation, planner)
-);
+{run_table}
 CREATE INDEX IF NOT EXISTS run_by_cell ON run (campaign, planner, n_ps);
 """
 
-RUN_COLUMNS = ("situation", "n_ps", "scene", "planner", "seed", "status", "wall_time",
-               "cpu_time", "makespan", "n_actions", "n_updates", "val_ok", "val_reason", "plan",
-               "message")
-# Columns added after the first schema, with their SQL type: an older file gets them on
-# opening (ALTER TABLE ... ADD COLUMN keeps every row; the new column is NULL in them).
-ADDED_COLUMNS = (("run", "cpu_time", "REAL"), ("campaign", "population_by_nps", "TEXT"))
+def _column(sql: str, position: int, comment: str = "", added: bool = False, **field):
+    """A field of `Run` that is a column of the `run` table and of the CSV: its SQL type,
+    its place among the columns, the comment the schema shows, and whether files of
+    schema 1 lack it (they get it on opening)."""
+    return attrs.field(metadata={"sql": sql, "position": position, "comment": comment,
+                                 "added": added}, **field)
 
 
 @attrs.frozen
 class Run:
-    """One planner on one situation: what it answered and what VAL said of its plan."""
+    """One planner on one situation: what it answered and what VAL said of its plan. Its
+    fields are the run columns: the SQL schema and the CSV are derived from them."""
 
-    situation: str
-    n_ps: int
-    scene: int
-    planner: str
-    seed: int
-    status: str
-    wall_time: float | None = None
-    makespan: float | None = None
-    n_actions: int | None = None
-    n_updates: int | None = None
-    val_ok: bool | None = None
-    val_reason: str | None = None
-    plan: str | None = None
-    message: str | None = None
-    cpu_time: float | None = None  # last, so that positional rows of schema 1 still fit
+    situation: str = _column("TEXT NOT NULL", 0)
+    n_ps: int = _column("INTEGER NOT NULL", 1)
+    scene: int = _column("INTEGER NOT NULL", 2)
+    planner: str = _column("TEXT NOT NULL", 3)
+    seed: int = _column("INTEGER NOT NULL", 4)
+    status: str = _column("TEXT NOT NULL", 5)
+    wall_time: float | None = _column("REAL", 6, default=None)
+    makespan: float | None = _column("REAL", 8, default=None)
+    n_actions: int | None = _column("INTEGER", 9, default=None)
+    n_updates: int | None = _column("INTEGER", 10, default=None)
+    val_ok: bool | None = _column("INTEGER", 11, "1 VAL accepted the plan, 0 it rejected it, "
+                                  "NULL no plan", default=None)
+    val_reason: str | None = _column("TEXT", 12, default=None)
+    plan: str | None = _column("TEXT", 13, default=None)
+    message: str | None = _column("TEXT", 14, "why a run failed (the planner's stderr tail, "
+                                  "an exception)", default=None)
+    # last among the fields, so that positional rows of schema 1 still fit
+    cpu_time: float | None = _column("REAL", 7, "CPU seconds of the planner's whole process "
+                                     "tree", added=True, default=None)
 
     @property
     def key(self) -> tuple[str, str]:
@@ -98,6 +85,30 @@ class Run:
         if values["val_ok"] is not None:
             values["val_ok"] = bool(values["val_ok"])
         return cls(**values)
+
+
+def _run_fields() -> list:
+    return sorted(attrs.fields(Run), key=lambda f: f.metadata["position"])
+
+
+RUN_COLUMNS = tuple(f.name for f in _run_fields())
+# Columns added after the first schema, with their SQL type: an older file gets them on
+# opening (ALTER TABLE ... ADD COLUMN keeps every row; the new column is NULL in them).
+ADDED_COLUMNS = tuple(("run", f.name, f.metadata["sql"]) for f in _run_fields()
+                      if f.metadata["added"]) + (("campaign", "population_by_nps", "TEXT"),)
+
+
+def _run_table() -> str:
+    lines = ["CREATE TABLE IF NOT EXISTS run (",
+             "    campaign TEXT NOT NULL REFERENCES campaign(id),"]
+    for f in _run_fields():
+        comment = f"  -- {f.metadata['comment']}" if f.metadata["comment"] else ""
+        lines.append(f"    {f.name} {f.metadata['sql']},{comment}")
+    lines += ["    PRIMARY KEY (campaign, situation, planner)", ");"]
+    return "\n".join(lines)
+
+
+_SCHEMA = _SCHEMA.replace("{run_table}", _run_table())
 
 
 @attrs.frozen
