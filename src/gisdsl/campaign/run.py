@@ -21,6 +21,7 @@ import attrs
 from gisdsl import __version__
 from gisdsl.campaign.executors import Reply
 from gisdsl.campaign.store import CampaignInfo, Run, Store
+from gisdsl.planners.forms import Form
 
 PUBLISHED_NPS = (4, 6, 8, 10, 12)
 PUBLISHED_SCENES = 250
@@ -191,13 +192,7 @@ class RunStats:
         return self.wall_time / (self.task_time / self.jobs)
 
 
-@attrs.frozen
-class Variant:
-    """The PDDL a planner reads: partial joins (`max_join`) and a whole-number time scale,
-    each None when the planner takes the reference form."""
-
-    max_join: int | None = None
-    time_scale: int | None = None
+Variant = Form  # the form of the PDDL a planner reads (chosen by planners.forms.form_for)
 
 
 class Campaign:

@@ -67,13 +67,14 @@ def planner_forms(planners: Iterable[str], scale: int | None) -> dict[str, Varia
     takes whole-number durations only."""
     from gisdsl.planners import backends
 
+    from gisdsl.planners.forms import form_for
+
     known = backends()
     forms = {}
     for p in planners:
-        caps = known[p].capabilities if p in known else None
-        if caps is None:
+        if p not in known:
             continue
-        form = Variant(caps.max_join, scale if caps.whole_durations and scale and scale > 1 else None)
+        form = form_for(known[p].capabilities, scale)
         if form != Variant():
             forms[p] = form
     return forms

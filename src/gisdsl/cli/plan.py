@@ -87,29 +87,18 @@ def _read(path: str, what: str, as_json: bool) -> str:
     raise AssertionError  # pragma: no cover - fail() exits
 
 
-def _compile(file: str, needs_whole: bool, time_scale: int | None, as_json: bool,
-             max_join: int | None = None):
-    """(domain, problem, scaled (domain, problem) or None, action families, the scenario's
-    name and title) of a .gis file;
-    the scaled copy only for a planner that takes whole-number durations, partial joins only
-    for a planner that reads narrow predicates only."""
+def _compile(file: str, capabilities, time_scale: int | None, as_json: bool):
+    """(the site compiled in the planner's form, action families, the scenario's name and
+    title) of a .gis file."""
     if not Path(file).exists():
         fail(f"file `{file}` does not exist", as_json=as_json)
-    from gisdsl.emit.pddl import compile_domain, compile_problem
-    from gisdsl.planners.timescale import whole_scale
+    from gisdsl.planners.forms import compile_for
 
     scenario, kinds, _ = load_site(file, as_json)
-    domain = compile_domain(scenario, kinds, max_join=max_join)
-    problem = compile_problem(scenario, kinds, max_join=max_join)
-    scaled = None
-    if needs_whole:
-        scale = time_scale or whole_scale(domain, problem)
-        if scale > 1:
-            scaled = (compile_domain(scenario, kinds, time_scale=scale, max_join=max_join),
-                      compile_problem(scenario, kinds, time_scale=scale, max_join=max_join))
+    compiled = compile_for(scenario, kinds, capabilities, time_scale)
     families = {name: kind.family for name, kind in kinds.items()}
     name = scenario.name + (f" - {scenario.title}" if scenario.title else "")
-    return domain, problem, scaled, families, name
+    return compiled, families, name
 
 
 def _agent_and_args(action, families) -> tuple[str, list[str]]:
@@ -220,8 +209,10 @@ def plan(file, domain_path, problem_path, planner, timeout, seed, time_scale, an
     needs_whole = backend.capabilities.whole_durations
     families, scaled = None, None
     if file:
-        domain, problem, scaled, families, name = _compile(
-            file, needs_whole, time_scale, as_json, backend.capabilities.max_join)
+        compiled, families, name = _compile(file, backend.capabilities, time_scale, as_json)
+        domain, problem = compiled.domain, compiled.problem
+        if compiled.form.time_scale is not None:
+            scaled = (compiled.scaled_domain, compiled.scaled_problem)
         source = file
     else:
         domain = _read(domain_path, "domain", as_json)

@@ -16,6 +16,7 @@ import jinja2
 
 from gisdsl import __version__
 from gisdsl.diagnostics import Diagnostic, GisError
+from gisdsl.emit.scale import MAX_SCALE, smallest_scale
 from gisdsl.emit.scene import Scene, main_scene
 from gisdsl.model import DEFAULT_DURATIONS, NOTHING, ActionKind, ProcessStep, Scenario
 
@@ -59,15 +60,8 @@ def scaled(value: float, time_scale: int | None, what: str) -> str:
         raise GisError([Diagnostic("error", 
             "time-scale", f"--time-scale {time_scale} turns the duration {number(value)} of "
             f"`{what}` into {number(product)}, which is not a whole number",
-            hint=f"use a time scale that is a multiple of {_whole_scale(value)}")])
+            hint=f"use a time scale that is a multiple of {smallest_scale([value]) or MAX_SCALE}")])
     return str(int(round(product)))
-
-
-def _whole_scale(value: float) -> int:
-    scale = 1
-    while abs(value * scale - round(value * scale)) > 1e-9 and scale < 10**6:
-        scale *= 10
-    return scale
 
 
 # ---- the site's action kinds ---------------------------------------------------------------

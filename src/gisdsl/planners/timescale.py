@@ -13,8 +13,9 @@ from __future__ import annotations
 import math
 import re
 
+from gisdsl.emit.scale import MAX_SCALE, is_whole, smallest_scale
+
 COMMENT = "; gisdsl time-scale {n}"
-MAX_SCALE = 10**6
 
 _COMMENT_RE = re.compile(r"^[ \t]*;[ \t]*gisdsl[ \t]+time-scale[ \t]+(\d+)[ \t]*$", re.MULTILINE)
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
@@ -47,18 +48,11 @@ def durations(pddl_text: str, fluents: tuple[str, ...] = DURATION_FLUENTS) -> li
     return found
 
 
-def _is_whole(x: float) -> bool:
-    return abs(x - round(x)) <= 1e-9 * max(1.0, abs(x))
-
-
 def whole_scale(*pddl_texts: str, fluents: tuple[str, ...] = DURATION_FLUENTS) -> int:
     """The smallest power of ten that makes every duration in the texts a whole number."""
-    values = [v for text in pddl_texts for v in durations(text, fluents)]
-    n = 1
-    while n <= MAX_SCALE:
-        if all(_is_whole(v * n) for v in values):
-            return n
-        n *= 10
+    scale = smallest_scale(v for text in pddl_texts for v in durations(text, fluents))
+    if scale is not None:
+        return scale
     raise ValueError(f"no time scale up to {MAX_SCALE} makes every duration whole")
 
 
@@ -76,7 +70,7 @@ def scale_pddl(pddl_text: str, n: int, fluents: tuple[str, ...] = DURATION_FLUEN
 
     def times_n(m: re.Match) -> str:
         value = float(m.group(2)) * n
-        if not math.isfinite(value) or not _is_whole(value):
+        if not math.isfinite(value) or not is_whole(value):
             raise ValueError(f"duration {m.group(2)} x {n} = {value:g} is not a whole number; "
                              f"use a time scale of {whole_scale(m.group(0))} or more")
         return f"{m.group(1)}{int(round(value))}{m.group(3)}"

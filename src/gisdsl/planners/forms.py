@@ -1,0 +1,64 @@
+"""The form of the PDDL a planner reads, chosen in one place for `plan`, `validate` and
+campaigns: partial joins for a planner that reads narrow predicates only (`max_arguments`),
+a whole-number time scale for one that takes whole-number durations only."""
+
+from __future__ import annotations
+
+from typing import Mapping
+
+import attrs
+
+from gisdsl.model import ActionKind, Scenario
+from gisdsl.planners.interface import Capabilities
+from gisdsl.planners.timescale import whole_scale
+
+
+@attrs.frozen
+class Form:
+    """The PDDL a planner reads: partial joins (`max_join`) and a whole-number time scale,
+    each None when the planner takes the reference form."""
+
+    max_join: int | None = None
+    time_scale: int | None = None
+
+
+def form_for(capabilities: Capabilities, scale: int | None) -> Form:
+    """The form for a planner of these capabilities, given the scale that makes the site's
+    durations whole (None or 1: they are whole already, or no planner needs it)."""
+    whole = bool(getattr(capabilities, "whole_durations", False)) and bool(scale) and scale > 1
+    return Form(getattr(capabilities, "max_join", None), scale if whole else None)
+
+
+@attrs.frozen
+class PlannerPddl:
+    """A site compiled for one planner: the unscaled domain and problem of its form (what
+    its plan is validated against) and, when its form is scaled, the copies it plans on."""
+
+    form: Form
+    domain: str
+    problem: str
+    scaled_domain: str | None = None
+    scaled_problem: str | None = None
+
+
+def compile_for(scenario: Scenario, kinds: Mapping[str, ActionKind], capabilities: Capabilities,
+                time_scale: int | None = None) -> PlannerPddl:
+    """The site's main problem in the form a planner of these capabilities reads;
+    `time_scale` overrides the smallest scale that makes every duration whole."""
+    from gisdsl.emit.pddl import compile_domain, compile_problem
+
+    max_join = form_for(capabilities, None).max_join
+    domain = compile_domain(scenario, kinds, max_join=max_join)
+    problem = compile_problem(scenario, kinds, max_join=max_join)
+    scale = None
+    if getattr(capabilities, "whole_durations", False):
+        scale = time_scale or whole_scale(domain, problem)
+    form = form_for(capabilities, scale)
+    if form.time_scale is None:
+        return PlannerPddl(form, domain, problem)
+    return PlannerPddl(form, domain, problem,
+                       compile_domain(scenario, kinds, time_scale=form.time_scale, max_join=max_join),
+                       compile_problem(scenario, kinds, time_scale=form.time_scale, max_join=max_join))
+
+
+__all__ = ["Form", "form_for", "PlannerPddl", "compile_for"]
