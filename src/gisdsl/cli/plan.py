@@ -149,6 +149,21 @@ def print_result(result, families=None) -> None:
     out.print(table)
 
 
+def _check_inputs(file, domain_path, problem_path, as_json: bool) -> None:
+    """A .gis file, or a domain and a problem: anything else fails with what to give."""
+    if file and (domain_path or problem_path):
+        fail("give either FILE.gis or --domain and --problem, not both", as_json=as_json)
+    if not file and domain_path and not problem_path:
+        fail("--domain is given but --problem is missing", hint="gisdsl plan --domain D.pddl "
+             "--problem P.pddl", as_json=as_json)
+    if not file and problem_path and not domain_path:
+        fail("--problem is given but --domain is missing", hint="gisdsl plan --domain D.pddl "
+             "--problem P.pddl", as_json=as_json)
+    if not file and not (domain_path and problem_path):
+        fail("nothing to plan for: give FILE.gis, or --domain D and --problem P",
+             hint="gisdsl plan examples/product_a.gis", as_json=as_json)
+
+
 @click.command("plan")
 @click.argument("file", required=False, type=click.Path())
 @click.option("--domain", "domain_path", type=click.Path(), help="A hand-written PDDL domain.")
@@ -177,17 +192,7 @@ def plan(file, domain_path, problem_path, planner, timeout, seed, time_scale, an
     """Solve FILE.gis (or --domain D --problem P) with a planner and check the plan with VAL."""
     from gisdsl.planners import PlanTask, UnknownPlanner, get_backend, run_task
 
-    if file and (domain_path or problem_path):
-        fail("give either FILE.gis or --domain and --problem, not both", as_json=as_json)
-    if not file and domain_path and not problem_path:
-        fail("--domain is given but --problem is missing", hint="gisdsl plan --domain D.pddl "
-             "--problem P.pddl", as_json=as_json)
-    if not file and problem_path and not domain_path:
-        fail("--problem is given but --domain is missing", hint="gisdsl plan --domain D.pddl "
-             "--problem P.pddl", as_json=as_json)
-    if not file and not (domain_path and problem_path):
-        fail("nothing to plan for: give FILE.gis, or --domain D and --problem P",
-             hint="gisdsl plan examples/product_a.gis", as_json=as_json)
+    _check_inputs(file, domain_path, problem_path, as_json)
     try:
         backend = get_backend(planner)
     except UnknownPlanner as exc:
