@@ -1,6 +1,8 @@
 """The form of the PDDL a planner reads, chosen in one place for `plan`, `validate` and
 campaigns: partial joins for a planner that reads narrow predicates only (`max_arguments`),
-a whole-number time scale for one that takes whole-number durations only."""
+a whole-number time scale for one that takes whole-number durations only. A site is
+compiled in its form (`compile_for`); hand-written PDDL is scaled as text at run time
+(`whole_number_copy`)."""
 
 from __future__ import annotations
 
@@ -10,7 +12,7 @@ import attrs
 
 from gisdsl.model import ActionKind, Scenario
 from gisdsl.planners.interface import Capabilities
-from gisdsl.planners.timescale import whole_scale
+from gisdsl.planners.timescale import read_time_scale, scale_pddl, whole_scale
 
 
 @attrs.frozen
@@ -61,4 +63,21 @@ def compile_for(scenario: Scenario, kinds: Mapping[str, ActionKind], capabilitie
                        compile_problem(scenario, kinds, time_scale=form.time_scale, max_join=max_join))
 
 
-__all__ = ["Form", "form_for", "PlannerPddl", "compile_for"]
+def whole_number_copy(domain: str, problem: str, scaled_domain: str | None = None,
+                      scaled_problem: str | None = None,
+                      time_scale: int | None = None) -> tuple[str, str, int] | None:
+    """The whole-number domain and problem a planner that takes whole durations only plans
+    on, and their scale: the compiled copies when the task has them, else the texts scaled
+    here (hand-written PDDL); None when they are whole already or already a scaled copy
+    (plan and validate in its units). ValueError when no scale makes them whole."""
+    if scaled_domain is not None and scaled_problem is not None:
+        return scaled_domain, scaled_problem, time_scale or read_time_scale(scaled_domain) or 1
+    if read_time_scale(domain) is not None:
+        return None
+    scale = time_scale or whole_scale(domain, problem)
+    if scale == 1:
+        return None
+    return scale_pddl(domain, scale), scale_pddl(problem, scale), scale
+
+
+__all__ = ["Form", "form_for", "PlannerPddl", "compile_for", "whole_number_copy"]

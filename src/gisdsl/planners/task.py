@@ -15,11 +15,11 @@ from pathlib import Path
 
 import attrs
 
+from gisdsl.planners.forms import whole_number_copy
 from gisdsl.planners.interface import Backend, solving_under
 from gisdsl.planners.isolate import CLOCKS, tail
 from gisdsl.planners.registry import UnknownPlanner, backends, get_backend
 from gisdsl.planners.results import SolveResult, Status
-from gisdsl.planners.timescale import read_time_scale, scale_pddl, whole_scale
 
 
 @attrs.frozen
@@ -176,16 +176,9 @@ def _validated(result: SolveResult, domain: Path, problem: Path, folder: Path) -
 
 def scaled_texts(task: PlanTask) -> tuple[str, str, int] | None:
     """The whole-number domain and problem for `task`, and their scale (None: already whole
-    and no scale asked for)."""
-    if task.scaled_domain is not None and task.scaled_problem is not None:
-        scale = task.time_scale or read_time_scale(task.scaled_domain) or 1
-        return task.scaled_domain, task.scaled_problem, scale
-    if read_time_scale(task.domain) is not None:
-        return None  # the task's own texts are a scaled copy: plan and validate in its units
-    scale = task.time_scale or whole_scale(task.domain, task.problem)
-    if scale == 1:
-        return None
-    return scale_pddl(task.domain, scale), scale_pddl(task.problem, scale), scale
+    and no scale asked for); see `forms.whole_number_copy`."""
+    return whole_number_copy(task.domain, task.problem, task.scaled_domain,
+                             task.scaled_problem, task.time_scale)
 
 
 __all__ = ["PlanTask", "run_task", "uses_numeric_fluents", "numeric_fluents_refused",

@@ -1,0 +1,39 @@
+"""The planners stage is a stack of modules, each importing only the ones below it: no
+import cycle among them (backend.py and command.py formed one before issue 10)."""
+
+import ast
+import graphlib
+from pathlib import Path
+
+import gisdsl
+
+PACKAGE = Path(gisdsl.__file__).parent
+
+
+def _imports(path: Path, prefix: str) -> set[str]:
+    """The modules under `prefix` that a file imports, lazily (inside functions) or not."""
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith(prefix):
+            found.add(node.module)
+    return found
+
+
+def test_the_planner_modules_import_one_another_without_a_cycle():
+    graph = {f"gisdsl.planners.{p.stem}": _imports(p, "gisdsl.planners.")
+             for p in (PACKAGE / "planners").glob("*.py") if p.stem != "__init__"}
+    graph = {m: {d for d in deps if d != "gisdsl.planners.backend"} for m, deps in graph.items()}
+    order = list(graphlib.TopologicalSorter(graph).static_order())  # CycleError on a cycle
+    assert order.index("gisdsl.planners.results") < order.index("gisdsl.planners.interface") \
+        < order.index("gisdsl.planners.registry") < order.index("gisdsl.planners.task")
+    assert not any("gisdsl.planners.backend" in _imports(p, "gisdsl.planners.")
+                   for p in (PACKAGE / "planners").glob("*.py") if p.stem != "backend")
+
+
+def test_hooks_holds_the_hook_specifications_and_nothing_that_loads_plugins():
+    tree = ast.parse((PACKAGE / "hooks.py").read_text())
+    functions = [n.name for n in tree.body if isinstance(n, ast.FunctionDef)]
+    imported = {a.name for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom))
+                for a in n.names}
+    assert functions == [] and "importlib" not in imported
+    assert _imports(PACKAGE / "hooks.py", "gisdsl") == set()
