@@ -87,29 +87,18 @@ def _read(path: str, what: str, as_json: bool) -> str:
     raise AssertionError  # pragma: no cover - fail() exits
 
 
-def _compile(file: str, needs_whole: bool, time_scale: int | None, as_json: bool,
-             max_join: int | None = None):
-    """(domain, problem, scaled (domain, problem) or None, action families, the scenario's
-    name and title) of a .gis file;
-    the scaled copy only for a planner that takes whole-number durations, partial joins only
-    for a planner that reads narrow predicates only."""
+def _compile(file: str, capabilities, time_scale: int | None, as_json: bool):
+    """(the site compiled in the planner's form, action families, the scenario's name and
+    title) of a .gis file."""
     if not Path(file).exists():
         fail(f"file `{file}` does not exist", as_json=as_json)
-    from gisdsl.emit.pddl import compile_domain, compile_problem
-    from gisdsl.planners.timescale import whole_scale
+    from gisdsl.planners.forms import compile_for
 
     scenario, kinds, _ = load_site(file, as_json)
-    domain = compile_domain(scenario, kinds, max_join=max_join)
-    problem = compile_problem(scenario, kinds, max_join=max_join)
-    scaled = None
-    if needs_whole:
-        scale = time_scale or whole_scale(domain, problem)
-        if scale > 1:
-            scaled = (compile_domain(scenario, kinds, time_scale=scale, max_join=max_join),
-                      compile_problem(scenario, kinds, time_scale=scale, max_join=max_join))
+    compiled = compile_for(scenario, kinds, capabilities, time_scale)
     families = {name: kind.family for name, kind in kinds.items()}
     name = scenario.name + (f" - {scenario.title}" if scenario.title else "")
-    return domain, problem, scaled, families, name
+    return compiled, families, name
 
 
 def _agent_and_args(action, families) -> tuple[str, list[str]]:
@@ -160,6 +149,21 @@ def print_result(result, families=None) -> None:
     out.print(table)
 
 
+def _check_inputs(file, domain_path, problem_path, as_json: bool) -> None:
+    """A .gis file, or a domain and a problem: anything else fails with what to give."""
+    if file and (domain_path or problem_path):
+        fail("give either FILE.gis or --domain and --problem, not both", as_json=as_json)
+    if not file and domain_path and not problem_path:
+        fail("--domain is given but --problem is missing", hint="gisdsl plan --domain D.pddl "
+             "--problem P.pddl", as_json=as_json)
+    if not file and problem_path and not domain_path:
+        fail("--problem is given but --domain is missing", hint="gisdsl plan --domain D.pddl "
+             "--problem P.pddl", as_json=as_json)
+    if not file and not (domain_path and problem_path):
+        fail("nothing to plan for: give FILE.gis, or --domain D and --problem P",
+             hint="gisdsl plan examples/product_a.gis", as_json=as_json)
+
+
 @click.command("plan")
 @click.argument("file", required=False, type=click.Path())
 @click.option("--domain", "domain_path", type=click.Path(), help="A hand-written PDDL domain.")
@@ -188,21 +192,11 @@ def plan(file, domain_path, problem_path, planner, timeout, seed, time_scale, an
     """Solve FILE.gis (or --domain D --problem P) with a planner and check the plan with VAL."""
     from gisdsl.planners import PlanTask, UnknownPlanner, get_backend, run_task
 
-    if file and (domain_path or problem_path):
-        fail("give either FILE.gis or --domain and --problem, not both", as_json=as_json)
-    if not file and domain_path and not problem_path:
-        fail("--domain is given but --problem is missing", hint="gisdsl plan --domain D.pddl "
-             "--problem P.pddl", as_json=as_json)
-    if not file and problem_path and not domain_path:
-        fail("--problem is given but --domain is missing", hint="gisdsl plan --domain D.pddl "
-             "--problem P.pddl", as_json=as_json)
-    if not file and not (domain_path and problem_path):
-        fail("nothing to plan for: give FILE.gis, or --domain D and --problem P",
-             hint="gisdsl plan examples/product_a.gis", as_json=as_json)
+    _check_inputs(file, domain_path, problem_path, as_json)
     try:
         backend = get_backend(planner)
     except UnknownPlanner as exc:
-        from gisdsl.hooks import broken_plugins
+        from gisdsl.plugins import broken_plugins
 
         broken = ", ".join(f"`{p.name} {p.version}`" for p in broken_plugins())
         fail(str(exc), hint="`gisdsl planners` lists them" + (
@@ -220,8 +214,10 @@ def plan(file, domain_path, problem_path, planner, timeout, seed, time_scale, an
     needs_whole = backend.capabilities.whole_durations
     families, scaled = None, None
     if file:
-        domain, problem, scaled, families, name = _compile(
-            file, needs_whole, time_scale, as_json, backend.capabilities.max_join)
+        compiled, families, name = _compile(file, backend.capabilities, time_scale, as_json)
+        domain, problem = compiled.domain, compiled.problem
+        if compiled.form.time_scale is not None:
+            scaled = (compiled.scaled_domain, compiled.scaled_problem)
         source = file
     else:
         domain = _read(domain_path, "domain", as_json)
@@ -291,7 +287,7 @@ def planners(ctx: click.Context, as_json: bool) -> None:
     `gisdsl planners install NAME...` builds popf, optic, tfd or nextflap."""
     if ctx.invoked_subcommand is not None:
         return
-    from gisdsl.hooks import load_problems
+    from gisdsl.plugins import load_problems
     from gisdsl.planners import DEFAULT_PLANNER, backends, planner_problems
 
     infos = [b.describe() for b in backends().values()]
