@@ -7,7 +7,7 @@ from __future__ import annotations
 import pytest
 
 import gisdsl.check
-import gisdsl.parse
+import gisdsl.parse.build
 from gisdsl.check import MAX_FACTS, estimated_facts, load_text
 from gisdsl.diagnostics import GisError
 from gisdsl.parse import LIMITS, parse_text
@@ -23,8 +23,8 @@ def no_expansion(monkeypatch):
     def refuse(*_args, **_kwargs):
         raise AssertionError("a names list was expanded before the limit was checked")
 
-    monkeypatch.setattr(gisdsl.parse._Builder, "names", refuse)
-    monkeypatch.setattr(gisdsl.parse._Builder, "name", refuse)
+    monkeypatch.setattr(gisdsl.parse.build.SiteBuilder, "expand", refuse)
+    monkeypatch.setattr(gisdsl.parse.build.SiteBuilder, "expand_name", refuse)
 
 
 def too_large(text: str):

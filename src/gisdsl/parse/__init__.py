@@ -1,0 +1,38 @@
+"""Text to model: the `.gis` grammar, a walk over Lark's tree that builds the frozen
+`Scenario`, and syntax errors said in words.
+
+`parse_text` and `parse_file` either return a `Scenario` (ranges expanded, parents resolved)
+or raise `GisError` with located diagnostics and `exc.sources = {uri: text}`; no other
+exception leaves this package, whatever bytes the file holds. Checks that span several
+objects (unknown names, cycles, capacities) are not done here but in `gisdsl.check`.
+
+The modules: `grammar` (the Lark parser), `source` (bytes to text to model), `build` (the
+`Transformer`, one method per rule), `syntax` (syntax errors in words), `limits` (the ranges
+of numbers and the totals of a site).
+"""
+
+from __future__ import annotations
+
+from gisdsl.diagnostics import GisError
+from gisdsl.parse.grammar import GRAMMAR_FILE, grammar_text, parser
+from gisdsl.parse.limits import LIMITS, MAX_BOUND, MAX_BYTES, MAX_DECIMALS, MAX_DURATION, MAX_NAMES
+from gisdsl.parse.source import parse_file, parse_text, read_source
+
+# The codes of the diagnostics this package raises (the semantic ones are in gisdsl.check).
+PARSE_CODES = {
+    "syntax": "the text does not fit the language (said in words: what was expected)",
+    "bad-range": "a range that counts down or names too many things",
+    "duplicate-clause": "a clause written twice in one line (`hands 1 hands 2`)",
+    "duplicate-block": "a second `travel` block",
+    "unknown-name": "an `action` line whose family is neither manipulate nor collaborate",
+    "too-large": "a file, or a site's total (agents, things, steps, poses, references) beyond "
+                 "what gisdsl compiles in reasonable time",
+    "out-of-range": "a number outside the range of its field (a count, a bound, a duration)",
+    "encoding": "bytes that are not UTF-8 text, or a NUL byte (a binary file)",
+    "io": "a file that is missing, a directory, or unreadable",
+    "internal": "a bug of gisdsl, still reported as a located error",
+}
+
+__all__ = ["parse_text", "parse_file", "read_source", "parser", "grammar_text", "PARSE_CODES",
+           "MAX_NAMES", "MAX_BYTES", "MAX_BOUND", "MAX_DURATION", "MAX_DECIMALS", "LIMITS",
+           "GisError", "GRAMMAR_FILE"]
