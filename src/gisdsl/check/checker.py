@@ -1,0 +1,66 @@
+"""The semantic pass: every family of checks over one site, in the order that lets a later
+family rely on an earlier one (names are declared before they are looked up, the graph is
+acyclic before the lifecycle walks it)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Iterable, Mapping
+
+import attrs
+
+from gisdsl.check.lifecycle import LifecycleChecks
+from gisdsl.check.names import NameChecks
+from gisdsl.check.process import ProcessChecks
+from gisdsl.check.report import Report
+from gisdsl.check.size import SizeChecks
+from gisdsl.check.things import ThingChecks
+from gisdsl.diagnostics import Diagnostic, GisError
+from gisdsl.model import ActionKind, Scenario
+from gisdsl.parse import read_source
+
+
+class _Checker(SizeChecks, NameChecks, ThingChecks, ProcessChecks, LifecycleChecks):
+    """One check of a site: the families of checks share its state (`Context`)."""
+
+    def run(self) -> None:
+        if not self.size():
+            return  # a site too large to write is refused at once, before the other checks
+        self.declarations()
+        self.reserved_and_pddl_names()
+        self.object_collisions()
+        self.generated_name_clashes()
+        self.actions()
+        self.agents()
+        self.things()
+        self.capacity()
+        graph = self.steps()
+        self.durations()
+        if graph is not None:
+            self.lifecycle(graph)
+
+
+def check(scenario: Scenario, kinds: Mapping[str, ActionKind], strict: bool = False,
+          _extra: Iterable[Diagnostic] = ()) -> list[Diagnostic]:
+    """Every semantic error at once (raised as one `GisError`), else the list of warnings."""
+    report = Report()
+    _Checker(scenario, dict(kinds), report).run()
+    errors, warnings = report.split()
+    if strict and warnings:
+        errors += [attrs.evolve(w, severity="error",
+                                hint=(w.hint + " " if w.hint else "") + "(an error with --strict)")
+                   for w in warnings]
+        warnings = []
+    warnings += list(_extra)  # problems of the installed plugins, not of the file
+    if errors:
+        exc = GisError(errors + warnings)
+        text = read_source(scenario.uri) if Path(scenario.uri).is_file() else None
+        exc.sources = {scenario.uri: text} if text is not None else {}
+        raise exc
+    return warnings
+
+
+def estimated_facts(scenario: Scenario, kinds: Mapping[str, ActionKind]) -> int:
+    """The number of facts of the main problem's initial state, counted from the model."""
+    checker = _Checker(scenario, dict(kinds), Report())
+    return sum(n for n, _, _ in checker.fact_groups().values())

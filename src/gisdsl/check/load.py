@@ -1,0 +1,61 @@
+"""`load`: parse + action kinds + check, the one call the later stages make."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Mapping
+
+import attrs
+
+from gisdsl.check.checker import check
+from gisdsl.diagnostics import Diagnostic, GisError
+from gisdsl.model import ActionKind, Scenario
+from gisdsl.parse import parse_file, parse_text, read_source
+
+
+def load(source: str | Path, strict: bool = False, *, text: str | None = None,
+         kinds: Mapping[str, ActionKind] | None = None,
+         ) -> tuple[Scenario, dict[str, ActionKind], list[Diagnostic]]:
+    """Parse a `.gis` file (or `text`, shown as `source`), build its action kinds, check it.
+
+    Returns (scenario, kinds, warnings); raises `GisError` (with `.sources`) on errors, and
+    with `strict=True` on warnings too. `kinds` defaults to the installed plugins' kinds.
+    """
+    uri = str(source)
+    if text is None:
+        scenario = parse_file(source)
+        shown = read_source(source)
+    else:
+        scenario = parse_text(text, uri)
+        shown = text if isinstance(text, str) else bytes(text).decode("utf-8", "replace")
+    all_kinds, plugin_notes = action_kinds_for(scenario, kinds)
+    try:
+        warnings = check(scenario, all_kinds, strict=strict, _extra=plugin_notes)
+    except GisError as exc:
+        exc.sources = {**(getattr(exc, "sources", None) or {}), uri: shown}
+        raise
+    return scenario, all_kinds, warnings
+
+
+def load_text(text: str, uri: str = "<string>", strict: bool = False,
+              kinds: Mapping[str, ActionKind] | None = None):
+    """`load` for text in memory (tests, editors)."""
+    return load(uri, strict, text=text, kinds=kinds)
+
+
+def action_kinds_for(scenario: Scenario, kinds: Mapping[str, ActionKind] | None = None,
+                     ) -> tuple[dict[str, ActionKind], list[Diagnostic]]:
+    """The kinds a file may use: the plugins' (or `kinds`), then its own `action` lines,
+    which win over a plugin's kind of the same name. Plugin problems come back as warnings."""
+    notes: list[Diagnostic] = []
+    if kinds is None:
+        from gisdsl import hooks
+
+        base = dict(hooks.action_kinds())
+        for d in hooks.plugin_problems():
+            notes.append(attrs.evolve(d, severity="warning"))
+    else:
+        base = dict(kinds)
+    for action in scenario.actions:
+        base[action.name] = action
+    return base, notes
