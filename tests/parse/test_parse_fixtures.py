@@ -54,7 +54,7 @@ def test_product_a_needs_no_plugin():
 
 def test_every_error_code_has_a_bad_fixture():
     seen = {code for path in BAD for code, _, _ in expectations(path)}
-    missing = (set(ERROR_CODES) | {"syntax", "bad-range", "duplicate-clause"}) - seen
+    missing = (set(ERROR_CODES) | set(PARSE_CODES)) - {"io", "internal"} - seen
     assert not missing
 
 
@@ -64,4 +64,4 @@ def test_every_warning_code_but_plugin_problems_has_a_warn_fixture():
 
 
 def test_error_codes_of_parse_and_check_do_not_overlap_in_meaning():
-    assert not (set(PARSE_CODES) & set(ERROR_CODES)) - {"unknown-name"}
+    assert not (set(PARSE_CODES) & set(ERROR_CODES)) - {"unknown-name", "too-large"}

@@ -13,25 +13,14 @@ of numbers and the totals of a site).
 
 from __future__ import annotations
 
+from gisdsl.codes import codes_of
 from gisdsl.diagnostics import GisError
 from gisdsl.parse.grammar import GRAMMAR_FILE, grammar_text, parser
 from gisdsl.parse.limits import LIMITS, MAX_BOUND, MAX_BYTES, MAX_DECIMALS, MAX_DURATION, MAX_NAMES
 from gisdsl.parse.source import parse_file, parse_text, read_source
 
-# The codes of the diagnostics this package raises (the semantic ones are in gisdsl.check).
-PARSE_CODES = {
-    "syntax": "the text does not fit the language (said in words: what was expected)",
-    "bad-range": "a range that counts down or names too many things",
-    "duplicate-clause": "a clause written twice in one line (`hands 1 hands 2`)",
-    "duplicate-block": "a second `travel` block",
-    "unknown-name": "an `action` line whose family is neither manipulate nor collaborate",
-    "too-large": "a file, or a site's total (agents, things, steps, poses, references) beyond "
-                 "what gisdsl compiles in reasonable time",
-    "out-of-range": "a number outside the range of its field (a count, a bound, a duration)",
-    "encoding": "bytes that are not UTF-8 text, or a NUL byte (a binary file)",
-    "io": "a file that is missing, a directory, or unreadable",
-    "internal": "a bug of gisdsl, still reported as a located error",
-}
+# The codes of the diagnostics this package raises (gisdsl.codes has every stage's).
+PARSE_CODES = codes_of("parse")
 
 __all__ = ["parse_text", "parse_file", "read_source", "parser", "grammar_text", "PARSE_CODES",
            "MAX_NAMES", "MAX_BYTES", "MAX_BOUND", "MAX_DURATION", "MAX_DECIMALS", "LIMITS",
