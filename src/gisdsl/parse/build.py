@@ -16,7 +16,7 @@ from __future__ import annotations
 import re
 from collections import defaultdict
 
-from lark import Token, Transformer, v_args
+from lark import Token, Transformer
 
 from gisdsl.diagnostics import Collector, SourcePosition, did_you_mean
 from gisdsl.model import (
@@ -41,7 +41,20 @@ from gisdsl.parse.records import Clause, Duration, Names, Range, Ref, StepLine
 _POSE_SUFFIX = re.compile(r"(agentpose|itempose|toolpose)([0-9]+)")
 _LIMITS_HINT = "check the number; docs/language.md (Limits) lists the ranges of every number"
 
-rule = v_args(meta=True)
+
+
+def rule(method):
+    """A rule method that also takes the tree's `meta`: `(self, meta, children)`.
+
+    What `lark.v_args(meta=True)` does, without its wrapper object, which lark builds again
+    at every lookup of the method (a quarter of the walk's time on a site of 4,000 steps):
+    lark calls `method.visit_wrapper(method, data, children, meta)` when it is set."""
+    method.visit_wrapper = _with_meta
+    return method
+
+
+def _with_meta(method, _data, children, meta):
+    return method(meta, children)
 
 Named = list[tuple[str, SourcePosition]]
 
@@ -80,11 +93,11 @@ class SiteBuilder(Transformer):
     @rule
     def range(self, meta, children) -> Range:
         base, lo, _, hi = children
-        return Range(base, lo, hi, self.pos(meta))
+        return Range(base, lo, hi, meta)
 
     @rule
     def pose_ref(self, meta, children) -> Ref:
-        return Ref(children[0], children[1] if len(children) > 1 else None, self.pos(meta))
+        return Ref(children[0], children[1] if len(children) > 1 else None, meta)
 
     step_ref = pose_ref
 
@@ -97,7 +110,7 @@ class SiteBuilder(Transformer):
         @rule
         def build(self, meta, children) -> Clause:
             value = tuple(children) if many else (children[0] if children else None)
-            return Clause(word, value, self.pos(meta))
+            return Clause(word, value, meta)
         return build
 
     hands_clause = _clause("hands")
@@ -118,7 +131,7 @@ class SiteBuilder(Transformer):
     @rule
     def pose_count(self, meta, children) -> Clause:
         kind, number = children
-        return Clause(kind, number, self.pos(meta))
+        return Clause(kind, number, meta)
 
     def step(self, children) -> StepLine:
         step_tok, action_tok, *clauses = children
@@ -181,14 +194,16 @@ class SiteBuilder(Transformer):
             return []
         if lo > hi:
             self.problems.error("bad-range", f"the range `{written}` is empty: it counts "
-                                "down", entry.pos, hint=f"write `{entry.base}[{entry.hi}..{entry.lo}]`")
+                                "down", self.pos(entry.meta),
+                                hint=f"write `{entry.base}[{entry.hi}..{entry.lo}]`")
             return []
         if hi - lo + 1 > MAX_NAMES:
             self.problems.error("bad-range", f"the range `{written}` names {hi - lo + 1:,} "
-                                f"things: a range names at most {MAX_NAMES:,}", entry.pos,
+                                f"things: a range names at most {MAX_NAMES:,}", self.pos(entry.meta),
                                 hint="check the bounds")
             return []
-        return [(f"{entry.base}{k}", entry.pos) for k in range(lo, hi + 1)]
+        pos = self.pos(entry.meta)
+        return [(f"{entry.base}{k}", pos) for k in range(lo, hi + 1)]
 
     def expand_quietly(self, entry: Token | Range) -> Named:
         """`expand_name` without reporting: the `report` pass of step_refs does that once."""
@@ -219,17 +234,18 @@ class SiteBuilder(Transformer):
                                         f" is out of range: a bench has at most {MAX_NAMES:,} "
                                         "poses of a kind", self.pos(suffix),
                                         hint=f"write e.g. `{kind}1`")
-        return [PoseRef(bench, kind, index, ref.pos) for bench, _ in self.expand_name(ref.name)]
+        pos = self.pos(ref.meta)
+        return [PoseRef(bench, kind, index, pos) for bench, _ in self.expand_name(ref.name)]
 
     def once(self, seen: dict, clause: Clause, owner: str) -> bool:
         """A clause written twice in one line is an error; the first one counts."""
         word = clause.word
         if word in seen:
             self.problems.error("duplicate-clause", f"`{word}` is given twice for {owner}",
-                                clause.pos, hint="keep one of them",
-                                related=[(f"the first `{word}`", seen[word])])
+                                self.pos(clause.meta), hint="keep one of them",
+                                related=[(f"the first `{word}`", self.pos(seen[word]))])
             return False
-        seen[word] = clause.pos
+        seen[word] = clause.meta
         return True
 
     # ---- the statements ------------------------------------------------------------------
@@ -315,7 +331,7 @@ class SiteBuilder(Transformer):
                 poses = self.pose_refs(ref)
                 if len(poses) != 1 or isinstance(ref.name, Range):
                     self.problems.error("syntax", f"{owner} stands at one pose, not a range",
-                                        ref.pos, hint="write `at bench.itempose1`")
+                                        self.pos(ref.meta), hint="write `at bench.itempose1`")
                 elif poses:
                     at = poses[0]
         fixed = "fixed" in seen
@@ -439,19 +455,20 @@ class SiteBuilder(Transformer):
         """
         out = []
         for ref in refs:
+            pos = self.pos(ref.meta)
             if ref.suffix is None:
                 only = ref.name
                 if isinstance(only, Range):
                     if report:
                         self.problems.error("syntax", "an `after` reference to a range needs a "
-                                            "step", ref.pos,
+                                            "step", pos,
                                             hint=f"write `{only.base}[{only.lo}..{only.hi}].step1`")
                     continue
-                out.append(StepRef(item, str(only), ref.pos))
+                out.append(StepRef(item, str(only), pos))
             elif report:
                 self.expand_name(ref.name)  # a bad range is reported here, once
             else:
-                out += [StepRef(name, str(ref.suffix), ref.pos)
+                out += [StepRef(name, str(ref.suffix), pos)
                         for name, _ in self.expand_quietly(ref.name)]
         return out
 

@@ -1,63 +1,59 @@
 """What the rules below a statement build: plain records of what was written, read into
-the model (and reported on) only where a statement uses them (see `build`)."""
+the model (and reported on) only where a statement uses them (see `build`). Named tuples
+that keep lark's `meta`, not a position: most records are never reported on, and a site of
+thousands of steps makes hundreds of thousands of them."""
 
 from __future__ import annotations
 
-import attrs
+from typing import Any, NamedTuple
+
 from lark import Token
 
-from gisdsl.diagnostics import SourcePosition
 from gisdsl.parse.limits import shown
 
 
-@attrs.frozen
-class Range:
+class Range(NamedTuple):
     """`base[lo..hi]` as written, not yet expanded."""
 
     base: Token
     lo: Token
     hi: Token
-    pos: SourcePosition
+    meta: Any
 
     @property
     def written(self) -> str:
         return f"{self.base}[{shown(str(self.lo))}..{shown(str(self.hi))}]"
 
 
-@attrs.frozen
-class Names:
+class Names(NamedTuple):
     """A `names` list: names and ranges, not yet expanded."""
 
-    entries: tuple[Token | Range, ...]
+    entries: tuple
 
 
-@attrs.frozen
-class Ref:
+class Ref(NamedTuple):
     """A pose reference (`bench.itempose1`) or a step reference (`base.step1`)."""
 
-    name: Token | Range
+    name: Any  # Token | Range
     suffix: Token | None
-    pos: SourcePosition
+    meta: Any
 
 
-@attrs.frozen
-class Clause:
+class Clause(NamedTuple):
     """One clause as written (`hands 2`, `stored a, b`, `at p1, p2`), its value unread."""
 
     word: str
-    value: object
-    pos: SourcePosition
+    value: Any
+    meta: Any
 
 
-@attrs.frozen
-class StepLine:
+class StepLine(NamedTuple):
     """A step line of a process block, its clauses unread."""
 
     step: Token
     action: Token
-    clauses: tuple[Clause, ...]
+    clauses: tuple
 
 
-@attrs.frozen
-class Duration:
-    entry: tuple[str, float, SourcePosition]
+class Duration(NamedTuple):
+    entry: tuple  # (name, seconds, SourcePosition)
