@@ -2,8 +2,8 @@
 in every PDDL form, and what `gisdsl check` says of every fixture. They are written from the
 code as it is, so a redesign that changes one byte of PDDL or one word of a message fails.
 
-Regenerate (only when a change of output is intended): `GISDSL_REGOLD=1 pytest tests/emit/test_golden_forms.py tests/parse/test_golden_check.py`
-or `python tests/golden_support.py`.
+Regenerate (only when a change of output is intended): `python tests/golden_support.py`, or
+`GISDSL_REGOLD=1 pytest tests/emit/test_golden_forms.py tests/parse/test_golden_check.py`.
 """
 
 from __future__ import annotations
@@ -17,7 +17,8 @@ CHECK_DIR = ROOT / "tests" / "parse" / "golden"
 FIXTURES = ROOT / "tests" / "parse" / "fixtures"
 
 # form name -> (time_scale, max_join)
-FORMS = {"reference": (None, None), "join3": (None, 3), "scale10": (10, None), "scale10-join3": (10, 3)}
+FORMS = {"reference": (None, None), "join3": (None, 3), "scale10": (10, None),
+         "scale10-join3": (10, 3)}
 
 
 def regold() -> bool:

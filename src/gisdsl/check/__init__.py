@@ -17,7 +17,8 @@ family: `size`, `names`, `things` (action lines, agents, things, capacity), `pro
 
 from __future__ import annotations
 
-from gisdsl.check.checker import _Checker, check, estimated_facts  # noqa: F401  (_Checker: for tests)
+# (_Checker: for the tests that replace one family of checks)
+from gisdsl.check.checker import _Checker, check, estimated_facts  # noqa: F401
 from gisdsl.check.load import action_kinds_for, load, load_text
 from gisdsl.check.report import ref_position
 from gisdsl.check.size import MAX_FACTS

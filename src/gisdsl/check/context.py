@@ -5,9 +5,10 @@ from __future__ import annotations
 
 from typing import Iterable
 
-from gisdsl.diagnostics import SourcePosition, did_you_mean, plural
-from gisdsl.model import DERIVABLE_FAMILIES, NOTHING, ActionKind, PoseRef, ProcessStep, Scenario, Thing
 from gisdsl.check.report import Report, article, listed, plural_word, pose_count_of
+from gisdsl.diagnostics import SourcePosition, did_you_mean, plural
+from gisdsl.model import (DERIVABLE_FAMILIES, NOTHING, ActionKind, PoseRef, ProcessStep,
+                          Scenario, Thing)
 
 class Context:
     """The state of one check of a site, and the lookups the families of checks use."""

@@ -7,9 +7,9 @@ from collections import defaultdict
 
 import networkx as nx
 
-from gisdsl.model import NOTHING, ProcessStep, Thing
 from gisdsl.check.context import Context
 from gisdsl.check.report import listed, ref_position
+from gisdsl.model import NOTHING, ProcessStep, Thing
 
 
 class LifecycleChecks(Context):

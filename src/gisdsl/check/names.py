@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import re
 
-from gisdsl.diagnostics import SourcePosition
-from gisdsl.model import RESERVED_NAMES, ActionKind, ProcessStep
 from gisdsl.check.context import Context
 from gisdsl.check.report import article
+from gisdsl.diagnostics import SourcePosition
+from gisdsl.model import RESERVED_NAMES, ActionKind, ProcessStep
 
 # Predicates a derived action NAME creates (`process_step_NAME`) that the domain already has.
 _TAKEN_PREDICATE_SUFFIX = re.compile(r"(todo|done|connect|fetch_item|discard|manipulate|"

@@ -8,10 +8,10 @@ from collections import defaultdict
 import networkx as nx
 from rapidfuzz.distance import OSA
 
-from gisdsl.diagnostics import SourcePosition, did_you_mean
-from gisdsl.model import DEFAULT_DURATIONS, NOTHING, ProcessStep, Thing
 from gisdsl.check.context import Context
 from gisdsl.check.report import article, listed, ref_position
+from gisdsl.diagnostics import SourcePosition, did_you_mean
+from gisdsl.model import DEFAULT_DURATIONS, NOTHING, ProcessStep, Thing
 
 CLAUSES = ("at", "with", "by", "after")
 # The clauses each family takes.

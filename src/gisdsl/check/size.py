@@ -3,9 +3,9 @@ refused above MAX_FACTS at the line that contributes the most."""
 
 from __future__ import annotations
 
+from gisdsl.check.context import Context
 from gisdsl.diagnostics import SourcePosition
 from gisdsl.model import NOTHING, PoseRef, ProcessStep
-from gisdsl.check.context import Context
 
 # The initial state of the main problem holds at most this many facts (chosen by measurement:
 # bench/compile_scale.py, docs/language.md (Limits)). A site beyond it is refused by `check`

@@ -8,10 +8,10 @@ from typing import Mapping
 
 import networkx as nx
 
-from gisdsl.diagnostics import plural
-from gisdsl.model import DERIVABLE_FAMILIES, Thing
 from gisdsl.check.context import Context
 from gisdsl.check.report import listed, pose_count_of, ref_position
+from gisdsl.diagnostics import plural
+from gisdsl.model import DERIVABLE_FAMILIES, Thing
 
 
 class ThingChecks(Context):

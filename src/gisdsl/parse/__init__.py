@@ -7,8 +7,9 @@ exception leaves this package, whatever bytes the file holds. Checks that span s
 objects (unknown names, cycles, capacities) are not done here but in `gisdsl.check`.
 
 The modules: `grammar` (the Lark parser), `source` (bytes to text to model), `build` (the
-`Transformer`, one method per rule), `syntax` (syntax errors in words), `limits` (the ranges
-of numbers and the totals of a site).
+`Transformer`, one method per rule) and `records` (what its lower rules build), `syntax`
+(syntax errors in words), `limits` (the ranges of numbers and the totals of a site),
+`located` (a reading error at a place).
 """
 
 from __future__ import annotations

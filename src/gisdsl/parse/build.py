@@ -199,7 +199,8 @@ class SiteBuilder(Transformer):
             return []
         if hi - lo + 1 > MAX_NAMES:
             self.problems.error("bad-range", f"the range `{written}` names {hi - lo + 1:,} "
-                                f"things: a range names at most {MAX_NAMES:,}", self.pos(entry.meta),
+                                f"things: a range names at most {MAX_NAMES:,}",
+                                self.pos(entry.meta),
                                 hint="check the bounds")
             return []
         pos = self.pos(entry.meta)
