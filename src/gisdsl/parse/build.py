@@ -16,6 +16,7 @@ from __future__ import annotations
 import re
 from collections import defaultdict
 
+import attrs
 from lark import Token, Transformer
 
 from gisdsl.diagnostics import Collector, SourcePosition, did_you_mean
@@ -36,7 +37,7 @@ from gisdsl.model import (
 )
 from gisdsl.parse.limits import DURATION_RULE, MAX_BOUND, MAX_DECIMALS, MAX_DURATION, MAX_NAMES, \
     bounded, fill, shown
-from gisdsl.parse.records import Clause, Duration, Names, Range, Ref, StepLine
+from gisdsl.parse.records import Clause, Duration, Names, Range, Ref, StepLine, StepSpec
 
 _POSE_SUFFIX = re.compile(r"(agentpose|itempose|toolpose)([0-9]+)")
 _LIMITS_HINT = "check the number; docs/language.md (Limits) lists the ranges of every number"
@@ -290,7 +291,8 @@ class SiteBuilder(Transformer):
         return [Agent(name, kind, hands, starts, pos, tuple(refs)) for name, pos in names]
 
     @rule
-    def bench(self, meta, children) -> tuple:
+    def bench(self, meta, children) -> Bench:
+        """A bench, with its room filled in by `room_block` (a bench line does not name it)."""
         kind, bname, *counts = children
         values = {"agentposes": 0, "itemposes": 0, "toolposes": 0}
         seen: dict = {}
@@ -300,15 +302,14 @@ class SiteBuilder(Transformer):
                 count = self.whole(c.value, f"the number of {words} {{n}}",
                                    f"a bench has 0 to {MAX_NAMES:,} {words}")
                 values[c.word] = count or 0
-        return str(bname), kind, values["agentposes"], values["itemposes"], \
-            values["toolposes"], self.pos(bname)
+        return Bench(str(bname), kind, "", values["agentposes"], values["itemposes"],
+                     values["toolposes"], self.pos(bname))
 
     @rule
     def room_block(self, meta, children) -> list:
         name_tok, *benches = children
         room_name = str(name_tok)
-        made = [Bench(name, kind, room_name, agentposes, itemposes, toolposes, pos)
-                for name, kind, agentposes, itemposes, toolposes, pos in benches]
+        made = [attrs.evolve(b, room=room_name) for b in benches]
         return [Room(room_name, tuple(b.name for b in made), self.pos(name_tok)), *made]
 
     @rule
@@ -405,16 +406,15 @@ class SiteBuilder(Transformer):
         items = self.expand(names_rec)
         specs = [self.step_spec(line) for line in lines]
         out = []
-        for step, action, with_, by, at, after, pos, refs in specs:
+        for spec in specs:
             for item, item_pos in items:
-                parents, explicit = self.parents_of(item, step, after, pos)
-                out.append(ProcessStep(
-                    item=item, name=step, action=action,
-                    with_=tuple(n for n, _ in with_), by=tuple(n for n, _ in by), at=tuple(at),
-                    parents=parents, explicit_after=explicit, pos=pos,
-                    ref_pos=(("item", item, item_pos), *refs)))
+                parents, explicit = self.parents_of(item, spec.step.name, spec.after,
+                                                    spec.step.pos)
+                out.append(attrs.evolve(spec.step, item=item, parents=parents,
+                                        explicit_after=explicit,
+                                        ref_pos=(("item", item, item_pos), *spec.step.ref_pos)))
         if items:
-            self.step_refs([r for spec in specs for r in spec[5]], items[0][0], report=True)
+            self.step_refs([r for spec in specs for r in spec.after], items[0][0], report=True)
         return out
 
     def parents_of(self, item: str, step: str, after: list[Ref], pos: SourcePosition
@@ -430,7 +430,9 @@ class SiteBuilder(Transformer):
         self.last_step[item] = step
         return parents, explicit
 
-    def step_spec(self, line: StepLine) -> tuple:
+    def step_spec(self, line: StepLine) -> StepSpec:
+        """A step line read once: the step of no item yet, and its `after` references (the
+        parents are resolved per item)."""
         step = str(line.step)
         read: dict[str, object] = {"with": [], "by": [], "at": [], "after": []}
         seen: dict = {}
@@ -447,7 +449,10 @@ class SiteBuilder(Transformer):
         with_, by = read["with"], read["by"]
         refs = [("with", n, p) for n, p in with_] + [("by", n, p) for n, p in by]
         refs.append(("action", str(line.action), self.pos(line.action)))
-        return step, str(line.action), with_, by, read["at"], read["after"], self.pos(line.step), refs
+        shared = ProcessStep(item="", name=step, action=str(line.action),
+                             with_=tuple(n for n, _ in with_), by=tuple(n for n, _ in by),
+                             at=tuple(read["at"]), pos=self.pos(line.step), ref_pos=tuple(refs))
+        return StepSpec(shared, read["after"])
 
     def step_refs(self, refs: list[Ref], item: str, report: bool = False) -> list[StepRef]:
         """`step1` (the same item), `base.step1`, `corner[1..4].step2` (each item of the range).

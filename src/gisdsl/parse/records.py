@@ -55,5 +55,13 @@ class StepLine(NamedTuple):
     clauses: tuple
 
 
+class StepSpec(NamedTuple):
+    """A step line read: the step as for any item (a `ProcessStep` whose item, parents and
+    item reference `item_block` fills in), and its `after` references."""
+
+    step: Any  # ProcessStep
+    after: list
+
+
 class Duration(NamedTuple):
     entry: tuple  # (name, seconds, SourcePosition)
