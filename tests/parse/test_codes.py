@@ -83,3 +83,9 @@ def test_the_code_lists_of_parse_and_check_come_from_the_registry():
     assert PARSE_CODES == codes_of("parse")
     assert ERROR_CODES == codes_of("check", "error")
     assert WARNING_CODES == codes_of("check", "warning")
+
+
+def test_every_code_of_a_gis_file_is_in_the_language_page():
+    page = (SRC.parents[1] / "docs" / "language.md").read_text()
+    from_text = [c.code for c in CODES.values() if {"parse", "check"} & set(c.stages)]
+    assert [code for code in from_text if f"`{code}`" not in page] == []
