@@ -214,6 +214,15 @@ def test_a_derived_action_named_like_a_partial_join_is_refused_where_it_is_writt
     assert "`join_type3` cannot name a derived action" in d.message and "my_join_type3" in d.hint
 
 
+@pytest.mark.parametrize("name", ["process_step_join_type3", "process_step_precedence_type2"])
+def test_a_derived_action_named_like_a_generated_predicate_is_refused(name):
+    # found by the property test: the partial-join form declared `process_step_join_type3`
+    # as a predicate and as the user's action
+    d = _error(site_text({**BASE, "derived": name}))
+    assert d.code == "reserved-name" and (d.pos.line, d.pos.column) == (11, 1)
+    assert f"the compiled PDDL uses `{name}` for" in d.message
+
+
 def test_an_item_named_like_an_activation_action_is_refused_at_the_name():
     d = _error(site_text({**BASE, "items": ["a", "b", "update_type2", "d", "e"]}))
     assert d.code == "reserved-name" and (d.pos.line, d.pos.column) == (10, 12)

@@ -86,9 +86,8 @@ class NameChecks(Context):
                                hint=f"rename it, e.g. `x{name}`")
         for a in s.actions:
             if _taken_kind_name(a.name):
-                self.r.error("reserved-name", f"`{a.name}` cannot name a derived action: the "
-                             f"domain already has an action or a predicate "
-                             f"`process_step_{a.name}` of that name", a.pos,
+                self.r.error("reserved-name", f"`{a.name}` cannot name a derived action: "
+                             f"{_why_taken(a.name)}", a.pos,
                              hint=f"rename it, e.g. `my_{a.name}`")
 
     def object_collisions(self) -> None:
@@ -139,9 +138,8 @@ class NameChecks(Context):
                 in_play[kind.name] = (kind, st.pos)
                 if _taken_kind_name(kind.name):
                     self.r.error("reserved-name", f"the action `{kind.name}` of plugin "
-                                 f"`{kind.source}` cannot be used: the domain already has an "
-                                 f"action or a predicate `process_step_{kind.name}` of that "
-                                 "name", st.pos, hint=f"derive your own with `action "
+                                 f"`{kind.source}` cannot be used: {_why_taken(kind.name)}",
+                                 st.pos, hint=f"derive your own with `action "
                                  f"my_{kind.name} from {kind.family}`, or rename it in the plugin")
         domain: dict[str, tuple[str, SourcePosition]] = {}
         for kind, pos in in_play.values():
@@ -189,6 +187,15 @@ def _generated_meaning(name: str) -> str | None:
 
 def _taken_kind_name(name: str) -> bool:
     """An action kind of this name would make an action or a predicate `process_step_NAME`
-    that the domain already has."""
+    that the domain already has, or its own name is one the PDDL generates (in any form:
+    `process_step_join_type3` is a predicate of the partial-join form)."""
     return (name in RESERVED_NAMES or _TAKEN_ACTION.fullmatch(name) is not None
-            or _TAKEN_PREDICATE_SUFFIX.fullmatch(name) is not None)
+            or _TAKEN_PREDICATE_SUFFIX.fullmatch(name) is not None
+            or _generated_meaning(name) is not None)
+
+
+def _why_taken(name: str) -> str:
+    meaning = _generated_meaning(name)
+    if meaning is not None and name.startswith("process_step_"):
+        return f"the compiled PDDL uses `{name}` for {meaning}"
+    return f"the domain already has an action or a predicate `process_step_{name}` of that name"
