@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from gisdsl.diagnostics import GisError
 from gisdsl.emit.pddl import compile_domain, compile_problem, compile_scenario
@@ -224,3 +225,14 @@ def test_an_item_discarded_after_it_was_connected_is_gone_from_the_situation(kin
                               done={("item2", "step1"), ("item2", "step2")})
     assert "(at item2 " not in problem
     assert "(at nothing workbench1_itempose2)" in problem
+
+
+@settings(max_examples=200, deadline=None)
+@given(whole=st.integers(0, 10**6), decimals=st.integers(0, 5), digits=st.integers(0, 99_999))
+def test_the_scale_a_time_scale_error_names_makes_the_duration_whole(whole, decimals, digits):
+    from gisdsl.emit.scale import is_whole, smallest_scale
+
+    value = float(f"{whole}.{str(digits).zfill(5)[:decimals] or '0'}")
+    scale = smallest_scale([value])
+    assert scale is not None and is_whole(value * scale)
+    assert scale == 1 or not is_whole(value * (scale // 10))  # and no smaller one does

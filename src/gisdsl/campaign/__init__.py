@@ -17,7 +17,9 @@ from gisdsl.campaign.run import (DEFAULT_PORTFOLIO, Campaign, CampaignConfig, Ru
 from gisdsl.campaign.sites import SiteSource, choose_planners, load_site, prepare
 from gisdsl.campaign.store import CampaignInfo, Run, Store, write_csv
 
-__all__ = ["Campaign", "CampaignConfig", "CampaignInfo", "DaskExecutor", "DEFAULT_PORTFOLIO",
+Outcome = Reply  # its name before the planners' Outcome became Reading
+
+__all__ = ["Outcome", "Campaign", "CampaignConfig", "CampaignInfo", "DaskExecutor", "DEFAULT_PORTFOLIO",
            "ExecutorUnavailable", "LocalExecutor", "Reply", "Run", "RunKey", "RunStats",
            "SiteSource", "Store", "WorkersFailing", "campaign_id", "choose_planners",
            "load_site", "make_executor", "model_hash", "prepare", "run_seed", "write_csv"]

@@ -354,6 +354,9 @@ def run_from_reply(key: RunKey, reply: Reply) -> Run:
                message=message)
 
 
+run_from_outcome = run_from_reply  # its name before Outcome became Reply
+
+
 # what a run takes from a SolveResult as it is: every field of Run but the key and these
 _FROM_RESULT = tuple(f.name for f in attrs.fields(Run)
                      if f.name not in {*attrs.fields_dict(RunKey), "status", "plan", "message"})

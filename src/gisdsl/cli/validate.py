@@ -228,7 +228,7 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
         from gisdsl.diagnostics import plural
 
         steps = len(scenario.steps)
-        every = ",".join(map(str, range(1, steps + 1)))
+        every = ",".join(map(str, range(1, min(steps, 12) + 1)))  # a long process: the first 12
         fail(f"the site has no situation with n_ps in {', '.join(map(str, campaign.config.nps))}",
              hint=f"its process has {plural(steps, 'step')}, so n_ps is from 1 to {steps}; "
                   f"`gisdsl situations {file} --count-only --nps {every}` counts them per n_ps",

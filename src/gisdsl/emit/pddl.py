@@ -16,7 +16,7 @@ import jinja2
 
 from gisdsl import __version__
 from gisdsl.diagnostics import Diagnostic, GisError
-from gisdsl.emit.scale import MAX_SCALE, smallest_scale
+from gisdsl.emit.scale import MAX_SCALE, is_whole, smallest_scale
 from gisdsl.emit.scene import Scene, main_scene
 from gisdsl.model import DEFAULT_DURATIONS, NOTHING, ActionKind, ProcessStep, Scenario
 
@@ -56,7 +56,7 @@ def scaled(value: float, time_scale: int | None, what: str) -> str:
     if not time_scale:
         return number(value)
     product = value * time_scale
-    if abs(product - round(product)) > 1e-9:
+    if not is_whole(product):  # the rule of the hint's smallest_scale too
         raise GisError([Diagnostic("error", 
             "time-scale", f"--time-scale {time_scale} turns the duration {number(value)} of "
             f"`{what}` into {number(product)}, which is not a whole number",
