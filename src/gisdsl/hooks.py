@@ -41,10 +41,10 @@ _MOVED = ("plugin_manager", "action_kinds", "plugins", "call_hook", "load_proble
 
 def __getattr__(name: str):
     if name in _MOVED:
+        import importlib
         import warnings
 
-        from gisdsl import plugins as _plugins
-
+        _plugins = importlib.import_module("gisdsl.plugins")
         warnings.warn(f"gisdsl.hooks.{name} moved to gisdsl.plugins.{name}", DeprecationWarning,
                       stacklevel=2)
         return getattr(_plugins, name)

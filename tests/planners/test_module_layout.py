@@ -2,6 +2,8 @@
 import cycle among them (backend.py and command.py formed one before issue 10)."""
 
 import ast
+import sys
+import subprocess
 import graphlib
 from pathlib import Path
 
@@ -35,5 +37,11 @@ def test_hooks_holds_the_hook_specifications_and_nothing_that_loads_plugins():
     functions = [n.name for n in tree.body if isinstance(n, ast.FunctionDef)]
     imported = {a.name for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom))
                 for a in n.names}
-    assert functions == [] and "importlib" not in imported
+    # only the forwarder of the names that moved to gisdsl.plugins, which imports on use
+    assert functions == ["__getattr__"] and "importlib" not in imported
     assert _imports(PACKAGE / "hooks.py", "gisdsl") == set()
+    loaded = subprocess.run(
+        [sys.executable, "-c", "import sys, gisdsl.hooks; print(sorted(m for m in sys.modules "
+                               "if m.startswith('gisdsl')))"],
+        capture_output=True, text=True, check=True).stdout
+    assert loaded.strip() == "['gisdsl', 'gisdsl.hooks']"
