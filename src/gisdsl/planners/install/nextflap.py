@@ -20,7 +20,8 @@ from pathlib import Path
 from gisdsl.planners.install.check_task import write_check_task
 from gisdsl.planners.install.recipe import (CXX_COMPILER, HEADER, LIBRARY, MAKE, PATCH,
                                             BuildContext, BuildFailed, Pin, Prerequisite,
-                                            Recipe, patches_for)
+                                            Recipe)
+from gisdsl.planners.install.steps import apply_patches
 
 PIN = Pin(name="nextflap", repository="aiplan4eu/up-nextflap", ref="master",
           commit="596b1422a7bb22f1d3f0a780bfca3cc16a9966e5",
@@ -77,9 +78,7 @@ def linked_library(binary: Path, name: str) -> Path:
 
 def build(ctx: BuildContext) -> dict[str, str]:
     source = ctx.source / "nextflap"
-    for patch in patches_for("nextflap"):
-        ctx.stage(f"applying {patch.name}")
-        ctx.apply_patch(patch)
+    apply_patches(ctx, "nextflap")
     (source / "Makefile.gisdsl").write_text(makefile(ctx.cxx))
     ctx.stage("compiling NextFLAP")
     ctx.run(["make", "-f", "Makefile.gisdsl", "-j", ctx.cores(), PROGRAM_NAME], cwd=source)

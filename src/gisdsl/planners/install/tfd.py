@@ -14,7 +14,8 @@ import shutil
 from gisdsl.planners import tfd_driver
 from gisdsl.planners.install.check_task import write_check_task
 from gisdsl.planners.install.recipe import (CXX_COMPILER, MAKE, PATCH, BuildContext, Pin,
-                                            Recipe, patches_for)
+                                            Recipe)
+from gisdsl.planners.install.steps import apply_patches
 
 PIN = Pin(name="tfd", repository="roveri-marco/tfd", ref="porting_python3_2ndattemp",
           commit="20293e9bb7f360561029e0efa0a146ccf4479b2b",
@@ -29,9 +30,7 @@ RELEASE_FLAGS = "-O3 -DNDEBUG -fomit-frame-pointer; linked -static -static-libgc
 
 def build(ctx: BuildContext) -> dict[str, str]:
     downward = ctx.source / "downward"
-    for patch in patches_for("tfd"):
-        ctx.stage(f"applying {patch.name}")
-        ctx.apply_patch(patch)
+    apply_patches(ctx, "tfd")
     for part in ("preprocess", "search"):
         ctx.stage(f"compiling {part}")
         ctx.run(["make", "-j", ctx.cores(), "release", f"CC={ctx.cxx}"], cwd=downward / part)
