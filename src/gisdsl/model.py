@@ -19,6 +19,7 @@ from gisdsl.diagnostics import SourcePosition, UNKNOWN_POSITION
 # or derived from manipulate / collaborate.
 FAMILIES = ("connect", "fetch", "discard", "manipulate", "collaborate")
 DERIVABLE_FAMILIES = ("manipulate", "collaborate")
+NOISE_DISTRIBUTIONS = ("lognormal", "normal")
 
 # Default durations of the generic actions (domain reference, section Durative actions).
 DEFAULT_DURATIONS: dict[str, float] = {
@@ -237,6 +238,52 @@ class Travel:
 
 
 @attrs.frozen
+class Noise:
+    """How an agent's (or an agent kind's) actual durations deviate from the planned ones:
+    actual = planned × a factor drawn per action (`lognormal`: exp(N(0, spread));
+    `normal`: N(1, spread), kept above 0). The execution model, not the planning one."""
+
+    who: str  # "robot", "human" (every agent of that kind) or an agent's name
+    distribution: str = attrs.field(validator=attrs.validators.in_(NOISE_DISTRIBUTIONS))
+    spread: float = 0.0
+    pos: SourcePosition = attrs.field(factory=_pos, eq=False)
+
+
+@attrs.frozen
+class FailureRate:
+    """The probability that one execution of an action fails: of a GPP action name
+    (`grasp`, `connect`, ...) or an action kind (`screw`), for every agent or for `agents`."""
+
+    action: str
+    probability: float
+    agents: tuple[str, ...] = ()  # () = every agent
+    pos: SourcePosition = attrs.field(factory=_pos, eq=False)
+
+
+@attrs.frozen
+class Execution:
+    """The `execution` block: how executing a plan on the floor deviates from the plan.
+    Without it execution is exact (no noise, no failures)."""
+
+    noise: tuple[Noise, ...] = ()
+    failures: tuple[FailureRate, ...] = ()
+    pos: SourcePosition = attrs.field(factory=_pos, eq=False)
+
+    def noise_for(self, agent: "Agent") -> Noise | None:
+        """The agent's own line wins over its kind's; None: the agent is exact."""
+        own = [n for n in self.noise if n.who == agent.name]
+        kind = [n for n in self.noise if n.who == agent.kind]
+        return (own or kind or [None])[-1]
+
+    def failure_probability(self, action: str, agent: str) -> float:
+        """A line naming the agent wins over a line for every agent; 0 when none applies."""
+        own = [f for f in self.failures if f.action == action and agent in f.agents]
+        every = [f for f in self.failures if f.action == action and not f.agents]
+        chosen = (own or every or [None])[-1]
+        return chosen.probability if chosen is not None else 0.0
+
+
+@attrs.frozen
 class Scenario:
     """A whole site. Tuples keep the order of the file, which keeps the output deterministic."""
 
@@ -250,6 +297,7 @@ class Scenario:
     durations: tuple[tuple[str, float, SourcePosition], ...] = ()  # the `durations` block
     travel: Travel | None = None
     actions: tuple[ActionKind, ...] = ()  # `action NAME from FAMILY duration D` lines
+    execution: Execution | None = None  # the `execution` block; None: execution is exact
     uri: str = "<string>"
     pos: SourcePosition = attrs.field(factory=_pos, eq=False)
 
