@@ -403,7 +403,7 @@ def problem_and_facts(scenario: Scenario, kinds: Mapping[str, ActionKind],
         domain_name=domain_name(scenario),
         objects=objects,
         init=init,
-        goal=[f"(process_step_done {i} {s})" for i, s in goal_keys],
+        goal=[f"(process_step_done {i} {s})" for i, s in goal_keys], extra=(), metric=(),
     ), n_facts
 
 

@@ -19,7 +19,8 @@ from typing import Iterable, Iterator
 
 import networkx as nx
 
-from gisdsl.diagnostics import Collector, GisError, SourcePosition
+from gisdsl.diagnostics import GisError
+from gisdsl.emit.reader import pddl_error, read_sexpr
 from gisdsl.model import Scenario
 
 StepKey = tuple[str, str]
@@ -72,51 +73,9 @@ def process_graph(scenario: Scenario) -> nx.DiGraph:
 
 # ---- reading PDDL ---------------------------------------------------------------------
 
-class _Atom(str):
-    """A symbol with the line it was read on, so that errors can point at it."""
-
-    line: int
-
-
-_TOKEN = re.compile(r"\s+|;[^\n]*|\(|\)|[^\s();]+")
-
-
-def read_sexpr(text: str, uri: str = "<string>") -> list:
-    """Every top-level s-expression of a PDDL text, as nested lists of lower-case symbols.
-
-    PDDL is case-insensitive and `;` starts a comment; unbalanced parentheses are errors that
-    say on which line the offending list opened.
-    """
-    stack: list[list] = [[]]
-    opened: list[int] = []
-    line = 1
-    for m in _TOKEN.finditer(text):
-        tok = m.group()
-        if tok[0].isspace() or tok[0] == ";":
-            line += tok.count("\n")
-            continue
-        if tok == "(":
-            stack.append([])
-            opened.append(line)
-        elif tok == ")":
-            if len(stack) == 1:
-                raise _pddl_error(uri, line, "unbalanced `)`: no list is open here")
-            done = stack.pop()
-            opened.pop()
-            stack[-1].append(done)
-        else:
-            atom = _Atom(tok.lower())
-            atom.line = line
-            stack[-1].append(atom)
-    if len(stack) > 1:
-        raise _pddl_error(uri, opened[-1], "unbalanced `(`: this list is never closed")
-    return stack[0]
-
 
 def _pddl_error(uri: str, line: int, message: str, hint: str | None = None) -> GisError:
-    problems = Collector()
-    problems.error("bad-pddl", message, SourcePosition(uri, line, 1), hint=hint)
-    return GisError(problems.diagnostics)
+    return pddl_error(uri, line, 1, message, hint)
 
 
 def _section(problem: list, keyword: str) -> list | None:

@@ -276,7 +276,8 @@ def rewrite_problem(text: str, situation: Situation, graph: nx.DiGraph, uri: str
     """A problem file with D done, D's frontier todo and F \\ D the goal; its own scene kept,
     except that an item whose connect step is in D moves onto that step's target and stops
     being moveable (the rules of `scenes`, as far as a problem file tells them)."""
-    from gisdsl.situations.graph import frontier, read_sexpr, topological_order
+    from gisdsl.emit.reader import read_sexpr
+    from gisdsl.situations.graph import frontier, topological_order
 
     forms = read_sexpr(text, uri)
     problem = next(f for f in forms if isinstance(f, list) and f[:1] == ["define"]

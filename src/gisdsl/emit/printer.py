@@ -1,0 +1,144 @@
+"""The one printer of PDDL: a `Problem` through the problem template (the compiler's layout,
+byte for byte), and any `Domain` or expression as s-expressions.
+
+The compiler's domain is printed from its outline (`emit.pddl`) by the domain template;
+`print_domain` here writes a domain that was read (a hand-written file, transformed)."""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import jinja2
+
+from gisdsl import __version__
+from gisdsl.emit.document import (END, OVER_ALL, START, And, Comparison, Domain, DurativeAction,
+                                  Fact, Fluent, Not, NumericEffect, NumericFact, Operation,
+                                  Parameter, Problem, Raw, Timed)
+
+
+@lru_cache(maxsize=1)
+def templates() -> jinja2.Environment:
+    env = jinja2.Environment(
+        loader=jinja2.PackageLoader("gisdsl.emit", "templates"),
+        trim_blocks=True,
+        lstrip_blocks=True,
+        keep_trailing_newline=True,
+        undefined=jinja2.StrictUndefined,
+        autoescape=False,
+    )
+    env.filters["one_line"] = one_line
+    return env
+
+
+def one_line(text: str) -> str:
+    """Text for a `;` comment: a plugin's doc with a line break would end the comment and
+    put the rest of its text into the PDDL."""
+    return " ".join(str(text).split())
+
+
+def number(value: float) -> str:
+    """`10`, `0.1`, `2.5`: PDDL numbers without float noise."""
+    if float(value).is_integer():
+        return str(int(value))
+    return f"{value:.6f}".rstrip("0").rstrip(".")
+
+
+def sexpr(expr) -> str:
+    """Any expression of `emit.document` as PDDL text, on one line."""
+    if isinstance(expr, Fact):
+        return f"({expr.predicate}{''.join(' ' + a for a in expr.args)})"
+    if isinstance(expr, str):
+        return expr
+    if isinstance(expr, float | int):
+        return number(expr)
+    if isinstance(expr, Fluent):
+        return f"({expr.function}{''.join(' ' + a for a in expr.args)})"
+    if isinstance(expr, NumericFact):
+        return f"(= {sexpr(expr.fluent)} {number(expr.value)})"
+    if isinstance(expr, Not):
+        return f"(not {sexpr(expr.expr)})"
+    if isinstance(expr, And):
+        return "(and" + "".join(" " + sexpr(p) for p in expr.parts) + ")"
+    if isinstance(expr, Timed):
+        when = {START: "at start", OVER_ALL: "over all", END: "at end"}[expr.when]
+        return f"({when} {sexpr(expr.expr)})"
+    if isinstance(expr, Comparison):
+        return f"({expr.op} {sexpr(expr.left)} {sexpr(expr.right)})"
+    if isinstance(expr, Operation | NumericEffect):
+        args = (expr.fluent, expr.value) if isinstance(expr, NumericEffect) else expr.args
+        return f"({expr.op}" + "".join(" " + sexpr(a) for a in args) + ")"
+    if isinstance(expr, Raw):
+        return _raw(expr.sexpr)
+    raise TypeError(f"not a PDDL expression: {expr!r}")
+
+
+def _raw(sx) -> str:
+    if isinstance(sx, tuple):
+        return "(" + " ".join(_raw(x) for x in sx) + ")"
+    return str(sx)
+
+
+def fact_text(fact) -> str:
+    """One initial fact or goal: the common case (a `Fact`) without the dispatch."""
+    if type(fact) is Fact:
+        return f"({fact.predicate}{''.join(' ' + a for a in fact.args)})"
+    return sexpr(fact)
+
+
+def print_problem(problem: Problem) -> str:
+    """The problem as the compiler lays it out (the template), byte for byte."""
+    init = [(s.title, "\n    ".join(map(fact_text, s.facts))) for s in problem.init]
+    return templates().get_template("problem.pddl.j2").render(
+        version=__version__, description=problem.description, time_scale=problem.time_scale,
+        problem_name=problem.name, domain_name=problem.domain,
+        objects=problem.objects, init=init, goal=[fact_text(g) for g in problem.goal],
+        extra=[sexpr(x) for x in problem.extra if x.sexpr[:1] != (":metric",)],
+        metric=[sexpr(x) for x in problem.extra if x.sexpr[:1] == (":metric",)])
+
+
+def _parameters(params: tuple[Parameter, ...]) -> str:
+    return " ".join(f"{p.name} - {p.type}" for p in params)
+
+
+def _timed_block(parts: tuple[Timed, ...], indent: str) -> str:
+    if not parts:
+        return "()"
+    return "(and\n" + "\n".join(indent + sexpr(t) for t in parts) + ")"
+
+
+def print_action(action: DurativeAction) -> str:
+    lines = [f"  ; {action.comment}"] if action.comment else []
+    lines += [f"  (:durative-action {action.name}",
+              f"    :parameters ({_parameters(action.parameters)})",
+              f"    :duration {sexpr(action.duration)}",
+              f"    :condition {_timed_block(action.condition, '      ')}",
+              f"    :effect {_timed_block(action.effect, '      ')})"]
+    return "\n".join(lines)
+
+
+def print_domain(domain: Domain) -> str:
+    """A domain that was read, written back (comments other than the header and the action
+    titles are not kept; the meaning is)."""
+    lines = [f"; {domain.comment}"] if domain.comment and not domain.comment.startswith(
+        "gisdsl time-scale") else []
+    if domain.time_scale:
+        lines.append(f"; gisdsl time-scale {domain.time_scale}")
+    lines.append(f"(define (domain {domain.name})")
+    if domain.requirements:
+        lines.append(f"  (:requirements {' '.join(domain.requirements)})")
+    if domain.types:
+        lines.append("  (:types " + " ".join(f"{n} - {t}" for n, t in domain.types) + ")")
+    for title, decls in ((":predicates", domain.predicates), (":functions", domain.functions)):
+        if decls:
+            lines.append(f"  ({title}")
+            lines += [f"    ({d.name}{' ' if d.parameters else ''}{_parameters(d.parameters)})"
+                      for d in decls]
+            lines[-1] += ")"
+    lines += [f"  {sexpr(x)}" for x in domain.extra]
+    for action in domain.actions:
+        lines += ["", print_action(action)]
+    return "\n".join(lines) + "\n)\n"
+
+
+__all__ = ["templates", "one_line", "number", "sexpr", "fact_text", "print_problem",
+           "print_action", "print_domain"]
