@@ -52,9 +52,20 @@ class PlanCall:
     n_actions: int | None
     planner_seconds: float  # wall (or CPU, with --clock cpu) time of the planner
     valid: bool | None  # VAL's verdict on the plan for its problem
+    message: str = ""  # the planner's one line on why (no plan, a timeout, VAL's reason)
+    # the problem handed to the planner and its plan (IPC lines, site time units), kept
+    # only when the run is asked to (`keep_problems`): checked by the tests, shown by --json
+    problem: str | None = None
+    plan: str | None = None
 
-    def as_json(self) -> dict[str, Any]:
-        return attrs.asdict(self)
+    def as_json(self, timings: bool = True) -> dict[str, Any]:
+        data = attrs.asdict(self)
+        for name in ("problem", "plan"):
+            if data[name] is None:
+                del data[name]
+        if not timings:
+            del data["planner_seconds"]
+        return data
 
 
 @attrs.frozen
@@ -97,10 +108,15 @@ class Trace:
         busy = self.busy()
         return {a: max(0.0, self.executed_makespan - busy.get(a, 0.0)) for a in sorted(agents)}
 
-    def as_json(self) -> dict[str, Any]:
-        return {"completed": self.completed, "reason": self.reason, "failures": self.failures,
+    def as_json(self, timings: bool = True) -> dict[str, Any]:
+        """`timings=False` leaves out the planners' seconds, the one thing a run with the
+        same seed does not repeat: what is left is the same byte for byte."""
+        data = {"completed": self.completed, "reason": self.reason, "failures": self.failures,
                 "replans": self.replans, "planned_makespan": self.planned_makespan,
                 "executed_makespan": self.executed_makespan,
                 "planner_seconds": self.planner_seconds, "busy": self.busy(),
-                "calls": [c.as_json() for c in self.calls],
+                "calls": [c.as_json(timings) for c in self.calls],
                 "executed": [a.as_json() for a in self.executed]}
+        if not timings:
+            del data["planner_seconds"]
+        return data

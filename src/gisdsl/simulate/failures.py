@@ -1,0 +1,96 @@
+"""What goes wrong on the floor: each action's duration factor, whether it fails, and the
+state a failed action leaves behind (docs/language.md, "Execution").
+
+- **Noise.** An agent's action lasts planned × factor, the factor drawn per action from the
+  agent's `noise` line (its own line wins over its kind's): `lognormal S` is exp(N(0, S)),
+  `normal S` is N(1, S) drawn again while at or below 0. A collaboration draws one factor per
+  agent and takes the larger (both are busy until both are done). Bookkeeping actions
+  (`update_typeK`, `join_typeJ`) have no agent and are exact.
+- **Failures.** An action fails with the probability of its `fail` line for its agent (a
+  collaboration: the larger of its two agents'); bookkeeping never fails.
+- **Failed form.** A failed action has the action's conditions and keeps its agents busy
+  for its actual duration; its effects are only the agents' own: at start
+  `(not (not_acting ?a))`, at end `(not_acting ?a)` and `(navigate_allowed ?a)`. A failed
+  navigate also reserves `?to` while the agent tries (`(not (free ?to))` at start, `(free
+  ?to)` at end) and leaves the agent at `?from`. So every thing stays where it was, every
+  hand holds what it held, and a process step stays todo, ready to be tried again.
+
+The draws of one plan are made when the dispatcher receives it, for every action in plan
+order, always the same number of draws per action (a standard normal per agent, a uniform
+for failure; the normal's redraws come from the same stream): the same seed gives the same
+run whatever the noise lines say and whichever actions end up running.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+from typing import Sequence
+
+import attrs
+
+from gisdsl.model import Execution, Scenario
+from gisdsl.simulate.state import GroundAction, Literal
+
+BOOKKEEPING = ("update", "join")
+_MAX_REDRAWS = 1000  # a normal with spread <= 0.5 (the language's limit) needs ~1
+
+
+@attrs.frozen
+class Draw:
+    """What execution makes of one plan action: its duration factor and whether it fails."""
+
+    factor: float = 1.0
+    fails: bool = False
+
+
+def draw(rng: random.Random, action: GroundAction, execution: Execution | None,
+         scenario: Scenario) -> Draw:
+    """One action's draw (see the module docstring for the fixed order of draws)."""
+    factors = []
+    probability = 0.0
+    for agent in action.agents:
+        z = rng.gauss(0.0, 1.0)
+        noise = execution.noise_for(scenario.agent[agent]) if execution else None
+        factors.append(_factor(noise, z, rng))
+        if execution is not None and action.family not in BOOKKEEPING:
+            probability = max(probability, execution.failure_probability(action.name, agent))
+    u = rng.random()
+    factor = max(factors) if factors else 1.0
+    return Draw(factor, u < probability)
+
+
+def _factor(noise, z: float, rng: random.Random) -> float:
+    if noise is None or noise.spread == 0:
+        return 1.0
+    if noise.distribution == "lognormal":
+        return math.exp(noise.spread * z)
+    value = 1.0 + noise.spread * z
+    for _ in range(_MAX_REDRAWS):
+        if value > 0:
+            return value
+        value = 1.0 + noise.spread * rng.gauss(0.0, 1.0)
+    return 1e-6  # pragma: no cover - a spread the language refuses
+
+
+def draws(rng: random.Random, actions: Sequence[GroundAction], execution: Execution | None,
+          scenario: Scenario) -> list[Draw]:
+    return [draw(rng, a, execution, scenario) for a in actions]
+
+
+def failed_form(action: GroundAction) -> GroundAction:
+    """The action as it happens when it fails: the same conditions, only its agents' effects
+    (and, for navigate, `?to` reserved while it tries)."""
+    busy = tuple(Literal(("not_acting", a), False) for a in action.agents)
+    free = tuple(Literal(("not_acting", a)) for a in action.agents)
+    allowed = tuple(Literal(("navigate_allowed", a)) for a in action.agents)
+    start, end = busy, free + allowed
+    if action.family == "navigate":
+        to = action.args[2]
+        start = busy + tuple(Literal(("navigate_allowed", a), False) for a in action.agents) \
+            + (Literal(("free", to), False),)
+        end = end + (Literal(("free", to)),)
+    return attrs.evolve(action, start_effects=start, end_effects=end)
+
+
+__all__ = ["Draw", "draw", "draws", "failed_form", "BOOKKEEPING"]

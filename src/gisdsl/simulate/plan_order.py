@@ -1,0 +1,113 @@
+"""A temporal plan as a partial order: what each action waits for, and by how much.
+
+A dispatcher that started actions at their planned times would let a late action's
+successors start on a state the plan did not foresee; one that starts an action when the
+actions it depends on have happened lets delays (and early finishes) propagate. Action j
+depends on an earlier action i (in plan order: by start time, ties as the planner printed
+them) when
+
+- i **supports** a condition of j: i's effect is the last change of that fact before j
+  checks it (the last achiever; for a negative condition the last deleter);
+- j **threatens** i: j changes a fact i checked earlier (j must not delete what i still
+  needed when i looked), or a fact i changed earlier (changes of one fact keep their order);
+- they share an **agent** (no agent does two things at once), or a **thing or pose**
+  argument (items, tools, thing poses, hands, agent poses: one thing is handled by one
+  action at a time, in the plan's order). Step objects (`step1` of many items) and
+  `nothing` are not shared things; the process order reaches j through support.
+
+The agent and thing/pose relations link consecutive users only (the order is transitive).
+
+Each dependency (one per pair, whatever its reasons) waits for one **event** of i: its end when j starts after i ends in the
+plan, else its start (the plan overlaps them: j started while i ran). The planned gap
+between that event and j's start (the plan's epsilon separations, or slack) is kept: j
+starts `gap` after the event actually happened. With exact execution every action then
+starts at its planned time, so the executed trace is the plan; with noise the same
+separations hold between every pair of actions that interact.
+"""
+
+from __future__ import annotations
+
+from typing import Iterable, Sequence
+
+import attrs
+
+from gisdsl.planners.plans import PlanAction
+from gisdsl.simulate.state import Fact, GroundAction
+
+START, END = 0, 1
+EVENT_NAMES = ("start", "end")
+_TIE = 1e-9  # times closer than this are the same instant
+
+
+@attrs.frozen
+class Dependency:
+    """Action `before`'s `event` (START or END) must have happened `gap` time units earlier
+    than the dependent action starts."""
+
+    before: int
+    event: int
+    gap: float
+    why: str  # support, threat, agent, thing
+
+    def as_json(self) -> dict:
+        return {"before": self.before, "event": EVENT_NAMES[self.event], "gap": self.gap,
+                "why": self.why}
+
+
+def plan_order(plan: Sequence[PlanAction], ground: Sequence[GroundAction],
+               shared: Iterable[str]) -> tuple[tuple[Dependency, ...], ...]:
+    """For each action of `plan` (sorted by start, `ground[k]` its instantiation), the
+    dependencies on earlier actions; `shared` are the object names that order the actions
+    using them (agents, things, poses)."""
+    shared = frozenset(shared)
+    n = len(plan)
+    found: list[dict[int, str]] = [{} for _ in range(n)]
+
+    def link(i: int, j: int, why: str) -> None:
+        if i != j:  # the order is the plan's: the later of the two waits
+            found[max(i, j)].setdefault(min(i, j), why)
+
+    # support and threats: walk the plan's events in time order (ends before starts at one
+    # instant, as VAL's separations make them), tracking each fact's last changer and who
+    # read it since
+    events = sorted([(a.start, 1, k, START) for k, a in enumerate(plan)]
+                    + [(a.end, 0, k, END) for k, a in enumerate(plan)])
+    last_change: dict[Fact, tuple[int, int]] = {}
+    readers: dict[Fact, list[tuple[int, int]]] = {}
+    for _, _, k, event in events:
+        g = ground[k]
+        checks = g.at_start if event == START else g.over_all + g.at_end
+        for lit in checks:
+            changer = last_change.get(lit.fact)
+            if changer is not None:
+                link(changer[0], k, "support")
+            readers.setdefault(lit.fact, []).append((k, event))
+        for lit in (g.start_effects if event == START else g.end_effects):
+            for reader, _ in readers.pop(lit.fact, ()):
+                if reader != k:
+                    link(reader, k, "threat")
+            changer = last_change.get(lit.fact)
+            if changer is not None and changer[0] != k:
+                link(changer[0], k, "threat")
+            last_change[lit.fact] = (k, event)
+
+    last_user: dict[str, int] = {}
+    for k, g in enumerate(ground):
+        for name in dict.fromkeys((*g.agents, *g.args)):
+            if name in shared:
+                if name in last_user:
+                    link(last_user[name], k, "agent" if name in g.agents else "thing")
+                last_user[name] = k
+
+    return tuple(tuple(_dependency(plan[i], plan[j], i, why) for i, why in sorted(deps.items()))
+                 for j, deps in enumerate(found))
+
+
+def _dependency(a: PlanAction, b: PlanAction, i: int, why: str) -> Dependency:
+    """b waits for a's end when the plan starts b after a ends, else for a's start."""
+    event = END if b.start >= a.end - _TIE else START
+    at = a.start if event == START else a.end
+    return Dependency(i, event, max(0.0, b.start - at), why)
+
+
+__all__ = ["Dependency", "plan_order", "START", "END"]

@@ -1,0 +1,141 @@
+"""One simulated run: plan, execute, re-plan from the state reached, until done.
+
+`simulate_run` is the whole loop for one run from one seed. The planner is called exactly
+as `gisdsl plan` calls it (`planners.task.run_task`: the same isolation, deadline, clock and
+VAL check) on the PDDL form of that planner (`planners.forms.compile_for`: partial joins,
+whole-number time scale; the scale is undone in the plan, so a trace is in site time units).
+The first problem is the site's main problem, or a situation (`scene`, `done`, `goal` as
+`emit.pddl.compile_problem` takes them). The plan is executed by `dispatch`; when an action
+fails (or the plan blocks), the quiescent state reached becomes a situational problem
+(`replan.state_problem`) and the same planner is called again under the same deadline,
+from the simulated time the floor became quiet (planning takes no simulated time: the
+planner's seconds are recorded beside it). With `horizon` (an n_ps), a re-plan asks for the
+next n_ps goal steps only, and the run calls the planner again when they are done.
+
+A run ends `completed` when every goal step is done; `unsolvable`, `timeout` or
+`planner-error` when a call gives no valid plan; `max-replans` when a re-plan is needed
+after `max_replans` of them; `stuck` when a plan executed nothing at all and the goal is
+not reached (a re-plan would repeat it).
+
+All randomness is one `random.Random(seed)` per run, drawn in plan order (`failures`), and
+the planner's own seed is fixed: the same seed gives the same trace (`Trace.as_json` with
+`timings=False` byte for byte; a planner that does not honour its seed aside). Inputs are
+plain picklable values, so a campaign runs `simulate_run` in a process pool or on Dask.
+"""
+
+from __future__ import annotations
+
+import random
+from typing import Iterable, Mapping
+
+from gisdsl.emit.reader import read_domain, read_problem
+from gisdsl.emit.scene import Scene
+from gisdsl.model import ActionKind, Execution, Scenario
+from gisdsl.planners.results import SolveResult, Status
+from gisdsl.simulate.dispatch import dispatch
+from gisdsl.simulate.failures import draws
+from gisdsl.simulate.ground import Grounder
+from gisdsl.simulate.plan_order import plan_order
+from gisdsl.simulate.replan import goal_steps, process_order, remaining_goal, state_problem
+from gisdsl.simulate.state import State
+from gisdsl.simulate.trace import PlanCall, Trace
+
+StepKey = tuple[str, str]
+
+# how a call that gave no valid plan ends the run
+_END_OF = {Status.UNSOLVABLE: "unsolvable", Status.TIMEOUT: "timeout"}
+
+
+def simulate_run(scenario: Scenario, kinds: Mapping[str, ActionKind], planner: str = "kairos",
+                 scene: Scene | None = None, done: Iterable[StepKey] = frozenset(),
+                 goal: Iterable[StepKey] | None = None, seed: int = 0, timeout: float = 10.0,
+                 clock: str = "wall", max_replans: int = 10, memory_mb: int | None = None,
+                 *, execution: Execution | None = None, horizon: int | None = None,
+                 planner_seed: int = 1, time_scale: int | None = None,
+                 keep_problems: bool = False, first: SolveResult | None = None) -> Trace:
+    """Simulate one run of `scenario` (see the module docstring).
+
+    `execution` defaults to the site's `execution` block (None: exact execution);
+    `horizon` is the n_ps of a re-plan's goal (None: every goal step left); `first` is the
+    first call's result when the caller planned it already (runs of one situation share
+    it); `keep_problems` keeps each call's problem and plan text in the trace.
+    """
+    from gisdsl.emit.pddl import compile_problem
+    from gisdsl.planners import PlanTask, run_task
+    from gisdsl.planners.forms import compile_for
+    from gisdsl.planners.interface import Capabilities
+    from gisdsl.planners.registry import UnknownPlanner, get_backend
+
+    execution = scenario.execution if execution is None else execution
+    try:
+        capabilities = get_backend(planner).capabilities
+    except UnknownPlanner:
+        capabilities = Capabilities()  # run_task says `unavailable`, the run ends there
+    compiled = compile_for(scenario, kinds, capabilities, time_scale)
+    form = compiled.form
+    domain_text = compiled.domain
+    problem_text = compiled.problem
+    if scene is not None or done or goal is not None:
+        problem_text = compile_problem(scenario, kinds, scene=scene, done=done, goal=goal,
+                                       max_join=form.max_join)
+    first_problem = read_problem(problem_text)
+    grounder = Grounder(read_domain(domain_text), {n: k.family for n, k in kinds.items()})
+    state = State.from_problem(first_problem)
+    targets = goal_steps(first_problem)
+    order = process_order(scenario)
+    shared = frozenset((*scenario.agent_names, *scenario.agentpose_names,
+                        *scenario.thingpose_names, *scenario.hand_names,
+                        *(t.name for t in scenario.things)))
+    rng = random.Random(seed)
+    now = 0.0
+    executed, calls, failures = [], [], 0
+
+    def finish(reason: str) -> Trace:
+        return Trace(reason == "completed", reason, tuple(executed), tuple(calls), failures)
+
+    while True:
+        index = len(calls)
+        if index == 0 and first is not None:
+            result = first
+        else:
+            task = PlanTask(planner, domain_text, problem_text, timeout=timeout,
+                            seed=planner_seed, memory_mb=memory_mb, clock=clock,
+                            time_scale=form.time_scale,
+                            label=f"seed {seed} call {index}")
+            result = run_task(task)
+        seconds = result.cpu_time if clock == "cpu" and result.cpu_time is not None \
+            else result.wall_time
+        plan = result.plan if result.solved else None
+        calls.append(PlanCall(index, now, result.status.value, result.makespan,
+                              result.n_actions if result.plan is not None else None, seconds,
+                              result.val_ok, result.message,
+                              problem_text if keep_problems else None,
+                              plan.to_text() if keep_problems and plan is not None else None))
+        if plan is None:
+            return finish(_END_OF.get(result.status, "planner-error"))
+        actions = plan.actions
+        ground = [grounder(a) for a in actions]
+        outcome = dispatch(state, actions, ground,
+                           plan_order(actions, ground, shared),
+                           draws(rng, ground, execution, scenario), now, index)
+        executed.extend(outcome.executed)
+        failures += sum(a.failed for a in outcome.executed)
+        now = max(now, outcome.end)
+        left = remaining_goal(state, targets, order)
+        if not left:
+            return finish("completed")
+        if not outcome.executed:
+            return finish("stuck")
+        if len(calls) - 1 >= max_replans:
+            return finish("max-replans")
+        problem = state_problem(
+            first_problem, state, remaining_goal(state, targets, order, horizon),
+            name=f"{first_problem.name}_replan{index + 1}",
+            description=(f"re-plan {index + 1} of run seed {seed} of site `{scenario.name}` "
+                         f"at time {now:g}: {len(state.done_steps())} steps done"))
+        from gisdsl.emit.printer import print_problem
+
+        problem_text = print_problem(problem)
+
+
+__all__ = ["simulate_run"]
