@@ -1,0 +1,61 @@
+"""The published custom-grippers site, compiled once, and one kairos plan for it: the real
+emitted domain and a real plan for the dispatcher's unit and property tests."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import attrs
+import pytest
+
+from gisdsl.check import load
+from gisdsl.emit.reader import read_domain, read_problem
+from gisdsl.planners import PlanTask, run_task
+from gisdsl.planners.forms import compile_for
+from gisdsl.planners.registry import get_backend
+from gisdsl.simulate.ground import Grounder
+from gisdsl.simulate.plan_order import plan_order
+from gisdsl.simulate.state import State
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+
+@attrs.frozen
+class Site:
+    scenario: object
+    kinds: dict
+    domain_text: str
+    problem_text: str
+    domain: object
+    problem: object
+    grounder: Grounder
+
+    def state(self) -> State:
+        return State.from_problem(self.problem)
+
+    @property
+    def shared(self) -> frozenset:
+        s = self.scenario
+        return frozenset((*s.agent_names, *s.agentpose_names, *s.thingpose_names,
+                          *s.hand_names, *(t.name for t in s.things)))
+
+    def order(self, actions):
+        return plan_order(actions, [self.grounder(a) for a in actions], self.shared)
+
+
+@pytest.fixture(scope="session")
+def grippers() -> Site:
+    scenario, kinds, _ = load(EXAMPLES / "custom_grippers.gis")
+    compiled = compile_for(scenario, kinds, get_backend("kairos").capabilities)
+    domain = read_domain(compiled.domain)
+    return Site(scenario, kinds, compiled.domain, compiled.problem, domain,
+                read_problem(compiled.problem),
+                Grounder(domain, {n: k.family for n, k in kinds.items()}))
+
+
+@pytest.fixture(scope="session")
+def grippers_plan(grippers):
+    """kairos' plan for the main problem (VAL-valid: checked here)."""
+    result = run_task(PlanTask("kairos", grippers.domain_text, grippers.problem_text))
+    assert result.solved and result.val_ok, result.message
+    return result.plan
