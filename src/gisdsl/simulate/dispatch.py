@@ -1,13 +1,20 @@
-"""Execute one temporal plan on the simulated floor as a partial order (simpy).
+"""Execute one temporal plan on the simulated floor as a partial order.
 
-Each plan action is a simpy process. It waits for the events of the actions it depends on
-(`plan_order`), then for the planned gap after the latest of them (an action that depends
-on nothing starts at its planned time after the plan's origin); then it starts as soon as
-its at-start conditions hold in the state and none of its agents is busy (the state is
-re-checked whenever it changes). At its start its at-start effects apply; it lasts its
-planned duration × its noise factor; at its end its over-all and at-end conditions are
-checked and its at-end effects apply. A failing action runs in its failed form
-(`failures.failed_form`) and shows its failure at its end.
+An action becomes ready when the events of the actions it depends on (`plan_order`) have
+happened, at the planned gap after the latest of them (an action that depends on nothing
+is ready at its planned time after the plan's origin); it starts as soon as it is ready,
+its at-start conditions hold in the state and none of its agents is busy (a ready action
+that cannot start is tried again whenever an action ends). At its start its at-start
+effects apply; it lasts its planned duration × its noise factor; at its end its over-all
+and at-end conditions are checked and its at-end effects apply. A failing action runs in
+its failed form (`failures.failed_form`) and shows its failure at its end. At one instant
+ends come before starts, then the order the events were scheduled in: deterministic.
+
+The event loop is a heap of (time, end-or-start, sequence). A first version ran each action
+as a simpy process; this loop does the same in as many lines, without one generator and
+several events per action, and took a third of the time per plan (4.9 ms against 1.5 ms
+for kairos' 70-action plan of the published site): the simulator's share of the planners'
+time is what bench/simulate.py measures, and simpy's bookkeeping was most of it.
 
 When an action fails, the dispatcher starts nothing more: the actions in flight end (their
 effects apply, a failure among them counts too), and the run re-plans from that quiescent
@@ -26,14 +33,14 @@ the plan's times to the digit.
 
 from __future__ import annotations
 
+import heapq
 from typing import Sequence
 
 import attrs
-import simpy
 
 from gisdsl.planners.plans import PlanAction
 from gisdsl.simulate.failures import Draw, failed_form
-from gisdsl.simulate.plan_order import START, Dependency
+from gisdsl.simulate.plan_order import END, START, Dependency
 from gisdsl.simulate.state import GroundAction, State
 from gisdsl.simulate.trace import ExecutedAction
 
@@ -64,75 +71,79 @@ def dispatch(state: State, plan: Sequence[PlanAction], ground: Sequence[GroundAc
              order: Sequence[Sequence[Dependency]], draws: Sequence[Draw], origin: float,
              plan_index: int = 0) -> Outcome:
     """Execute `plan` from `state` (changed in place) starting at time `origin`."""
-    env = simpy.Environment(initial_time=origin)
     n = len(plan)
-    started = [env.event() for _ in range(n)]
-    ended = [env.event() for _ in range(n)]
+    dependents: list[list[tuple[int, int, float]]] = [[] for _ in range(n)]
+    missing = [len(deps) for deps in order]
+    earliest = [_t(origin + a.start) if not order[k] else origin for k, a in enumerate(plan)]
+    for k, deps in enumerate(order):
+        for d in deps:
+            dependents[d.before].append((k, d.event, d.gap))
     start_at: list[float | None] = [None] * n
     end_at: list[float | None] = [None] * n
+    forms: list[GroundAction | None] = [None] * n
     busy: set[str] = set()
+    waiting: list[int] = []  # ready by the order, their conditions not met yet
     records: list[tuple[float, int, ExecutedAction]] = []
     violations: list[str] = []
-    flags = {"halt": False, "failed": False}
-    changed = [env.event()]
+    failed = False
+    queue: list[tuple[float, int, int, int]] = []  # (time, 0 end | 1 start, plan index, seq)
+    seq = 0
 
-    def notify() -> None:
-        old, changed[0] = changed[0], env.event()
-        old.succeed()
+    def push(time: float, kind: int, k: int) -> None:
+        nonlocal seq
+        heapq.heappush(queue, (time, kind, seq, k))
+        seq += 1
 
-    def run(k: int):
-        deps = order[k]
-        for d in deps:
-            yield started[d.before] if d.event == START else ended[d.before]
-        if deps:
-            earliest = max((start_at[d.before] if d.event == START else end_at[d.before]) + d.gap
-                           for d in deps)
-        else:
-            earliest = origin + plan[k].start
-        earliest = _t(earliest)
-        if earliest > env.now:
-            yield env.timeout(earliest - env.now)
+    def happened(k: int, event: int, time: float) -> None:
+        for j, needs, gap in dependents[k]:
+            if needs == event:
+                if time + gap > earliest[j]:
+                    earliest[j] = time + gap
+                missing[j] -= 1
+                if missing[j] == 0:
+                    push(_t(earliest[j]), 1, j)
+
+    def try_start(k: int, now: float) -> bool:
         action = ground[k]
-        while True:
-            if flags["halt"]:
-                return
-            if not busy.intersection(action.agents) and not state.unmet(action.at_start):
-                break
-            yield changed[0]
+        if busy.intersection(action.agents) or state.unmet(action.at_start):
+            return False
         draw = draws[k]
-        form = failed_form(action) if draw.fails else action
-        start = max(earliest, _t(env.now))
-        planned = plan[k].duration or 0.0
-        duration = _t(planned * draw.factor)
-        start_at[k] = start
+        form = forms[k] = failed_form(action) if draw.fails else action
+        start_at[k] = now
         busy.update(action.agents)
         state.apply(form.start_effects)
-        notify()
-        started[k].succeed()
-        end = _t(start + duration)
-        if end > env.now:
-            yield env.timeout(end - env.now)
-        unmet = state.unmet(form.over_all + form.at_end)
-        if unmet:
-            violations.append(f"{action} at {end:g}: " + ", ".join(map(str, unmet)))
-        state.apply(form.end_effects)
-        busy.difference_update(action.agents)
-        end_at[k] = end
-        records.append((start, k, ExecutedAction(
-            action.name, action.args, action.agents, plan_index, _t(origin + plan[k].start),
-            planned, start, duration, failed=draw.fails)))
-        if draw.fails:
-            flags["halt"] = flags["failed"] = True
-        notify()
-        ended[k].succeed()
+        push(_t(now + _t((plan[k].duration or 0.0) * draw.factor)), 0, k)
+        happened(k, START, now)
+        return True
 
     for k in range(n):
-        env.process(run(k))
-    env.run()
+        if missing[k] == 0:
+            push(earliest[k], 1, k)
+    while queue:
+        now, kind, _, k = heapq.heappop(queue)
+        if kind == 1:
+            if not failed and not try_start(k, now):
+                waiting.append(k)
+            continue
+        form = forms[k]
+        unmet = state.unmet(form.over_all + form.at_end)
+        if unmet:
+            violations.append(f"{ground[k]} at {now:g}: " + ", ".join(map(str, unmet)))
+        state.apply(form.end_effects)
+        busy.difference_update(form.agents)
+        end_at[k] = now
+        a, draw = plan[k], draws[k]
+        records.append((start_at[k], k, ExecutedAction(
+            form.name, form.args, form.agents, plan_index, _t(origin + a.start),
+            a.duration or 0.0, start_at[k], _t(now - start_at[k]), failed=draw.fails)))
+        failed = failed or draw.fails
+        if not failed:
+            happened(k, END, now)
+            waiting = [j for j in waiting if not try_start(j, now)]  # the state changed
     never = tuple(k for k in range(n) if start_at[k] is None)
     last = max((e for e in end_at if e is not None), default=origin)
-    return Outcome(tuple(r for _, _, r in sorted(records, key=lambda r: (r[0], r[1]))),
-                   flags["failed"], () if flags["failed"] else never, last, tuple(violations))
+    records.sort(key=lambda r: r[:2])  # by start, ties in plan order
+    return Outcome(tuple(r[2] for r in records), failed, () if failed else never, last, tuple(violations))
 
 
 __all__ = ["Outcome", "dispatch"]

@@ -45,16 +45,24 @@ class Draw:
 
 
 def draw(rng: random.Random, action: GroundAction, execution: Execution | None,
-         scenario: Scenario) -> Draw:
+         scenario: Scenario, _lines: dict | None = None) -> Draw:
     """One action's draw (see the module docstring for the fixed order of draws)."""
+    lines = {} if _lines is None else _lines  # the execution's lines, looked up once
     factors = []
     probability = 0.0
     for agent in action.agents:
         z = rng.gauss(0.0, 1.0)
-        noise = execution.noise_for(scenario.agent[agent]) if execution else None
-        factors.append(_factor(noise, z, rng))
-        if execution is not None and action.family not in BOOKKEEPING:
-            probability = max(probability, execution.failure_probability(action.name, agent))
+        if execution is None:
+            factors.append(1.0)
+            continue
+        if agent not in lines:
+            lines[agent] = execution.noise_for(scenario.agent[agent])
+        factors.append(_factor(lines[agent], z, rng))
+        if action.family not in BOOKKEEPING:
+            key = (action.name, agent)
+            if key not in lines:
+                lines[key] = execution.failure_probability(action.name, agent)
+            probability = max(probability, lines[key])
     u = rng.random()
     factor = max(factors) if factors else 1.0
     return Draw(factor, u < probability)
@@ -75,7 +83,8 @@ def _factor(noise, z: float, rng: random.Random) -> float:
 
 def draws(rng: random.Random, actions: Sequence[GroundAction], execution: Execution | None,
           scenario: Scenario) -> list[Draw]:
-    return [draw(rng, a, execution, scenario) for a in actions]
+    lines: dict = {}
+    return [draw(rng, a, execution, scenario, lines) for a in actions]
 
 
 def failed_form(action: GroundAction) -> GroundAction:

@@ -1,8 +1,8 @@
 """Plan steps as ground actions of the simulator, from the domain the planner planned on.
 
 The schemas come from the one PDDL reader (`emit.reader.read_domain`); an action of a plan
-is its schema with the plan's arguments (`DurativeAction.ground`), turned into the
-simulator's `GroundAction`: literals as plain tuples (a state is a set of them), who does
+is its schema with the plan's arguments (as `DurativeAction.ground` would bind them, from
+a template of each schema made once), as the simulator's `GroundAction`: literals as plain tuples (a state is a set of them), who does
 it (`planners.gantt.agents_of`: none for the bookkeeping `update_typeK` / `join_typeJ`),
 and its family (navigate, grasp, ..., manipulate or collaborate for derived kinds).
 Grounding is cached per (name, args): a re-plan repeats most of its plan's actions.
@@ -34,13 +34,38 @@ def _literal(expr, action: str) -> Literal:
                        f"{sexpr(expr)}")
 
 
+Template = tuple[tuple[bool, str, tuple[tuple[bool, str | int], ...]], ...]
+
+
+def _template(exprs, parameters: dict[str, int], action: str) -> Template:
+    """Literals with each argument either a parameter's position or a constant: grounding
+    is then tuple building, not a walk over the expression model."""
+    out = []
+    for expr in exprs:
+        lit = _literal(expr, action)
+        out.append((lit.positive, lit.fact[0],
+                     tuple((a in parameters, parameters.get(a, a)) for a in lit.fact[1:])))
+    return tuple(out)
+
+
+def _instantiate(template: Template, args: tuple[str, ...]) -> tuple[Literal, ...]:
+    return tuple(Literal((predicate, *(args[v] if is_param else v for is_param, v in terms)),
+                         positive) for positive, predicate, terms in template)
+
+
 class Grounder:
     """Ground actions of one domain; `families` maps action names to their family (the site's
     action kinds), for derived kinds whose name says nothing."""
 
     def __init__(self, domain: Domain, families: Mapping[str, str] | None = None):
-        self.schemas = {a.name: a for a in domain.actions}
         self.families = dict(families or {})
+        self._templates: dict[str, tuple[int, tuple[Template, ...]]] = {}
+        for schema in domain.actions:
+            position = {p.name: k for k, p in enumerate(schema.parameters)}
+            self._templates[schema.name] = (len(schema.parameters), tuple(
+                _template(exprs, position, schema.name) for exprs in (
+                    schema.conditions(START), schema.conditions(OVER_ALL),
+                    schema.conditions(END), schema.effects(START), schema.effects(END))))
         self._cache: dict[tuple[str, tuple[str, ...]], GroundAction] = {}
 
     def __call__(self, step: PlanAction) -> GroundAction:
@@ -51,24 +76,21 @@ class Grounder:
         return hit
 
     def _ground(self, step: PlanAction) -> GroundAction:
-        schema = self.schemas.get(step.name)
-        if schema is None:
+        known = self._templates.get(step.name)
+        if known is None:
             raise NotSimulable(f"the plan has an action `{step.name}` the domain does not have")
-        try:
-            g = schema.ground(step.args)
-        except ValueError as exc:
-            raise NotSimulable(str(exc)) from None
+        arity, parts = known
+        if len(step.args) != arity:
+            raise NotSimulable(f"`{step.name}` takes {arity} arguments, not {len(step.args)}: "
+                               f"{step.to_text()}")
         family = "join" if step.is_join else action_family(step, self.families)
-
-        def lits(exprs) -> tuple[Literal, ...]:
-            return tuple(_literal(e, step.name) for e in exprs)
-
+        at_start, over_all, at_end, start_effects, end_effects = (
+            _instantiate(t, step.args) for t in parts)
         return GroundAction(
             name=step.name, args=step.args, family=family,
             agents=agents_of(step, "update" if family == "join" else family),
-            at_start=lits(g.conditions(START)), over_all=lits(g.conditions(OVER_ALL)),
-            at_end=lits(g.conditions(END)), start_effects=lits(g.effects(START)),
-            end_effects=lits(g.effects(END)))
+            at_start=at_start, over_all=over_all, at_end=at_end,
+            start_effects=start_effects, end_effects=end_effects)
 
 
 __all__ = ["Grounder", "NotSimulable"]

@@ -70,26 +70,39 @@ def plan_order(plan: Sequence[PlanAction], ground: Sequence[GroundAction],
     # support and threats: walk the plan's events in time order (ends before starts at one
     # instant, as VAL's separations make them), tracking each fact's last changer and who
     # read it since
-    events = sorted([(a.start, 1, k, START) for k, a in enumerate(plan)]
-                    + [(a.end, 0, k, END) for k, a in enumerate(plan)])
-    last_change: dict[Fact, tuple[int, int]] = {}
-    readers: dict[Fact, list[tuple[int, int]]] = {}
-    for _, _, k, event in events:
+    events = sorted([(a.start, 1, k) for k, a in enumerate(plan)]
+                    + [(a.end, 0, k) for k, a in enumerate(plan)])
+    # a fact no action changes (a constant of the problem) orders nothing
+    changed = {lit.fact for g in ground for lit in (*g.start_effects, *g.end_effects)}
+    last_change: dict[Fact, int] = {}
+    readers: dict[Fact, list[int]] = {}
+    for _, is_start, k in events:
         g = ground[k]
-        checks = g.at_start if event == START else g.over_all + g.at_end
+        if is_start:
+            checks, effects = g.at_start, g.start_effects
+        else:
+            checks, effects = g.over_all + g.at_end, g.end_effects
         for lit in checks:
-            changer = last_change.get(lit.fact)
-            if changer is not None:
-                link(changer[0], k, "support")
-            readers.setdefault(lit.fact, []).append((k, event))
-        for lit in (g.start_effects if event == START else g.end_effects):
-            for reader, _ in readers.pop(lit.fact, ()):
-                if reader != k:
-                    link(reader, k, "threat")
-            changer = last_change.get(lit.fact)
-            if changer is not None and changer[0] != k:
-                link(changer[0], k, "threat")
-            last_change[lit.fact] = (k, event)
+            fact = lit.fact
+            if fact in changed:
+                changer = last_change.get(fact)
+                if changer is not None and changer != k:
+                    if changer < k:
+                        found[k].setdefault(changer, "support")
+                    else:
+                        found[changer].setdefault(k, "support")
+                readers.setdefault(fact, []).append(k)
+        for lit in effects:
+            fact = lit.fact
+            for reader in readers.pop(fact, ()):
+                if reader < k:
+                    found[k].setdefault(reader, "threat")
+                elif reader > k:
+                    found[reader].setdefault(k, "threat")
+            changer = last_change.get(fact)
+            if changer is not None and changer != k:
+                link(changer, k, "threat")
+            last_change[fact] = k
 
     last_user: dict[str, int] = {}
     for k, g in enumerate(ground):

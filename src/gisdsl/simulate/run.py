@@ -26,8 +26,12 @@ plain picklable values, so a campaign runs `simulate_run` in a process pool or o
 from __future__ import annotations
 
 import random
+from functools import lru_cache
 from typing import Iterable, Mapping
 
+import attrs
+
+from gisdsl.emit.document import Problem
 from gisdsl.emit.reader import read_domain, read_problem
 from gisdsl.emit.scene import Scene
 from gisdsl.model import ActionKind, Execution, Scenario
@@ -46,6 +50,50 @@ StepKey = tuple[str, str]
 _END_OF = {Status.UNSOLVABLE: "unsolvable", Status.TIMEOUT: "timeout"}
 
 
+@attrs.frozen(eq=False)
+class Prepared:
+    """What every run of one problem shares: the planner's PDDL form of the site, the first
+    problem read, the domain's ground actions (cached across runs), the process order."""
+
+    domain_text: str
+    problem_text: str
+    time_scale: int | None
+    first_problem: Problem
+    grounder: Grounder
+    targets: tuple[StepKey, ...]
+    order: tuple[StepKey, ...]
+    shared: frozenset[str]
+
+
+@lru_cache(maxsize=16)
+def prepare(scenario: Scenario, kinds: tuple[tuple[str, ActionKind], ...], planner: str,
+            time_scale: int | None, scene: Scene | None, done: frozenset[StepKey],
+            goal: frozenset[StepKey] | None) -> Prepared:
+    """Compile and read once per problem and planner; runs of other seeds reuse it."""
+    from gisdsl.emit.pddl import compile_problem
+    from gisdsl.planners.forms import compile_for
+    from gisdsl.planners.interface import Capabilities
+    from gisdsl.planners.registry import UnknownPlanner, get_backend
+
+    kinds = dict(kinds)
+    try:
+        capabilities = get_backend(planner).capabilities
+    except UnknownPlanner:
+        capabilities = Capabilities()  # run_task says `unavailable`, the run ends there
+    compiled = compile_for(scenario, kinds, capabilities, time_scale)
+    problem_text = compiled.problem
+    if scene is not None or done or goal is not None:
+        problem_text = compile_problem(scenario, kinds, scene=scene, done=done, goal=goal,
+                                       max_join=compiled.form.max_join)
+    first_problem = read_problem(problem_text)
+    return Prepared(
+        compiled.domain, problem_text, compiled.form.time_scale, first_problem,
+        Grounder(read_domain(compiled.domain), {n: k.family for n, k in kinds.items()}),
+        goal_steps(first_problem), process_order(scenario),
+        frozenset((*scenario.agent_names, *scenario.agentpose_names, *scenario.thingpose_names,
+                   *scenario.hand_names, *(t.name for t in scenario.things))))
+
+
 def simulate_run(scenario: Scenario, kinds: Mapping[str, ActionKind], planner: str = "kairos",
                  scene: Scene | None = None, done: Iterable[StepKey] = frozenset(),
                  goal: Iterable[StepKey] | None = None, seed: int = 0, timeout: float = 10.0,
@@ -60,32 +108,16 @@ def simulate_run(scenario: Scenario, kinds: Mapping[str, ActionKind], planner: s
     first call's result when the caller planned it already (runs of one situation share
     it); `keep_problems` keeps each call's problem and plan text in the trace.
     """
-    from gisdsl.emit.pddl import compile_problem
+    from gisdsl.emit.printer import print_problem
     from gisdsl.planners import PlanTask, run_task
-    from gisdsl.planners.forms import compile_for
-    from gisdsl.planners.interface import Capabilities
-    from gisdsl.planners.registry import UnknownPlanner, get_backend
 
     execution = scenario.execution if execution is None else execution
-    try:
-        capabilities = get_backend(planner).capabilities
-    except UnknownPlanner:
-        capabilities = Capabilities()  # run_task says `unavailable`, the run ends there
-    compiled = compile_for(scenario, kinds, capabilities, time_scale)
-    form = compiled.form
-    domain_text = compiled.domain
-    problem_text = compiled.problem
-    if scene is not None or done or goal is not None:
-        problem_text = compile_problem(scenario, kinds, scene=scene, done=done, goal=goal,
-                                       max_join=form.max_join)
-    first_problem = read_problem(problem_text)
-    grounder = Grounder(read_domain(domain_text), {n: k.family for n, k in kinds.items()})
+    site = prepare(scenario, tuple(sorted(kinds.items())), planner, time_scale, scene,
+                   frozenset(done), None if goal is None else frozenset(goal))
+    domain_text, problem_text = site.domain_text, site.problem_text
+    first_problem, grounder, targets, order = (site.first_problem, site.grounder,
+                                               site.targets, site.order)
     state = State.from_problem(first_problem)
-    targets = goal_steps(first_problem)
-    order = process_order(scenario)
-    shared = frozenset((*scenario.agent_names, *scenario.agentpose_names,
-                        *scenario.thingpose_names, *scenario.hand_names,
-                        *(t.name for t in scenario.things)))
     rng = random.Random(seed)
     now = 0.0
     executed, calls, failures = [], [], 0
@@ -100,7 +132,7 @@ def simulate_run(scenario: Scenario, kinds: Mapping[str, ActionKind], planner: s
         else:
             task = PlanTask(planner, domain_text, problem_text, timeout=timeout,
                             seed=planner_seed, memory_mb=memory_mb, clock=clock,
-                            time_scale=form.time_scale,
+                            time_scale=site.time_scale,
                             label=f"seed {seed} call {index}")
             result = run_task(task)
         seconds = result.cpu_time if clock == "cpu" and result.cpu_time is not None \
@@ -116,7 +148,7 @@ def simulate_run(scenario: Scenario, kinds: Mapping[str, ActionKind], planner: s
         actions = plan.actions
         ground = [grounder(a) for a in actions]
         outcome = dispatch(state, actions, ground,
-                           plan_order(actions, ground, shared),
+                           plan_order(actions, ground, site.shared),
                            draws(rng, ground, execution, scenario), now, index)
         executed.extend(outcome.executed)
         failures += sum(a.failed for a in outcome.executed)
@@ -133,8 +165,6 @@ def simulate_run(scenario: Scenario, kinds: Mapping[str, ActionKind], planner: s
             name=f"{first_problem.name}_replan{index + 1}",
             description=(f"re-plan {index + 1} of run seed {seed} of site `{scenario.name}` "
                          f"at time {now:g}: {len(state.done_steps())} steps done"))
-        from gisdsl.emit.printer import print_problem
-
         problem_text = print_problem(problem)
 
 
