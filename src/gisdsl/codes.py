@@ -33,7 +33,7 @@ CODES: dict[str, Code] = _codes(
     Code("bad-range", "error", "a range that counts down or names too many things", ("parse",)),
     Code("duplicate-clause", "error", "a clause written twice in one line (`hands 1 hands 2`)",
          ("parse",)),
-    Code("duplicate-block", "error", "a second `travel` block", ("parse",)),
+    Code("duplicate-block", "error", "a second `travel` or `execution` block", ("parse",)),
     Code("out-of-range", "error",
          "a number outside the range of its field (a count, a bound, a duration)", ("parse",)),
     Code("encoding", "error", "bytes that are not UTF-8 text, or a NUL byte (a binary file)",
@@ -83,6 +83,13 @@ CODES: dict[str, Code] = _codes(
     Code("not-derivable", "error",
          "an `action` line that derives from connect, fetch or discard", ("check",)),
     Code("bad-duration", "error", "a duration or travel time that is not positive", ("check",)),
+    Code("bad-spread", "error", "a `noise` spread beyond what its distribution can mean "
+         "(lognormal above 3, normal above 0.5)", ("check",)),
+    Code("bad-probability", "error", "a `fail` probability of 1 or more", ("check",)),
+    Code("cannot-fail", "error", "a `fail` line for a bookkeeping action (update, join)",
+         ("check",)),
+    Code("duplicate-entry", "error", "two `noise` lines for one agent or kind, or two `fail` "
+         "lines for one action and agent", ("check",)),
     # ---- check: warnings (models no planner can solve) ---------------------------------------
     Code("reconnect", "warning", "a connect of an item that an earlier step already connected",
          ("check",)),
@@ -102,6 +109,9 @@ CODES: dict[str, Code] = _codes(
     Code("item-not-there", "warning", "a step that works on an item at a bench where it cannot be",
          ("check",)),
     Code("unreachable", "warning", "a bench without agent poses that things or steps need",
+         ("check",)),
+    Code("never-applies", "warning", "an `execution` line that no action of the site can "
+         "match (no such agents, no such steps, an agent that cannot do the action)",
          ("check",)),
     Code("pddl-name", "warning", "a name that is not a portable PDDL name (starts with `_`)",
          ("check",)),

@@ -9,7 +9,7 @@ derived names of poses and hands follow the domain reference (`<bench>_agentpose
 from __future__ import annotations
 
 from functools import cached_property
-from typing import Iterator
+from typing import Iterable, Iterator
 
 import attrs
 
@@ -20,6 +20,11 @@ from gisdsl.diagnostics import SourcePosition, UNKNOWN_POSITION
 FAMILIES = ("connect", "fetch", "discard", "manipulate", "collaborate")
 DERIVABLE_FAMILIES = ("manipulate", "collaborate")
 NOISE_DISTRIBUTIONS = ("lognormal", "normal")
+# The GPP actions an `execution` block's `fail` line may name (besides the action kinds);
+# the bookkeeping ones (update_typeK, join_typeK) are no work on the floor and never fail.
+FAILABLE_ACTIONS = ("navigate", "grasp", "release", "fetch", "discard", "connect",
+                    "manipulate", "collaborate")
+BOOKKEEPING_ACTIONS = ("update", "join")
 
 # Default durations of the generic actions (domain reference, section Durative actions).
 DEFAULT_DURATIONS: dict[str, float] = {
@@ -246,7 +251,9 @@ class Noise:
     who: str  # "robot", "human" (every agent of that kind) or an agent's name
     distribution: str = attrs.field(validator=attrs.validators.in_(NOISE_DISTRIBUTIONS))
     spread: float = 0.0
-    pos: SourcePosition = attrs.field(factory=_pos, eq=False)
+    pos: SourcePosition = attrs.field(factory=_pos, eq=False)  # where `who` is written
+    # ("distribution" | "spread", as written, where): for located diagnostics
+    ref_pos: tuple[tuple[str, str, SourcePosition], ...] = attrs.field(default=(), eq=False)
 
 
 @attrs.frozen
@@ -257,7 +264,9 @@ class FailureRate:
     action: str
     probability: float
     agents: tuple[str, ...] = ()  # () = every agent
-    pos: SourcePosition = attrs.field(factory=_pos, eq=False)
+    pos: SourcePosition = attrs.field(factory=_pos, eq=False)  # the whole `fail` line
+    # ("action" | "by" | "probability", as written, where): for located diagnostics
+    ref_pos: tuple[tuple[str, str, SourcePosition], ...] = attrs.field(default=(), eq=False)
 
 
 @attrs.frozen
@@ -281,6 +290,11 @@ class Execution:
         every = [f for f in self.failures if f.action == action and not f.agents]
         chosen = (own or every or [None])[-1]
         return chosen.probability if chosen is not None else 0.0
+
+    def failure_probability_of(self, action: str, agents: "Iterable[str]") -> float:
+        """An action done by several agents (a collaboration) fails with the largest
+        probability of its agents (docs/language.md, Execution); 0 for no agent."""
+        return max((self.failure_probability(action, a) for a in agents), default=0.0)
 
 
 @attrs.frozen

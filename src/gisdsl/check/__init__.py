@@ -12,7 +12,7 @@ docs/language.md), a position, and a hint that says how to fix it.
 The modules: `load` (parse, kinds, check), `checker` (the pass, family by family), `report`
 (collecting and wording), `context` (lookups shared by the families), and one module per
 family: `size`, `names`, `things` (action lines, agents, things, capacity), `process`
-(steps, cycles, durations), `lifecycle` (the warnings).
+(steps, cycles, durations), `execution` (the execution block), `lifecycle` (the warnings).
 """
 
 from __future__ import annotations

@@ -9,6 +9,7 @@ from typing import Iterable, Mapping
 
 import attrs
 
+from gisdsl.check.execution import ExecutionChecks
 from gisdsl.check.lifecycle import LifecycleChecks
 from gisdsl.check.names import NameChecks
 from gisdsl.check.process import ProcessChecks
@@ -20,7 +21,8 @@ from gisdsl.model import ActionKind, Scenario
 from gisdsl.parse import read_source
 
 
-class _Checker(SizeChecks, NameChecks, ThingChecks, ProcessChecks, LifecycleChecks):
+class _Checker(SizeChecks, NameChecks, ThingChecks, ProcessChecks, ExecutionChecks,
+               LifecycleChecks):
     """One check of a site: the families of checks share its state (`Context`)."""
 
     def run(self) -> None:
@@ -36,6 +38,7 @@ class _Checker(SizeChecks, NameChecks, ThingChecks, ProcessChecks, LifecycleChec
         self.capacity()
         graph = self.steps()
         self.durations()
+        self.execution()
         if graph is not None:
             self.lifecycle(graph)
 

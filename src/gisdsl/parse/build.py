@@ -27,6 +27,10 @@ from gisdsl.model import (
     ActionKind,
     Agent,
     Bench,
+    Execution,
+    FailureRate,
+    Noise,
+    NOISE_DISTRIBUTIONS,
     PoseRef,
     ProcessStep,
     Room,
@@ -41,6 +45,8 @@ from gisdsl.parse.records import Clause, Duration, Names, Range, Ref, StepLine, 
 
 _POSE_SUFFIX = re.compile(r"(agentpose|itempose|toolpose)([0-9]+)")
 _LIMITS_HINT = "check the number; docs/language.md (Limits) lists the ranges of every number"
+_MEASURE_RULE = (f"a spread or a probability is at most {MAX_DURATION:,}, with at most "
+                 f"{MAX_DECIMALS} digits after the point (check says how large it may be)")
 
 
 
@@ -71,6 +77,7 @@ class SiteBuilder(Transformer):
         self.problems = Collector()
         self.last_step: dict[str, str] = {}  # an item's last step so far, across blocks
         self.travel_pos: SourcePosition | None = None
+        self.execution_pos: SourcePosition | None = None
 
     # ---- positions -----------------------------------------------------------------------
     def pos(self, node) -> SourcePosition:
@@ -144,8 +151,9 @@ class SiteBuilder(Transformer):
         return name_tok, title_tok, self.pos(meta)
 
     # ---- numbers, names and clauses, read where a statement uses them -----------------------
-    def number(self, token: Token, what: str) -> float | None:
-        """A duration or travel time: at most MAX_DURATION, at most MAX_DECIMALS decimals.
+    def number(self, token: Token, what: str, rule: str = DURATION_RULE) -> float | None:
+        """A duration or travel time (or a spread, a probability: `rule` says which): at most
+        MAX_DURATION, at most MAX_DECIMALS decimals.
 
         Checked on the digits before any float is made: `float` of a 400-digit number is
         `inf`, and more decimals than the output writes would turn 1e-7 into a duration 0.
@@ -155,7 +163,7 @@ class SiteBuilder(Transformer):
         if len(decimals.rstrip("0")) > MAX_DECIMALS or bounded(digits, MAX_DURATION) is None \
                 or float(text) > MAX_DURATION:
             self.problems.error("out-of-range", f"{fill(what, text)} is out of range: "
-                                f"{DURATION_RULE}", self.pos(token), hint=_LIMITS_HINT)
+                                f"{rule}", self.pos(token), hint=_LIMITS_HINT)
             return None
         return float(text)
 
@@ -261,6 +269,7 @@ class SiteBuilder(Transformer):
         if self.problems.errors:
             return None
         travel = made[Travel]
+        execution = made[Execution]
         return Scenario(
             name=str(name_tok),
             title=_unquote(title_tok) if title_tok is not None else "",
@@ -268,7 +277,7 @@ class SiteBuilder(Transformer):
             things=tuple(made[Thing]), steps=tuple(made[ProcessStep]),
             durations=tuple(d.entry for d in made[Duration]),
             travel=travel[0] if travel else None, actions=tuple(made[ActionKind]),
-            uri=self.uri, pos=head_pos,
+            execution=execution[0] if execution else None, uri=self.uri, pos=head_pos,
         )
 
     @rule
@@ -394,6 +403,55 @@ class SiteBuilder(Transformer):
             duration = DEFAULT_DURATIONS.get(family, 1.0)
         return [ActionKind(str(name_tok), family, duration,
                            f"derived from {family} by an `action` line", "file", self.pos(meta))]
+
+    @rule
+    def noise_line(self, meta, children) -> list[Noise]:
+        """One `Noise` per name of the list (a range is one line per agent)."""
+        names_rec, dist_tok, spread_tok = children
+        names = self.expand(names_rec)
+        distribution = str(dist_tok)
+        spread = self.number(spread_tok, "the spread {n}", _MEASURE_RULE)
+        if distribution not in NOISE_DISTRIBUTIONS:
+            guess = did_you_mean(distribution, NOISE_DISTRIBUTIONS)
+            meant = f"; did you mean `{guess}`?" if guess else ""
+            self.problems.error("unknown-name", f"unknown distribution `{distribution}`{meant}",
+                                self.pos(dist_tok),
+                                hint="a noise is `lognormal S` (× exp(N(0, S))) or `normal S` "
+                                     "(× N(1, S))")
+            return []
+        if spread is None:
+            return []
+        refs = (("distribution", distribution, self.pos(dist_tok)),
+                ("spread", str(spread_tok), self.pos(spread_tok)))
+        return [Noise(name, distribution, spread, pos, refs) for name, pos in names]
+
+    @rule
+    def fail_line(self, meta, children) -> list[FailureRate]:
+        action_tok, by, probability_tok = children
+        probability = self.number(probability_tok, "the probability {n}", _MEASURE_RULE)
+        if probability is None:
+            return []
+        agents = self.expand(by.value) if by is not None else []
+        refs = (("action", str(action_tok), self.pos(action_tok)),
+                *(("by", n, p) for n, p in agents),
+                ("probability", str(probability_tok), self.pos(probability_tok)))
+        return [FailureRate(str(action_tok), probability, tuple(n for n, _ in agents),
+                            self.pos(meta), refs)]
+
+    @rule
+    def execution_block(self, meta, children) -> list[Execution]:
+        """At most one block; its lines in file order (check reports duplicate lines)."""
+        lines = [obj for entry in children for obj in entry]
+        if self.execution_pos is not None:
+            self.problems.error("duplicate-block", "a second `execution` block",
+                                self.pos(meta), hint="keep one `execution` block: move its "
+                                "lines into the first one",
+                                related=[("the first one", self.execution_pos)])
+            return []
+        self.execution_pos = self.pos(meta)
+        return [Execution(tuple(x for x in lines if isinstance(x, Noise)),
+                          tuple(x for x in lines if isinstance(x, FailureRate)),
+                          self.pos(meta))]
 
     @rule
     def process_block(self, meta, children) -> list[ProcessStep]:

@@ -160,6 +160,12 @@ class _Totals:
                 self.add("references", n * refs, step.children[0],
                          "this step line adds, for each item,")
 
+    def execution_block(self, st: Tree) -> None:
+        for line in st.children:
+            names = line.children[0] if line.data == "noise_line" else (
+                line.children[1].children[0] if line.children[1] is not None else None)
+            self.add("references", _size(names), names or line, "this line adds")
+
 
 def check_totals(statements: list[Tree], problems: Collector,
                  pos: Callable[[object], SourcePosition]) -> None:

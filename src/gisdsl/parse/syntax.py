@@ -34,8 +34,10 @@ _WORDS = {
 
 # Keyword groups said as one phrase ("a bench kind: itemsbench, toolbench or workbench").
 _GROUPS = (
-    ("a new line: robot, human, room, item, tool, durations, travel, action or process",
-     {"ROBOT", "HUMAN", "ROOM", "ITEM", "TOOL", "DURATIONS", "TRAVEL", "ACTION", "PROCESS"}),
+    ("a new line: robot, human, room, item, tool, durations, travel, action, process or "
+     "execution",
+     {"ROBOT", "HUMAN", "ROOM", "ITEM", "TOOL", "DURATIONS", "TRAVEL", "ACTION", "PROCESS",
+      "EXECUTION"}),
     ("a bench kind: itemsbench, toolbench or workbench", {"ITEMSBENCH", "TOOLBENCH", "WORKBENCH"}),
     ("a pose count: agentposes N, itemposes N or toolposes N",
      {"AGENTPOSES", "ITEMPOSES", "TOOLPOSES"}),
@@ -43,10 +45,12 @@ _GROUPS = (
     ("a thing clause: for, stored, at or fixed", {"FOR", "STORED", "AT", "FIXED"}),
     ("an agent clause: hands N or starts BENCHES", {"HANDS", "STARTS"}),
     ("a travel entry: `within room N` or `between rooms N`", {"WITHIN", "BETWEEN"}),
+    ("an execution line: `noise WHO DISTRIBUTION SPREAD` or `fail ACTION [by AGENTS] "
+     "PROBABILITY`", {"NOISE", "FAIL"}),
 )
 
 _BLOCK_KEYWORDS = {"ROBOT", "HUMAN", "ROOM", "ITEM", "TOOL", "DURATIONS", "TRAVEL", "ACTION",
-                   "PROCESS", "SCENARIO"}
+                   "PROCESS", "EXECUTION", "SCENARIO"}
 
 # Common mistakes, recognised by the parser state they leave (lark's `match_examples`).
 _EXAMPLES: dict[str, list[str]] = {
@@ -61,6 +65,8 @@ _EXAMPLES: dict[str, list[str]] = {
     "missing `{` after `process`": ["scenario s\nprocess a { }\n", "scenario s\nprocess\n"],
     "missing `{` after `durations`": ["scenario s\ndurations navigate 1\n", "scenario s\ndurations\n"],
     "missing `{` after `travel`": ["scenario s\ntravel within room 1\n", "scenario s\ntravel\n"],
+    "missing `{` after `execution`": ["scenario s\nexecution noise robot normal 1\n",
+                                      "scenario s\nexecution\n"],
     "missing `{` after the item names of a process block": [
         "scenario s\nprocess { a step1 connect }\n",
         "scenario s\nprocess { a }\n",
@@ -189,6 +195,12 @@ def _character_error(exc: UnexpectedCharacters, text: str, uri: str) -> Diagnost
     if char == '"':
         return Diagnostic("error", "syntax", "a title in double quotes must end on its line",
                           pos, hint='close it with `"`, or remove the quote')
+    if char == "-" and text[index + 1:index + 2].isdigit():
+        number = re.match(r"-[0-9]+(\.[0-9]+)?", text[index:]).group(0)
+        return Diagnostic("error", "syntax", f"a number has no sign: `{number}` cannot be "
+                          "negative", SourcePosition(uri, line, column, line, column + len(number)),
+                          hint="every number of a .gis file is 0 or more (a count, a duration, "
+                               "a spread, a probability)")
     if char == "-" or (char.isalnum() and not char.isascii()):
         message = f"unexpected character `{char}` in a name"
         return Diagnostic("error", "syntax", message, pos,
