@@ -10,7 +10,9 @@ editor can format on save. The rules (docs/editors.md says them for users):
   `durations` block;
 - a `durations` or `travel` block, an item block of one step and an empty block stand on
   one line when they hold no comment and fit in `WIDTH` columns; rooms, `process` and item
-  blocks of several steps are always open, one entry per line;
+  blocks of several steps are always open, one entry per line; so is a non-empty
+  `execution` block, whose `noise` lines are aligned as one table and its `fail` lines as
+  another (the two kinds of line have different columns);
 - blank lines the author left between statements are kept, runs of them become one; none
   at the start or the end of a block or of the file;
 - comments stay where they were: a comment on a line of its own stays on its own line
@@ -341,6 +343,27 @@ class _Printer:
                          rbrace):
             return
         self._table(depth, opening, keyword, lbrace, entries, rows, rbrace)
+
+    def execution_block(self, tree: Tree, depth: int) -> None:
+        keyword, lbrace, *entries, rbrace = tree.children
+        if not entries and self._one_line(depth, "execution", [], keyword, lbrace, rbrace):
+            return
+        cells: dict[str, list[list[str]]] = {"noise_line": [], "fail_line": []}
+        for e in entries:
+            if e.data == "noise_line":
+                word, who, distribution, spread = e.children
+                cells[e.data].append([str(word), _inline([who]), str(distribution), str(spread)])
+            else:
+                word, action, by, probability = e.children
+                cells[e.data].append([str(word), str(action), _inline([by]), str(probability)])
+        if not any(row[2] for row in cells["fail_line"]):  # no `by` column at all
+            cells["fail_line"] = [[w, a, p] for w, a, _, p in cells["fail_line"]]
+        padded = {kind: iter(_pad(rows)) for kind, rows in cells.items()}
+        self._open(depth, "execution", keyword, lbrace)
+        for e in entries:
+            leaves = _leaves(e)
+            self.line(depth + 1, next(padded[e.data]), leaves[0], leaves[-1])
+        self._close(depth, rbrace)
 
     def process_block(self, tree: Tree, depth: int) -> None:
         keyword, lbrace, *blocks, rbrace = tree.children

@@ -2,7 +2,8 @@
 random spaces, line breaks, blank lines and comments (on their own lines and at line ends).
 
 Only what `gisdsl.parse` itself refuses is avoided (empty ranges, a clause twice, fractions
-where whole numbers go, a second `travel` block); what `gisdsl.check` refuses (unknown
+where whole numbers go, a second `travel` or `execution` block, a distribution other than
+`lognormal` and `normal`); what `gisdsl.check` refuses (unknown
 names, cycles) is fine: the formatter works at the level of the grammar.
 """
 
@@ -14,7 +15,7 @@ KEYWORDS = {
     "scenario", "robot", "human", "hands", "starts", "room", "itemsbench", "toolbench",
     "workbench", "agentposes", "itemposes", "toolposes", "item", "tool", "for", "stored", "at",
     "fixed", "durations", "travel", "within", "rooms", "between", "action", "from", "duration",
-    "process", "with", "by", "after",
+    "process", "with", "by", "after", "execution", "noise", "fail", "lognormal", "normal",
 }
 TIGHT = {",", ".", "[", "]", ".."}
 
@@ -95,6 +96,11 @@ travel_block = st.permutations([["within", "room"], ["between", "rooms"]]).flatm
 action_line = _seq("action", names, "from", st.sampled_from(["manipulate", "collaborate"]),
                    st.one_of(st.just([]), _seq("duration", number)))
 
+noise_line = _seq("noise", name_list(), st.sampled_from(["lognormal", "normal"]), number)
+fail_line = _seq("fail", names, st.one_of(st.just([]), _seq("by", name_list())), number)
+execution_block = _seq("execution", "{", st.lists(st.one_of(noise_line, fail_line), max_size=6)
+                       .map(lambda xs: [t for x in xs for t in x]), "}")
+
 
 @st.composite
 def step_ref(draw) -> list[str]:
@@ -117,13 +123,18 @@ title = st.text(st.sampled_from('abc XYZ-:é\\"'), max_size=12).map(
 
 
 @st.composite
-def site_tokens(draw) -> list[str]:
+def site_tokens(draw, execution: bool | None = None) -> list[str]:
+    """`execution`: True, always an execution block (beside agent lines); None: maybe."""
     out = ["scenario", draw(names)] + ([draw(title)] if draw(st.booleans()) else [])
     kinds = [agent_line, room_block, thing_line, durations_block, action_line, process_block]
+    if execution:
+        kinds = [agent_line]
     statements = draw(st.lists(st.sampled_from(kinds), max_size=7))
     at = draw(st.integers(0, len(statements)))
-    if draw(st.booleans()):
+    if draw(st.booleans()) and not execution:
         statements.insert(at, travel_block)
+    if execution or draw(st.booleans()):
+        statements.insert(draw(st.integers(0, len(statements))), execution_block)
     for s in statements:
         out += draw(s)
     return out
@@ -154,9 +165,9 @@ def separator(draw, before: str, after: str) -> str:
 
 
 @st.composite
-def site_texts(draw) -> str:
+def site_texts(draw, execution: bool | None = None) -> str:
     """A site as a text: the tokens of a site with random layout, comments before and after."""
-    tokens = draw(site_tokens())
+    tokens = draw(site_tokens(execution))
     text = ""
     if draw(st.booleans()):
         text += "# " + draw(comment_text) + "\n" * draw(st.integers(1, 3))

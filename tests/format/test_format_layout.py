@@ -63,6 +63,38 @@ def test_the_step_lines_of_an_item_block_are_aligned_by_name_and_action():
     """)
 
 
+
+def test_an_execution_block_is_open_with_its_noise_and_fail_lines_aligned_apart():
+    assert fmt("""
+        scenario s
+        execution { noise human lognormal 0.3   # every human
+        noise robot1,arm[1..2] normal 0.05 fail grasp 0.05
+          fail connect by robot1 , human1 0.1 fail screw by human1 0.2 }
+    """) == layout("""
+        scenario s
+        execution {
+            noise human             lognormal 0.3  # every human
+            noise robot1, arm[1..2] normal    0.05
+            fail grasp                     0.05
+            fail connect by robot1, human1 0.1
+            fail screw   by human1         0.2
+        }
+    """)
+
+
+def test_an_execution_block_without_by_has_no_by_column_and_an_empty_one_is_one_line():
+    assert fmt("""
+        scenario s
+        execution {fail grasp 0.05 fail release 0.1}
+    """) == layout("""
+        scenario s
+        execution {
+            fail grasp   0.05
+            fail release 0.1
+        }
+    """)
+    assert fmt("scenario s\nexecution {\n}\n") == "scenario s\nexecution { }\n"
+
 def test_short_blocks_stand_on_one_line_and_long_ones_are_opened():
     long_entries = " ".join(f"action_kind_{k} {k}" for k in range(8))
     assert fmt(f"""

@@ -30,6 +30,13 @@ def test_a_formatted_site_is_a_fixed_point_with_the_same_model_and_comments(text
     assert_formatted_well(text)
 
 
+@PROPERTY
+@given(site_texts(execution=True))
+def test_a_formatted_execution_block_is_a_fixed_point_with_the_same_model_and_comments(text):
+    assert "execution" in text
+    assert_formatted_well(text)
+
+
 PARSING = [p for p in EXAMPLES + FIXTURES if parses(p.read_text(errors="replace"))]
 
 
