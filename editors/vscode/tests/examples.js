@@ -14,7 +14,7 @@ const root = path.resolve(here, "..", "..", "..");
 const grammarPath = path.resolve(here, "..", "syntaxes", "gis.tmLanguage.json");
 const wasm = fs.readFileSync(require.resolve("vscode-oniguruma/release/onig.wasm")).buffer;
 
-const STATEMENT = /^\s*(scenario|robot|human|room|item|tool|durations|travel|action|process)\b/;
+const STATEMENT = /^\s*(scenario|robot|human|room|item|tool|durations|travel|action|process|execution)\b/;
 
 function files() {
   const out = [];

@@ -1,5 +1,6 @@
 """The outline of a site: agents, rooms with their benches, things, action kinds defined by
-the file, and the process with each item's steps, as LSP document symbols."""
+the file, the process with each item's steps, and the execution block, as LSP document
+symbols."""
 
 from __future__ import annotations
 
@@ -62,4 +63,12 @@ def document_symbols(site: Scenario) -> list[types.DocumentSymbol]:
             range=types.Range(min((p.range.start for p in process), key=_key),
                               max((p.range.end for p in process), key=_key)),
             selection_range=first.selection_range, children=process))
+    if site.execution is not None:  # the execution model: one child per line
+        ex = site.execution
+        lines = [_symbol(n.who, f"noise {n.distribution} {n.spread:g}", K.Event, n.pos)
+                 for n in ex.noise]
+        lines += [_symbol(f.action, "fail" + (f" by {', '.join(f.agents)}" if f.agents else "")
+                          + f" {f.probability:g}", K.Event, f.pos) for f in ex.failures]
+        out.append(_symbol("execution", f"{len(ex.noise)} noise, {len(ex.failures)} fail",
+                           K.Namespace, ex.pos, lines))
     return out
