@@ -173,8 +173,12 @@ class ExecutionChecks(Context):
             kind = self.kinds.get(st.action)
             if st.action != action or kind is None:
                 continue
-            pool = set(st.by) & self.handy_names if st.by else set(self.handy_names)
-            if kind.family in ("connect", "fetch", "discard", "manipulate"):
+            if st.by:  # as the PDDL takes them (check says when one may not hold its tool)
+                able |= set(st.by) & self.handy_names
+                continue
+            # `by` left out: every agent with hands that may handle the item and the tool
+            pool = set(self.handy_names)
+            if kind.family != "collaborate":
                 pool = {a for a in pool if _may(self.allowed(st.item), a)}
             if kind.family == "manipulate":
                 pool = {a for a in pool
