@@ -16,6 +16,7 @@ from gisdsl.simulate.replay import executed_plan, relax_durations
 from gisdsl.simulate.run import simulate_run
 from gisdsl.simulate.state import State, inconsistencies
 
+EXACT = Execution()  # no noise, no failures (the site's own block is not exact)
 NOISE = (Noise("human", "lognormal", 0.3), Noise("robot", "normal", 0.1))
 FAILURES = (FailureRate("grasp", 0.15), FailureRate("connect", 0.1), FailureRate("screw", 0.2),
             FailureRate("navigate", 0.03))
@@ -32,7 +33,7 @@ def _run(site, **kw):
 
 
 def test_exact_execution_is_the_plan_and_val_accepts_it(grippers, tmp_path):
-    trace = _run(grippers, seed=0)
+    trace = _run(grippers, seed=0, execution=EXACT)
     assert trace.completed and trace.reason == "completed" and trace.replans == 0
     plan = parse_plan(trace.calls[0].plan)
     assert [(a.name, a.args, a.start, a.duration) for a in trace.executed] == \
@@ -100,6 +101,13 @@ def test_the_same_seed_gives_the_same_run_byte_for_byte(grippers):
     assert runs[0] != runs[2]
 
 
+def test_a_run_follows_the_execution_block_of_its_site(grippers):
+    assert grippers.scenario.execution is not None
+    runs = [_run(grippers, seed=s) for s in range(1, 4)]
+    assert any(r.executed_makespan != pytest.approx(r.planned_makespan) for r in runs)
+    assert all(r.completed for r in runs)
+
+
 def test_a_run_ends_when_the_replans_are_used_up(grippers):
     execution = Execution(failures=(FailureRate("grasp", 0.9),))
     trace = _run(grippers, seed=1, execution=execution, max_replans=1)
@@ -108,6 +116,6 @@ def test_a_run_ends_when_the_replans_are_used_up(grippers):
 
 
 def test_a_planner_that_is_not_there_ends_the_run_with_a_planner_error(grippers):
-    trace = _run(grippers, seed=1, planner="no-such-planner")
+    trace = _run(grippers, seed=1, planner="no-such-planner", execution=EXACT)
     assert trace.reason == "planner-error" and not trace.completed
     assert trace.calls[0].status == "unavailable" and trace.executed == ()
