@@ -2,7 +2,8 @@
 
     .venv/bin/python bench/simulate.py [--site examples/custom_grippers.gis] [--runs 20]
 
-Runs `simulate_run` for seeds 1..N with noise and failures (the site's `execution` block,
+After one warm-up run (seed 0, not counted: loading and compiling once per process), runs
+`simulate_run` for seeds 1..N with noise and failures (the site's `execution` block,
 or a default one when it has none) and the default planner, and prints
 
     share = simulator time / planner time
@@ -53,6 +54,13 @@ def main() -> int:
             inside[0] += time.perf_counter() - t0
 
     planners.run_task = timed_run_task
+    # one run first, not counted: a process pays once for loading the planner registry, the
+    # templates and the site's compiled form (`simulate.run.prepare`), as a campaign
+    # worker does for its many runs
+    t0 = time.perf_counter()
+    simulate_run(scenario, kinds, args.planner, seed=0, timeout=args.timeout,
+                 max_replans=args.max_replans, execution=execution)
+    warmup, inside[0] = time.perf_counter() - t0 - inside[0], 0.0
     total = planner = 0.0
     calls = actions = failures = completed = 0
     for seed in range(1, args.runs + 1):
@@ -72,6 +80,8 @@ def main() -> int:
     print(f"wall             {total:.3f} s: run_task {inside[0]:.3f} s (planners' own "
           f"{planner:.3f} s), simulator {own:.3f} s ({1000 * own / max(1, calls):.2f} ms per "
           f"plan executed)")
+    print(f"first run        {warmup:.3f} s of the simulator's own (loading, compiling; "
+          f"not counted)")
     print(f"share            simulator / planners' own time = {100 * own / planner:.1f} %   "
           f"(goal < 5 %)")
     print(f"share            simulator / run_task time      = {100 * own / inside[0]:.1f} %")
