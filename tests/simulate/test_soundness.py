@@ -119,3 +119,13 @@ def test_a_planner_that_is_not_there_ends_the_run_with_a_planner_error(grippers)
     trace = _run(grippers, seed=1, planner="no-such-planner", execution=EXACT)
     assert trace.reason == "planner-error" and not trace.completed
     assert trace.calls[0].status == "unavailable" and trace.executed == ()
+
+
+def test_a_run_from_a_situation_starts_from_its_done_steps(grippers):
+    done = frozenset({("base", "step1")})
+    trace = _run(grippers, seed=2, done=done, execution=Execution(noise=NOISE))
+    assert trace.completed and trace.replans == 0
+    steps = {(a.args[2], a.args[3]) for a in trace.executed if a.name == "connect"}
+    assert ("base", "step1") not in steps and ("profile_big1", "step1") in steps
+    first = read_problem(trace.calls[0].problem)
+    assert ("base", "step1") in State.from_problem(first).done_steps()

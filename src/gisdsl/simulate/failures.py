@@ -15,10 +15,12 @@ state a failed action leaves behind (docs/language.md, "Execution").
   ?to)` at end) and leaves the agent at `?from`. So every thing stays where it was, every
   hand holds what it held, and a process step stays todo, ready to be tried again.
 
-The draws of one plan are made when the dispatcher receives it, for every action in plan
-order, always the same number of draws per action (a standard normal per agent, a uniform
-for failure; the normal's redraws come from the same stream): the same seed gives the same
-run whatever the noise lines say and whichever actions end up running.
+The draws of one plan are made when the run receives it, for every action in plan order
+(a standard normal per agent, then a uniform for failure; a `normal` factor at or below 0
+draws again from the same stream), whether or not the action ends up running: the same
+seed gives the same run, and which actions the floor reaches does not shift the draws of
+the others. Drawing at receipt or at the start is the same distribution (every draw is
+independent); at receipt the order is the plan's, not the order events happen in.
 """
 
 from __future__ import annotations

@@ -20,7 +20,11 @@ not reached (a re-plan would repeat it).
 All randomness is one `random.Random(seed)` per run, drawn in plan order (`failures`), and
 the planner's own seed is fixed: the same seed gives the same trace (`Trace.as_json` with
 `timings=False` byte for byte; a planner that does not honour its seed aside). Inputs are
-plain picklable values, so a campaign runs `simulate_run` in a process pool or on Dask.
+plain picklable values, so a campaign runs `simulate_run` in a process pool or on Dask;
+`prepare` (the compile and the reading of the PDDL) is cached per process, so the runs of
+one problem with other seeds pay for it once. A plan step the simulator cannot model
+(`ground.NotSimulable`: an action the domain lacks, a numeric or quantified condition of a
+hand-written domain) raises: that is no planner failure but a domain outside the GPP.
 """
 
 from __future__ import annotations
