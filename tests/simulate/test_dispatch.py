@@ -112,3 +112,17 @@ def test_an_agent_waits_for_its_own_conditions_not_the_plans_clock(grippers):
     out = run(grippers, actions)[1]
     assert out.complete
     assert [a.start for a in out.executed] == [0.0, 10.0]
+
+
+def test_an_over_all_condition_broken_while_the_action_runs_is_recorded():
+    """The GPP has no over-all conditions; a hand-written domain may: the dispatcher
+    watches them while the action runs."""
+    from gisdsl.planners.plans import PlanAction
+    from gisdsl.simulate.state import GroundAction, Literal, State
+
+    hold = GroundAction("hold", ("a",), "manipulate", ("a",), over_all=(Literal(("p",)),))
+    spoil = GroundAction("spoil", ("b",), "manipulate", ("b",),
+                         start_effects=(Literal(("p",), False),))
+    plan = [PlanAction(0.0, "hold", ("a",), 5.0), PlanAction(1.0, "spoil", ("b",), 1.0)]
+    out = dispatch(State([("p",)]), plan, [hold, spoil], [(), ()], [Draw(), Draw()], 0.0)
+    assert out.violations == ("(hold a) at 1, over all: (p)",)

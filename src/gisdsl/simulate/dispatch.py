@@ -4,9 +4,12 @@ An action becomes ready when the events of the actions it depends on (`plan_orde
 happened, at the planned gap after the latest of them (an action that depends on nothing
 is ready at its planned time after the plan's origin); it starts as soon as it is ready,
 its at-start conditions hold in the state and none of its agents is busy (a ready action
-that cannot start is tried again whenever an action ends). At its start its at-start
-effects apply; it lasts its planned duration × its noise factor; at its end its over-all
-and at-end conditions are checked and its at-end effects apply. A failing action runs in
+that cannot start is tried again whenever the state changes). At its start its at-start
+effects apply; it lasts its planned duration × its noise factor, its over-all conditions
+watched after every change; at its end its at-end conditions are checked and its at-end
+effects apply. An unmet over-all or at-end condition is recorded (`Outcome.violations`;
+the GPP domain has neither kind, so a violation there is a simulator bug, and the property
+tests assert there is none). A failing action runs in
 its failed form (`failures.failed_form`) and shows its failure at its end. At one instant
 ends come before starts, then the order the events were scheduled in: deterministic.
 
@@ -83,6 +86,7 @@ def dispatch(state: State, plan: Sequence[PlanAction], ground: Sequence[GroundAc
     forms: list[GroundAction | None] = [None] * n
     busy: set[str] = set()
     waiting: list[int] = []  # ready by the order, their conditions not met yet
+    watched: dict[int, GroundAction] = {}  # running, with over-all conditions
     records: list[tuple[float, int, ExecutedAction]] = []
     violations: list[str] = []
     failed = False
@@ -112,9 +116,20 @@ def dispatch(state: State, plan: Sequence[PlanAction], ground: Sequence[GroundAc
         start_at[k] = now
         busy.update(action.agents)
         state.apply(form.start_effects)
+        if form.over_all:
+            watched[k] = form
         push(_t(now + _t((plan[k].duration or 0.0) * draw.factor)), 0, k)
         happened(k, START, now)
         return True
+
+    def watch(now: float) -> None:
+        """The over-all conditions of the running actions, after the state changed."""
+        for k, form in list(watched.items()):
+            unmet = state.unmet(form.over_all)
+            if unmet:
+                violations.append(f"{ground[k]} at {now:g}, over all: "
+                                  + ", ".join(map(str, unmet)))
+                del watched[k]  # said once
 
     for k in range(n):
         if missing[k] == 0:
@@ -122,13 +137,20 @@ def dispatch(state: State, plan: Sequence[PlanAction], ground: Sequence[GroundAc
     while queue:
         now, kind, _, k = heapq.heappop(queue)
         if kind == 1:
-            if not failed and not try_start(k, now):
+            if failed:
+                continue
+            if not try_start(k, now):
                 waiting.append(k)
+            elif waiting:  # its start effects may let a waiting action start
+                waiting = [j for j in waiting if not try_start(j, now)]
+            if watched:
+                watch(now)
             continue
         form = forms[k]
-        unmet = state.unmet(form.over_all + form.at_end)
+        watched.pop(k, None)
+        unmet = state.unmet(form.at_end)
         if unmet:
-            violations.append(f"{ground[k]} at {now:g}: " + ", ".join(map(str, unmet)))
+            violations.append(f"{ground[k]} at {now:g}, at end: " + ", ".join(map(str, unmet)))
         state.apply(form.end_effects)
         busy.difference_update(form.agents)
         end_at[k] = now
@@ -140,10 +162,13 @@ def dispatch(state: State, plan: Sequence[PlanAction], ground: Sequence[GroundAc
         if not failed:
             happened(k, END, now)
             waiting = [j for j in waiting if not try_start(j, now)]  # the state changed
+        if watched:
+            watch(now)
     never = tuple(k for k in range(n) if start_at[k] is None)
     last = max((e for e in end_at if e is not None), default=origin)
     records.sort(key=lambda r: r[:2])  # by start, ties in plan order
-    return Outcome(tuple(r[2] for r in records), failed, () if failed else never, last, tuple(violations))
+    return Outcome(tuple(r[2] for r in records), failed, () if failed else never, last,
+                   tuple(violations))
 
 
 __all__ = ["Outcome", "dispatch"]
