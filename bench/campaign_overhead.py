@@ -37,13 +37,15 @@ def main() -> int:
     args = parser.parse_args()
 
     from gisdsl.campaign.executors import LocalExecutor
-    from gisdsl.campaign.sites import choose_planners, load_site, prepare
+    from gisdsl.campaign.sites import choose_planners, prepare
     from gisdsl.campaign.store import Store
 
     t0 = time.monotonic()
-    scenario, kinds, _, _ = load_site(args.site)
+    from gisdsl.check import load
+
+    site = load(args.site)
     planners = choose_planners(args.planners.split(",") if args.planners else None)
-    campaign = prepare(scenario, kinds, planners=planners, nps=(4, 6, 8, 10, 12), scenes=250,
+    campaign = prepare(site, planners=planners, nps=(4, 6, 8, 10, 12), scenes=250,
                        seed=args.seed, timeout=args.timeout, sample=args.sample)
     prepared = time.monotonic() - t0
     with tempfile.TemporaryDirectory() as folder, Store(Path(folder) / "bench.sqlite") as store:
@@ -53,7 +55,7 @@ def main() -> int:
     by_planner: dict[str, list[float]] = {}
     for r in runs:
         by_planner.setdefault(r.planner, []).append(r.wall_time or 0.0)
-    print(f"site {scenario.name}: {args.sample} situations x {len(planners)} planners = "
+    print(f"site {site.scenario.name}: {args.sample} situations x {len(planners)} planners = "
           f"{stats.ran} runs, --jobs {args.jobs}, timeout {args.timeout:g} s")
     print(f"loading, compiling, drawing scenes: {prepared:.2f} s (not counted)")
     for planner, times in by_planner.items():

@@ -22,7 +22,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 from sites import generated_site  # noqa: E402
 
-from gisdsl.check import check  # noqa: E402
+from gisdsl.check import Site, check  # noqa: E402
 from gisdsl.diagnostics import GisError, render  # noqa: E402
 from gisdsl.emit.pddl import compile_domain, problem_and_facts  # noqa: E402
 from gisdsl.plugins import action_kinds  # noqa: E402
@@ -88,9 +88,10 @@ def sites(sizes, kinds) -> None:
         runs = 3 if items <= 500 else 1
         t_parse, scenario = cpu(runs, lambda: parse_text(text, "generated.gis"))
         site_kinds = {**kinds, **{k.name: k for k in scenario.actions}}
-        t_check, _ = cpu(runs, lambda: check(scenario, site_kinds))
+        t_check, warnings = cpu(runs, lambda: check(scenario, site_kinds))
+        site = Site.of(scenario, site_kinds, warnings)  # what `check.checked` returns
         t_emit, (domain, (problem, facts)) = cpu(runs, lambda: (
-            compile_domain(scenario, site_kinds), problem_and_facts(scenario, site_kinds)))
+            compile_domain(site), problem_and_facts(site)))
         written = len(domain) + len(problem)
         total = t_parse + t_check + t_emit
         rows.append((items, len(scenario.steps), len(text), written, t_parse, t_check, t_emit, total))

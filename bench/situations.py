@@ -46,7 +46,7 @@ def example_graph(name: str) -> nx.DiGraph | None:
     try:
         from gisdsl.check import load
 
-        scenario = load(example)[0]
+        scenario = load(example).scenario
     except ModuleNotFoundError:
         from gisdsl.parse import parse_file
 

@@ -104,7 +104,8 @@ def main() -> int:
 
     from gisdsl import __version__
     from gisdsl.campaign.executors import LocalExecutor
-    from gisdsl.campaign.sites import choose_planners, load_site, prepare
+    from gisdsl.campaign.sites import choose_planners, prepare
+    from gisdsl.check import load
     from gisdsl.campaign.store import Store
     from gisdsl.planners import backends
     from gisdsl.report import published
@@ -120,8 +121,7 @@ def main() -> int:
         return 2
     nps = tuple(int(n) for n in args.nps.split(","))
     timeout = published.TIMEOUT if args.timeout is None else args.timeout
-    scenario, kinds, _, _ = load_site(args.site)
-    campaign = prepare(scenario, kinds, planners=planners, nps=nps, scenes=published.SCENES,
+    campaign = prepare(load(args.site), planners=planners, nps=nps, scenes=published.SCENES,
                        seed=args.seed, timeout=timeout, sample=args.sample,
                        memory_mb=args.memory, clock=args.clock, path=args.site)
     Path(args.db).parent.mkdir(parents=True, exist_ok=True)
@@ -139,7 +139,7 @@ def main() -> int:
     grid = side_by_side(summary, nps, planners)
     near = limit_note(runs, planners, timeout, args.clock)
     versions = {p: backends()[p].version for p in planners}
-    head = [f"site {scenario.name} ({args.site}): {campaign.total // len(planners):,} situations "
+    head = [f"site {campaign.site} ({args.site}): {campaign.total // len(planners):,} situations "
             f"sampled uniformly (seed {args.seed}) of {campaign.population:,}, x "
             f"{len(planners)} planners = {campaign.total:,} runs; timeout {timeout:g} s "
             f"({args.clock} clock), --jobs {args.jobs}",

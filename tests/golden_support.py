@@ -52,10 +52,10 @@ def forms_of(path: Path) -> dict[str, str]:
     from gisdsl.check import load
     from gisdsl.emit.pddl import compile_scenario
 
-    scenario, kinds, _ = load(path)
+    site = load(path)
     out = {}
     for form, (scale, join) in FORMS.items():
-        compiled = compile_scenario(scenario, kinds, scale, join)
+        compiled = compile_scenario(site, scale, join)
         out[f"{golden_name(path)}.{form}.domain.pddl"] = compiled.domain
         out[f"{golden_name(path)}.{form}.problem.pddl"] = compiled.problem
         out[f"{golden_name(path)}.{form}.facts.txt"] = f"{compiled.init_facts}\n"
@@ -149,7 +149,7 @@ def mutation_outcomes() -> dict[str, list]:
         lines = path.read_text().splitlines()
         for label, text in _variants(lines):
             try:
-                diagnostics = load_text(text, "f.gis", kinds=kinds)[2]
+                diagnostics = load_text(text, "f.gis", kinds=kinds).warnings
             except GisError as exc:
                 diagnostics = exc.diagnostics
             out[f"{path.stem}:{label}"] = [d.as_json() for d in diagnostics]

@@ -119,8 +119,6 @@ CODES: dict[str, Code] = _codes(
     Code("planner-config", "error", "a planner configuration file that cannot be used",
          ("planners",), no_fixture="about gisdsl-planners.toml, not the file"),
     # ---- the later stages ------------------------------------------------------------------
-    Code("unknown-action", "error", "a step whose action has no kind when the PDDL is written",
-         ("emit",), no_fixture="check refuses it first (undefined-action)"),
     Code("max-join", "error", "a --max-join that cannot build the partial joins", ("emit",),
          no_fixture="about an option, not the file"),
     Code("time-scale", "error", "a --time-scale that does not make every duration whole",

@@ -6,7 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from gisdsl.campaign.sites import load_site, prepare
+from gisdsl.campaign.sites import prepare
+from gisdsl.check import load
 
 EXAMPLES = Path(__file__).parents[2] / "examples"
 
@@ -27,15 +28,13 @@ FORMS = ({"lpg": (3, None), "aries": (None, 10)},
 @pytest.mark.parametrize("case", list(GOLDEN), ids=lambda c: f"{c[0]}-{'+'.join(c[1])}-{c[8]}")
 def test_a_campaign_keeps_the_id_it_had_before_the_redesign(case):
     name, planners, nps, scenes, seed, timeout, sample, memory_mb, clock = case
-    scenario, kinds, _warnings, _text = load_site(EXAMPLES / name)
-    campaign = prepare(scenario, kinds, planners=planners, nps=nps, scenes=scenes, seed=seed,
+    campaign = prepare(load(EXAMPLES / name), planners=planners, nps=nps, scenes=scenes, seed=seed,
                        timeout=timeout, sample=sample, memory_mb=memory_mb, clock=clock)
     assert campaign.id == GOLDEN[case]
 
 
 def test_each_planner_reads_the_form_of_the_pddl_it_read_before_the_redesign():
-    scenario, kinds, _warnings, _text = load_site(EXAMPLES / "product_a.gis")
-    campaign = prepare(scenario, kinds, planners=("kairos", "lpg", "aries"), nps=(4,),
+    campaign = prepare(load(EXAMPLES / "product_a.gis"), planners=("kairos", "lpg", "aries"), nps=(4,),
                        scenes=2, seed=1, timeout=10.0)
     forms = {p: (v.max_join, v.time_scale) for p, v in campaign.variants.items()}
     digests = {k: hashlib.sha256(v.encode()).hexdigest()[:12]

@@ -19,8 +19,9 @@ import pytest
 from click.testing import CliRunner
 
 from gisdsl.campaign.executors import DaskExecutor, LocalExecutor
-from gisdsl.campaign.sites import load_site, prepare
+from gisdsl.campaign.sites import prepare
 from gisdsl.campaign.store import Store
+from gisdsl.check import load
 from gisdsl.cli import cli
 from gisdsl.report.qoi import summarise, wilson
 
@@ -124,9 +125,8 @@ def test_ctrl_c_keeps_what_is_stored_and_prints_the_command_that_resumes(tmp_pat
 
 
 def test_a_dask_local_cluster_gives_the_rows_of_the_local_pool(tmp_path):
-    scenario, kinds, _, _ = load_site(SITE)
-    campaign = prepare(scenario, kinds, planners=("kairos", "lpg"), nps=(1,), scenes=1,
-                       seed=3, timeout=10)
+    campaign = prepare(load(SITE), planners=("kairos", "lpg"), nps=(1,), scenes=1, seed=3,
+                       timeout=10)
     local, dask = tmp_path / "local.sqlite", tmp_path / "dask.sqlite"
     with Store(local) as store:
         campaign.run(store, LocalExecutor(2))

@@ -90,7 +90,7 @@ def test_the_custom_grippers_example_keeps_every_published_fact(tmp_path):
     from gisdsl.check import load
     from gisdsl.emit.scene import allowed_thingposes
 
-    scenario = load(EXAMPLES / "custom_grippers.gis")[0]
+    scenario = load(EXAMPLES / "custom_grippers.gis").scenario
     assert {(a.name, a.kind, a.hands) for a in scenario.agents} == {("robot1", "robot", 1), ("human1", "human", 1)}
     items = {t.name for t in scenario.things if t.kind == "item"}
     assert items == {"base", "profile_big1", "profile_big2", *(f"corner{k}" for k in range(1, 5)),

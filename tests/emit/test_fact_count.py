@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 from hypothesis import given
 
-from gisdsl.check import estimated_facts, load
+from gisdsl.check import Site, estimated_facts, load
 from gisdsl.emit.pddl import compile_scenario, init_facts, problem_and_facts
 from gisdsl.model import Agent, Bench, PoseRef, ProcessStep, Room, Scenario, Thing, Travel
 
@@ -20,18 +20,18 @@ EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 @pytest.mark.parametrize("example", ["product_a", "custom_grippers"])
 def test_the_counted_and_the_estimated_facts_of_each_example_are_its_facts(example):
-    scenario, kinds, _ = load(EXAMPLES / f"{example}.gis")
-    compiled = compile_scenario(scenario, kinds)
+    site = load(EXAMPLES / f"{example}.gis")
+    compiled = compile_scenario(site)
     assert compiled.init_facts == len(init_facts(compiled.problem)) > 0
-    assert estimated_facts(scenario, kinds) == compiled.init_facts
+    assert estimated_facts(site.scenario, site.kinds) == compiled.init_facts
 
 
 @SETTINGS
 @given(sites())
 def test_on_any_site_the_estimate_is_the_number_of_facts_emit_writes(site):
-    problem, counted = problem_and_facts(site, KINDS)
+    problem, counted = problem_and_facts(site)
     assert counted == len(init_facts(problem))
-    assert estimated_facts(site, KINDS) == counted
+    assert estimated_facts(site.scenario, KINDS) == counted
 
 
 def collaboration_site(by: tuple[str, ...], at: tuple[PoseRef, ...], with_=("nothing", "nothing"),
@@ -64,6 +64,7 @@ def collaboration_site(by: tuple[str, ...], at: tuple[PoseRef, ...], with_=("not
                                               (("driver", "nothing"), ("r1", "r2")),
                                               (("driver",), ())])
 def test_the_estimate_counts_collaborations_exactly(by, at, with_, for_item):
-    site = collaboration_site(by, at, with_, for_item)
-    problem, counted = problem_and_facts(site, KINDS)
-    assert estimated_facts(site, KINDS) == counted == len(init_facts(problem))
+    scenario = collaboration_site(by, at, with_, for_item)
+    # check refuses some of them (one pose twice): the two counts agree all the same
+    problem, counted = problem_and_facts(Site.of(scenario, KINDS))
+    assert estimated_facts(scenario, KINDS) == counted == len(init_facts(problem))

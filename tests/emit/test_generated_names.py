@@ -152,15 +152,15 @@ def test_a_site_named_after_generated_names_is_refused_or_compiles_without_a_cla
     """Every form is checked for names declared twice; unified-planning (a second or so a
     parse) reads one form per example, drawn, so that the test costs seconds."""
     try:
-        site, kinds, _ = load_text(text, "site.gis")
+        site = load_text(text, "site.gis")
     except GisError as exc:
         errors = [d for d in exc.diagnostics if d.severity == "error"]
         assert {d.code for d in errors} & NAME_ERRORS, [d.message for d in errors]
         assert all(d.pos is not None and d.pos.line >= 1 for d in errors)
         return
     for form, options in FORMS.items():
-        domain = compile_domain(site, kinds, **options)
-        problem = compile_problem(site, kinds, **options)
+        domain = compile_domain(site, **options)
+        problem = compile_problem(site, **options)
         twice = [n for n, c in Counter(declarations(domain, problem)).items() if c > 1]
         assert not twice, f"{form}: declared twice: {twice}"
         if form == parsed:
@@ -184,12 +184,12 @@ def _planned_sites():
 @pytest.mark.parametrize("form", ["reference", "max-join 3", "max-join 3, time-scaled"])
 @pytest.mark.parametrize("text", list(_planned_sites()), ids=["s5_join1", "wide", "join_type"])
 def test_kairos_performs_every_step_of_a_site_named_after_generated_names(text, form):
-    site, kinds, _ = load_text(text, "site.gis")
+    site = load_text(text, "site.gis")
     options = {**FORMS, "max-join 3, time-scaled": {"max_join": 3, "time_scale": 10}}[form]
-    result = run_task(PlanTask("kairos", compile_domain(site, kinds, **options),
-                               compile_problem(site, kinds, **options), timeout=30))
+    result = run_task(PlanTask("kairos", compile_domain(site, **options),
+                               compile_problem(site, **options), timeout=30))
     assert result.solved and result.val_ok, result.message
-    missing = [str(s) for s in site.steps if not performed(s, result.plan)]
+    missing = [str(s) for s in site.scenario.steps if not performed(s, result.plan)]
     assert not missing, f"steps the plan never performs: {missing}"
 
 
@@ -260,8 +260,8 @@ def test_a_plugin_action_named_like_a_generated_action_is_refused_at_the_step():
 
 
 def test_a_user_step_named_like_a_partial_join_keeps_its_own_facts(tmp_path):
-    site, kinds, _ = load_text(site_text({**BASE, "last": "s5_join1"}), "site.gis")
-    problem = compile_problem(site, kinds, max_join=3)
+    site = load_text(site_text({**BASE, "last": "s5_join1"}), "site.gis")
+    problem = compile_problem(site, max_join=3)
     assert "(process_step_join_type3 a s1 b s1 c s1 e s5-join1)" in problem
     assert "(process_step_precedence_type2 d s1 e s5-join1 e s5)" in problem
     assert "(process_step_precedence_type1 e s5 e s5_join1)" in problem
@@ -274,7 +274,7 @@ def test_a_plugin_doc_with_line_breaks_stays_inside_its_comment():
                                source="gisdsl-x")
     text = site_text(BASE).replace("action weld from manipulate\n", "").replace(
         "s6 weld", "s6 glue")
-    site, kinds, _ = load_text(text, "site.gis", kinds=kinds)
-    domain = compile_domain(site, kinds)
+    site = load_text(text, "site.gis", kinds=kinds)
+    domain = compile_domain(site)
     assert "; process step `glue` (derived from manipulate): glues (:durative-action x)\n" in domain
     assert "\n(:durative-action x)" not in domain

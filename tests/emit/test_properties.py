@@ -6,6 +6,7 @@ from collections import Counter
 
 from hypothesis import HealthCheck, given, settings, strategies as st
 
+from gisdsl.check import Site, checked
 from gisdsl.emit.pddl import compile_domain, compile_problem, configuration, init_facts
 from gisdsl.emit.scene import main_scene
 from gisdsl.plugins import action_kinds
@@ -15,8 +16,9 @@ KINDS = action_kinds()
 
 
 @st.composite
-def sites(draw) -> Scenario:
-    """A random valid site: benches with room for every thing, a random DAG of steps."""
+def sites(draw) -> Site:
+    """A random valid site (checked): benches with room for every thing, a random DAG of
+    steps."""
     n_agents = draw(st.integers(1, 3))
     agents = tuple(Agent(f"agent{k}", draw(st.sampled_from(["robot", "human"])),
                          hands=draw(st.integers(1, 2))) for k in range(1, n_agents + 1))
@@ -50,8 +52,8 @@ def sites(draw) -> Scenario:
                 parents = list(dict.fromkeys([(item, f"step{j - 1}")] + parents))
             steps.append(ProcessStep(item, f"step{j}", action, parents=tuple(
                 StepRef(i, s) for i, s in parents), **extra))
-    return Scenario("site", agents=agents, rooms=rooms, benches=benches, things=tuple(things),
-                    steps=tuple(steps))
+    return checked(Scenario("site", agents=agents, rooms=rooms, benches=benches,
+                            things=tuple(things), steps=tuple(steps)), KINDS)
 
 
 SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -60,10 +62,10 @@ SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[Healt
 @SETTINGS
 @given(sites())
 def test_every_step_alternative_has_exactly_one_configuration_fact(site):
-    facts = init_facts(compile_problem(site, KINDS))
+    facts = init_facts(compile_problem(site))
     counts = Counter(facts)
-    for step in site.steps:
-        alternatives = configuration(site, step, KINDS)
+    for step in site.scenario.steps:
+        alternatives = configuration(site, step)
         for fact in alternatives:
             assert counts[fact] == 1
         prefix = f"({KINDS[step.action].configuration_predicate} {step.item} {step.name} "
@@ -73,7 +75,7 @@ def test_every_step_alternative_has_exactly_one_configuration_fact(site):
 @SETTINGS
 @given(sites())
 def test_the_parents_in_every_activation_fact_are_the_parents_in_the_model(site):
-    facts = [f for f in init_facts(compile_problem(site, KINDS))
+    facts = [f for f in init_facts(compile_problem(site))
              if f.startswith("(process_step_precedence_type")]
     by_child = {}
     for fact in facts:
@@ -82,13 +84,14 @@ def test_the_parents_in_every_activation_fact_are_the_parents_in_the_model(site)
         args = words[1:]
         assert len(args) == 2 * k + 2
         by_child[(args[-2], args[-1])] = [(args[2 * j], args[2 * j + 1]) for j in range(k)]
-    assert by_child == {s.key: list(s.parent_keys) for s in site.steps if s.parents}
+    assert by_child == {s.key: list(s.parent_keys) for s in site.scenario.steps if s.parents}
 
 
 @SETTINGS
 @given(sites())
 def test_the_initial_state_places_agents_things_and_free_poses_consistently(site):
-    facts = init_facts(compile_problem(site, KINDS))
+    facts = init_facts(compile_problem(site))
+    site = site.scenario
     ats = [f.strip("()").split()[1:] for f in facts if f.startswith("(at ")]
     agents = {a.name for a in site.agents}
     agentposes = set(site.agentpose_names)
@@ -108,8 +111,8 @@ def test_generated_sites_compile_to_pddl_that_unified_planning_reads(tmp_path_fa
     from unified_planning.io import PDDLReader
 
     folder = tmp_path_factory.mktemp("site")
-    (folder / "d.pddl").write_text(compile_domain(site, KINDS))
-    (folder / "p.pddl").write_text(compile_problem(site, KINDS))
+    (folder / "d.pddl").write_text(compile_domain(site))
+    (folder / "p.pddl").write_text(compile_problem(site))
     problem = PDDLReader().parse_problem(str(folder / "d.pddl"), str(folder / "p.pddl"))
     assert len(problem.goals) >= 1
     assert main_scene(site).agents

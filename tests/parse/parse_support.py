@@ -67,7 +67,7 @@ def only_error(name: str) -> Diagnostic:
 
 
 def warnings_of(name: str) -> list[Diagnostic]:
-    _, _, warnings = load(FIXTURES / "warn" / f"{name}.gis", kinds=KINDS)
+    warnings = list(load(FIXTURES / "warn" / f"{name}.gis", kinds=KINDS).warnings)
     return warnings
 
 

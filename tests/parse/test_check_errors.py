@@ -261,13 +261,15 @@ def test_errors_come_in_the_order_of_the_file():
 def test_an_action_line_wins_over_a_plugin_kind_of_the_same_name_silently():
     text = small_site(("action tighten from manipulate duration 2",
                        "action screw from manipulate duration 9"), ("step2 tighten", "step2 screw"))
-    _, kinds, warnings = load_text(text, kinds=KINDS)
+    site = load_text(text, kinds=KINDS)
+    kinds = site.kinds
+    warnings = list(site.warnings)
     assert warnings == []
     assert (kinds["screw"].duration, kinds["screw"].source) == (9, "file")
 
 
 def test_load_takes_the_installed_plugins_kinds_by_default():
-    _, kinds, _ = load_text(small_site())
+    kinds = load_text(small_site()).kinds
     assert {"connect", "fetch", "discard", "manipulate", "collaborate", "tighten"} <= set(kinds)
 
 
@@ -302,6 +304,8 @@ def test_a_collaboration_kind_from_a_file_checks_clean():
                        "        step2 tighten with screwdriver by human1 at workbench1\n"
                        "        step3 hold with nothing, screwdriver by robot1, human1 "
                        "at workbench1, workbench1"))
-    _, kinds, warnings = load_text(text, kinds=KINDS)
+    site = load_text(text, kinds=KINDS)
+    kinds = site.kinds
+    warnings = list(site.warnings)
     hold = kinds["hold"]
     assert warnings == [] and (hold.family, hold.duration, hold.source) == ("collaborate", 1.0, "file")

@@ -72,7 +72,7 @@ def test_a_fixture_expects_only_registered_codes_of_its_severity():
 @pytest.mark.parametrize("path", BAD + WARN + GOOD, ids=lambda p: p.stem)
 def test_every_diagnostic_a_fixture_gets_is_registered(path):
     try:
-        _, _, diagnostics = load(path, kinds=KINDS)
+        diagnostics = list(load(path, kinds=KINDS).warnings)
     except GisError as exc:
         diagnostics = exc.diagnostics
     for d in diagnostics:

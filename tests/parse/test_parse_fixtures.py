@@ -14,9 +14,9 @@ from parse_support import BAD, EXAMPLES, GOOD, KINDS, WARN, errors_of, expectati
 
 @pytest.mark.parametrize("path", GOOD, ids=lambda p: p.stem)
 def test_a_good_fixture_parses_and_checks_clean(path):
-    scenario, kinds, warnings = load(path, kinds=KINDS)
-    assert warnings == []
-    assert scenario.steps
+    site = load(path, kinds=KINDS)
+    assert site.warnings == ()
+    assert site.scenario.steps
 
 
 @pytest.mark.parametrize("path", BAD, ids=lambda p: p.stem)
@@ -33,7 +33,7 @@ def test_a_bad_fixture_gives_exactly_the_expected_located_errors(path):
 
 @pytest.mark.parametrize("path", WARN, ids=lambda p: p.stem)
 def test_a_warn_fixture_checks_with_exactly_the_expected_warnings(path):
-    _, _, warnings = load(path, kinds=KINDS)
+    warnings = list(load(path, kinds=KINDS).warnings)
     assert located(warnings, "warning") == expectations(path)
     assert all(w.hint for w in warnings)
 
@@ -42,13 +42,15 @@ def test_a_warn_fixture_checks_with_exactly_the_expected_warnings(path):
 def test_an_example_checks_clean_with_the_installed_plugins(path):
     import gisdsl_assembly  # noqa: F401  (make install installs it: its absence is a failure)
 
-    _, _, warnings = load(path)
+    warnings = list(load(path).warnings)
     assert [w for w in warnings if not w.code.startswith("plugin")] == []
 
 
 def test_product_a_needs_no_plugin():
     builtin = {name: kind for name, kind in KINDS.items() if not kind.derived}
-    _, kinds, warnings = load(EXAMPLES / "product_a.gis", kinds=builtin)
+    site = load(EXAMPLES / "product_a.gis", kinds=builtin)
+    kinds = site.kinds
+    warnings = list(site.warnings)
     assert warnings == [] and set(kinds) == set(builtin)
 
 

@@ -192,9 +192,9 @@ def test_the_real_product_a_example_is_solved_by_kairos_and_validated():
 
     path = ROOT / "examples" / "product_a.gis"
     _require("kairos")
-    scenario, kinds, _ = check.load(path)
-    domain = pddl.compile_domain(scenario, kinds)
-    problem = pddl.compile_problem(scenario, kinds)
+    site = check.load(path)
+    domain = pddl.compile_domain(site)
+    problem = pddl.compile_problem(site)
     result = run_task(PlanTask("kairos", domain, problem, timeout=30, seed=1))
     assert result.status is Status.SOLVED, result.message
     assert result.val_ok is True

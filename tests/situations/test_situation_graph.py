@@ -5,18 +5,13 @@ from __future__ import annotations
 import pytest
 
 from gisdsl.diagnostics import GisError
+from gisdsl.check import checked
 from gisdsl.emit.pddl import compile_problem
-from gisdsl.plugins import action_kinds
 from gisdsl.situations.draw import draw_graph, layout
 from gisdsl.situations.graph import (depths, free_graph, frontier, problem_graph, process_graph,
                                      read_sexpr, same_graph, to_dot)
 
 from situation_sites import bins, grippers
-
-
-@pytest.fixture(scope="module")
-def kinds():
-    return action_kinds()
 
 
 def test_the_model_graph_has_a_vertex_per_step_and_an_edge_per_parent():
@@ -35,22 +30,24 @@ def test_depth_is_the_longest_path_from_a_start_step():
     assert depth["base", "step1"] == 0 and depth["corner1", "step1"] == 2 and depth["base", "step2"] == 4
 
 
-@pytest.mark.parametrize("site", [grippers, bins])
-def test_a_problem_file_gives_back_the_graph_of_the_model_it_was_compiled_from(site, kinds):
-    scenario = site()
-    graph = problem_graph(compile_problem(scenario, kinds), "main.pddl")
+@pytest.mark.parametrize("build", [grippers, bins])
+def test_a_problem_file_gives_back_the_graph_of_the_model_it_was_compiled_from(build):
+    site = checked(build())
+    scenario = site.scenario
+    graph = problem_graph(compile_problem(site), "main.pddl")
     model = process_graph(scenario)
     assert same_graph(graph, model)
     assert graph.graph["start"] == model.graph["start"]
     assert graph.graph["finish"] == set(model) and graph.graph["done"] == frozenset()
 
 
-def test_a_situation_file_gives_its_done_steps_frontier_and_goal(kinds):
-    scenario = grippers()
+def test_a_situation_file_gives_its_done_steps_frontier_and_goal():
+    site = checked(grippers())
+    scenario = site.scenario
     model = process_graph(scenario)
     done = {("base", "step1"), ("profile_big1", "step1")}
     goal = {("profile_big2", "step1"), ("corner1", "step1")}
-    graph = problem_graph(compile_problem(scenario, kinds, done=done, goal=goal), "s.pddl")
+    graph = problem_graph(compile_problem(site, done=done, goal=goal), "s.pddl")
     assert same_graph(graph, model)
     assert graph.graph["done"] == done
     assert graph.graph["start"] == frontier(model, done) == {("profile_big2", "step1")}

@@ -6,11 +6,10 @@ import json
 import re
 from collections import Counter
 
-import pytest
 from scipy.stats import chisquare
 
+from gisdsl.check import checked
 from gisdsl.emit.pddl import compile_problem
-from gisdsl.plugins import action_kinds
 from gisdsl.situations.graph import frontier, problem_graph, process_graph, read_problem_graph, same_graph
 from gisdsl.situations.problems import (Situation, SituationSet, rewrite_problem, sample_situations,
                                         situation_problem, situations, write_situations)
@@ -18,11 +17,6 @@ from gisdsl.situations.scenes import draw_scenes
 from gisdsl.situations.stepsets import exact_pairs
 
 from situation_sites import bins, grippers, simple_process, two_chains_one_bench
-
-
-@pytest.fixture(scope="module")
-def kinds():
-    return action_kinds()
 
 
 def test_every_situation_is_one_pair_in_one_scene_with_a_stable_unique_id():
@@ -61,35 +55,38 @@ def test_sampling_situations_is_uniform_over_scenes_and_pairs():
     assert chisquare(list(hits.values())).pvalue > 0.001
 
 
-def test_a_situation_problem_has_d_done_its_frontier_todo_and_f_minus_d_as_goal(kinds):
-    scenario = grippers()
+def test_a_situation_problem_has_d_done_its_frontier_todo_and_f_minus_d_as_goal():
+    site = checked(grippers())
+    scenario = site.scenario
     model = process_graph(scenario)
-    scenes = draw_scenes(scenario, 2, seed=1)
+    scenes = draw_scenes(site, 2, seed=1)
     for situation in SituationSet(model, [3], scenes=2).sample(6, seed=2):
-        graph = problem_graph(situation_problem(scenario, kinds, situation, scenes), "s.pddl")
+        graph = problem_graph(situation_problem(site, situation, scenes), "s.pddl")
         assert same_graph(graph, model)
         assert graph.graph["done"] == situation.done
         assert graph.graph["start"] == frontier(model, situation.done)
         assert graph.graph["finish"] == situation.todo
 
 
-def test_writing_the_same_situations_twice_gives_byte_identical_files(tmp_path, kinds):
-    scenario = bins()
+def test_writing_the_same_situations_twice_gives_byte_identical_files(tmp_path):
+    site = checked(bins())
+    scenario = site.scenario
     runs = []
     for run in ("a", "b"):
-        scenes = draw_scenes(scenario, 3, seed=11)
+        scenes = draw_scenes(site, 3, seed=11)
         chosen = SituationSet(process_graph(scenario), [2, 3], len(scenes)).sample(12, seed=11)
-        written = write_situations(scenario, kinds, chosen, scenes, tmp_path / run, meta={"seed": 11})
+        written = write_situations(site, chosen, scenes, tmp_path / run, meta={"seed": 11})
         runs.append({p.relative_to(tmp_path / run): p.read_bytes() for p in (tmp_path / run).rglob("*") if p.is_file()})
     assert runs[0] == runs[1]
     assert len(runs[0]) == 12 + 3  # the problems, the domain, two manifests
 
 
-def test_the_manifest_lists_id_scene_nps_d_and_f_of_every_problem(tmp_path, kinds):
-    scenario = two_chains_one_bench()
-    scenes = draw_scenes(scenario, 4, seed=1)
+def test_the_manifest_lists_id_scene_nps_d_and_f_of_every_problem(tmp_path):
+    site = checked(two_chains_one_bench())
+    scenario = site.scenario
+    scenes = draw_scenes(site, 4, seed=1)
     every = list(SituationSet(process_graph(scenario), [1], len(scenes)))
-    written = write_situations(scenario, kinds, every, scenes, tmp_path)
+    written = write_situations(site, every, scenes, tmp_path)
     manifest = json.loads(written.manifest_json.read_text())
     assert [row["id"] for row in manifest["situations"]] == [s.id for s in every]
     row = manifest["situations"][-1]
@@ -99,21 +96,23 @@ def test_the_manifest_lists_id_scene_nps_d_and_f_of_every_problem(tmp_path, kind
     assert lines[0] == "id,scene,n_ps,problem,done,final,todo" and len(lines) == len(every) + 1
 
 
-def test_written_problems_parse_in_unified_planning(tmp_path, kinds):
+def test_written_problems_parse_in_unified_planning(tmp_path):
     from unified_planning.io import PDDLReader
 
-    scenario = two_chains_one_bench()
-    scenes = draw_scenes(scenario, 2, seed=1)
-    written = write_situations(scenario, kinds, list(SituationSet(process_graph(scenario), [1], 2)), scenes, tmp_path)
+    site = checked(two_chains_one_bench())
+    scenario = site.scenario
+    scenes = draw_scenes(site, 2, seed=1)
+    written = write_situations(site, list(SituationSet(process_graph(scenario), [1], 2)), scenes, tmp_path)
     for path in written.problems:
         problem = PDDLReader().parse_problem(str(written.domain), str(path))
         assert problem.goals
 
 
-def test_a_hand_written_problem_gets_its_situations_by_rewriting_status_and_goal(tmp_path, kinds):
-    scenario = grippers()
+def test_a_hand_written_problem_gets_its_situations_by_rewriting_status_and_goal(tmp_path):
+    site = checked(grippers())
+    scenario = site.scenario
     path = tmp_path / "main.pddl"
-    path.write_text(compile_problem(scenario, kinds))
+    path.write_text(compile_problem(site))
     graph = read_problem_graph(path)
     situation = Situation.of(0, next(p for p in exact_pairs(graph, 2) if ("base", "step1") in p.done))
     rewritten = problem_graph(rewrite_problem(path.read_text(), situation, graph, str(path)))
@@ -124,11 +123,12 @@ def test_a_hand_written_problem_gets_its_situations_by_rewriting_status_and_goal
     assert "(at base pallet2_itempose1)" not in text and "(at nothing pallet2_itempose1)" in text
 
 
-def test_a_problem_file_that_is_itself_a_situation_keeps_its_done_steps(tmp_path, kinds):
-    scenario = grippers()
+def test_a_problem_file_that_is_itself_a_situation_keeps_its_done_steps(tmp_path):
+    site = checked(grippers())
+    scenario = site.scenario
     done = {("base", "step1")}
     path = tmp_path / "s.pddl"
-    path.write_text(compile_problem(scenario, kinds, done=done))
+    path.write_text(compile_problem(site, done=done))
     space = SituationSet(read_problem_graph(path), [1], scenes=1)
     listed = list(space)
     assert space.size == len(listed) > 0

@@ -9,9 +9,9 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
+from gisdsl.check import checked
 from gisdsl.cli import cli
 from gisdsl.emit.pddl import compile_problem
-from gisdsl.plugins import action_kinds
 
 from situation_sites import grippers
 
@@ -123,7 +123,7 @@ def test_a_missing_file_ends_with_exit_code_2():
 
 def test_situations_of_a_problem_file_rewrite_its_status_and_goal(tmp_path):
     path = tmp_path / "main.pddl"
-    path.write_text(compile_problem(grippers(), action_kinds()))
+    path.write_text(compile_problem(checked(grippers())))
     out = tmp_path / "out"
     result = run("situations", path, "--nps", "11", "-o", out)
     assert result.exit_code == 0, result.output
@@ -143,7 +143,7 @@ def test_graph_lists_the_steps_by_depth_and_draws_them(site, tmp_path):
 
 def test_graph_of_a_problem_file_equals_the_graph_of_its_site(site, tmp_path):
     path = tmp_path / "main.pddl"
-    path.write_text(compile_problem(grippers(), action_kinds()))
+    path.write_text(compile_problem(checked(grippers())))
     from_site = json.loads(run("graph", site, "--json").output)
     from_file = json.loads(run("graph", path, "--json").output)
     assert from_site["steps"] == from_file["steps"] and sorted(from_site["edges"]) == sorted(from_file["edges"])
@@ -205,13 +205,13 @@ def test_each_grippers_example_counts_equal_its_enumeration_and_its_problem_file
     from gisdsl.situations.graph import process_graph, read_problem_graph, same_graph
     from gisdsl.situations.stepsets import exact_pairs, pair_counts
 
-    scenario, kinds, _ = load(example)
-    graph = process_graph(scenario)
+    site = load(example)
+    graph = process_graph(site.scenario)
     data = json.loads(run("situations", example, "--count-only", "--json").output)
     assert data["pairs"]["12"] == len(list(exact_pairs(graph, 12)))
     assert data["pairs"] == {str(n): c for n, c in pair_counts(graph, [4, 6, 8, 10, 12]).items()}
     path = tmp_path / "main.pddl"
-    path.write_text(compile_problem(scenario, kinds))
+    path.write_text(compile_problem(site))
     assert same_graph(read_problem_graph(path), graph)
 
 
@@ -230,7 +230,7 @@ def test_the_published_pass_grows_167984_sub_graphs_on_the_extended_grippers():
     from gisdsl.situations.graph import process_graph
     from gisdsl.situations.stepsets import VIRTUAL_ROOT, paper_subgraphs, published_start
 
-    graph = process_graph(load(EXTENDED)[0])
+    graph = process_graph(load(EXTENDED).scenario)
     assert published_start(graph) == VIRTUAL_ROOT  # three start steps: base.step1 and the fingers' drilling
     assert len(paper_subgraphs(graph)) == 167_984
 

@@ -1,10 +1,11 @@
 """Campaigns: every situation of a site planned by a portfolio of planners, stored as it
 comes, resumable, on local worker processes or on Dask.
 
-    from gisdsl.campaign import prepare, load_site, Store, LocalExecutor
-    scenario, kinds, _, _ = load_site("examples/product_a.gis")
-    campaign = prepare(scenario, kinds, planners=("kairos", "lpg"), nps=(1, 2), scenes=2,
-                       seed=1, timeout=10)
+    from gisdsl.campaign import prepare, Store, LocalExecutor
+    from gisdsl.check import load
+    site = load("examples/product_a.gis")
+    campaign = prepare(site, planners=("kairos", "lpg"), nps=(1, 2), scenes=2, seed=1,
+                       timeout=10)
     with Store("results.sqlite") as store:
         stats = campaign.run(store, LocalExecutor(2))
         runs = store.runs(campaign.id)
@@ -14,7 +15,7 @@ from gisdsl.campaign.executors import (DaskExecutor, ExecutorUnavailable, LocalE
                                        Reply, WorkersFailing, make_executor)
 from gisdsl.campaign.run import (DEFAULT_PORTFOLIO, Campaign, CampaignConfig, RunKey, RunStats,
                                  campaign_id, model_hash, run_seed)
-from gisdsl.campaign.sites import SiteSource, choose_planners, load_site, prepare
+from gisdsl.campaign.sites import SiteSource, choose_planners, prepare
 from gisdsl.campaign.store import CampaignInfo, Run, Store, write_csv
 
 Outcome = Reply  # its name before the planners' Outcome became Reading
@@ -22,4 +23,4 @@ Outcome = Reply  # its name before the planners' Outcome became Reading
 __all__ = ["Outcome", "Campaign", "CampaignConfig", "CampaignInfo", "DaskExecutor", "DEFAULT_PORTFOLIO",
            "ExecutorUnavailable", "LocalExecutor", "Reply", "Run", "RunKey", "RunStats",
            "SiteSource", "Store", "WorkersFailing", "campaign_id", "choose_planners",
-           "load_site", "make_executor", "model_hash", "prepare", "run_seed", "write_csv"]
+           "make_executor", "model_hash", "prepare", "run_seed", "write_csv"]

@@ -4,19 +4,12 @@ stage), its domain (the emitter) and the planner tasks (the planners stage), wir
 
 from __future__ import annotations
 
-from pathlib import Path
-from typing import Iterable, Mapping, Sequence
+from typing import TYPE_CHECKING, Iterable, Sequence
 
 from gisdsl.campaign.run import DEFAULT_PORTFOLIO, Campaign, CampaignConfig, Variant
-from gisdsl.model import ActionKind, Scenario
 
-
-def load_site(path: str | Path):
-    """(scenario, kinds, warnings, source text); errors raise GisError, as `check` does."""
-    from gisdsl.check import load
-
-    scenario, kinds, warnings = load(path)
-    return scenario, kinds, warnings, Path(path).read_text(errors="replace")
+if TYPE_CHECKING:
+    from gisdsl.check import Site
 
 
 ALL_PLANNERS = "all"
@@ -93,15 +86,15 @@ class SiteSource:
     the site has fewer distinct ones) times the step-set pairs of each n_ps, or a uniform
     sample of `sample` of them."""
 
-    def __init__(self, scenario: Scenario, kinds: Mapping[str, ActionKind], nps: Sequence[int],
-                 scenes: int, seed: int, sample: int | None = None):
+    def __init__(self, site: Site, nps: Sequence[int], scenes: int, seed: int,
+                 sample: int | None = None):
         from gisdsl.situations.graph import process_graph
         from gisdsl.situations.problems import SituationSet
         from gisdsl.situations.scenes import draw_scenes
 
-        self.scenario, self.kinds = scenario, kinds
-        self.scene_set = draw_scenes(scenario, scenes, seed, kinds)
-        self.set = SituationSet(process_graph(scenario), nps, len(self.scene_set))
+        self.site = site
+        self.scene_set = draw_scenes(site, scenes, seed)
+        self.set = SituationSet(process_graph(site.scenario), nps, len(self.scene_set))
         self.sample, self.seed = sample, seed
         self._drawn = None
 
@@ -133,8 +126,7 @@ class SiteSource:
                 max_join: int | None = None) -> str:
         from gisdsl.situations.problems import situation_problem
 
-        return situation_problem(self.scenario, self.kinds, situation, self.scene_set,
-                                 time_scale, max_join)
+        return situation_problem(self.site, situation, self.scene_set, time_scale, max_join)
 
 
 def make_task(**fields):
@@ -143,7 +135,7 @@ def make_task(**fields):
     return PlanTask(**fields)
 
 
-def prepare(scenario: Scenario, kinds: Mapping[str, ActionKind], *, planners: Sequence[str],
+def prepare(site: Site, *, planners: Sequence[str],
             nps: Sequence[int], scenes: int, seed: int, timeout: float,
             sample: int | None = None, memory_mb: int | None = None, clock: str = "wall",
             path: str = "") -> Campaign:
@@ -154,8 +146,8 @@ def prepare(scenario: Scenario, kinds: Mapping[str, ActionKind], *, planners: Se
 
     config = CampaignConfig(tuple(planners), tuple(sorted(dict.fromkeys(nps))), scenes, seed,
                             float(timeout), sample, memory_mb, clock)
-    domain = compile_domain(scenario, kinds)
-    main = compile_problem(scenario, kinds)
+    domain = compile_domain(site)
+    main = compile_problem(site)
     scale = whole_scale(domain, main) if whole_number_planners(planners) else None
     forms = planner_forms(planners, scale)
     domains = {(None, None): domain}
@@ -163,8 +155,8 @@ def prepare(scenario: Scenario, kinds: Mapping[str, ActionKind], *, planners: Se
         for time_scale in {None, form.time_scale}:
             key = (form.max_join, time_scale)
             if key not in domains:
-                domains[key] = compile_domain(scenario, kinds, time_scale=time_scale,
+                domains[key] = compile_domain(site, time_scale=time_scale,
                                               max_join=form.max_join)
-    source = SiteSource(scenario, kinds, config.nps, scenes, seed, sample)
-    return Campaign(source, domain, main, config, make_task, site=scenario.name, path=str(path),
+    source = SiteSource(site, config.nps, scenes, seed, sample)
+    return Campaign(source, domain, main, config, make_task, site=site.scenario.name, path=str(path),
                     domains=domains, variants=forms)

@@ -1,4 +1,5 @@
-"""`load`: parse + action kinds + check, the one call the later stages make."""
+"""`load`: parse + action kinds + check, the one call the later stages make; it returns
+the checked `Site` they all take."""
 
 from __future__ import annotations
 
@@ -8,18 +9,18 @@ from typing import Mapping
 import attrs
 
 from gisdsl.check.checker import check
+from gisdsl.check.site import Site
 from gisdsl.diagnostics import Diagnostic, GisError
 from gisdsl.model import ActionKind, Scenario
 from gisdsl.parse import parse_file, parse_text, read_source
 
 
 def load(source: str | Path, strict: bool = False, *, text: str | None = None,
-         kinds: Mapping[str, ActionKind] | None = None,
-         ) -> tuple[Scenario, dict[str, ActionKind], list[Diagnostic]]:
+         kinds: Mapping[str, ActionKind] | None = None) -> Site:
     """Parse a `.gis` file (or `text`, shown as `source`), build its action kinds, check it.
 
-    Returns (scenario, kinds, warnings); raises `GisError` (with `.sources`) on errors, and
-    with `strict=True` on warnings too. `kinds` defaults to the installed plugins' kinds.
+    Returns the checked `Site`; raises `GisError` (with `.sources`) on errors, and with
+    `strict=True` on warnings too. `kinds` defaults to the installed plugins' kinds.
     """
     uri = str(source)
     if text is None:
@@ -28,19 +29,26 @@ def load(source: str | Path, strict: bool = False, *, text: str | None = None,
     else:
         scenario = parse_text(text, uri)
         shown = text if isinstance(text, str) else bytes(text).decode("utf-8", "replace")
-    all_kinds, plugin_notes = action_kinds_for(scenario, kinds)
     try:
-        warnings = check(scenario, all_kinds, strict=strict, _extra=plugin_notes)
+        return checked(scenario, kinds, strict)
     except GisError as exc:
         exc.sources = {**(getattr(exc, "sources", None) or {}), uri: shown}
         raise
-    return scenario, all_kinds, warnings
 
 
 def load_text(text: str, uri: str = "<string>", strict: bool = False,
-              kinds: Mapping[str, ActionKind] | None = None):
+              kinds: Mapping[str, ActionKind] | None = None) -> Site:
     """`load` for text in memory (tests, editors)."""
     return load(uri, strict, text=text, kinds=kinds)
+
+
+def checked(scenario: Scenario, kinds: Mapping[str, ActionKind] | None = None,
+            strict: bool = False) -> Site:
+    """The `Site` of a scenario already built (by the parser, or as model objects in a
+    test): its action kinds, then the check; `GisError` on errors, as `load` has it."""
+    all_kinds, plugin_notes = action_kinds_for(scenario, kinds)
+    warnings = check(scenario, all_kinds, strict=strict, _extra=plugin_notes)
+    return Site.of(scenario, all_kinds, warnings)
 
 
 def action_kinds_for(scenario: Scenario, kinds: Mapping[str, ActionKind] | None = None,

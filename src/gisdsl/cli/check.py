@@ -102,7 +102,7 @@ def check(file: str, strict: bool, as_json: bool) -> None:
     from gisdsl.parse import parse_file, read_source
 
     try:
-        scenario, kinds, warnings = load(file, strict=strict)
+        site = load(file, strict=strict)
     except GisError as exc:
         if not as_json:
             raise  # `guarded` prints the located diagnostics and exits 2
@@ -117,13 +117,13 @@ def check(file: str, strict: bool, as_json: bool) -> None:
         print_json({"ok": False, "scenario": info["name"] if info else None, "summary": info,
                     "diagnostics": [d.as_json() for d in exc.diagnostics]})
         sys.exit(EXIT_BAD_INPUT)
-    info = summary(scenario, kinds)
+    info = summary(site.scenario, site.kinds)
     if as_json:
-        print_json({"ok": True, "scenario": scenario.name, "summary": info,
-                    "diagnostics": [d.as_json() for d in warnings]})
+        print_json({"ok": True, "scenario": site.scenario.name, "summary": info,
+                    "diagnostics": [d.as_json() for d in site.warnings]})
         return
-    if warnings:
-        print_diagnostics(warnings, {scenario.uri: read_source(file)})
+    if site.warnings:
+        print_diagnostics(list(site.warnings), {site.scenario.uri: read_source(file)})
     print_summary(info)
 
 

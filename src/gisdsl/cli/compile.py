@@ -28,14 +28,15 @@ def compile_command(file: str, out_dir: str | None, time_scale: int | None,
     """Compile FILE into a PDDL 2.1 temporal domain and its main problem."""
     if out_dir:
         check_writable(out_dir, as_json, folder=True)
-    scenario, kinds, warnings = load_site(file, as_json, strict)
-    compiled = compile_scenario(scenario, kinds, time_scale, max_join)
+    site = load_site(file, as_json, strict)
+    scenario = site.scenario
+    compiled = compile_scenario(site, time_scale, max_join)
     folder = Path(out_dir) if out_dir else Path("build") / scenario.name
     folder.mkdir(parents=True, exist_ok=True)
     domain, problem = folder / "domain.pddl", folder / "problem.pddl"
     domain.write_text(compiled.domain)
     problem.write_text(compiled.problem)
-    actions = domain_actions(scenario, kinds, max_join)
+    actions = domain_actions(site, max_join)
     result = {
         "ok": True,
         "scenario": scenario.name,
@@ -44,7 +45,7 @@ def compile_command(file: str, out_dir: str | None, time_scale: int | None,
         "time_scale": time_scale,
         "actions": actions,
         "init_facts": compiled.init_facts,
-        "warnings": [w.as_json() for w in warnings],
+        "warnings": [w.as_json() for w in site.warnings],
     }
     if as_json:
         print_json(result)

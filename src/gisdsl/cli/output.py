@@ -190,13 +190,13 @@ def int_list(value: str, what: str) -> tuple[int, ...]:
 
 
 def load_site(path: str, as_json: bool, strict: bool = False):
-    """Parse and check a `.gis` file for a command: (scenario, kinds, warnings), with the
-    warnings printed (with their source lines) unless the command prints JSON. Errors end the
-    command through `guarded`."""
+    """Parse and check a `.gis` file for a command: its `Site`, with the warnings printed
+    (with their source lines) unless the command prints JSON. Errors end the command
+    through `guarded`."""
     from gisdsl.check import load
     from gisdsl.parse import read_source
 
-    scenario, kinds, warnings = load(path, strict=strict)
-    if warnings and not as_json:
-        print_diagnostics(warnings, {scenario.uri: read_source(path)})
-    return scenario, kinds, warnings
+    site = load(path, strict=strict)
+    if site.warnings and not as_json:
+        print_diagnostics(list(site.warnings), {site.scenario.uri: read_source(path)})
+    return site

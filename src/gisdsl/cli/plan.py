@@ -94,9 +94,10 @@ def _compile(file: str, capabilities, time_scale: int | None, as_json: bool):
         fail(f"file `{file}` does not exist", as_json=as_json)
     from gisdsl.planners.forms import compile_for
 
-    scenario, kinds, _ = load_site(file, as_json)
-    compiled = compile_for(scenario, kinds, capabilities, time_scale)
-    families = {name: kind.family for name, kind in kinds.items()}
+    site = load_site(file, as_json)
+    scenario = site.scenario
+    compiled = compile_for(site, capabilities, time_scale)
+    families = site.families
     name = scenario.name + (f" - {scenario.title}" if scenario.title else "")
     return compiled, families, name
 

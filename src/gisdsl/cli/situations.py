@@ -36,7 +36,7 @@ def _is_pddl(path: str) -> bool:
 
 
 def load_graph(path: str, as_json: bool, precedence: str | None = None):
-    """(graph, scenario, kinds); scenario and kinds are None for a problem file.
+    """(graph, site); the site is None for a problem file.
 
     `precedence` is how a problem file's precedence facts read (None: gisdsl's encoding); a
     site has no such facts, so asking for a reading of one is an error rather than ignored."""
@@ -45,13 +45,13 @@ def load_graph(path: str, as_json: bool, precedence: str | None = None):
     if not Path(path).is_file():
         fail(f"no such file: {path}", as_json=as_json)
     if _is_pddl(path):
-        return read_problem_graph(path, precedence or "gisdsl"), None, None
+        return read_problem_graph(path, precedence or "gisdsl"), None
     if precedence is not None:
         fail(f"--precedence reads the precedence facts of a problem file; {path} is a site",
              hint="a site's process comes from its `after` lists; leave out --precedence, or give "
                   "a .pddl problem file", as_json=as_json)
-    scenario, kinds, _ = load_site(path, as_json)
-    return process_graph(scenario), scenario, kinds
+    site = load_site(path, as_json)
+    return process_graph(site.scenario), site
 
 
 @contextlib.contextmanager
@@ -118,7 +118,7 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
     if out_dir:
         check_writable(out_dir, as_json, folder=True)
     started = time.perf_counter()
-    graph, scenario, kinds = load_graph(file, as_json, precedence)
+    graph, site = load_graph(file, as_json, precedence)
     order = topological_order(graph)
     loaded = time.perf_counter() - started
 
@@ -139,13 +139,13 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
                       "execution reaches", as_json=as_json)
 
     scene_set, scene_note = None, None
-    if scenario is None:
+    if site is None:
         scene_count = 1
         scene_note = "a problem file keeps its own scene: one scene per pair"
     elif count_only:
         scene_count = scenes
     else:
-        scene_set = draw_scenes(scenario, scenes, seed, kinds)
+        scene_set = draw_scenes(site, scenes, seed)
         scene_count = len(scene_set)
         if scene_set.short:
             scene_note = (f"the site has only {scene_count} distinct scenes; asked for {scenes}")
@@ -175,11 +175,11 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
         chosen = space.sample(sample, seed) if sample else list(space)
         meta = {"method": method, "seed": seed, "nps": list(nps), "scenes_requested": scenes,
                 "scenes": scene_count, "sample": sample, "population": total}
-        if scenario is None:
+        if site is None:
             written = write_problem_file_situations(Path(file), graph, chosen, out_dir, meta)
         else:
             with _progress(len(chosen), as_json) as advance:
-                written = write_situations(scenario, kinds, chosen, scene_set, out_dir, time_scale, meta,
+                written = write_situations(site, chosen, scene_set, out_dir, time_scale, meta,
                                            on_written=advance)
 
     if as_json:
@@ -289,7 +289,7 @@ def graph(file: str, out_file: str | None, precedence: str | None, as_json: bool
         fail(f"cannot draw into {out_file}", hint="name a .png, .svg, .pdf or .dot file", as_json=as_json)
     if out_file:
         check_writable(out_file, as_json)
-    g, _, _ = load_graph(file, as_json, precedence)
+    g, _ = load_graph(file, as_json, precedence)
     depth = depths(g)
     order = topological_order(g)
     if out_file:

@@ -220,14 +220,14 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
     if report_dir:
         writable_folder(report_dir, as_json)
 
-    scenario, kinds, _ = load_site(file, as_json)
-    campaign = prepare(scenario, kinds, planners=chosen, nps=nps, scenes=scenes, seed=seed,
+    site = load_site(file, as_json)
+    campaign = prepare(site, planners=chosen, nps=nps, scenes=scenes, seed=seed,
                        timeout=timeout, sample=sample, memory_mb=memory_mb, clock=clock,
                        path=file)
     if campaign.population == 0:
         from gisdsl.diagnostics import plural
 
-        steps = len(scenario.steps)
+        steps = len(site.scenario.steps)
         every = ",".join(map(str, range(1, min(steps, 12) + 1)))  # a long process: the first 12
         fail(f"the site has no situation with n_ps in {', '.join(map(str, campaign.config.nps))}",
              hint=f"its process has {plural(steps, 'step')}, so n_ps is from 1 to {steps}; "

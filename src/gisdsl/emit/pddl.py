@@ -1,4 +1,4 @@
-"""Compile a checked `Scenario` into the GPP: a PDDL 2.1 temporal domain and its problems.
+"""Compile a checked `Site` into the GPP: a PDDL 2.1 temporal domain and its problems.
 
 The domain depends only on the site (its derived actions, durations and the update arities
 it needs); every problem of the site (the main one, and each situation of the validation
@@ -9,12 +9,13 @@ done set and its own goal. Output is deterministic: facts follow the order of th
 from __future__ import annotations
 
 from functools import lru_cache
-from typing import Iterable, Mapping
+from typing import Iterable
 
 import attrs
 import jinja2
 
 from gisdsl import __version__
+from gisdsl.check.site import Site, require_site
 from gisdsl.diagnostics import Diagnostic, GisError
 from gisdsl.emit.scale import MAX_SCALE, is_whole, smallest_scale
 from gisdsl.emit.scene import Scene, main_scene
@@ -66,24 +67,17 @@ def scaled(value: float, time_scale: int | None, what: str) -> str:
 
 # ---- the site's action kinds ---------------------------------------------------------------
 
-def used_kinds(scenario: Scenario, kinds: Mapping[str, ActionKind]) -> list[ActionKind]:
+def used_kinds(site: Site) -> list[ActionKind]:
     """The manipulate and collaborate kinds the domain declares: the two generic ones always,
     and one copy for each derived kind the process uses, in order of first use."""
+    kinds = site.kinds
     out = {"manipulate": kinds.get("manipulate") or ActionKind("manipulate", "manipulate"),
            "collaborate": kinds.get("collaborate") or ActionKind("collaborate", "collaborate")}
-    for step in scenario.steps:
-        kind = kinds.get(step.action)
-        if kind is not None and kind.derived:
+    for step in site.scenario.steps:
+        kind = site.kind_of(step)
+        if kind.derived:
             out.setdefault(kind.name, kind)
     return list(out.values())
-
-
-def family_of(step: ProcessStep, kinds: Mapping[str, ActionKind]) -> str:
-    kind = kinds.get(step.action)
-    if kind is None:
-        raise GisError([Diagnostic("error", "unknown-action", f"action `{step.action}` of step "
-                                        f"{step} is not defined")])
-    return kind.family
 
 
 @attrs.frozen
@@ -139,9 +133,10 @@ def join_arities(scenario: Scenario, max_join: int | None = None) -> list[int]:
     return sorted({len(j.inputs) for j in _joins(scenario, max_join)})
 
 
-def durations(scenario: Scenario, kinds: Mapping[str, ActionKind], time_scale: int | None) -> dict[str, str]:
-    names = list(DEFAULT_DURATIONS) + [k.name for k in used_kinds(scenario, kinds)]
-    return {n: scaled(scenario.duration(n, kinds), time_scale, n) for n in dict.fromkeys(names)}
+def durations(site: Site, time_scale: int | None) -> dict[str, str]:
+    names = list(DEFAULT_DURATIONS) + [k.name for k in used_kinds(site)]
+    return {n: scaled(site.scenario.duration(n, site.kinds), time_scale, n)
+            for n in dict.fromkeys(names)}
 
 
 def domain_name(scenario: Scenario) -> str:
@@ -155,11 +150,11 @@ def requirements(scenario: Scenario) -> list[str]:
     return req
 
 
-def domain_actions(scenario: Scenario, kinds: Mapping[str, ActionKind],
-                   max_join: int | None = None) -> list[str]:
+def domain_actions(site: Site, max_join: int | None = None) -> list[str]:
     """The durative actions of the site's domain, in the order the domain declares them."""
+    scenario = require_site(site, "domain_actions").scenario
     generic = ["navigate", "grasp", "release", "fetch", "discard", "connect"]
-    return (generic + [k.name for k in used_kinds(scenario, kinds)]
+    return (generic + [k.name for k in used_kinds(site)]
             + [f"update_type{k}" for k in update_arities(scenario, max_join)]
             + [f"join_type{k}" for k in join_arities(scenario, max_join)])
 
@@ -178,13 +173,14 @@ def _check_max_join(max_join: int | None) -> None:
                                    hint="use --max-join 3 for LPG-td (8 arguments at most)")])
 
 
-def compile_domain(scenario: Scenario, kinds: Mapping[str, ActionKind],
-                   time_scale: int | None = None, max_join: int | None = None) -> str:
+def compile_domain(site: Site, time_scale: int | None = None,
+                   max_join: int | None = None) -> str:
     """The domain of the site: the eight generic actions, one copy per derived action, and
     `update_typeK` for exactly the arities the process uses (with `max_join`, also the
     `join_typeJ` actions of the partial joins; see `Join`)."""
+    scenario = require_site(site, "compile_domain").scenario
     _check_max_join(max_join)
-    all_kinds = used_kinds(scenario, kinds)
+    all_kinds = used_kinds(site)
     return _templates().get_template("domain.pddl.j2").render(
         version=__version__,
         scenario=scenario.name,
@@ -196,7 +192,7 @@ def compile_domain(scenario: Scenario, kinds: Mapping[str, ActionKind],
         update_arities=update_arities(scenario, max_join),
         join_arities=join_arities(scenario, max_join),
         travel=scenario.travel is not None,
-        durations=durations(scenario, kinds, time_scale),
+        durations=durations(site, time_scale),
     )
 
 
@@ -224,11 +220,12 @@ def _agentposes(scenario: Scenario, step: ProcessStep, index: int = 0) -> tuple[
     return scenario.agentposes_at(ref)
 
 
-def configuration(scenario: Scenario, step: ProcessStep,
-                  kinds: Mapping[str, ActionKind]) -> list[str]:
+def configuration(site: Site, step: ProcessStep) -> list[str]:
     """One configuration fact for each alternative of a step (who, with what, where)."""
-    family = family_of(step, kinds)
-    pred = kinds[step.action].configuration_predicate
+    scenario = site.scenario
+    kind = site.kind_of(step)
+    family = kind.family
+    pred = kind.configuration_predicate
     i, s = step.item, step.name
     if family == "connect":
         return [f"({pred} {i} {s} {ref.pose_name})" for ref in step.at if ref.pose_name]
@@ -279,16 +276,15 @@ def frontier(scenario: Scenario, done: frozenset[StepKey]) -> list[ProcessStep]:
     return [s for s in scenario.steps if s.key not in done and all(p in done for p in s.parent_keys)]
 
 
-def connected_items(scenario: Scenario, done: frozenset[StepKey],
-                    kinds: Mapping[str, ActionKind]) -> dict[str, str]:
+def connected_items(site: Site, done: frozenset[StepKey]) -> dict[str, str]:
     """Items joined to an assembly by a done connect step, with their target pose; an item
     discarded since (a done discard step) is gone, as the scenes of `situations` have it."""
     out = {}
     discarded = set()
-    for s in scenario.steps:
+    for s in site.scenario.steps:
         if s.key not in done:
             continue
-        family = family_of(s, kinds)
+        family = site.family_of(s)
         if family == "connect" and s.at and s.at[0].pose_name:
             out[s.item] = s.at[0].pose_name
         elif family == "discard":
@@ -303,7 +299,7 @@ class Compiled:
     init_facts: int = 0  # the number of facts of the problem's initial state
 
 
-def compile_problem(scenario: Scenario, kinds: Mapping[str, ActionKind], scene: Scene | None = None,
+def compile_problem(site: Site, scene: Scene | None = None,
                     done: Iterable[StepKey] = (), goal: Iterable[StepKey] | None = None,
                     time_scale: int | None = None, name: str | None = None,
                     description: str | None = None, max_join: int | None = None) -> str:
@@ -311,25 +307,25 @@ def compile_problem(scenario: Scenario, kinds: Mapping[str, ActionKind], scene: 
 
     Defaults give the main problem: the main scene, nothing done, every step to finish.
     """
-    return problem_and_facts(scenario, kinds, scene, done, goal, time_scale, name, description,
+    return problem_and_facts(site, scene, done, goal, time_scale, name, description,
                              max_join)[0]
 
 
-def problem_and_facts(scenario: Scenario, kinds: Mapping[str, ActionKind],
-                      scene: Scene | None = None, done: Iterable[StepKey] = (),
+def problem_and_facts(site: Site, scene: Scene | None = None, done: Iterable[StepKey] = (),
                       goal: Iterable[StepKey] | None = None, time_scale: int | None = None,
                       name: str | None = None, description: str | None = None,
                       max_join: int | None = None) -> tuple[str, int]:
     """`compile_problem` and the number of facts of its initial state, counted while they are
     written (re-reading a problem of hundreds of MB to count them cost a sixth of compile)."""
+    scenario = require_site(site, "compile_problem").scenario
     _check_max_join(max_join)
     done = frozenset(done)
     joins = _joins(scenario, max_join)
     goal_keys = [s.key for s in scenario.steps] if goal is None else list(goal)
     order = {s.key: n for n, s in enumerate(scenario.steps)}
     goal_keys = sorted(set(goal_keys), key=lambda k: order.get(k, len(order)))
-    scene = scene if scene is not None else main_scene(scenario)
-    connected = connected_items(scenario, done, kinds)
+    scene = scene if scene is not None else main_scene(site)
+    connected = connected_items(site, done)
 
     objects = [
         ([a.name for a in scenario.agents if a.kind == "robot"], "robot"),
@@ -352,7 +348,7 @@ def problem_and_facts(scenario: Scenario, kinds: Mapping[str, ActionKind],
                  for a in scenario.agents_for(t.name)]
     moveable = [f"(thing_moveable {t.name})" for t in scenario.things
                 if not t.fixed and t.name not in connected]
-    config = [fact for s in scenario.steps for fact in configuration(scenario, s, kinds)]
+    config = [fact for s in scenario.steps for fact in configuration(site, s)]
     rules = [r for s in scenario.steps for r in activation(s, max_join)]
     idle = [f"(not_acting {a.name})" for a in scenario.agents]
     idle += [f"(navigate_allowed {a.name})" for a in scenario.agents]
@@ -421,8 +417,8 @@ def travel_facts(scenario: Scenario, time_scale: int | None) -> list[str]:
     return facts
 
 
-def compile_scenario(scenario: Scenario, kinds: Mapping[str, ActionKind],
-                     time_scale: int | None = None, max_join: int | None = None) -> Compiled:
+def compile_scenario(site: Site, time_scale: int | None = None,
+                     max_join: int | None = None) -> Compiled:
     """The domain and the main problem of a site."""
-    problem, n_facts = problem_and_facts(scenario, kinds, time_scale=time_scale, max_join=max_join)
-    return Compiled(compile_domain(scenario, kinds, time_scale, max_join), problem, n_facts)
+    problem, n_facts = problem_and_facts(site, time_scale=time_scale, max_join=max_join)
+    return Compiled(compile_domain(site, time_scale, max_join), problem, n_facts)

@@ -12,6 +12,7 @@ from typing import Iterable, Mapping
 import attrs
 import networkx as nx
 
+from gisdsl.check.site import Site, require_site
 from gisdsl.diagnostics import Collector, GisError
 from gisdsl.model import Scenario, Thing
 
@@ -58,11 +59,6 @@ def allowed_thingposes(scenario: Scenario, thing: Thing) -> tuple[str, ...]:
     if thing.at is not None and thing.at.pose_name not in poses:
         poses.insert(0, thing.at.pose_name)
     return tuple(poses)
-
-
-def fetched_items(scenario: Scenario) -> frozenset[str]:
-    """Items brought in by a `fetch` step: in no pose until that step is done."""
-    return frozenset(s.item for s in scenario.steps if s.action == "fetch")
 
 
 def match(allowed: Mapping[str, Iterable[str]], taken: Iterable[str] = ()) -> dict[str, str] | None:
@@ -125,11 +121,13 @@ def _first_fit_stored(scenario: Scenario, things: list[Thing], taken: Iterable[s
     return placed
 
 
-def main_scene(scenario: Scenario) -> Scene:
+def main_scene(site: Site) -> Scene:
     """The scene of the main problem: explicit `at` and `starts` first, then first-fit over
     `stored`; when first-fit paints itself into a corner, a matching finds a placement if one
-    exists. No placement at all is an error that says which benches are too small."""
-    fetched = fetched_items(scenario)
+    exists. No placement at all is an error that says which benches are too small. The items
+    a fetch step brings in (`site.fetched`) are in no pose."""
+    scenario = require_site(site, "main_scene").scenario
+    fetched = site.fetched
     problems = Collector()
 
     agent_allowed = {a.name: allowed_agentposes(scenario, a.name) for a in scenario.agents}

@@ -52,8 +52,9 @@ class GisLanguageServer(LanguageServer):
         path = self.path_of(uri)
         try:
             try:
-                site, _, found = load_text(document.source, path)
-                self.last_parsed[uri] = site
+                checked = load_text(document.source, path)
+                found = list(checked.warnings)
+                self.last_parsed[uri] = checked.scenario
                 self.unchecked_outline.pop(uri, None)
             except GisError as exc:
                 found = exc.diagnostics

@@ -6,13 +6,15 @@ compiled in its form (`compile_for`); hand-written PDDL is scaled as text at run
 
 from __future__ import annotations
 
-from typing import Mapping
+from typing import TYPE_CHECKING
 
 import attrs
 
-from gisdsl.model import ActionKind, Scenario
 from gisdsl.planners.interface import Capabilities
 from gisdsl.planners.timescale import read_time_scale, scale_pddl, whole_scale
+
+if TYPE_CHECKING:
+    from gisdsl.check import Site
 
 
 @attrs.frozen
@@ -43,15 +45,15 @@ class PlannerPddl:
     scaled_problem: str | None = None
 
 
-def compile_for(scenario: Scenario, kinds: Mapping[str, ActionKind], capabilities: Capabilities,
+def compile_for(site: Site, capabilities: Capabilities,
                 time_scale: int | None = None) -> PlannerPddl:
     """The site's main problem in the form a planner of these capabilities reads;
     `time_scale` overrides the smallest scale that makes every duration whole."""
     from gisdsl.emit.pddl import compile_domain, compile_problem
 
     max_join = form_for(capabilities, None).max_join
-    domain = compile_domain(scenario, kinds, max_join=max_join)
-    problem = compile_problem(scenario, kinds, max_join=max_join)
+    domain = compile_domain(site, max_join=max_join)
+    problem = compile_problem(site, max_join=max_join)
     scale = None
     if getattr(capabilities, "whole_durations", False):
         scale = time_scale or whole_scale(domain, problem)
@@ -59,8 +61,8 @@ def compile_for(scenario: Scenario, kinds: Mapping[str, ActionKind], capabilitie
     if form.time_scale is None:
         return PlannerPddl(form, domain, problem)
     return PlannerPddl(form, domain, problem,
-                       compile_domain(scenario, kinds, time_scale=form.time_scale, max_join=max_join),
-                       compile_problem(scenario, kinds, time_scale=form.time_scale, max_join=max_join))
+                       compile_domain(site, time_scale=form.time_scale, max_join=max_join),
+                       compile_problem(site, time_scale=form.time_scale, max_join=max_join))
 
 
 def whole_number_copy(domain: str, problem: str, scaled_domain: str | None = None,

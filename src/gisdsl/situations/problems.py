@@ -22,7 +22,8 @@ from typing import Callable, Iterable, Iterator, Mapping, Sequence
 import attrs
 import networkx as nx
 
-from gisdsl.model import ActionKind, Scenario
+from gisdsl.check.site import Site, require_site
+from gisdsl.model import Scenario
 from gisdsl.situations.graph import free_graph
 from gisdsl.situations.scenes import SceneSet
 from gisdsl.situations.stepsets import PairTable, StepPair, paper_pairs, paper_subgraphs, pairs as _pairs
@@ -189,16 +190,16 @@ def problem_name(scenario: Scenario, situation: Situation) -> str:
     return f"{scenario.name}_{situation.id.replace('-', '_')}"
 
 
-def situation_problem(scenario: Scenario, kinds: Mapping[str, ActionKind], situation: Situation,
-                      scene_set: SceneSet, time_scale: int | None = None,
-                      max_join: int | None = None) -> str:
+def situation_problem(site: Site, situation: Situation, scene_set: SceneSet,
+                      time_scale: int | None = None, max_join: int | None = None) -> str:
     """The PDDL problem of one situation, against the site's one domain (compiled with the
     same `time_scale` and `max_join`)."""
     from gisdsl.emit.pddl import compile_problem  # the emitter is floor 2, like this module
 
+    scenario = require_site(site, "situation_problem").scenario
     scene = scene_set.scene(situation.scene, situation.done)
     return compile_problem(
-        scenario, kinds, scene=scene, done=situation.done, goal=situation.todo,
+        site, scene=scene, done=situation.done, goal=situation.todo,
         time_scale=time_scale, max_join=max_join, name=problem_name(scenario, situation),
         description=(f"situation {situation.id} of site `{scenario.name}`: scene {situation.scene}, "
                      f"{len(situation.done)} steps done, {situation.nps} to do"))
@@ -216,7 +217,7 @@ class Written:
 MANIFEST_FIELDS = ("id", "scene", "n_ps", "problem", "done", "final", "todo")
 
 
-def write_situations(scenario: Scenario, kinds: Mapping[str, ActionKind], situations: Iterable[Situation],
+def write_situations(site: Site, situations: Iterable[Situation],
                      scene_set: SceneSet, directory: str | Path, time_scale: int | None = None,
                      meta: Mapping[str, object] | None = None,
                      on_written: Callable[[Situation], None] | None = None) -> Written:
@@ -225,15 +226,16 @@ def write_situations(scenario: Scenario, kinds: Mapping[str, ActionKind], situat
     each problem (a progress bar)."""
     from gisdsl.emit.pddl import compile_domain
 
+    scenario = require_site(site, "write_situations").scenario
     directory = Path(directory)
     (directory / "problems").mkdir(parents=True, exist_ok=True)
     domain = directory / "domain.pddl"
-    domain.write_text(compile_domain(scenario, kinds, time_scale), encoding="utf-8")
+    domain.write_text(compile_domain(site, time_scale), encoding="utf-8")
     order = [s.key for s in scenario.steps]
     rows, paths = [], []
     for situation in situations:
         path = directory / "problems" / f"{situation.id}.pddl"
-        path.write_text(situation_problem(scenario, kinds, situation, scene_set, time_scale), encoding="utf-8")
+        path.write_text(situation_problem(site, situation, scene_set, time_scale), encoding="utf-8")
         paths.append(path)
         rows.append({**situation.as_json(order), "problem": f"problems/{path.name}"})
         if on_written is not None:

@@ -32,9 +32,10 @@ from typing import Iterable, Iterator, Mapping, Sequence
 
 import attrs
 
+from gisdsl.check.site import Site, require_site
 from gisdsl.diagnostics import Collector
-from gisdsl.emit.scene import Scene, allowed_agentposes, allowed_thingposes, fetched_items, match
-from gisdsl.model import FAMILIES, ActionKind, Scenario, Thing
+from gisdsl.emit.scene import Scene, allowed_agentposes, allowed_thingposes, match
+from gisdsl.model import Thing
 from gisdsl.situations.graph import process_graph, topological_order
 
 StepKey = tuple[str, str]
@@ -47,33 +48,29 @@ def _rng(seed: int | str, *parts: object) -> random.Random:
     return random.Random(":".join(["gisdsl-scene", str(seed), *map(str, parts)]))
 
 
-def _family(action: str, kinds: Mapping[str, ActionKind] | None) -> str:
-    if kinds and action in kinds:
-        return kinds[action].family
-    return action if action in FAMILIES else "manipulate"
-
-
 # ---- what a scene has to place --------------------------------------------------------
 
-def drawn_things(scenario: Scenario) -> tuple[Thing, ...]:
+def drawn_things(site: Site) -> tuple[Thing, ...]:
     """The things a draw places: every tool and item except those brought in by a fetch step
     and those with no allowed pose (no `stored`, no `at`: `check` warns `thing-nowhere`),
     which stand nowhere, as in the main scene, until D puts them somewhere."""
-    fetched = fetched_items(scenario)
+    scenario, fetched = site.scenario, site.fetched
     return tuple(t for t in scenario.things
                  if not (t.kind == "item" and t.name in fetched) and allowed_thingposes(scenario, t))
 
 
-def allowed_placements(scenario: Scenario) -> tuple[dict[str, tuple[str, ...]], dict[str, tuple[str, ...]]]:
+def allowed_placements(site: Site) -> tuple[dict[str, tuple[str, ...]], dict[str, tuple[str, ...]]]:
     """(agent -> allowed agent poses, thing -> allowed thing poses) of a draw."""
+    scenario = site.scenario
     agents = {a.name: allowed_agentposes(scenario, a.name) for a in scenario.agents}
-    things = {t.name: allowed_thingposes(scenario, t) for t in drawn_things(scenario)}
+    things = {t.name: allowed_thingposes(scenario, t) for t in drawn_things(site)}
     return agents, things
 
 
-def check_feasible(scenario: Scenario) -> None:
+def check_feasible(site: Site) -> None:
     """A clear error when no scene exists at all (a bipartite matching decides)."""
-    agents, things = allowed_placements(scenario)
+    scenario = site.scenario
+    agents, things = allowed_placements(site)
     problems = Collector()
     if match(agents) is None:
         problems.error(
@@ -82,7 +79,7 @@ def check_feasible(scenario: Scenario) -> None:
             scenario.agents[0].pos if scenario.agents else None,
             hint="add agent poses, or widen the agents' `starts` lists")
     if match(things) is None:
-        crowded = [t for t in drawn_things(scenario)]
+        crowded = [t for t in drawn_things(site)]
         problems.error(
             "no-scene", f"no scene exists: the {len(things)} things do not fit on distinct "
             "poses of the benches they are stored at", crowded[0].pos if crowded else None,
@@ -210,12 +207,11 @@ class SceneSet:
     """The scenes of a campaign: `draws[k]` is scene k; `distinct` is how many distinct scenes
     the site has (None when too many to count), `requested` how many were asked for."""
 
-    scenario: Scenario = attrs.field(repr=False)
+    site: Site = attrs.field(repr=False)
     draws: tuple[SceneDraw, ...]
     seed: int | str
     requested: int
     distinct: int | None
-    kinds: Mapping[str, ActionKind] | None = attrs.field(default=None, repr=False)
 
     def __len__(self) -> int:
         return len(self.draws)
@@ -226,31 +222,31 @@ class SceneSet:
         return len(self.draws) < self.requested
 
     def scene(self, index: int, done: Iterable[StepKey] = ()) -> Scene:
-        return scene_for(self.scenario, self.draws[index], done, self.seed, self.kinds)
+        return scene_for(self.site, self.draws[index], done, self.seed)
 
 
-def count_scenes(scenario: Scenario) -> int | None:
+def count_scenes(site: Site) -> int | None:
     """The number of distinct draws the site allows (agents times things), None if huge."""
-    agents, things = allowed_placements(scenario)
+    agents, things = allowed_placements(require_site(site, "count_scenes"))
     a, t = count_placements(agents), count_placements(things)
     return None if a is None or t is None else a * t
 
 
-def draw_scenes(scenario: Scenario, count: int, seed: int | str = 0,
-                kinds: Mapping[str, ActionKind] | None = None) -> SceneSet:
+def draw_scenes(site: Site, count: int, seed: int | str = 0) -> SceneSet:
     """`count` distinct scenes where the site has that many, else every distinct scene.
 
     Scene k is drawn from its own stream (seed, k), retried with (seed, k, attempt) when it
     repeats an earlier scene. When the site has no more distinct scenes than asked for, they
     are listed and shuffled instead of drawn, which is both faster and sure to find them all.
     """
+    scenario = require_site(site, "draw_scenes").scenario
     if count < 0:
         raise ValueError("the number of scenes cannot be negative")
-    check_feasible(scenario)
-    agents, things = allowed_placements(scenario)
+    check_feasible(site)
+    agents, things = allowed_placements(site)
     agent_order = [a.name for a in scenario.agents]
-    thing_order = [t.name for t in drawn_things(scenario)]
-    distinct = count_scenes(scenario)
+    thing_order = [t.name for t in drawn_things(site)]
+    distinct = count_scenes(site)
 
     def record(index: int, placed_agents: dict, placed_things: dict) -> SceneDraw:
         return SceneDraw(index, tuple((a, placed_agents[a]) for a in agent_order),
@@ -273,36 +269,34 @@ def draw_scenes(scenario: Scenario, count: int, seed: int | str = 0,
                 break  # no new scene in RETRIES draws: stop short rather than repeat one
             seen.add((placed.agents, placed.things))
             draws.append(placed)
-    return SceneSet(scenario, tuple(draws), seed, count, distinct, kinds)
+    return SceneSet(site, tuple(draws), seed, count, distinct)
 
 
 # ---- the scene of a situation -----------------------------------------------------------
 
-@functools.lru_cache(maxsize=16)
-def _moving_steps(scenario: Scenario, families: tuple[tuple[str, str], ...]) -> tuple[tuple[StepKey, str, str, str | None], ...]:
+@functools.lru_cache(maxsize=16)  # by identity: a site is built once, by `check.load`
+def _moving_steps(site: Site) -> tuple[tuple[StepKey, str, str, str | None], ...]:
     """The fetch, connect and discard steps in process order: (key, item, family, target)."""
-    family = dict(families)
+    scenario = site.scenario
     step = scenario.step
     out = []
     for key in topological_order(process_graph(scenario)):
         s = step.get(key)
         if s is None:
             continue
-        f = family.get(s.action) or _family(s.action, None)
+        f = site.family_of(s)
         if f in ("fetch", "connect", "discard"):
             out.append((key, s.item, f, s.at[0].pose_name if f == "connect" and s.at else None))
     return tuple(out)
 
 
-def item_whereabouts(scenario: Scenario, done: Iterable[StepKey],
-                     kinds: Mapping[str, ActionKind] | None = None) -> dict[str, tuple[str, str | None]]:
+def item_whereabouts(site: Site, done: Iterable[StepKey]) -> dict[str, tuple[str, str | None]]:
     """For each item that D has moved: ("absent", None) not fetched yet, ("held", None)
     fetched and in a hand, ("connected", target) or ("gone", None). Items D leaves where the
     draw put them are not listed."""
     done = set(done)
-    families = tuple(sorted((k.name, k.family) for k in (kinds or {}).values()))
-    out: dict[str, tuple[str, str | None]] = {i: ("absent", None) for i in fetched_items(scenario)}
-    for key, item, family, target in _moving_steps(scenario, families):
+    out: dict[str, tuple[str, str | None]] = {i: ("absent", None) for i in sorted(site.fetched)}
+    for key, item, family, target in _moving_steps(require_site(site, "item_whereabouts")):
         if key not in done:
             continue
         if family == "fetch":
@@ -314,10 +308,11 @@ def item_whereabouts(scenario: Scenario, done: Iterable[StepKey],
     return out
 
 
-def scene_for(scenario: Scenario, draw: SceneDraw, done: Iterable[StepKey] = (),
-              seed: int | str = 0, kinds: Mapping[str, ActionKind] | None = None) -> Scene:
+def scene_for(site: Site, draw: SceneDraw, done: Iterable[StepKey] = (),
+              seed: int | str = 0) -> Scene:
     """The scene of a draw once D is done (the rules in the module docstring)."""
-    where = item_whereabouts(scenario, done, kinds)
+    scenario = site.scenario
+    where = item_whereabouts(site, done)
     targets = {pose for state, pose in where.values() if state == "connected"}
     fixed = {t.name for t in scenario.things if t.at is not None and (t.fixed or not t.stored)}
 
@@ -353,7 +348,7 @@ def scene_for(scenario: Scenario, draw: SceneDraw, done: Iterable[StepKey] = (),
 
     held = [t.name for t in scenario.items if where.get(t.name, ("",))[0] == "held"]
     if held:
-        placed.update(_hold(scenario, held, set(placed.values()) | targets, kinds))
+        placed.update(_hold(site, held, set(placed.values()) | targets))
     for item, (state, pose) in where.items():
         if state == "connected":
             placed[item] = pose
@@ -361,13 +356,13 @@ def scene_for(scenario: Scenario, draw: SceneDraw, done: Iterable[StepKey] = (),
     return Scene(agents=draw.agents, things=tuple((t, placed[t]) for t in order if t in placed))
 
 
-def _hold(scenario: Scenario, held: list[str], used: set[str],
-          kinds: Mapping[str, ActionKind] | None) -> dict[str, str]:
+def _hold(site: Site, held: list[str], used: set[str]) -> dict[str, str]:
     """Fetched items in the hands of the agents their fetch step allows, first free hand first;
     what finds no hand lies on a free pose where it may be put down."""
+    scenario = site.scenario
     fetchers: dict[str, tuple[str, ...]] = {}
     for step in scenario.steps:
-        if step.item in held and _family(step.action, kinds) == "fetch" and step.item not in fetchers:
+        if step.item in held and site.family_of(step) == "fetch" and step.item not in fetchers:
             fetchers[step.item] = step.by or scenario.agents_for(step.item)
     out: dict[str, str] = {}
     busy = set(used)
