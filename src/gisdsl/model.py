@@ -57,6 +57,37 @@ RESERVED_NAMES = frozenset(
 )
 
 
+@attrs.frozen
+class GeneratedName:
+    """A family of names the compiled PDDL makes from a count, `prefix` then the count's
+    digits (`update_type3`): one definition for the checker, which keeps a user's names off
+    them, and for the plan reader, which tells the activations from the agents' actions."""
+
+    prefix: str
+
+    def __call__(self, count: int) -> str:
+        return f"{self.prefix}{count}"
+
+    def count(self, name: str) -> str | None:
+        """The digits of `name` as written (a 400-digit count is still a name, not a
+        number) when it is one of these names; None otherwise (`update_typed` is not)."""
+        if not name.startswith(self.prefix):
+            return None
+        digits = name[len(self.prefix):]
+        return digits if digits.isascii() and digits.isdigit() else None
+
+    def matches(self, name: str) -> bool:
+        return self.count(name) is not None
+
+
+# docs/gpp-domain.md, "Generated names": the activation action of a step with K parents and
+# its rule, and (the --max-join form) the partial join of J inputs and its rule.
+UPDATE_ACTION = GeneratedName("update_type")
+JOIN_ACTION = GeneratedName("join_type")
+PRECEDENCE_RULE = GeneratedName("process_step_precedence_type")
+JOIN_RULE = GeneratedName("process_step_join_type")
+
+
 def _pos() -> SourcePosition:
     return UNKNOWN_POSITION
 

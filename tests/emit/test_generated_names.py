@@ -278,3 +278,22 @@ def test_a_plugin_doc_with_line_breaks_stays_inside_its_comment():
     domain = compile_domain(site)
     assert "; process step `glue` (derived from manipulate): glues (:durative-action x)\n" in domain
     assert "\n(:durative-action x)" not in domain
+
+
+# ---- one definition of the generated names ------------------------------------------------
+
+@settings(max_examples=300, deadline=None)
+@given(st.from_regex(r"(process_step_)?(update|join|precedence)_type[0-9]{0,3}[a-z٣]?",
+                     fullmatch=True))
+def test_the_checker_and_the_plan_reader_agree_on_which_names_are_generated(name):
+    """`model`'s generated names are the ones the plan reader counts as activations and the
+    ones the checker keeps a derived action's name off."""
+    from gisdsl.check.names import _taken_kind_name
+    from gisdsl.planners.plans import PlanAction
+
+    activation = re.fullmatch(r"(update|join)_type[0-9]+", name) is not None
+    generated = activation or re.fullmatch(
+        r"process_step_(precedence|join)_type[0-9]+|(precedence|join)_type[0-9]+", name) is not None
+    assert PlanAction(0, name).is_update == activation
+    assert PlanAction(0, name).is_join == (activation and name.startswith("join"))
+    assert _taken_kind_name(name) == generated

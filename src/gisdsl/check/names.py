@@ -8,21 +8,20 @@ import re
 from gisdsl.check.context import Context
 from gisdsl.check.report import article
 from gisdsl.diagnostics import SourcePosition
-from gisdsl.model import RESERVED_NAMES, ActionKind, ProcessStep
+from gisdsl.model import (JOIN_ACTION, JOIN_RULE, PRECEDENCE_RULE, RESERVED_NAMES, UPDATE_ACTION,
+                          ActionKind, ProcessStep)
 
-# Predicates a derived action NAME creates (`process_step_NAME`) that the domain already has.
+# Predicates a derived action NAME creates (`process_step_NAME`) that the domain already has
+# (besides the generated ones below).
 _TAKEN_PREDICATE_SUFFIX = re.compile(r"(todo|done|connect|fetch_item|discard|manipulate|"
-                                     r"collaboration|precedence_type[0-9]+|join_type[0-9]+)")
-_TAKEN_ACTION = re.compile(r"(update|join)_type[0-9]+")
+                                     r"collaboration)")
 # The names the compiled PDDL makes from a pattern, in any form (docs/gpp-domain.md,
 # "Generated names"): what each one is, for the message.
 _GENERATED_NAMES = (
-    (re.compile(r"update_type([0-9]+)"), "the activation action of a step with {}", "parent"),
-    (re.compile(r"join_type([0-9]+)"), "the partial join of {} (the --max-join form)", "input"),
-    (re.compile(r"process_step_precedence_type([0-9]+)"),
-     "the activation rule of a step with {}", "parent"),
-    (re.compile(r"process_step_join_type([0-9]+)"),
-     "the rule of a partial join of {} (the --max-join form)", "input"),
+    (UPDATE_ACTION, "the activation action of a step with {}", "parent"),
+    (JOIN_ACTION, "the partial join of {} (the --max-join form)", "input"),
+    (PRECEDENCE_RULE, "the activation rule of a step with {}", "parent"),
+    (JOIN_RULE, "the rule of a partial join of {} (the --max-join form)", "input"),
 )
 
 
@@ -178,10 +177,10 @@ class NameChecks(Context):
 
 def _generated_meaning(name: str) -> str | None:
     """What the compiled PDDL uses `name` for, when it makes that name from a pattern."""
-    for pattern, meaning, noun in _GENERATED_NAMES:
-        m = pattern.fullmatch(name)
-        if m:  # the digits as written: a 400-digit K is still a name, not a number
-            return meaning.format(f"{m[1]} {noun}" + ("" if m[1] == "1" else "s"))
+    for generated, meaning, noun in _GENERATED_NAMES:
+        k = generated.count(name)
+        if k is not None:
+            return meaning.format(f"{k} {noun}" + ("" if k == "1" else "s"))
     return None
 
 
@@ -189,9 +188,9 @@ def _taken_kind_name(name: str) -> bool:
     """An action kind of this name would make an action or a predicate `process_step_NAME`
     that the domain already has, or its own name is one the PDDL generates (in any form:
     `process_step_join_type3` is a predicate of the partial-join form)."""
-    return (name in RESERVED_NAMES or _TAKEN_ACTION.fullmatch(name) is not None
-            or _TAKEN_PREDICATE_SUFFIX.fullmatch(name) is not None
-            or _generated_meaning(name) is not None)
+    return (name in RESERVED_NAMES or _TAKEN_PREDICATE_SUFFIX.fullmatch(name) is not None
+            or _generated_meaning(name) is not None
+            or _generated_meaning(f"process_step_{name}") is not None)
 
 
 def _why_taken(name: str) -> str:

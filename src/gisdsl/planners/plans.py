@@ -15,13 +15,13 @@ from typing import Iterable
 
 import attrs
 
+from gisdsl.model import JOIN_ACTION, UPDATE_ACTION
+
 # Activation actions: they move the process forward, no agent performs them. `update_typeK`
 # are the published ones; `join_typeJ` are the partial joins of a domain compiled with
 # --max-join, which the published domain does not have. Whole names, so that a derived
 # action such as `update_typed` is an agent's action.
-UPDATE_PREFIX = "update_type"
-_UPDATE = re.compile(r"update_type[0-9]+")
-_JOIN = re.compile(r"join_type[0-9]+")
+UPDATE_PREFIX = UPDATE_ACTION.prefix
 
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 # `12.5: (name args) [3.0]`, colon optional, trailing `)` (LPG), `[D:3.0; C:1.0]` (LPG stdout),
@@ -69,12 +69,12 @@ class PlanAction:
     @property
     def is_update(self) -> bool:
         """An activation action: `update_typeK`, or a partial join `join_typeJ`."""
-        return _UPDATE.fullmatch(self.name) is not None or self.is_join
+        return UPDATE_ACTION.matches(self.name) or self.is_join
 
     @property
     def is_join(self) -> bool:
         """A partial join of the --max-join form (not an action of the published domain)."""
-        return _JOIN.fullmatch(self.name) is not None
+        return JOIN_ACTION.matches(self.name)
 
     def to_text(self, decimals: int = 6) -> str:
         head = f"{self.start:.{decimals}f}: ({' '.join((self.name, *self.args))})"
