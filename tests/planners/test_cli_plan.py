@@ -95,6 +95,18 @@ def test_gantt_lanes_are_agents_and_activations_have_none():
     assert action_family(update) == "update" and agents_of(update, "update") == ()
 
 
+def test_a_plan_of_a_site_takes_each_action_s_family_from_the_site_not_from_its_shape():
+    from gisdsl.check import load_text
+
+    site = load_text((ROOT / "tests" / "parse" / "fixtures" / "good" / "small_site.gis").read_text()
+                     + "action lift from collaborate\n", "site.gis")
+    assert site.families["tighten"] == "manipulate" and site.families["lift"] == "collaborate"
+    eleven = tuple(f"a{k}" for k in range(11))
+    assert action_family(PlanAction(0, "tighten", eleven, 1), site.families) == "manipulate"
+    assert action_family(PlanAction(0, "lift", eleven[:7], 1), site.families) == "collaborate"
+    assert action_family(PlanAction(0, "tighten", eleven, 1)) == "collaborate"  # no site: shape
+
+
 def test_a_gantt_chart_is_drawn_headless_for_a_plan_with_derived_actions(tmp_path):
     plan = parse_plan(read("gpp-tiny.plan") + "12.003: (screw robot1 workbench1_agentpose1 base "
                       "workbench1_itempose1 step2 nothing robot1_thingpose1) [3.0]\n"

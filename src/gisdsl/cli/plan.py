@@ -88,8 +88,9 @@ def _read(path: str, what: str, as_json: bool) -> str:
 
 
 def _compile(file: str, capabilities, time_scale: int | None, as_json: bool):
-    """(the site compiled in the planner's form, action families, the scenario's name and
-    title) of a .gis file."""
+    """(the site compiled in the planner's form, the family of each action name (the Gantt
+    chart and the table need no guess from a site's plan), the scenario's name and title)
+    of a .gis file."""
     if not Path(file).exists():
         fail(f"file `{file}` does not exist", as_json=as_json)
     from gisdsl.planners.forms import compile_for
@@ -97,9 +98,8 @@ def _compile(file: str, capabilities, time_scale: int | None, as_json: bool):
     site = load_site(file, as_json)
     scenario = site.scenario
     compiled = compile_for(site, capabilities, time_scale)
-    families = site.families
     name = scenario.name + (f" - {scenario.title}" if scenario.title else "")
-    return compiled, families, name
+    return compiled, site.families, name
 
 
 def _agent_and_args(action, families) -> tuple[str, list[str]]:

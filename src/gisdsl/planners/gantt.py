@@ -32,16 +32,20 @@ ACTIVATIONS_LANE = "activations"
 
 
 def action_family(action: PlanAction, families: Mapping[str, str] | None = None) -> str:
-    """navigate, grasp, ..., update; a derived action maps to manipulate or collaborate (from
-    `families`, e.g. the action kinds of a site, or else by its shape)."""
+    """navigate, grasp, ..., update. A derived action takes the family of its kind from
+    `families` (action name -> family: `Site.families`), which a plan of a site always has.
+
+    Only a bare plan of hand-written PDDL, with no site to ask (`gisdsl plan domain.pddl
+    problem.pddl`), falls back on the action's shape: a derived collaboration has
+    collaborate's 11 parameters (two agents first), anything else is taken for a
+    manipulation."""
     if action.is_update:
         return "update"
     if families and action.name in families:
         return families[action.name]
     if action.name in GENERIC:
         return action.name
-    # a derived collaboration has collaborate's 11 parameters (two agents first)
-    return "collaborate" if len(action.args) == 11 else "manipulate"
+    return "collaborate" if len(action.args) == 11 else "manipulate"  # no site: the shape
 
 
 def agents_of(action: PlanAction, family: str) -> tuple[str, ...]:
