@@ -39,7 +39,8 @@ def main() -> int:
     from gisdsl.model import Execution, FailureRate, Noise
     from gisdsl.simulate.run import simulate_run
 
-    scenario, kinds, _ = load(args.site)
+    site = load(args.site)
+    scenario = site.scenario
     execution = scenario.execution or Execution(
         noise=(Noise("human", "lognormal", 0.3), Noise("robot", "normal", 0.1)),
         failures=(FailureRate("grasp", 0.1), FailureRate("connect", 0.05)))
@@ -58,14 +59,14 @@ def main() -> int:
     # templates and the site's compiled form (`simulate.run.prepare`), as a campaign
     # worker does for its many runs
     t0 = time.perf_counter()
-    simulate_run(scenario, kinds, args.planner, seed=0, timeout=args.timeout,
+    simulate_run(site, args.planner, seed=0, timeout=args.timeout,
                  max_replans=args.max_replans, execution=execution)
     warmup, inside[0] = time.perf_counter() - t0 - inside[0], 0.0
     total = planner = 0.0
     calls = actions = failures = completed = 0
     for seed in range(1, args.runs + 1):
         t0 = time.perf_counter()
-        trace = simulate_run(scenario, kinds, args.planner, seed=seed, timeout=args.timeout,
+        trace = simulate_run(site, args.planner, seed=seed, timeout=args.timeout,
                              max_replans=args.max_replans, execution=execution)
         total += time.perf_counter() - t0
         planner += trace.planner_seconds

@@ -21,14 +21,17 @@ EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
 @attrs.frozen
-class Site:
-    scenario: object
-    kinds: dict
+class Grippers:
+    site: object  # the checked Site
     domain_text: str
     problem_text: str
     domain: object
     problem: object
     grounder: Grounder
+
+    @property
+    def scenario(self):
+        return self.site.scenario
 
     def state(self) -> State:
         return State.from_problem(self.problem)
@@ -44,13 +47,12 @@ class Site:
 
 
 @pytest.fixture(scope="session")
-def grippers() -> Site:
-    scenario, kinds, _ = load(EXAMPLES / "custom_grippers.gis")
-    compiled = compile_for(scenario, kinds, get_backend("kairos").capabilities)
+def grippers() -> Grippers:
+    site = load(EXAMPLES / "custom_grippers.gis")
+    compiled = compile_for(site, get_backend("kairos").capabilities)
     domain = read_domain(compiled.domain)
-    return Site(scenario, kinds, compiled.domain, compiled.problem, domain,
-                read_problem(compiled.problem),
-                Grounder(domain, {n: k.family for n, k in kinds.items()}))
+    return Grippers(site, compiled.domain, compiled.problem, domain,
+                    read_problem(compiled.problem), Grounder(domain, site.families))
 
 
 @pytest.fixture(scope="session")

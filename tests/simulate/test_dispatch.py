@@ -76,7 +76,7 @@ def test_a_failed_grasp_leaves_the_thing_at_its_pose_and_the_agent_free(grippers
     assert ("at", "base", "pallet2_itempose1") in state.facts
     assert ("at", "nothing", "robot1_thingpose1") in state.facts
     assert ("not_acting", "robot1") in state.facts
-    assert inconsistencies(state, grippers.scenario, grippers.kinds) == []
+    assert inconsistencies(state, grippers.site) == []
 
 
 def test_after_a_failure_nothing_new_starts_and_the_actions_in_flight_end(grippers):
@@ -97,7 +97,7 @@ def test_a_failed_navigate_leaves_the_agent_where_it_was(grippers):
     assert ("free", "workbench1_agentpose1") not in state.facts
     assert ("free", "pallet2_agentpose1") in state.facts
     assert ("navigate_allowed", "robot1") in state.facts
-    assert inconsistencies(state, grippers.scenario, grippers.kinds) == []
+    assert inconsistencies(state, grippers.site) == []
 
 
 def test_an_action_whose_start_conditions_never_hold_never_starts(grippers):

@@ -46,7 +46,7 @@ def test_every_executed_action_started_with_its_conditions_met_and_its_agents_fr
 @given(draws=draws_strategy)
 def test_the_state_a_run_stops_in_is_consistent(grippers, grippers_plan, draws):
     state, out = _execute(grippers, grippers_plan, draws)
-    assert inconsistencies(state, grippers.scenario, grippers.kinds) == []
+    assert inconsistencies(state, grippers.site) == []
     assert not out.violations
 
 

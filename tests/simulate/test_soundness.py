@@ -29,7 +29,7 @@ def _val(tmp_path, domain: str, problem: str, plan) -> object:
 
 
 def _run(site, **kw):
-    return simulate_run(site.scenario, site.kinds, keep_problems=True, **kw)
+    return simulate_run(site.site, keep_problems=True, **kw)
 
 
 def test_exact_execution_is_the_plan_and_val_accepts_it(grippers, tmp_path):
@@ -75,7 +75,7 @@ def test_with_failures_every_replanning_state_is_consistent_and_every_plan_valid
     for call in trace.calls:
         problem = read_problem(call.problem)
         state = State.from_problem(problem)
-        assert inconsistencies(state, grippers.scenario, grippers.kinds) == [], call.index
+        assert inconsistencies(state, grippers.site) == [], call.index
         done = state.done_steps()
         assert all(fact.args not in done for fact in problem.goal)  # only steps left to do
         assert call.status == "solved" and call.valid is True

@@ -11,7 +11,7 @@ def test_the_main_problem_of_the_published_site_is_a_consistent_state(grippers):
     state = grippers.state()
     assert ("at", "base", "pallet2_itempose1") in state.facts
     assert ("at", "robot1", "workbench1_agentpose1") in state.facts
-    assert inconsistencies(state, grippers.scenario, grippers.kinds) == []
+    assert inconsistencies(state, grippers.site) == []
 
 
 def test_effects_of_one_instant_delete_before_they_add():
@@ -39,7 +39,7 @@ def test_an_update_has_no_agent(grippers):
 def test_a_thing_in_two_places_is_inconsistent(grippers):
     state = grippers.state()
     state.facts.add(("at", "base", "robot1_thingpose1"))
-    found = inconsistencies(state, grippers.scenario, grippers.kinds)
+    found = inconsistencies(state, grippers.site)
     assert any("base is in 2 places" in line for line in found)
     assert any("hand robot1_thingpose1 holds 2 things" in line for line in found)
 
@@ -47,7 +47,7 @@ def test_a_thing_in_two_places_is_inconsistent(grippers):
 def test_an_agent_at_two_poses_is_inconsistent(grippers):
     state = grippers.state()
     state.facts.add(("at", "robot1", "pallet1_agentpose1"))
-    found = inconsistencies(state, grippers.scenario, grippers.kinds)
+    found = inconsistencies(state, grippers.site)
     assert any(line.startswith("agent robot1 is at 2 agent poses") for line in found)
     assert any("pallet1_agentpose1 is free with 1 agents" in line for line in found)
 
@@ -55,7 +55,7 @@ def test_an_agent_at_two_poses_is_inconsistent(grippers):
 def test_a_done_step_whose_parent_is_not_done_is_inconsistent(grippers):
     state = grippers.state()
     state.facts.add(("process_step_done", "profile_big1", "step1"))
-    found = inconsistencies(state, grippers.scenario, grippers.kinds)
+    found = inconsistencies(state, grippers.site)
     assert any("profile_big1.step1 is done but its parent base.step1 is not" in line
                for line in found)
 
@@ -65,6 +65,6 @@ def test_a_connected_item_back_in_a_hand_is_inconsistent(grippers):
     state.facts -= {("at", "base", "pallet2_itempose1"), ("at", "nothing", "robot1_thingpose1")}
     state.facts |= {("process_step_done", "base", "step1"), ("at", "base", "robot1_thingpose1"),
                     ("at", "nothing", "pallet2_itempose1")}
-    found = inconsistencies(state, grippers.scenario, grippers.kinds)
+    found = inconsistencies(state, grippers.site)
     assert any("base is connected (base.step1) but not on its target" in line for line in found)
     assert any("base is connected (base.step1) but still moveable" in line for line in found)

@@ -1,6 +1,7 @@
 """One simulated run: plan, execute, re-plan from the state reached, until done.
 
-`simulate_run` is the whole loop for one run from one seed. The planner is called exactly
+`simulate_run(site, ...)` (a checked `Site`, as every stage after `check` takes) is the
+whole loop for one run from one seed. The planner is called exactly
 as `gisdsl plan` calls it (`planners.task.run_task`: the same isolation, deadline, clock and
 VAL check) on the PDDL form of that planner (`planners.forms.compile_for`: partial joins,
 whole-number time scale; the scale is undone in the plan, so a trace is in site time units).
@@ -30,15 +31,15 @@ hand-written domain) raises: that is no planner failure but a domain outside the
 from __future__ import annotations
 
 import random
-from functools import lru_cache
-from typing import Iterable, Mapping
+from typing import Iterable
 
 import attrs
 
 from gisdsl.emit.document import Problem
 from gisdsl.emit.reader import read_domain, read_problem
 from gisdsl.emit.scene import Scene
-from gisdsl.model import ActionKind, Execution, Scenario
+from gisdsl.check.site import Site, require_site
+from gisdsl.model import Execution
 from gisdsl.planners.results import SolveResult, Status
 from gisdsl.simulate.dispatch import dispatch
 from gisdsl.simulate.failures import draws
@@ -69,43 +70,62 @@ class Prepared:
     shared: frozenset[str]
 
 
-@lru_cache(maxsize=16)
-def prepare(scenario: Scenario, kinds: tuple[tuple[str, ActionKind], ...], planner: str,
-            time_scale: int | None, scene: Scene | None, done: frozenset[StepKey],
-            goal: frozenset[StepKey] | None) -> Prepared:
-    """Compile and read once per problem and planner; runs of other seeds reuse it."""
+_PREPARED: dict[tuple, Prepared] = {}
+_PREPARED_MAX = 16
+
+
+def prepare(site: Site, planner: str, time_scale: int | None = None, scene: Scene | None = None,
+            done: Iterable[StepKey] = frozenset(),
+            goal: Iterable[StepKey] | None = None) -> Prepared:
+    """Compile and read once per problem and planner in a process; runs of other seeds
+    reuse it. Keyed by value (the scenario and its kinds), not by the `Site` object: a
+    worker unpickles a new `Site` for every task of one site."""
+    done = frozenset(done)
+    goal = None if goal is None else frozenset(goal)
+    key = (site.scenario, tuple(sorted(site.kinds.items())), planner, time_scale, scene,
+           done, goal)
+    hit = _PREPARED.get(key)
+    if hit is None:
+        if len(_PREPARED) >= _PREPARED_MAX:
+            del _PREPARED[next(iter(_PREPARED))]  # the oldest
+        hit = _PREPARED[key] = _prepare(site, planner, time_scale, scene, done, goal)
+    return hit
+
+
+def _prepare(site: Site, planner: str, time_scale: int | None, scene: Scene | None,
+             done: frozenset[StepKey], goal: frozenset[StepKey] | None) -> Prepared:
     from gisdsl.emit.pddl import compile_problem
     from gisdsl.planners.forms import compile_for
     from gisdsl.planners.interface import Capabilities
     from gisdsl.planners.registry import UnknownPlanner, get_backend
 
-    kinds = dict(kinds)
+    scenario = site.scenario
     try:
         capabilities = get_backend(planner).capabilities
     except UnknownPlanner:
         capabilities = Capabilities()  # run_task says `unavailable`, the run ends there
-    compiled = compile_for(scenario, kinds, capabilities, time_scale)
+    compiled = compile_for(site, capabilities, time_scale)
     problem_text = compiled.problem
     if scene is not None or done or goal is not None:
-        problem_text = compile_problem(scenario, kinds, scene=scene, done=done, goal=goal,
+        problem_text = compile_problem(site, scene=scene, done=done, goal=goal,
                                        max_join=compiled.form.max_join)
     first_problem = read_problem(problem_text)
     return Prepared(
         compiled.domain, problem_text, compiled.form.time_scale, first_problem,
-        Grounder(read_domain(compiled.domain), {n: k.family for n, k in kinds.items()}),
+        Grounder(read_domain(compiled.domain), site.families),
         goal_steps(first_problem), process_order(scenario),
         frozenset((*scenario.agent_names, *scenario.agentpose_names, *scenario.thingpose_names,
                    *scenario.hand_names, *(t.name for t in scenario.things))))
 
 
-def simulate_run(scenario: Scenario, kinds: Mapping[str, ActionKind], planner: str = "kairos",
+def simulate_run(site: Site, planner: str = "kairos",
                  scene: Scene | None = None, done: Iterable[StepKey] = frozenset(),
                  goal: Iterable[StepKey] | None = None, seed: int = 0, timeout: float = 10.0,
                  clock: str = "wall", max_replans: int = 10, memory_mb: int | None = None,
                  *, execution: Execution | None = None, horizon: int | None = None,
                  planner_seed: int = 1, time_scale: int | None = None,
                  keep_problems: bool = False, first: SolveResult | None = None) -> Trace:
-    """Simulate one run of `scenario` (see the module docstring).
+    """Simulate one run of a checked site (see the module docstring).
 
     `execution` defaults to the site's `execution` block (None: exact execution);
     `horizon` is the n_ps of a re-plan's goal (None: every goal step left); `first` is the
@@ -115,12 +135,12 @@ def simulate_run(scenario: Scenario, kinds: Mapping[str, ActionKind], planner: s
     from gisdsl.emit.printer import print_problem
     from gisdsl.planners import PlanTask, run_task
 
+    scenario = require_site(site, "simulate_run").scenario
     execution = scenario.execution if execution is None else execution
-    site = prepare(scenario, tuple(sorted(kinds.items())), planner, time_scale, scene,
-                   frozenset(done), None if goal is None else frozenset(goal))
-    domain_text, problem_text = site.domain_text, site.problem_text
-    first_problem, grounder, targets, order = (site.first_problem, site.grounder,
-                                               site.targets, site.order)
+    prepared = prepare(site, planner, time_scale, scene, done, goal)
+    domain_text, problem_text = prepared.domain_text, prepared.problem_text
+    first_problem, grounder, targets, order = (prepared.first_problem, prepared.grounder,
+                                               prepared.targets, prepared.order)
     state = State.from_problem(first_problem)
     rng = random.Random(seed)
     now = 0.0
@@ -136,7 +156,7 @@ def simulate_run(scenario: Scenario, kinds: Mapping[str, ActionKind], planner: s
         else:
             task = PlanTask(planner, domain_text, problem_text, timeout=timeout,
                             seed=planner_seed, memory_mb=memory_mb, clock=clock,
-                            time_scale=site.time_scale,
+                            time_scale=prepared.time_scale,
                             label=f"seed {seed} call {index}")
             result = run_task(task)
         seconds = result.cpu_time if clock == "cpu" and result.cpu_time is not None \
@@ -152,7 +172,7 @@ def simulate_run(scenario: Scenario, kinds: Mapping[str, ActionKind], planner: s
         actions = plan.actions
         ground = [grounder(a) for a in actions]
         outcome = dispatch(state, actions, ground,
-                           plan_order(actions, ground, site.shared),
+                           plan_order(actions, ground, prepared.shared),
                            draws(rng, ground, execution, scenario), now, index)
         executed.extend(outcome.executed)
         failures += sum(a.failed for a in outcome.executed)

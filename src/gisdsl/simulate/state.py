@@ -17,7 +17,8 @@ from typing import TYPE_CHECKING, Iterable, Mapping
 
 import attrs
 
-from gisdsl.model import NOTHING, ActionKind, Scenario
+from gisdsl.check.site import Site
+from gisdsl.model import NOTHING
 
 if TYPE_CHECKING:
     from gisdsl.emit.document import Problem
@@ -100,13 +101,14 @@ class State:
     __hash__ = None  # mutable
 
 
-def inconsistencies(state: State, scenario: Scenario, kinds: Mapping[str, ActionKind]) -> list[str]:
+def inconsistencies(state: State, site: Site) -> list[str]:
     """What is physically wrong with a quiescent state (no action in flight), one line each;
     empty when it is consistent. Checked: each thing in at most one place (exactly one
     unless it was never fetched or was discarded), each agent at exactly one agent pose and
     a pose free exactly when nobody stands on it, each hand holding exactly one thing or
     `nothing`, every done step's parents done, and no item connected twice: a connected
     item sits on its target (and nowhere else: not back in a hand), no longer moveable."""
+    scenario = site.scenario
     out: list[str] = []
     places: dict[str, list[str]] = {}
     for f in state.facts:
@@ -126,7 +128,7 @@ def inconsistencies(state: State, scenario: Scenario, kinds: Mapping[str, Action
         if free == bool(standing):
             out.append(f"agent pose {pose} is {'free' if free else 'not free'} with "
                        f"{len(standing)} agents on it")
-    unplaced = _may_be_nowhere(scenario, kinds, state.done_steps())
+    unplaced = _may_be_nowhere(site, state.done_steps())
     for thing in scenario.things:
         where = sorted(places.get(thing.name, ()))
         if len(where) > 1:
@@ -145,7 +147,7 @@ def inconsistencies(state: State, scenario: Scenario, kinds: Mapping[str, Action
                 out.append(f"{step} is done but its parent{'s' if len(missing) > 1 else ''} "
                            f"{', '.join(missing)} {'are' if len(missing) > 1 else 'is'} not")
     for step in scenario.steps:
-        if step.key in done and kinds[step.action].family == "connect":
+        if step.key in done and site.family_of(step) == "connect":
             target = step.at[0].pose_name if step.at else None
             if target and target not in places.get(step.item, ()):
                 out.append(f"{step.item} is connected ({step}) but not on its target {target}")
@@ -154,13 +156,12 @@ def inconsistencies(state: State, scenario: Scenario, kinds: Mapping[str, Action
     return out
 
 
-def _may_be_nowhere(scenario: Scenario, kinds: Mapping[str, ActionKind],
-                    done: frozenset) -> set[str]:
+def _may_be_nowhere(site: Site, done: frozenset) -> set[str]:
     """Things with no tracked place: items a fetch step brings (before it is done) and items
     a done discard step dropped."""
     out = set()
-    for step in scenario.steps:
-        family = kinds[step.action].family
+    for step in site.scenario.steps:
+        family = site.family_of(step)
         if family == "fetch" and step.key not in done:
             out.add(step.item)
         elif family == "discard" and step.key in done:
