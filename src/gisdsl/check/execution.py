@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import re
 
+from rapidfuzz.distance import OSA
+
 from gisdsl.check.context import Context
 from gisdsl.check.report import article, listed
 from gisdsl.diagnostics import SourcePosition
@@ -80,9 +82,10 @@ class ExecutionChecks(Context):
                          hint=_agents_hint(agents, kinds_too),
                          related=[(f"{found[0]} `{name}` is declared here", found[1].pos)])
             return False
-        # an agent first: `robot2` is more likely `robot1` than the kind `robot`
-        guess = self.guess(name, agents, key="agents") or (
-            self.guess(name, AGENT_KINDS, key="agent kinds") if kinds_too else None)
+        guess = self.guess(name, agents, key="agents")
+        kind = self.guess(name, AGENT_KINDS, key="agent kinds") if kinds_too else None
+        if kind is not None and (guess is None or _closer(name, kind, guess)):
+            guess = kind
         meant = f"; did you mean `{guess}`?" if guess else ""
         what = "agent or agent kind" if kinds_too else "agent"
         self.r.error("unknown-name", f"unknown {what} `{name}` in {where}{meant}", pos,
@@ -202,6 +205,13 @@ _GENERIC_MOVES = ("navigate", "grasp", "release")
 
 def _verb(action: str) -> str:
     return action if action in FAILABLE_ACTIONS else f"do `{action}`"
+
+
+def _closer(name: str, kind: str, agent: str) -> bool:
+    """The kind is the better guess: nearer, or as near and `name` ends in no digit (`robot2`
+    is an agent's name misspelt, `robots` the kind)."""
+    a, b = OSA.distance(name, kind), OSA.distance(name, agent)
+    return a < b or (a == b and not name[-1:].isdigit())
 
 
 def _may(allowed: frozenset[str] | None, agent: str) -> bool:
