@@ -36,7 +36,8 @@ _TOTAL_WORDS = {
     "steps": "process steps",
     "poses": "poses (agent, item and tool poses of the benches, and the agents' hands)",
     "references": "references (the names in `for`, `stored`, `starts`, `with`, `by`, `at` "
-                  "and `after`, counted for each thing, agent and step)",
+                  "and `after`, counted for each thing, agent and step, and in `noise` and "
+                  "`fail` lines)",
 }
 
 # The numbers of the grammar, each checked on its digits (never through a float): a range
