@@ -86,6 +86,10 @@ def test_references_over_the_limit_are_refused(no_expansion):
     d = too_large("scenario big\nprocess { part[1..10000] { s1 manipulate with t[1..101] } }\n")
     assert "this step line adds, for each item, 1,010,000" in d.message
 
+    lines = "".join(f"  noise a{k}x[1..10000] normal 0.1\n" for k in range(100))
+    d = too_large("scenario big\nexecution {\n" + lines + "  fail grasp by b[1..10000] 0.1\n}\n")
+    assert (d.pos.line, d.pos.column) == (103, 17) and "adds 10,000" in d.message
+
 
 def test_a_site_at_every_parse_limit_of_one_kind_is_accepted():
     lines = ["scenario big", *ranges("robot", LIMITS["agents"])]
