@@ -12,11 +12,11 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from gisdsl.campaign.run import model_hash
-from gisdsl.check import load, load_text
+from gisdsl.check import Site, load, load_text
 from gisdsl.emit.pddl import compile_domain, compile_problem
 from gisdsl.model import FAILABLE_ACTIONS, NOISE_DISTRIBUTIONS, Execution, FailureRate, Noise
 
-from test_properties import KINDS, sites
+from test_properties import sites
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 FORMS = [{}, {"max_join": 3}, {"time_scale": 10}, {"time_scale": 10, "max_join": 3}]
@@ -33,8 +33,8 @@ def executions(draw, agents: tuple[str, ...]) -> Execution:
     return Execution(tuple(noise), tuple(failures))
 
 
-def compiled(scenario, kinds, **form) -> tuple[str, str]:
-    return (compile_domain(scenario, kinds, **form), compile_problem(scenario, kinds, **form))
+def compiled(site: Site, **form) -> tuple[str, str]:
+    return (compile_domain(site, **form), compile_problem(site, **form))
 
 
 @settings(max_examples=40, deadline=None, derandomize=True,
@@ -42,11 +42,13 @@ def compiled(scenario, kinds, **form) -> tuple[str, str]:
 @given(st.data())
 def test_an_execution_model_changes_no_byte_of_the_pddl_in_any_form(data):
     site = data.draw(sites())
-    execution = data.draw(executions(tuple(a.name for a in site.agents)))
+    execution = data.draw(executions(tuple(a.name for a in site.scenario.agents)))
     form = data.draw(st.sampled_from(FORMS))
-    assert site.execution is None
-    with_block = attrs.evolve(site, execution=execution)
-    assert compiled(with_block, KINDS, **form) == compiled(site, KINDS, **form)
+    assert site.scenario.execution is None
+    # the emitter's view of the same site with an execution model (checked or not: the
+    # emitter must not read it at all)
+    with_block = Site.of(attrs.evolve(site.scenario, execution=execution), site.kinds)
+    assert compiled(with_block, **form) == compiled(site, **form)
 
 
 def without_execution_block(text: str) -> str:
@@ -58,10 +60,10 @@ def without_execution_block(text: str) -> str:
 @pytest.mark.parametrize("name", ["custom_grippers", "grippers_extended"])
 def test_an_example_keeps_its_pddl_and_model_hash_without_its_execution_block(name):
     path = EXAMPLES / f"{name}.gis"
-    site, kinds, _ = load(path)
-    assert site.execution is not None and site.execution.failures
-    bare, bare_kinds, _ = load_text(without_execution_block(path.read_text()), str(path))
-    assert bare.execution is None
+    site = load(path)
+    assert site.scenario.execution is not None and site.scenario.execution.failures
+    bare = load_text(without_execution_block(path.read_text()), str(path))
+    assert bare.scenario.execution is None
     for form in FORMS:
-        assert compiled(site, kinds, **form) == compiled(bare, bare_kinds, **form)
-    assert model_hash(*compiled(site, kinds)) == model_hash(*compiled(bare, bare_kinds))
+        assert compiled(site, **form) == compiled(bare, **form)
+    assert model_hash(*compiled(site)) == model_hash(*compiled(bare))

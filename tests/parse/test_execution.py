@@ -28,7 +28,7 @@ def site_with(*lines: str) -> str:
 
 def diagnostics(text: str, severity: str = "error") -> list:
     try:
-        _, _, found = load_text(text, "site.gis", kinds=KINDS)
+        found = load_text(text, "site.gis", kinds=KINDS).warnings
     except GisError as exc:
         found = exc.diagnostics
     return [d for d in found if d.severity == severity]
@@ -76,8 +76,7 @@ def test_the_example_of_the_language_reference_checks_clean_beside_its_agents():
     text = small_site(("by human1 at workbench1", "by human1 at workbench1\n"
                        "        step3 screw with screwdriver by human1 at workbench1")
                       ) + "\n" + block + "\n"
-    _, _, warnings = load_text(text, "site.gis", kinds=KINDS)
-    assert [w.code for w in warnings] == []
+    assert [w.code for w in load_text(text, "site.gis", kinds=KINDS).warnings] == []
 
 
 # ---- errors of the text --------------------------------------------------------------------
