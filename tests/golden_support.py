@@ -105,7 +105,8 @@ def write_all() -> None:
 # ---- mutations: many small wrong files, for the wording of parse and check ---------------------
 
 MUTATIONS_FILE = CHECK_DIR / "mutations.json"
-_MUTATED = [FIXTURES / "good" / "small_site.gis", FIXTURES / "good" / "language_page.gis"]
+_MUTATED = [FIXTURES / "good" / "small_site.gis", FIXTURES / "good" / "language_page.gis",
+            FIXTURES / "good" / "execution_block.gis"]
 
 
 def _variants(lines: list[str]) -> list[tuple[str, str]]:

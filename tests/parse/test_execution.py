@@ -107,6 +107,17 @@ def test_a_negative_spread_is_a_number_with_a_sign():
     assert at(d) == (BLOCK_LINE + 1, 24)
 
 
+
+def test_a_number_with_more_decimals_than_the_output_keeps_is_out_of_range_with_its_rule():
+    d = only(site_with("fail grasp 0.0000001"))
+    assert (d.code, d.message) == ("out-of-range", "the probability `0.0000001` is out of range: "
+                                   "a probability is from 0 to below 1, with at most 6 digits "
+                                   "after the point")
+    assert at(d) == (BLOCK_LINE + 1, 16)
+    d = only(site_with("noise robot normal 1" + "0" * 400))
+    assert d.code == "out-of-range" and d.message.startswith("the spread `1000")
+    assert "a spread is at most 3 (lognormal) or 0.5 (normal)" in d.message
+
 def test_a_second_execution_block_is_a_duplicate_block_with_the_first_as_related():
     d = only(site_with("fail grasp 0.1") + "execution { fail release 0.1 }\n")
     assert (d.code, d.message) == ("duplicate-block", "a second `execution` block")

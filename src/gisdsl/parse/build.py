@@ -45,8 +45,10 @@ from gisdsl.parse.records import Clause, Duration, Names, Range, Ref, StepLine, 
 
 _POSE_SUFFIX = re.compile(r"(agentpose|itempose|toolpose)([0-9]+)")
 _LIMITS_HINT = "check the number; docs/language.md (Limits) lists the ranges of every number"
-_MEASURE_RULE = (f"a spread or a probability is at most {MAX_DURATION:,}, with at most "
-                 f"{MAX_DECIMALS} digits after the point (check says how large it may be)")
+_SPREAD_RULE = (f"a spread is at most 3 (lognormal) or 0.5 (normal), with at most "
+                f"{MAX_DECIMALS} digits after the point")
+_PROBABILITY_RULE = (f"a probability is from 0 to below 1, with at most {MAX_DECIMALS} "
+                     "digits after the point")
 
 
 
@@ -153,7 +155,8 @@ class SiteBuilder(Transformer):
     # ---- numbers, names and clauses, read where a statement uses them -----------------------
     def number(self, token: Token, what: str, rule: str = DURATION_RULE) -> float | None:
         """A duration or travel time (or a spread, a probability: `rule` says which): at most
-        MAX_DURATION, at most MAX_DECIMALS decimals.
+        MAX_DURATION, at most MAX_DECIMALS decimals (check holds a spread or a probability to
+        its own, smaller limit, and says why).
 
         Checked on the digits before any float is made: `float` of a 400-digit number is
         `inf`, and more decimals than the output writes would turn 1e-7 into a duration 0.
@@ -410,7 +413,7 @@ class SiteBuilder(Transformer):
         names_rec, dist_tok, spread_tok = children
         names = self.expand(names_rec)
         distribution = str(dist_tok)
-        spread = self.number(spread_tok, "the spread {n}", _MEASURE_RULE)
+        spread = self.number(spread_tok, "the spread {n}", _SPREAD_RULE)
         if distribution not in NOISE_DISTRIBUTIONS:
             guess = did_you_mean(distribution, NOISE_DISTRIBUTIONS)
             meant = f"; did you mean `{guess}`?" if guess else ""
@@ -428,7 +431,7 @@ class SiteBuilder(Transformer):
     @rule
     def fail_line(self, meta, children) -> list[FailureRate]:
         action_tok, by, probability_tok = children
-        probability = self.number(probability_tok, "the probability {n}", _MEASURE_RULE)
+        probability = self.number(probability_tok, "the probability {n}", _PROBABILITY_RULE)
         if probability is None:
             return []
         agents = self.expand(by.value) if by is not None else []
