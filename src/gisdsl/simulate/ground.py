@@ -2,9 +2,9 @@
 
 The schemas come from the one PDDL reader (`emit.reader.read_domain`); an action of a plan
 is its schema with the plan's arguments (as `DurativeAction.ground` would bind them, from
-a template of each schema made once), as the simulator's `GroundAction`: literals as plain tuples (a state is a set of them), who does
-it (`planners.gantt.agents_of`: none for the bookkeeping `update_typeK` / `join_typeJ`),
-and its family (navigate, grasp, ..., manipulate or collaborate for derived kinds).
+a template of each schema made once), as the simulator's `GroundAction`: literals as plain
+tuples (a state is a set of them), who does it (`planners.gantt.agents_of`: none for the
+bookkeeping `update_typeK` / `join_typeJ`), and its family (navigate, grasp, ..., manipulate or collaborate for derived kinds).
 Grounding is cached per (name, args): a re-plan repeats most of its plan's actions.
 """
 

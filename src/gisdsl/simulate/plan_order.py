@@ -17,8 +17,8 @@ them) when
 
 The agent and thing/pose relations link consecutive users only (the order is transitive).
 
-Each dependency (one per pair, whatever its reasons) waits for one **event** of i: its end when j starts after i ends in the
-plan, else its start (the plan overlaps them: j started while i ran). The planned gap
+Each dependency (one per pair, whatever its reasons) waits for one **event** of i: its end
+when j starts after i ends in the plan, else its start (the plan overlaps them: j started while i ran). The planned gap
 between that event and j's start (the plan's epsilon separations, or slack) is kept: j
 starts `gap` after the event actually happened. With exact execution every action then
 starts at its planned time, so the executed trace is the plan; with noise the same

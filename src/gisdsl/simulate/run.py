@@ -192,4 +192,4 @@ def simulate_run(site: Site, planner: str = "kairos",
         problem_text = print_problem(problem)
 
 
-__all__ = ["simulate_run"]
+__all__ = ["simulate_run", "prepare", "Prepared"]

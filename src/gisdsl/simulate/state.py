@@ -96,7 +96,8 @@ class State:
         return frozenset((f[1], f[2]) for f in self.facts if f[0] == "process_step_done")
 
     def __eq__(self, other: object) -> bool:
-        return isinstance(other, State) and (self.facts, self.fluents) == (other.facts, other.fluents)
+        return isinstance(other, State) and (self.facts, self.fluents) == (other.facts,
+                                                                           other.fluents)
 
     __hash__ = None  # mutable
 
@@ -119,7 +120,8 @@ def inconsistencies(state: State, site: Site) -> list[str]:
     for agent in scenario.agent_names:
         poses = sorted(p for p in places.get(agent, ()) if p in agentposes)
         if len(poses) != 1:
-            out.append(f"agent {agent} is at {len(poses)} agent poses: {', '.join(poses) or 'none'}")
+            out.append(f"agent {agent} is at {len(poses)} agent poses: "
+                       f"{', '.join(poses) or 'none'}")
     for pose in scenario.agentpose_names:
         standing = sorted(a for a in agents if pose in places.get(a, ()))
         free = ("free", pose) in state.facts
