@@ -8,28 +8,44 @@ end the server (an unexpected failure is logged and the request answered empty).
 from __future__ import annotations
 
 import asyncio
+import functools
 import logging
+import re
+from collections import OrderedDict
 from pathlib import Path
 
+import attrs
+
 from lsprotocol import types
+from pygls.exceptions import JsonRpcException
 from pygls.lsp.server import LanguageServer
 from pygls.uris import from_fs_path, to_fs_path
 
 from gisdsl import __version__
 from gisdsl.diagnostics import GisError
 from gisdsl.lsp.convert import lsp_diagnostic
+from gisdsl.lsp.completion import completions
+from gisdsl.lsp.hover import hover_text
+from gisdsl.lsp.index import SymbolIndex, Text
+from gisdsl.lsp.rename import RenameRefused, rename_edits, renameable
 from gisdsl.lsp.symbols import document_symbols
 from gisdsl.model import Scenario
 
 log = logging.getLogger(__name__)
+CHECKED_TEXTS = 8  # the texts whose diagnostics are kept
+REQUEST_FAILED = -32803  # LSP's ErrorCodes.RequestFailed
 
 
 class GisLanguageServer(LanguageServer):
     def __init__(self) -> None:
         super().__init__("gisdsl", __version__,
                          text_document_sync_kind=types.TextDocumentSyncKind.Full)
-        self.last_parsed: dict[str, Scenario] = {}  # uri -> the site of its last version that parsed
+        self.last_parsed: dict[str, Parsed] = {}  # uri -> its last version that parsed
         self.unchecked_outline: dict[str, str] = {}  # uri -> a newer text with errors, not parsed yet
+        self.indexes: dict[str, SymbolIndex] = {}  # uri -> the index of its last parsed text
+        # the answers of `check` for the last few texts (an undo, a typo put in and taken
+        # out again, a save of what was just checked: published again without a new check)
+        self.checked: OrderedDict[tuple[str, str], tuple[Parsed | None, list]] = OrderedDict()
 
     def path_of(self, uri: str) -> str:
         return to_fs_path(uri) or uri
@@ -46,42 +62,161 @@ class GisLanguageServer(LanguageServer):
 
     def check_document(self, uri: str) -> None:
         """Parse and check the text as `gisdsl check` does, and publish what it says."""
-        from gisdsl.check import load_text
-
         document = self.workspace.get_text_document(uri)
-        path = self.path_of(uri)
+        text = document.source
         try:
-            try:
-                site, _, found = load_text(document.source, path)
-                self.last_parsed[uri] = site
+            cached = self.checked.get((uri, text))
+            if cached is None:
+                cached = self._check(uri, text)
+                self.checked[(uri, text)] = cached
+                while len(self.checked) > CHECKED_TEXTS:
+                    self.checked.popitem(last=False)
+            else:
+                self.checked.move_to_end((uri, text))
+            parsed, diagnostics = cached
+            if parsed is not None:
+                self.last_parsed[uri] = parsed
                 self.unchecked_outline.pop(uri, None)
-            except GisError as exc:
-                found = exc.diagnostics
-                # a site that parses but does not check still has an outline: parsed when
-                # it is asked for, not on every keystroke
-                self.unchecked_outline[uri] = document.source
-            convert = self.uri_of(uri)
-            diagnostics = [lsp_diagnostic(d, convert) for d in found]
+            else:
+                # a site that parses but does not check still has an outline and an index:
+                # parsed when one is asked for, not on every keystroke
+                self.unchecked_outline[uri] = text
         except Exception as exc:  # a bug of gisdsl must not end the session
             log.exception("checking %s failed", uri)
             self.window_log_message(types.LogMessageParams(
-                types.MessageType.Error, f"gisdsl: checking {path} failed: "
+                types.MessageType.Error, f"gisdsl: checking {self.path_of(uri)} failed: "
                 f"{type(exc).__name__}: {exc} (a bug of gisdsl; please report it)"))
             return
         self.text_document_publish_diagnostics(types.PublishDiagnosticsParams(
             uri=uri, version=document.version, diagnostics=diagnostics))
 
-    def outline_site(self, uri: str) -> Scenario | None:
-        """The site of the newest text that parses: this one, or the last one that did."""
+    def _check(self, uri: str, text: str) -> tuple[Parsed | None, list]:
+        from gisdsl.check import load_text
+
+        try:
+            loaded = load_text(text, self.path_of(uri))
+            site, kinds, found = _loaded(loaded)
+            parsed = Parsed(site, text, kinds)
+        except GisError as exc:
+            found, parsed = exc.diagnostics, None
+        convert = self.uri_of(uri)
+        return parsed, [lsp_diagnostic(d, convert) for d in found]
+
+    def newest_parsed(self, uri: str) -> Parsed | None:
+        """The newest text that parses, with its site: this one, or the last one that did."""
+        from gisdsl.check import action_kinds_for
         from gisdsl.parse import parse_text
 
         text = self.unchecked_outline.pop(uri, None)
         if text is not None:
             try:
-                self.last_parsed[uri] = parse_text(text, self.path_of(uri))
+                site = parse_text(text, self.path_of(uri))
+                self.last_parsed[uri] = Parsed(site, text, action_kinds_for(site)[0])
             except GisError:
                 pass
         return self.last_parsed.get(uri)
+
+    def outline_site(self, uri: str) -> Scenario | None:
+        parsed = self.newest_parsed(uri)
+        return parsed.site if parsed is not None else None
+
+    def index_of(self, uri: str) -> tuple[SymbolIndex | None, bool]:
+        """The symbol index of the newest text that parsed, and whether it is the index of
+        the text in the editor now (False: the file stopped parsing since)."""
+        parsed = self.newest_parsed(uri)
+        if parsed is None:
+            return None, False
+        index = self.indexes.get(uri)
+        if index is None or index.source != parsed.text:
+            index = self.indexes[uri] = SymbolIndex(parsed.site, parsed.text, parsed.kinds)
+        return index, index.source == self.workspace.get_text_document(uri).source
+
+    def name_at(self, uri: str, position: types.Position):
+        """(index, occurrence, fresh, range) of the name at the cursor, or None. On a text
+        that stopped parsing, the word at the cursor is looked up by name in the last index."""
+        index, fresh = self.index_of(uri)
+        if index is None:
+            return None
+        if fresh:
+            occurrence = index.at(index.text.offset(position.line + 1, position.character + 1))
+            if occurrence is None:
+                return None
+            return index, occurrence, True, self.range_of(index, occurrence.start, occurrence.end)
+        text = self.workspace.get_text_document(uri).source
+        now = Text(text)
+        offset = now.offset(position.line + 1, position.character + 1)
+        word = re.search(r"[a-z0-9_]*\Z", text[:offset]).group() + re.match(
+            r"[a-z0-9_]*", text[offset:]).group()
+        occurrence = next((o for o in index.occurrences if o.text == word), None)
+        if occurrence is None:
+            return None
+        start = offset - len(re.search(r"[a-z0-9_]*\Z", text[:offset]).group())
+        rng = types.Range(types.Position(*now.line_col(start)),
+                          types.Position(*now.line_col(start + len(word))))
+        return index, occurrence, False, rng
+
+    def range_of(self, index: SymbolIndex, start: int, end: int) -> types.Range:
+        return types.Range(types.Position(*index.text.line_col(start)),
+                           types.Position(*index.text.line_col(end)))
+
+    def locations(self, uri: str, index: SymbolIndex, occurrences, fresh: bool) -> list:
+        """The places of `occurrences`; on a stale index only those whose name is still
+        written there."""
+        text = self.workspace.get_text_document(uri).source
+        return [types.Location(uri, self.range_of(index, o.start, o.end)) for o in occurrences
+                if fresh or text[o.start:o.end] == o.text]
+
+    def renaming(self, uri: str, position: types.Position):
+        index, fresh = self.index_of(uri)
+        if index is None or not fresh:
+            raise RenameRefused("the file does not parse: fix its syntax errors first (a "
+                                "rename needs every reference)")
+        occurrence = index.at(index.text.offset(position.line + 1, position.character + 1))
+        if occurrence is None:
+            raise RenameRefused("no name of the site here")
+        return index, occurrence
+
+    def forget(self, uri: str) -> None:
+        self.last_parsed.pop(uri, None)
+        self.unchecked_outline.pop(uri, None)
+        self.indexes.pop(uri, None)
+        for key in [k for k in self.checked if k[0] == uri]:
+            del self.checked[key]
+
+
+@attrs.frozen
+class Parsed:
+    """A text that parsed, its site and the action kinds it may use."""
+
+    site: Scenario
+    text: str
+    kinds: dict = attrs.field(eq=False)
+
+
+def _loaded(loaded) -> tuple[Scenario, dict, list]:
+    """`load_text`'s answer as (site, kinds, warnings)."""
+    if isinstance(loaded, tuple):
+        return loaded
+    return loaded.scenario, loaded.kinds, list(loaded.warnings)
+
+
+def answering(default, refusals: bool = False):
+    """A request handler that answers `default` when it fails (logged: a bug of gisdsl must
+    not end the session); with `refusals`, a refused rename is an error the editor shows."""
+    def wrap(handler):
+        @functools.wraps(handler)
+        def answer(ls, params):
+            try:
+                return handler(ls, params)
+            except RenameRefused as exc:
+                if refusals:
+                    raise JsonRpcException(str(exc), code=REQUEST_FAILED) from None
+                return default
+            except Exception:
+                log.exception("%s failed", handler.__name__)
+                return default
+        return answer
+    return wrap
 
 
 def build_server() -> GisLanguageServer:
@@ -107,8 +242,7 @@ def build_server() -> GisLanguageServer:
     @server.feature(types.TEXT_DOCUMENT_DID_CLOSE)
     def did_close(ls: GisLanguageServer, params: types.DidCloseTextDocumentParams) -> None:
         uri = params.text_document.uri
-        ls.last_parsed.pop(uri, None)
-        ls.unchecked_outline.pop(uri, None)
+        ls.forget(uri)
         ls.text_document_publish_diagnostics(types.PublishDiagnosticsParams(uri=uri, diagnostics=[]))
 
     @server.feature(types.TEXT_DOCUMENT_DOCUMENT_SYMBOL)
@@ -139,6 +273,67 @@ def build_server() -> GisLanguageServer:
         lines = document.source.split("\n")
         end = types.Position(len(lines) - 1, len(lines[-1]))
         return [types.TextEdit(types.Range(types.Position(0, 0), end), formatted)]
+
+    @server.feature(types.TEXT_DOCUMENT_HOVER)
+    @answering(None)
+    def hover(ls: GisLanguageServer, params: types.HoverParams):
+        found = ls.name_at(params.text_document.uri, params.position)
+        if found is None:
+            return None
+        index, occurrence, fresh, rng = found
+        text = hover_text(index, occurrence)
+        if not fresh:
+            text += "\n\n*(from the last version of the file that parsed)*"
+        return types.Hover(types.MarkupContent(types.MarkupKind.Markdown, text), range=rng)
+
+    @server.feature(types.TEXT_DOCUMENT_DEFINITION)
+    @answering([])
+    def definition(ls: GisLanguageServer, params: types.DefinitionParams):
+        found = ls.name_at(params.text_document.uri, params.position)
+        if found is None:
+            return []
+        index, occurrence, fresh, _ = found
+        return ls.locations(params.text_document.uri, index,
+                            index.definitions(occurrence.keys), fresh)
+
+    @server.feature(types.TEXT_DOCUMENT_REFERENCES)
+    @answering([])
+    def references(ls: GisLanguageServer, params: types.ReferenceParams):
+        found = ls.name_at(params.text_document.uri, params.position)
+        if found is None:
+            return []
+        index, occurrence, fresh, _ = found
+        shown = index.references(occurrence.keys, params.context.include_declaration)
+        return ls.locations(params.text_document.uri, index, shown, fresh)
+
+    @server.feature(types.TEXT_DOCUMENT_COMPLETION,
+                    types.CompletionOptions(trigger_characters=[".", " ", ","]))
+    @answering([])
+    def completion(ls: GisLanguageServer, params: types.CompletionParams):
+        uri = params.text_document.uri
+        document = ls.workspace.get_text_document(uri)
+        index, _ = ls.index_of(uri)
+        offset = Text(document.source).offset(params.position.line + 1,
+                                              params.position.character + 1)
+        return types.CompletionList(is_incomplete=False,
+                                    items=completions(index, document.source, offset))
+
+    @server.feature(types.TEXT_DOCUMENT_PREPARE_RENAME)
+    @answering(None, refusals=True)
+    def prepare_rename(ls: GisLanguageServer, params: types.PrepareRenameParams):
+        index, occurrence = ls.renaming(params.text_document.uri, params.position)
+        renameable(index, occurrence)
+        return types.PrepareRenamePlaceholder(ls.range_of(index, occurrence.start, occurrence.end),
+                                              occurrence.text)
+
+    @server.feature(types.TEXT_DOCUMENT_RENAME)
+    @answering(None, refusals=True)
+    def rename(ls: GisLanguageServer, params: types.RenameParams):
+        uri = params.text_document.uri
+        index, occurrence = ls.renaming(uri, params.position)
+        edits = rename_edits(index, occurrence.start, params.new_name)
+        return types.WorkspaceEdit(changes={uri: [
+            types.TextEdit(ls.range_of(index, a, b), new) for a, b, new in edits]})
 
     return server
 
