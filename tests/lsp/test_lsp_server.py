@@ -6,61 +6,18 @@ from __future__ import annotations
 
 import asyncio
 import json
-import shutil
-import sys
 from pathlib import Path
 
 import pytest
-import pytest_lsp
 from click.testing import CliRunner
 from lsprotocol import types
-from pytest_lsp import ClientServerConfig, LanguageClient
+from pytest_lsp import LanguageClient
 
 from gisdsl.cli import cli
 from gisdsl.format import format_text
-
-ROOT = Path(__file__).resolve().parents[2]
-EXAMPLES = ROOT / "examples"
-FIXTURES = ROOT / "tests" / "parse" / "fixtures"
-GISDSL = shutil.which("gisdsl", path=str(Path(sys.executable).parent)) or "gisdsl"
+from lsp_support import EXAMPLES, FIXTURES, change_text, client, open_text  # noqa: F401
 
 pytestmark = pytest.mark.asyncio(loop_scope="module")
-
-
-@pytest_lsp.fixture(scope="module", config=ClientServerConfig(server_command=[GISDSL, "lsp"]))
-async def client(lsp_client: LanguageClient):
-    await lsp_client.initialize_session(types.InitializeParams(
-        capabilities=pytest_lsp.client_capabilities("visual-studio-code"),
-        root_uri=ROOT.as_uri()))
-    yield
-    await lsp_client.shutdown_session()
-
-
-_versions: dict[str, int] = {}
-
-
-async def open_text(client: LanguageClient, path: Path, text: str) -> list[types.Diagnostic]:
-    uri = path.as_uri()
-    if uri in _versions:
-        client.text_document_did_close(types.DidCloseTextDocumentParams(
-            types.TextDocumentIdentifier(uri)))
-        await client.wait_for_notification(types.TEXT_DOCUMENT_PUBLISH_DIAGNOSTICS)
-    _versions[uri] = 1
-    client.text_document_did_open(types.DidOpenTextDocumentParams(
-        types.TextDocumentItem(uri=uri, language_id="gis", version=1, text=text)))
-    await client.wait_for_notification(types.TEXT_DOCUMENT_PUBLISH_DIAGNOSTICS)
-    return list(client.diagnostics[uri])
-
-
-async def change_text(client: LanguageClient, path: Path, text: str) -> list[types.Diagnostic]:
-    uri = path.as_uri()
-    _versions[uri] += 1
-    client.text_document_did_change(types.DidChangeTextDocumentParams(
-        types.VersionedTextDocumentIdentifier(uri=uri, version=_versions[uri]),
-        [types.TextDocumentContentChangeWholeDocument(text=text)]))
-    await client.wait_for_notification(types.TEXT_DOCUMENT_PUBLISH_DIAGNOSTICS)
-    return list(client.diagnostics[uri])
-
 
 def as_check_prints(diagnostics: list[types.Diagnostic]) -> list[tuple]:
     """An LSP diagnostic in the terms of `gisdsl check --json`."""
@@ -182,16 +139,16 @@ async def test_after_a_burst_of_changes_the_last_diagnostics_are_those_of_the_ne
     uri = path.as_uri()
     benches = ["pallet2", "pallet3", "pallet4", "pallet5", "pallet6"]
     for bench in benches:  # sent at once, as fast typing does
-        _versions[uri] += 1
+        client.versions[uri] += 1
         client.text_document_did_change(types.DidChangeTextDocumentParams(
-            types.VersionedTextDocumentIdentifier(uri=uri, version=_versions[uri]),
+            types.VersionedTextDocumentIdentifier(uri=uri, version=client.versions[uri]),
             [types.TextDocumentContentChangeWholeDocument(
                 text.replace("stored pallet1", f"stored {bench}"))]))
     while True:
         params = await asyncio.wait_for(  # a lost last check fails here, it does not hang
             client.wait_for_notification(types.TEXT_DOCUMENT_PUBLISH_DIAGNOSTICS), 60)
-        if params.uri == uri and params.version == _versions[uri]:
+        if params.uri == uri and params.version == client.versions[uri]:
             break
-        assert params.version is None or params.version < _versions[uri]
+        assert params.version is None or params.version < client.versions[uri]
     [error] = [d for d in params.diagnostics if d.code == "unknown-name"]
     assert error.message.startswith("unknown bench `pallet6`")

@@ -37,6 +37,10 @@ def describe(index: SymbolIndex, key: Key) -> str:
     kind = key[0]
     if kind == "scenario":
         return f"**scenario** `{s.name}`" + (f": {s.title}" if s.title else "")
+    undeclared = {"agent": s.agent, "bench": s.bench, "thing": s.thing,
+                  "room": {r.name: r for r in s.rooms}}
+    if kind in undeclared and key[1] not in undeclared[kind]:
+        return f"`{key[1]}`: no {kind if kind != 'thing' else 'item or tool'} of that name is declared"
     if kind == "agent":
         a = s.agent[key[1]]
         starts = _list(a.starts, "any bench") if a.starts else "any bench"

@@ -113,6 +113,8 @@ def _rename_steps(index: SymbolIndex, group: set[Key], new: str) -> list[tuple[i
     taken = index.declared_names()
     if new in taken:
         raise RenameRefused(f"`{new}` is already the name of the {taken[new][0]} `{new}`")
+    if new in index.kinds:
+        raise RenameRefused(f"`{new}` is already an action kind ({index.kinds[new].source})")
     items = {k[1] for k in group}
     for st in index.site.steps:
         if st.item in items and st.name == new:
@@ -140,6 +142,7 @@ def _check_clashes(index: SymbolIndex, renamed: dict[Key, str]) -> None:
             raise RenameRefused(f"`{name}` is already the name of the {other[0]} `{name}`")
         if name in steps:
             raise RenameRefused(f"`{name}` is already the name of a step")
-        if key[0] == "action" and name in index.kinds and name not in mine:
-            raise RenameRefused(f"`{name}` is already an action kind "
-                                f"({index.kinds[name].source})")
+        if name in index.kinds and name not in mine:
+            kind = index.kinds[name]
+            raise RenameRefused(f"`{name}` is already an action kind ({kind.source}): the "
+                                "PDDL would have two things of that name")

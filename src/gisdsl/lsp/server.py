@@ -212,8 +212,11 @@ def answering(default, refusals: bool = False):
                 if refusals:
                     raise JsonRpcException(str(exc), code=REQUEST_FAILED) from None
                 return default
-            except Exception:
+            except Exception as exc:
                 log.exception("%s failed", handler.__name__)
+                ls.window_log_message(types.LogMessageParams(
+                    types.MessageType.Error, f"gisdsl: {handler.__name__} failed: "
+                    f"{type(exc).__name__}: {exc} (a bug of gisdsl; please report it)"))
                 return default
         return answer
     return wrap
