@@ -46,6 +46,26 @@ def statement_start(tokens: list) -> int:
     return start
 
 
+def item_block_start(statement: list) -> int | None:
+    """In a `process` statement, the index of the token that starts the item block the last
+    token is in (or the header being written); None elsewhere."""
+    if len(statement) < 3 or statement[0][1] != "process" or statement[1][1] != "{":
+        return None
+    depth, start = 1, None
+    for k, (_, word, _, _) in enumerate(statement[2:], start=2):
+        if depth == 1 and start is None and word not in ("{", "}"):
+            start = k
+        if word == "{":
+            depth += 1
+        elif word == "}":
+            depth -= 1
+            if depth == 1:
+                start = None
+            elif depth == 0:
+                return None
+    return start
+
+
 def accepted_keywords(text: str) -> list[str] | None:
     """The keywords Lark's parser accepts after `text`; None when it cannot read the text."""
     from gisdsl.parse import parser
@@ -194,6 +214,10 @@ def completions(index: SymbolIndex | None, text: str, offset: int) -> list[types
     statement = tokens[start:]
     begin = statement[0][2] if statement else 0
     prefix = text[:word_start] if start <= 2 else "scenario _\n" + text[begin:word_start]
+    block = item_block_start(statement)
+    if block is not None:  # in a process block: from the item block the cursor is in
+        statement = statement[:2] + statement[block:]
+        prefix = "scenario _\nprocess {\n" + text[statement[2][2]:word_start]
     out: list[types.CompletionItem] = []
     keywords = accepted_keywords(prefix)
     if keywords is None and (not statement or statement[-1][1] == "}"):

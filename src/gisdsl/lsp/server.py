@@ -28,6 +28,7 @@ from gisdsl.lsp.completion import completions
 from gisdsl.lsp.hover import hover_text
 from gisdsl.lsp.index import SymbolIndex, Text
 from gisdsl.lsp.rename import RenameRefused, rename_edits, renameable
+from gisdsl.lsp.reparse import StatementParser
 from gisdsl.lsp.symbols import document_symbols
 from gisdsl.model import Scenario
 
@@ -43,6 +44,7 @@ class GisLanguageServer(LanguageServer):
         self.last_parsed: dict[str, Parsed] = {}  # uri -> its last version that parsed
         self.unchecked_outline: dict[str, str] = {}  # uri -> a newer text with errors, not parsed yet
         self.indexes: dict[str, SymbolIndex] = {}  # uri -> the index of its last parsed text
+        self.parsers: dict[str, StatementParser] = {}  # uri -> its parser (the last trees)
         # the answers of `check` for the last few texts (an undo, a typo put in and taken
         # out again, a save of what was just checked: published again without a new check)
         self.checked: OrderedDict[tuple[str, str], tuple[Parsed | None, list]] = OrderedDict()
@@ -91,11 +93,14 @@ class GisLanguageServer(LanguageServer):
             uri=uri, version=document.version, diagnostics=diagnostics))
 
     def _check(self, uri: str, text: str) -> tuple[Parsed | None, list]:
-        from gisdsl.check import load_text
+        """What `gisdsl check` says of the text: parsed again only where it changed."""
+        from gisdsl.check import action_kinds_for, check
 
+        parser = self.parsers.setdefault(uri, StatementParser())
         try:
-            loaded = load_text(text, self.path_of(uri))
-            site, kinds, found = _loaded(loaded)
+            site = parser.parse(text, self.path_of(uri))
+            kinds, notes = action_kinds_for(site)
+            found = check(site, kinds, _extra=notes)
             parsed = Parsed(site, text, kinds)
         except GisError as exc:
             found, parsed = exc.diagnostics, None
@@ -105,12 +110,11 @@ class GisLanguageServer(LanguageServer):
     def newest_parsed(self, uri: str) -> Parsed | None:
         """The newest text that parses, with its site: this one, or the last one that did."""
         from gisdsl.check import action_kinds_for
-        from gisdsl.parse import parse_text
 
         text = self.unchecked_outline.pop(uri, None)
         if text is not None:
             try:
-                site = parse_text(text, self.path_of(uri))
+                site = self.parsers.setdefault(uri, StatementParser()).parse(text, self.path_of(uri))
                 self.last_parsed[uri] = Parsed(site, text, action_kinds_for(site)[0])
             except GisError:
                 pass
@@ -180,6 +184,7 @@ class GisLanguageServer(LanguageServer):
         self.last_parsed.pop(uri, None)
         self.unchecked_outline.pop(uri, None)
         self.indexes.pop(uri, None)
+        self.parsers.pop(uri, None)
         for key in [k for k in self.checked if k[0] == uri]:
             del self.checked[key]
 
@@ -191,13 +196,6 @@ class Parsed:
     site: Scenario
     text: str
     kinds: dict = attrs.field(eq=False)
-
-
-def _loaded(loaded) -> tuple[Scenario, dict, list]:
-    """`load_text`'s answer as (site, kinds, warnings)."""
-    if isinstance(loaded, tuple):
-        return loaded
-    return loaded.scenario, loaded.kinds, list(loaded.warnings)
 
 
 def answering(default, refusals: bool = False):

@@ -108,3 +108,10 @@ def _build(tree, uri: str, text: str) -> Scenario:
         raise exc.orig_exc from None
     builder.problems.raise_if_errors()
     return scenario
+
+
+def build_site(tree, uri: str, text: str) -> Scenario:
+    """`parse_text` after the parse: the site of a tree of `parser()` over `text` (the
+    language server parses only the statements an edit changed and builds from their trees).
+    Raises `GisError` without `.sources`; the caller adds them."""
+    return _build(tree, uri, text)
