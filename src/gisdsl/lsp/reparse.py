@@ -17,12 +17,12 @@ The result is the tree the whole parse gives, built into the site by the same
 from __future__ import annotations
 
 import os
+import re
 
 from lark import Token, Tree
 from lark.exceptions import LarkError
 
 from gisdsl.diagnostics import GisError
-from gisdsl.lsp.index import Text
 from gisdsl.model import Scenario
 from gisdsl.parse import MAX_BYTES, parse_text, parser
 from gisdsl.parse.located import with_sources
@@ -33,24 +33,31 @@ STATEMENTS = frozenset("robot human room item tool durations travel action proce
 WHOLE = os.environ.get("GISDSL_LSP_WHOLE_PARSE") == "1"
 
 
+_MARKS = re.compile(r'[{}]|"(?:\\.|[^"\\\n])*"|#[^\n]*|(?<![a-z0-9_.])(?:'
+                    + "|".join(sorted(STATEMENTS)) + r")(?![a-z0-9_])")
+
+
 def pieces(text: str) -> list[tuple[int, int, int, int]]:
     """(start, end, line, column) of the statements of the text; the first piece holds the
     scenario line and every statement that starts on line 1."""
-    scanner = Text(text)
-    second_line = scanner.starts[1] if len(scanner.starts) > 1 else len(text) + 1
+    second_line = text.find("\n") + 1 or len(text) + 1
     cuts, depth = [0], 0
-    for kind, word, start, _ in scanner.tokens(0):
+    for m in _MARKS.finditer(text):
+        word = m.group()
         if word == "{":
             depth += 1
         elif word == "}":
             depth = max(depth - 1, 0)
-        elif depth == 0 and kind == "name" and word in STATEMENTS and start >= second_line:
-            cuts.append(start)
+        elif depth == 0 and word[0] not in '"#' and m.start() >= second_line:
+            cuts.append(m.start())
     out = []
+    line = 1
     for k, start in enumerate(cuts):
         end = cuts[k + 1] if k + 1 < len(cuts) else len(text)
-        line, column = scanner.line_col(start)
-        out.append((start, end, line + 1, column + 1))
+        if k:
+            line += text.count("\n", cuts[k - 1], start)
+        column = start - (text.rfind("\n", 0, start) + 1) + 1
+        out.append((start, end, line, column))
     return out
 
 
