@@ -10,7 +10,8 @@ import click
               "because some editors always pass it).")
 def lsp(stdio: bool) -> None:
     """Run the gisdsl language server over stdio: diagnostics as `gisdsl check` gives them,
-    the outline of the site, and formatting as `gisdsl fmt` does it."""
+    hover, definition, references, completion, rename, the outline of the site, and
+    formatting as `gisdsl fmt` does it (docs/editors.md)."""
     from gisdsl.lsp.server import build_server
 
     build_server().start_io()

@@ -1,8 +1,11 @@
-"""The language server: diagnostics on open and on every change, the outline, formatting.
+"""The language server: diagnostics on open and on every change, the outline, formatting,
+hover, definition, references, completion and rename.
 
 Every request is answered from what the text gives: a file that does not parse still gets
-its syntax error and the outline of its last version that parsed; nothing a user types can
-end the server (an unexpected failure is logged and the request answered empty).
+its syntax error, and the outline, hover, definitions, references and completion of its
+last version that parsed; nothing a user types can end the server (an unexpected failure is
+logged to the client and the request answered empty). Only rename waits for a text that
+parses, since it must see every reference.
 """
 
 from __future__ import annotations
