@@ -20,8 +20,8 @@ SITES = sorted((ROOT / "examples").glob("*.gis")) + [
 
 def indexed(path: Path) -> tuple[str, SymbolIndex, tuple]:
     text = path.read_text()
-    site, kinds, warnings = load_text(text, str(path))
-    return text, SymbolIndex(site, text, kinds), (site, warnings)
+    site = load_text(text, str(path))
+    return text, SymbolIndex(site.scenario, text, site.kinds), (site.scenario, site.warnings)
 
 
 def applied(text: str, edits) -> str:
@@ -61,7 +61,8 @@ def test_a_rename_that_is_not_refused_gives_a_site_that_checks_the_same(site, wh
         edits = rename_edits(index, occurrence.start, new)
     except RenameRefused:
         return
-    after, _, warned = load_text(applied(text, edits), str(site))
+    renamed = load_text(applied(text, edits), str(site))
+    after, warned = renamed.scenario, renamed.warnings
     assert len(after.steps) == len(before.steps) and len(after.things) == len(before.things)
     assert [w.code for w in warned] == [w.code for w in warnings]
     assert [len(s.parents) for s in after.steps] == [len(s.parents) for s in before.steps]

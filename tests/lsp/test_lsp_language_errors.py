@@ -27,7 +27,7 @@ SEVERITY = {types.DiagnosticSeverity.Error: "error", types.DiagnosticSeverity.Wa
 def gisdsl_says(text: str, path) -> list[tuple[str, str, types.Range]]:
     """What `gisdsl check` says of the text (the installed plugins' kinds, as the server)."""
     try:
-        _, _, found = load_text(text, str(path))
+        found = load_text(text, str(path)).warnings
     except GisError as exc:
         found = exc.diagnostics
     return sorted((d.severity, d.code, _key(lsp_range(d.pos))) for d in found)

@@ -97,14 +97,13 @@ class GisLanguageServer(LanguageServer):
 
     def _check(self, uri: str, text: str) -> tuple[Parsed | None, list]:
         """What `gisdsl check` says of the text: parsed again only where it changed."""
-        from gisdsl.check import action_kinds_for, check
+        from gisdsl.check import checked
 
         parser = self.parsers.setdefault(uri, StatementParser())
         try:
-            site = parser.parse(text, self.path_of(uri))
-            kinds, notes = action_kinds_for(site)
-            found = check(site, kinds, _extra=notes)
-            parsed = Parsed(site, text, kinds)
+            site = checked(parser.parse(text, self.path_of(uri)))
+            found = list(site.warnings)
+            parsed = Parsed(site.scenario, text, dict(site.kinds))
         except GisError as exc:
             found, parsed = exc.diagnostics, None
         convert = self.uri_of(uri)
