@@ -12,6 +12,7 @@ that does not parse at all; the names come from the last version of the file tha
 
 from __future__ import annotations
 
+import functools
 import re
 
 from lark.exceptions import LarkError
@@ -20,11 +21,18 @@ from lsprotocol import types
 from gisdsl.lsp.index import NAME, SymbolIndex, Text
 from gisdsl.model import DERIVABLE_FAMILIES, GENERIC_ACTIONS
 
-_STATEMENTS = frozenset("robot human room item tool durations travel action process".split())
 _STEP_CLAUSES = frozenset(("at", "with", "by", "after"))
 K = types.CompletionItemKind
 
 
+@functools.cache
+def statement_keywords() -> frozenset[str]:
+    """The keywords a top-level statement starts with, as the grammar has them: those the
+    parser takes after a scenario line."""
+    return frozenset(accepted_keywords("scenario _\n") or ())
+
+
+@functools.cache
 def _keywords() -> dict[str, str]:
     """Terminal name -> keyword, for the keyword terminals of the grammar."""
     from gisdsl.parse import parser
@@ -41,7 +49,7 @@ def statement_start(tokens: list) -> int:
             depth += 1
         elif word == "}":
             depth = max(depth - 1, 0)
-        elif depth == 0 and kind == "name" and word in _STATEMENTS:
+        elif depth == 0 and kind == "name" and word in statement_keywords():
             start = k
     return start
 
@@ -221,7 +229,7 @@ def completions(index: SymbolIndex | None, text: str, offset: int) -> list[types
     out: list[types.CompletionItem] = []
     keywords = accepted_keywords(prefix)
     if keywords is None and (not statement or statement[-1][1] == "}"):
-        keywords = sorted(_STATEMENTS)
+        keywords = sorted(statement_keywords())
     for word in keywords or ():
         out.append(types.CompletionItem(word, kind=K.Keyword))
     context, detail = name_context(statement)

@@ -16,6 +16,7 @@ The result is the tree the whole parse gives, built into the site by the same
 
 from __future__ import annotations
 
+import functools
 import os
 import re
 
@@ -23,18 +24,21 @@ from lark import Token, Tree
 from lark.exceptions import LarkError
 
 from gisdsl.diagnostics import GisError
+from gisdsl.lsp.completion import statement_keywords
 from gisdsl.model import Scenario
 from gisdsl.parse import MAX_BYTES, parse_text, parser
 from gisdsl.parse.located import with_sources
 from gisdsl.parse.source import build_site
 
-STATEMENTS = frozenset("robot human room item tool durations travel action process".split())
 # `GISDSL_LSP_WHOLE_PARSE=1`: parse the whole text on every change (bench/lsp.py compares)
 WHOLE = os.environ.get("GISDSL_LSP_WHOLE_PARSE") == "1"
 
 
-_MARKS = re.compile(r'[{}]|"(?:\\.|[^"\\\n])*"|#[^\n]*|(?<![a-z0-9_.])(?:'
-                    + "|".join(sorted(STATEMENTS)) + r")(?![a-z0-9_])")
+@functools.cache
+def _marks() -> re.Pattern:
+    """Braces, strings, comments and the keywords that start a statement."""
+    return re.compile(r'[{}]|"(?:\\.|[^"\\\n])*"|#[^\n]*|(?<![a-z0-9_.])(?:'
+                      + "|".join(sorted(statement_keywords())) + r")(?![a-z0-9_])")
 
 
 def pieces(text: str) -> list[tuple[int, int, int, int]]:
@@ -42,7 +46,7 @@ def pieces(text: str) -> list[tuple[int, int, int, int]]:
     scenario line and every statement that starts on line 1."""
     second_line = text.find("\n") + 1 or len(text) + 1
     cuts, depth = [0], 0
-    for m in _MARKS.finditer(text):
+    for m in _marks().finditer(text):
         word = m.group()
         if word == "{":
             depth += 1
