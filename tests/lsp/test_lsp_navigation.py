@@ -271,13 +271,18 @@ async def rename(client: LanguageClient, r: types.Range, new: str) -> str:
     return client_text
 
 
+async def checks_clean(client: LanguageClient, text: str) -> None:
+    """The text gets no error from the server (then the site is put back)."""
+    assert [d for d in await change_text(client, PATH, text)
+            if d.severity == types.DiagnosticSeverity.Error] == []
+    await restore(client)
+
+
 async def test_renaming_an_agent_renames_it_everywhere_and_the_site_still_checks(client):
     renamed = await rename(client, spot(91, "robot1"), "arm1")
     head, code = TEXT.split("robot robot1 hands 1")  # the comments before are left alone
     assert renamed == head + "robot arm1 hands 1" + re.sub(r"\brobot1\b", "arm1", code)
-    assert [d for d in await change_text(client, PATH, renamed)
-            if d.severity == types.DiagnosticSeverity.Error] == []
-    await restore(client)
+    await checks_clean(client, renamed)
 
 
 async def test_renaming_a_range_base_renames_every_name_of_the_range(client):
@@ -286,9 +291,7 @@ async def test_renaming_a_range_base_renames_every_name_of_the_range(client):
     assert "    angle[1..4] { step1 connect" in renamed
     assert "after angle[1..4].step1 }" in renamed
     assert "corner[" not in renamed
-    assert [d for d in await change_text(client, PATH, renamed)
-            if d.severity == types.DiagnosticSeverity.Error] == []
-    await restore(client)
+    await checks_clean(client, renamed)
 
 
 async def test_renaming_a_step_renames_its_line_and_every_after(client):

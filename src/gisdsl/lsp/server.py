@@ -165,9 +165,15 @@ class GisLanguageServer(LanguageServer):
         return types.Range(types.Position(*index.text.line_col(start)),
                            types.Position(*index.text.line_col(end)))
 
-    def locations(self, uri: str, index: SymbolIndex, occurrences, fresh: bool) -> list:
-        """The places of `occurrences`; on a stale index only those whose name is still
-        written there."""
+    def places(self, params, pick) -> list[types.Location]:
+        """The places `pick(index, occurrence)` gives for the name at the cursor; on a stale
+        index only those where the name is still written."""
+        uri = params.text_document.uri
+        found = self.name_at(uri, params.position)
+        if found is None:
+            return []
+        index, occurrence, fresh, _ = found
+        occurrences = pick(index, occurrence)
         text = self.workspace.get_text_document(uri).source
         return [types.Location(uri, self.range_of(index, o.start, o.end)) for o in occurrences
                 if fresh or text[o.start:o.end] == o.text]
@@ -292,22 +298,13 @@ def build_server() -> GisLanguageServer:
     @server.feature(types.TEXT_DOCUMENT_DEFINITION)
     @answering([])
     def definition(ls: GisLanguageServer, params: types.DefinitionParams):
-        found = ls.name_at(params.text_document.uri, params.position)
-        if found is None:
-            return []
-        index, occurrence, fresh, _ = found
-        return ls.locations(params.text_document.uri, index,
-                            index.definitions(occurrence.keys), fresh)
+        return ls.places(params, lambda index, o: index.definitions(o.keys))
 
     @server.feature(types.TEXT_DOCUMENT_REFERENCES)
     @answering([])
     def references(ls: GisLanguageServer, params: types.ReferenceParams):
-        found = ls.name_at(params.text_document.uri, params.position)
-        if found is None:
-            return []
-        index, occurrence, fresh, _ = found
-        shown = index.references(occurrence.keys, params.context.include_declaration)
-        return ls.locations(params.text_document.uri, index, shown, fresh)
+        return ls.places(params, lambda index, o: index.references(
+            o.keys, params.context.include_declaration))
 
     @server.feature(types.TEXT_DOCUMENT_COMPLETION,
                     types.CompletionOptions(trigger_characters=[".", " ", ","]))
