@@ -251,6 +251,7 @@ async def test_completion_offers_the_keywords_the_parser_can_take(client):
     found = await complete(client, *typed(91, "after", "wi"))  # typing a clause's keyword
     assert {"with", "by", "after", "at"} >= {label for label, kind in found if kind == K.Keyword}
     assert ("with", K.Keyword) in found
+    assert await complete(client, *typed(51, None, " stored ")) == []  # in a comment
     found = await complete(client, *typed(52, None, "\n    "))  # in a room: a bench kind
     assert [label for label, _ in found] == ["itemsbench", "toolbench", "workbench"]
     await restore(client)

@@ -213,6 +213,9 @@ def _expanded(header: list[str]) -> list[str]:
 
 def completions(index: SymbolIndex | None, text: str, offset: int) -> list[types.CompletionItem]:
     """The completion items at `offset` of `text` (`index`: of the last text that parsed)."""
+    line = text[text.rfind("\n", 0, offset) + 1:offset]
+    if "#" in re.sub(r'"(?:\\.|[^"\\])*"', "", line) or line.count('"') % 2:
+        return []  # in a comment or a title
     scanner = Text(text)
     word_start = offset
     while word_start > 0 and (text[word_start - 1].isalnum() or text[word_start - 1] == "_"):
