@@ -15,7 +15,8 @@ from gisdsl.lsp.rename import RenameRefused, rename_edits
 ROOT = Path(__file__).resolve().parents[2]
 SITES = sorted((ROOT / "examples").glob("*.gis")) + [
     ROOT / "examples" / "language" / "grippers.gis",
-    ROOT / "tests" / "parse" / "fixtures" / "good" / "small_site.gis"]
+    ROOT / "tests" / "parse" / "fixtures" / "good" / "small_site.gis",
+    ROOT / "tests" / "lsp" / "sites" / "ranges.gis"]
 
 
 def indexed(path: Path) -> tuple[str, SymbolIndex, tuple]:
@@ -77,3 +78,15 @@ def test_a_rename_onto_a_taken_or_reserved_name_is_refused():
                      ("drill", "already an action kind")]:
         with pytest.raises(RenameRefused, match=why):
             rename_edits(index, robot, new)
+
+
+def test_a_bench_also_written_in_a_range_is_renamed_only_through_the_range():
+    text, index, _ = indexed(ROOT / "tests" / "lsp" / "sites" / "ranges.gis")
+    alone = text.index("itemsbench bench1") + len("itemsbench ")
+    with pytest.raises(RenameRefused, match=r"also written in the range `bench\[1..2\]`"):
+        rename_edits(index, alone, "shelf1")
+    renamed = applied(text, rename_edits(index, text.index("starts bench[") + 7, "shelf"))
+    assert "itemsbench shelf1" in renamed and "itemsbench shelf2" in renamed
+    assert "starts shelf[1..2]" in renamed and "stored shelf[1..2]" in renamed
+    assert "starts shelf1, work[1..2]" in renamed and "stored shelf1" in renamed
+    assert load_text(renamed).scenario.bench.keys() == {"shelf1", "shelf2", "rack", "work1", "work2"}

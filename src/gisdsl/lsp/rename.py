@@ -89,10 +89,17 @@ def rename_edits(index: SymbolIndex, offset: int, new: str) -> list[tuple[int, i
 def _rename_range(index: SymbolIndex, occurrence: Occurrence, group: set[Key],
                   new: str) -> dict[Key, str]:
     if occurrence.range_text is None:
+        name = occurrence.text
         declared = next((o for o in index.definitions(occurrence.keys) if o.range_text), None)
-        where = f" `{declared.range_text}`" if declared else ""
-        raise RenameRefused(f"`{occurrence.text}` is one name of the range{where}: rename the "
-                            "range's base to rename all its names, or write the names out")
+        if declared is not None:
+            raise RenameRefused(f"`{name}` is one name of the range `{declared.range_text}`: "
+                                "rename the range's base to rename all its names, or write "
+                                "the names out")
+        written = next(o for o in index.references(occurrence.keys) if o.range_text)
+        line = index.text.line_col(written.start)[0] + 1
+        raise RenameRefused(f"`{name}` is also written in the range `{written.range_text}` "
+                            f"(line {line}), which names others too: rename the range's "
+                            "base, or write the names out")
     base = occurrence.text
     renamed = {}
     for key in group:
