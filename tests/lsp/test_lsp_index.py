@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from gisdsl.check import load_text
-from gisdsl.lsp.index import SymbolIndex
+from gisdsl.lsp.index import Moved, SymbolIndex
 from gisdsl.lsp.rename import RenameRefused, rename_edits
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -90,3 +90,19 @@ def test_a_bench_also_written_in_a_range_is_renamed_only_through_the_range():
     assert "starts shelf[1..2]" in renamed and "stored shelf[1..2]" in renamed
     assert "starts shelf1, work[1..2]" in renamed and "stored shelf1" in renamed
     assert load_text(renamed).scenario.bench.keys() == {"shelf1", "shelf2", "rack", "work1", "work2"}
+
+
+@given(old=st.text("ab \n", max_size=30), at=st.floats(0, 1), cut=st.integers(0, 5),
+       insert=st.text("ab \n", max_size=6))
+def test_a_place_of_an_older_text_maps_to_the_same_character_of_the_edited_one(old, at, cut, insert):
+    k = int(at * len(old))
+    new = old[:k] + insert + old[k + cut:]
+    moved = Moved(old, new)
+    kept = 0
+    for offset in range(len(old)):
+        there = moved.to_new(offset)
+        if there is not None:
+            assert new[there] == old[offset]
+            assert moved.to_old(there) == offset
+            kept += 1
+    assert kept >= len(old) - cut - 1 - len(insert)  # only the edit itself loses its places

@@ -350,14 +350,23 @@ async def test_prepare_rename_gives_the_name_or_says_why_not(client):
 
 
 async def test_a_file_that_stopped_parsing_answers_from_its_last_version(client):
-    broken = TEXT.replace("robot robot1 hands 1", "robot robot1 hands")
-    await change_text(client, PATH, broken + "\nitem ,\n")
-    h = await hover(client, spot(91, "robot1"))
+    broken = "robot ,\n" + TEXT  # a syntax error above everything: every line moves down one
+    await change_text(client, PATH, broken)
+    h = await hover(client, spot(92, "robot1", text=broken))
     assert h.contents.value.startswith("**robot** `robot1`: 1 hand")
     assert "last version of the file that parsed" in h.contents.value
-    assert await definition(client, spot(91, "robot1")) == [spot(41, "robot1")]
-    assert "does not parse" in await rename_refused(client, spot(91, "robot1"), "arm")
-    found = await complete(client, broken + "\nitem x stored ", len(LINES), 14)
+    assert h.range == spot(92, "robot1", text=broken)
+    # the places of the last version, moved with the edit
+    assert await definition(client, spot(92, "robot1", text=broken)) == [
+        spot(42, "robot1", text=broken)]
+    assert await definition(client, spot(90, "step1", text=broken)) == [
+        spot(90, "step1", text=broken)]
+    h = await hover(client, spot(90, "step1", text=broken))
+    assert h.contents.value.startswith("`step1` stands for 4 names: `connector1.step1`")
+    assert await references(client, spot(64, "tool_for_robot", text=broken)) == [
+        spot(64, "tool_for_robot", text=broken), spot(92, "tool_for_robot", text=broken)]
+    assert "does not parse" in await rename_refused(client, spot(92, "robot1", text=broken), "arm")
+    found = await complete(client, broken + "\nitem x stored ", len(LINES) + 1, 14)
     assert ("pallet1", K.Struct) in found
     await restore(client)
 

@@ -256,3 +256,46 @@ class SymbolIndex:
         for a in self.site.actions:
             out.setdefault(a.name, ("action", a.name))
         return out
+
+
+class Moved:
+    """Where the places of an older text are in a newer one: what the two share at their
+    beginning and at their end stays (shifted by the edit in between), what lies in the edit
+    has no place. For answering from the index of the last text that parsed."""
+
+    def __init__(self, old: str, new: str):
+        self.old, self.new = old, new
+        self.text = Text(new)
+        self.prefix = _shared(lambda k: old[:k] == new[:k], min(len(old), len(new)))
+        room = min(len(old), len(new)) - self.prefix
+        self.suffix = _shared(lambda k: old[len(old) - k:] == new[len(new) - k:], room)
+        self.delta = len(new) - len(old)
+
+    def to_old(self, offset: int) -> int | None:
+        """The place in the older text of a cursor or a character of the newer one."""
+        if offset < self.prefix:
+            return offset
+        if offset >= len(self.new) - self.suffix:
+            return offset - self.delta
+        return None
+
+    def to_new(self, start: int, length: int = 1) -> int | None:
+        """Where `length` characters from `start` of the older text are in the newer one,
+        when none of them lies in the edit."""
+        if start + length <= self.prefix:
+            return start
+        if start >= len(self.old) - self.suffix:
+            return start + self.delta
+        return None
+
+
+def _shared(same, most: int) -> int:
+    """The largest k <= most with same(k), for a `same` true up to some k and false after."""
+    lo, hi = 0, most
+    while lo < hi:
+        mid = (lo + hi + 1) // 2
+        if same(mid):
+            lo = mid
+        else:
+            hi = mid - 1
+    return lo

@@ -29,7 +29,7 @@ from gisdsl.diagnostics import GisError
 from gisdsl.lsp.convert import lsp_diagnostic
 from gisdsl.lsp.completion import completions
 from gisdsl.lsp.hover import hover_text
-from gisdsl.lsp.index import SymbolIndex, Text
+from gisdsl.lsp.index import Moved, SymbolIndex, Text
 from gisdsl.lsp.rename import RenameRefused, rename_edits, renameable
 from gisdsl.lsp.reparse import StatementParser
 from gisdsl.lsp.symbols import document_symbols
@@ -138,8 +138,10 @@ class GisLanguageServer(LanguageServer):
         return index, index.source == self.workspace.get_text_document(uri).source
 
     def name_at(self, uri: str, position: types.Position):
-        """(index, occurrence, fresh, range) of the name at the cursor, or None. On a text
-        that stopped parsing, the word at the cursor is looked up by name in the last index."""
+        """(index, occurrence, moved, range) of the name at the cursor, or None. `moved` is
+        None when the index is of the text in the editor; on a text that stopped parsing it
+        maps the places of the index's text into it, and a name typed in the edit itself is
+        looked up by its word."""
         index, fresh = self.index_of(uri)
         if index is None:
             return None
@@ -147,36 +149,47 @@ class GisLanguageServer(LanguageServer):
             occurrence = index.at(index.text.offset(position.line + 1, position.character + 1))
             if occurrence is None:
                 return None
-            return index, occurrence, True, self.range_of(index, occurrence.start, occurrence.end)
-        text = self.workspace.get_text_document(uri).source
-        now = Text(text)
-        offset = now.offset(position.line + 1, position.character + 1)
-        word = re.search(r"[a-z0-9_]*\Z", text[:offset]).group() + re.match(
-            r"[a-z0-9_]*", text[offset:]).group()
-        occurrence = next((o for o in index.occurrences if o.text == word), None)
-        if occurrence is None:
-            return None
+            return index, occurrence, None, self.range_of(index, occurrence.start, occurrence.end)
+        moved = Moved(index.source, self.workspace.get_text_document(uri).source)
+        offset = moved.text.offset(position.line + 1, position.character + 1)
+        text = moved.new
         start = offset - len(re.search(r"[a-z0-9_]*\Z", text[:offset]).group())
-        rng = types.Range(types.Position(*now.line_col(start)),
-                          types.Position(*now.line_col(start + len(word))))
-        return index, occurrence, False, rng
+        word = re.match(r"[a-z0-9_]*", text[start:]).group()
+        old = moved.to_old(start) if word else None
+        occurrence = index.at(old) if old is not None else None
+        if occurrence is None or moved.to_new(occurrence.start, len(word)) != start \
+                or occurrence.text != word:
+            # a name typed in the edit, or one that moved: looked up by its word
+            occurrence = next((o for o in index.occurrences if o.text == word), None)
+            if occurrence is None:
+                return None
+        rng = types.Range(types.Position(*moved.text.line_col(start)),
+                          types.Position(*moved.text.line_col(start + len(word))))
+        return index, occurrence, moved, rng
 
     def range_of(self, index: SymbolIndex, start: int, end: int) -> types.Range:
         return types.Range(types.Position(*index.text.line_col(start)),
                            types.Position(*index.text.line_col(end)))
 
     def places(self, params, pick) -> list[types.Location]:
-        """The places `pick(index, occurrence)` gives for the name at the cursor; on a stale
-        index only those where the name is still written."""
+        """The places `pick(index, occurrence)` gives for the name at the cursor; from the
+        index of an older text, those that are still where they were (moved with the edit)."""
         uri = params.text_document.uri
         found = self.name_at(uri, params.position)
         if found is None:
             return []
-        index, occurrence, fresh, _ = found
-        occurrences = pick(index, occurrence)
-        text = self.workspace.get_text_document(uri).source
-        return [types.Location(uri, self.range_of(index, o.start, o.end)) for o in occurrences
-                if fresh or text[o.start:o.end] == o.text]
+        index, occurrence, moved, _ = found
+        out = []
+        for o in pick(index, occurrence):
+            if moved is None:
+                out.append(types.Location(uri, self.range_of(index, o.start, o.end)))
+                continue
+            start = moved.to_new(o.start, len(o.text))
+            if start is not None and moved.new[start:start + len(o.text)] == o.text:
+                out.append(types.Location(uri, types.Range(
+                    types.Position(*moved.text.line_col(start)),
+                    types.Position(*moved.text.line_col(start + len(o.text))))))
+        return out
 
     def renaming(self, uri: str, position: types.Position):
         index, fresh = self.index_of(uri)
@@ -289,9 +302,9 @@ def build_server() -> GisLanguageServer:
         found = ls.name_at(params.text_document.uri, params.position)
         if found is None:
             return None
-        index, occurrence, fresh, rng = found
+        index, occurrence, moved, rng = found
         text = hover_text(index, occurrence)
-        if not fresh:
+        if moved is not None:
             text += "\n\n*(from the last version of the file that parsed)*"
         return types.Hover(types.MarkupContent(types.MarkupKind.Markdown, text), range=rng)
 
