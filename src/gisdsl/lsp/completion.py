@@ -224,7 +224,7 @@ def completions(index: SymbolIndex | None, text: str, offset: int) -> list[types
     start = statement_start(tokens)
     statement = tokens[start:]
     begin = statement[0][2] if statement else 0
-    prefix = text[:word_start] if start <= 2 else "scenario _\n" + text[begin:word_start]
+    prefix = text[:word_start] if start == 0 else "scenario _\n" + text[begin:word_start]
     block = item_block_start(statement)
     if block is not None:  # in a process block: from the item block the cursor is in
         statement = statement[:2] + statement[block:]
