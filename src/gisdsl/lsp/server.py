@@ -320,7 +320,7 @@ def build_server() -> GisLanguageServer:
             o.keys, params.context.include_declaration))
 
     @server.feature(types.TEXT_DOCUMENT_COMPLETION,
-                    types.CompletionOptions(trigger_characters=[".", " ", ","]))
+                    types.CompletionOptions(trigger_characters=["."]))
     @answering([])
     def completion(ls: GisLanguageServer, params: types.CompletionParams):
         uri = params.text_document.uri
