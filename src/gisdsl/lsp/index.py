@@ -25,7 +25,7 @@ from typing import Iterable, Mapping
 import attrs
 
 from gisdsl.diagnostics import SourcePosition
-from gisdsl.model import ActionKind, Scenario
+from gisdsl.model import AGENT_KINDS, ActionKind, Scenario
 
 Key = tuple
 
@@ -172,6 +172,15 @@ class SymbolIndex:
             if st.explicit_after:
                 for ref in st.parents:
                     step_refs[ref.pos].append(ref)
+        if s.execution is not None:  # `noise AGENT ...` and `fail ACTION by AGENT ...` lines
+            for n in s.execution.noise:
+                if n.who not in AGENT_KINDS:  # `noise robot ...`: every robot, not a name
+                    grouped[("ref", n.pos)].append(("agent", n.who))
+            for f in s.execution.failures:
+                for clause, name, p in getattr(f, "ref_pos", ()):
+                    if clause in ("action", "by"):
+                        grouped[("ref", p)].append(("action" if clause == "action" else "agent",
+                                                    name))
         for (role, pos), keys in grouped.items():
             self._names_at(pos, keys, role == "def")
         for pos, refs in pose_refs.items():
