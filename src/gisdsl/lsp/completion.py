@@ -114,6 +114,14 @@ def name_context(tokens: list) -> tuple[str, dict]:
         return ("family", {}) if last == "from" else ("", {})
     if head == "process":
         return _process_context(words)
+    if head == "execution" and "{" in words:  # noise AGENT... DIST N, fail ACTION [by AGENT...] N
+        line = _last_of(words, ("noise", "fail", "by"))
+        if line == "noise" and last in ("noise", ","):
+            return "agent", {"kinds": True}
+        if line == "by" and last in ("by", ","):
+            return "agent", {}
+        if last == "fail":
+            return "action", {}
     return "", {}
 
 
@@ -256,7 +264,10 @@ def _names(index: SymbolIndex, context: str, detail: dict, statement) -> list[ty
         return [types.CompletionItem(p[len(bench.name) + 1:], kind=K.Field, detail=f"{k} of {bench.name}")
                 for k in kinds for p in bench.poses(k)]
     if context == "agent":
-        return [types.CompletionItem(a.name, kind=K.Variable, detail=a.kind) for a in s.agents]
+        kinds = [types.CompletionItem(k, kind=K.Keyword, detail=f"every {k}")
+                 for k in ("robot", "human")] if detail.get("kinds") else []
+        return [types.CompletionItem(a.name, kind=K.Variable, detail=a.kind)
+                for a in s.agents] + kinds
     if context == "tool":
         return [types.CompletionItem("nothing", kind=K.Constant, detail="bare hands")] + [
             types.CompletionItem(t.name, kind=K.Variable, detail="tool") for t in s.tools]
