@@ -38,6 +38,7 @@ from gisdsl.model import Scenario
 log = logging.getLogger(__name__)
 CHECKED_TEXTS = 8  # the texts whose diagnostics are kept
 REQUEST_FAILED = -32803  # LSP's ErrorCodes.RequestFailed
+INDEX_WHEN_IDLE = 0.5  # seconds without a change before the symbol index is built
 
 
 class GisLanguageServer(LanguageServer):
@@ -256,6 +257,14 @@ def build_server() -> GisLanguageServer:
         if ls.workspace.get_text_document(uri).version != params.text_document.version:
             return  # typing went on: the handler of the newest change checks it
         ls.check_document(uri)
+        # when typing pauses, the symbol index of the new text is built, so that the next
+        # hover or definition is answered at once
+        await asyncio.sleep(INDEX_WHEN_IDLE)
+        if ls.workspace.get_text_document(uri).version == params.text_document.version:
+            try:
+                ls.index_of(uri)
+            except Exception:  # answered (and reported) by the request that needs it
+                log.exception("indexing %s failed", uri)
 
     @server.feature(types.TEXT_DOCUMENT_DID_SAVE)
     def did_save(ls: GisLanguageServer, params: types.DidSaveTextDocumentParams) -> None:
