@@ -46,7 +46,6 @@ class GisLanguageServer(LanguageServer):
         super().__init__("gisdsl", __version__,
                          text_document_sync_kind=types.TextDocumentSyncKind.Full)
         self.last_parsed: dict[str, Parsed] = {}  # uri -> its last version that parsed
-        self.unchecked_outline: dict[str, str] = {}  # uri -> a newer text with errors, not parsed yet
         self.indexes: dict[str, SymbolIndex] = {}  # uri -> the index of its last parsed text
         self.parsers: dict[str, StatementParser] = {}  # uri -> its parser (the last trees)
         # the answers of `check` for the last few texts (an undo, a typo put in and taken
@@ -80,13 +79,8 @@ class GisLanguageServer(LanguageServer):
             else:
                 self.checked.move_to_end((uri, text))
             parsed, diagnostics = cached
-            if parsed is not None:
+            if parsed is not None:  # a site that parses but does not check has an outline too
                 self.last_parsed[uri] = parsed
-                self.unchecked_outline.pop(uri, None)
-            else:
-                # a site that parses but does not check still has an outline and an index:
-                # parsed when one is asked for, not on every keystroke
-                self.unchecked_outline[uri] = text
         except Exception as exc:  # a bug of gisdsl must not end the session
             log.exception("checking %s failed", uri)
             self.window_log_message(types.LogMessageParams(
@@ -97,30 +91,25 @@ class GisLanguageServer(LanguageServer):
             uri=uri, version=document.version, diagnostics=diagnostics))
 
     def _check(self, uri: str, text: str) -> tuple[Parsed | None, list]:
-        """What `gisdsl check` says of the text: parsed again only where it changed."""
-        from gisdsl.check import checked
+        """What `gisdsl check` says of the text (parsed again only where it changed), and
+        the text with its site when it parses, checked or not."""
+        from gisdsl.check import action_kinds_for, checked
 
-        parser = self.parsers.setdefault(uri, StatementParser())
-        try:
-            site = checked(parser.parse(text, self.path_of(uri)))
-            found = list(site.warnings)
-            parsed = Parsed(site.scenario, text, dict(site.kinds))
-        except GisError as exc:
-            found, parsed = exc.diagnostics, None
         convert = self.uri_of(uri)
-        return parsed, [lsp_diagnostic(d, convert) for d in found]
+        try:
+            scenario = self.parsers.setdefault(uri, StatementParser()).parse(
+                text, self.path_of(uri))
+        except GisError as exc:
+            return None, [lsp_diagnostic(d, convert) for d in exc.diagnostics]
+        try:
+            site = checked(scenario)
+            found, kinds = list(site.warnings), dict(site.kinds)
+        except GisError as exc:
+            found, kinds = exc.diagnostics, action_kinds_for(scenario)[0]
+        return Parsed(scenario, text, kinds), [lsp_diagnostic(d, convert) for d in found]
 
     def newest_parsed(self, uri: str) -> Parsed | None:
-        """The newest text that parses, with its site: this one, or the last one that did."""
-        from gisdsl.check import action_kinds_for
-
-        text = self.unchecked_outline.pop(uri, None)
-        if text is not None:
-            try:
-                site = self.parsers.setdefault(uri, StatementParser()).parse(text, self.path_of(uri))
-                self.last_parsed[uri] = Parsed(site, text, action_kinds_for(site)[0])
-            except GisError:
-                pass
+        """The newest text that parsed, with its site: this one, or the last one that did."""
         return self.last_parsed.get(uri)
 
     def outline_site(self, uri: str) -> Scenario | None:
@@ -204,7 +193,6 @@ class GisLanguageServer(LanguageServer):
 
     def forget(self, uri: str) -> None:
         self.last_parsed.pop(uri, None)
-        self.unchecked_outline.pop(uri, None)
         self.indexes.pop(uri, None)
         self.parsers.pop(uri, None)
         for key in [k for k in self.checked if k[0] == uri]:
