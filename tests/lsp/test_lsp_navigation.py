@@ -52,6 +52,13 @@ async def restore(client: LanguageClient) -> None:
         await change_text(client, PATH, TEXT)
 
 
+@pytest_asyncio.fixture(loop_scope="module", autouse=True)
+async def restored(client: LanguageClient):
+    """Every test starts from the site as shipped, whatever the one before left."""
+    await restore(client)
+    yield
+
+
 async def hover(client: LanguageClient, r: types.Range) -> types.Hover:
     return await client.text_document_hover_async(types.HoverParams(doc(), inside(r)))
 
@@ -330,7 +337,8 @@ async def test_a_rename_that_would_break_the_site_is_refused_with_the_reason(cli
 
 
 async def test_a_name_declared_by_a_range_is_renamed_only_through_its_base(client):
-    text = TEXT[:TEXT.rindex("}")] + "    corner3 { step2 manipulate at workbench2 }\n}\n"
+    end = TEXT.index("\n}\n", TEXT.index("process {")) + 1  # the process block's `}`
+    text = TEXT[:end] + "    corner3 { step2 manipulate at workbench2 }\n" + TEXT[end:]
     await change_text(client, PATH, text)
     alone = spot(94, "corner3", text=text)
     assert "one name of the range `corner[1..4]`" in await rename_refused(client, alone, "c3")
