@@ -185,7 +185,10 @@ async def test_find_references_lists_every_place_a_name_is_written(client):
         spot(line, "itempose1") for line in (83, 86, 89, 92)]
     # an action kind: its line and every step that uses it
     assert await references(client, spot(78, "screw")) == [
-        spot(78, "screw"), spot(91, "screw"), spot(93, "screw")]
+        spot(78, "screw"), spot(91, "screw"), spot(93, "screw"), spot(106, "screw")]
+    # the execution block names agents and actions too
+    assert await references(client, spot(42, "human1")) == [
+        spot(42, "human1")] + [spot(line, "human1") for line in (62, 68, 93, 106)]
 
 
 async def complete(client: LanguageClient, text: str, line: int, character: int) -> list:
@@ -238,6 +241,28 @@ async def test_completion_offers_action_kinds_with_those_of_plugins(client):
     await restore(client)
 
 
+async def test_completion_in_the_execution_block_offers_agents_and_actions(client):
+    assert await complete(client, *typed(105, None, "\n    noise ")) == [
+        ("robot1", K.Variable), ("human1", K.Variable), ("robot", K.Keyword),
+        ("human", K.Keyword)]
+    assert await complete(client, *typed(105, None, "\n    fail grasp by ")) == [
+        ("robot1", K.Variable), ("human1", K.Variable)]
+    found = [label for label, _ in await complete(client, *typed(105, None, "\n    fail "))]
+    assert found == ["collaborate", "connect", "discard", "drill", "fetch", "hold_and_screw",
+                     "manipulate", "press_button", "screw", "navigate", "grasp", "release"]
+
+
+async def test_hovering_a_fail_line_names_the_action_and_the_agent(client):
+    h = await hover(client, spot(106, "screw"))
+    assert h.contents.value.startswith("**action kind** `screw`: family manipulate, lasts 1")
+    h = await hover(client, spot(104, "grasp"))
+    assert h.contents.value == "**generic action** `grasp`: lasts 1"
+    assert await definition(client, spot(106, "human1")) == [spot(42, "human1")]
+    h = await hover(client, spot(106, "human1"))
+    assert h.contents.value.split("\n\n")[2:] == [
+        "execution noise: lognormal 0.2", "fails: screw 0.05 (its own `fail` lines)"]
+
+
 async def test_completion_offers_item_step_names_after_after(client):
     found = await complete(client, *typed(92, "base.step2", ""))
     assert [label for label, _ in found] == [
@@ -253,8 +278,8 @@ async def test_completion_offers_item_step_names_after_after(client):
 async def test_completion_offers_the_keywords_the_parser_can_take(client):
     found = await complete(client, *typed(41, None, "\n"))
     assert [label for label, kind in found if kind == K.Keyword] == [
-        "action", "durations", "hands", "human", "item", "process", "robot", "room", "starts",
-        "tool", "travel"]
+        "action", "durations", "execution", "hands", "human", "item", "process", "robot",
+        "room", "starts", "tool", "travel"]
     found = await complete(client, *typed(91, "after", "wi"))  # typing a clause's keyword
     assert {"with", "by", "after", "at"} >= {label for label, kind in found if kind == K.Keyword}
     assert ("with", K.Keyword) in found

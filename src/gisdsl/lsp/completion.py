@@ -19,7 +19,7 @@ from lark.exceptions import LarkError
 from lsprotocol import types
 
 from gisdsl.lsp.index import NAME, SymbolIndex, Text
-from gisdsl.model import DERIVABLE_FAMILIES, GENERIC_ACTIONS
+from gisdsl.model import DERIVABLE_FAMILIES, FAILABLE_ACTIONS, GENERIC_ACTIONS
 
 _STEP_CLAUSES = frozenset(("at", "with", "by", "after"))
 K = types.CompletionItemKind
@@ -121,7 +121,7 @@ def name_context(tokens: list) -> tuple[str, dict]:
         if line == "by" and last in ("by", ","):
             return "agent", {}
         if last == "fail":
-            return "action", {}
+            return "failable", {}
     return "", {}
 
 
@@ -276,15 +276,16 @@ def _names(index: SymbolIndex, context: str, detail: dict, statement) -> list[ty
     if context == "family":
         return [types.CompletionItem(f, kind=K.Class, detail="action family")
                 for f in DERIVABLE_FAMILIES]
-    if context in ("action_kind", "action"):
+    if context in ("action_kind", "action", "failable"):
         out = [types.CompletionItem(k.name, kind=K.Function,
                                     detail=f"{k.family}, {k.duration:g}, {k.source}",
                                     documentation=k.doc or None)
                for k in sorted(index.kinds.values(), key=lambda k: k.name)]
-        if context == "action":
+        if context != "action_kind":  # `durations` names any generic action, `fail` those that work
             names = {k.name for k in index.kinds.values()}
+            generic = GENERIC_ACTIONS if context == "action" else FAILABLE_ACTIONS
             out += [types.CompletionItem(a, kind=K.Function, detail="generic action")
-                    for a in GENERIC_ACTIONS if a not in names]
+                    for a in generic if a not in names]
         return out
     if context == "step_of":
         item = detail["item"]

@@ -44,8 +44,17 @@ def describe(index: SymbolIndex, key: Key) -> str:
     if kind == "agent":
         a = s.agent[key[1]]
         starts = _list(a.starts, "any bench") if a.starts else "any bench"
-        return (f"**{a.kind}** `{a.name}`: {_plural(a.hands, 'hand')} "
+        text = (f"**{a.kind}** `{a.name}`: {_plural(a.hands, 'hand')} "
                 f"({_list(a.hand_names, 'none')})\n\nstarts at: {starts}")
+        if s.execution is not None:
+            noise = s.execution.noise_for(a)
+            fails = [f"{f.action} {f.probability:g}" for f in s.execution.failures
+                     if a.name in f.agents]
+            if noise is not None:
+                text += f"\n\nexecution noise: {noise.distribution} {noise.spread:g}"
+            if fails:
+                text += f"\n\nfails: {', '.join(fails)} (its own `fail` lines)"
+        return text
     if kind == "room":
         room = next(r for r in s.rooms if r.name == key[1])
         return f"**room** `{room.name}`: benches {_list(room.benches)}"
