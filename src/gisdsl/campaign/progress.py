@@ -22,12 +22,13 @@ def _solved(tally: Tally, planners: tuple[str, ...]) -> str:
 class BarProgress:
     """Runs done / total, solved so far per planner, elapsed time and ETA."""
 
-    def __init__(self, planners: tuple[str, ...], console: Console | None = None):
+    def __init__(self, planners: tuple[str, ...], console: Console | None = None,
+                 doing: str = "planning", success: str = "solved"):
         self.planners = planners
         self.console = console or Console(file=sys.stderr)
         self.bar = Progress(
-            TextColumn("[bold]planning"), BarColumn(), MofNCompleteColumn(),
-            TextColumn("solved: {task.fields[solved]}"),
+            TextColumn(f"[bold]{doing}"), BarColumn(), MofNCompleteColumn(),
+            TextColumn(f"{success}: {{task.fields[solved]}}"),
             TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
             console=self.console, transient=False, refresh_per_second=4)
         self.task = None
@@ -36,7 +37,7 @@ class BarProgress:
         self.bar.start()
         # Runs already stored count as done but not as progress, so the ETA reflects this
         # call's speed: rich estimates from the recent rate of `advance`.
-        self.task = self.bar.add_task("planning", total=tally.total, completed=tally.done,
+        self.task = self.bar.add_task("runs", total=tally.total, completed=tally.done,
                                       solved=_solved(tally, self.planners))
 
     def advance(self, tally: Tally, run: Run) -> None:
@@ -50,8 +51,9 @@ class LineProgress:
     """A plain line every `every` seconds (and one at the end), for logs and CI."""
 
     def __init__(self, planners: tuple[str, ...], stream: IO[str] | None = None,
-                 every: float = 30.0):
+                 every: float = 30.0, success: str = "solved"):
         self.planners = planners
+        self.success = success
         self.stream = stream or sys.stderr
         self.every = every
         self._t0 = self._last = 0.0
@@ -63,7 +65,7 @@ class LineProgress:
         left = tally.total - tally.done
         eta = f", ETA {_duration(elapsed / ran * left)}" if ran and left else ""
         pct = 100 * tally.done / tally.total if tally.total else 100.0
-        print(f"[gisdsl] {tally.done}/{tally.total} runs ({pct:.0f} %), solved: "
+        print(f"[gisdsl] {tally.done}/{tally.total} runs ({pct:.0f} %), {self.success}: "
               f"{_solved(tally, self.planners)}{eta}", file=self.stream, flush=True)
 
     def start(self, tally: Tally) -> None:
@@ -90,11 +92,13 @@ def _duration(seconds: float) -> str:
     return f"{h}h{m:02d}m" if h else f"{m}m{s:02d}s" if m else f"{s}s"
 
 
-def progress_for(planners: tuple[str, ...], enabled: bool = True, stream: IO[str] | None = None):
-    """A bar on a terminal, plain lines when piped, nothing when not `enabled`."""
+def progress_for(planners: tuple[str, ...], enabled: bool = True, stream: IO[str] | None = None,
+                 doing: str = "planning", success: str = "solved"):
+    """A bar on a terminal, plain lines when piped, nothing when not `enabled`; `doing` and
+    `success` name the work and the runs counted per planner (a simulation's completed)."""
     stream = stream or sys.stderr
     if not enabled:
         return NoProgress()
     if stream.isatty():
-        return BarProgress(planners, Console(file=stream))
-    return LineProgress(planners, stream)
+        return BarProgress(planners, Console(file=stream), doing, success)
+    return LineProgress(planners, stream, success=success)

@@ -118,16 +118,17 @@ class Tally:
 
     total: int
     done: int = 0
-    solved: dict[str, int] = attrs.field(factory=dict)
+    solved: dict[str, int] = attrs.field(factory=dict)  # runs with the `success` status
     by_status: dict[str, int] = attrs.field(factory=dict)
     planner_time: float = 0.0
     task_time: float = 0.0
     timed: dict[str, tuple[int, float]] = attrs.field(factory=dict)  # planner: (runs, time)
+    success: str = "solved"  # a simulation counts its completed runs
 
     def count(self, planner: str, status: str, n: int = 1) -> None:
         """n more runs of `planner` ended with `status` (the stored ones on resume, too)."""
         self.done += n
-        self.solved[planner] = self.solved.get(planner, 0) + n * (status == "solved")
+        self.solved[planner] = self.solved.get(planner, 0) + n * (status == self.success)
         self.by_status[status] = self.by_status.get(status, 0) + n
 
     def add(self, run: Run) -> None:
@@ -283,25 +284,54 @@ class Campaign:
         tally = Tally(self.total)
         for planner, status, n in store.tally(self.id):
             tally.count(planner, status, n)
-        skipped = tally.done
-        start = time.monotonic()
-        progress.start(tally)
-        try:
-            jobs = getattr(executor, "jobs", 1)
-            for key, reply in executor.map(solve, balanced(self.tasks(skip), tally, jobs)):
-                try:
-                    run = to_run(key, reply)
-                except Exception as exc:  # noqa: BLE001 - a garbled result is that run's result
-                    run = run_from_reply(key, Reply(
-                        error=f"the result could not be read: {type(exc).__name__}: {exc}"))
-                store.add(self.id, run)
-                tally.add(run)
-                tally.task_time += reply.elapsed
-                progress.advance(tally, run)
-        finally:
-            progress.stop(tally)
-        return RunStats(self.total, skipped, tally.done - skipped, time.monotonic() - start,
-                        tally.planner_time, tally.task_time, getattr(executor, "jobs", 1))
+
+        def read(key: RunKey, reply: Reply) -> Run:
+            try:
+                return to_run(key, reply)
+            except Exception as exc:  # noqa: BLE001 - a garbled result is that run's result
+                return run_from_reply(key, Reply(
+                    error=f"the result could not be read: {type(exc).__name__}: {exc}"))
+
+        return drive(executor, solve, self.tasks(skip), read,
+                     lambda run: store.add(self.id, run), tally, progress)
+
+
+def drive(executor, solve: Callable[[Any], Any], tasks: Iterable[tuple[Any, Any]],
+          read: Callable[[Any, Reply], Any], keep: Callable[[Any], Any], tally: Tally,
+          progress: Progress) -> RunStats:
+    """Hand the tasks to the executor (quick planners' runs held back, see `balanced`), read
+    each reply into a row and keep it (commit it) as it arrives; what a campaign and a
+    simulation share. `tally` holds the stored rows already; a KeyboardInterrupt passes
+    through after the executor has stopped its workers."""
+    skipped = tally.done
+    start = time.monotonic()
+    progress.start(tally)
+    jobs = getattr(executor, "jobs", 1)
+    try:
+        for key, reply in executor.map(solve, balanced(tasks, tally, jobs)):
+            run = read(key, reply)
+            keep(run)
+            tally.add(run)
+            tally.task_time += reply.elapsed
+            progress.advance(tally, run)
+    finally:
+        progress.stop(tally)
+    return RunStats(tally.total, skipped, tally.done - skipped, time.monotonic() - start,
+                    tally.planner_time, tally.task_time, jobs)
+
+
+def command_arguments(values: Mapping[str, Any],
+                      options: Mapping[str, tuple[str, Callable[[Any], str]]]) -> list[str]:
+    """The command-line options that give `values` (a configuration's `as_json`) again:
+    `options` maps each field to its option and how a value is written; a field at None is
+    left out. Every field must be named, so that a new one cannot be forgotten and the
+    resume command reaches the same id."""
+    argv: list[str] = []
+    for field, value in values.items():
+        option, write = options[field]
+        if value is not None:
+            argv += [option, write(value)]
+    return argv
 
 
 def balanced(tasks: Iterable[tuple[RunKey, Any]], tally: Tally, jobs: int,

@@ -29,6 +29,7 @@ COMMANDS = {
     "planners": "gisdsl.cli.plan",
     "validate": "gisdsl.cli.validate",
     "results": "gisdsl.cli.validate",
+    "simulate": "gisdsl.cli.simulate",
 }
 
 
@@ -42,7 +43,8 @@ EXIT_CODES = (
     (2, "bad input: a file with errors, check --strict with warnings, an unknown option, "
         "planner or campaign, an output path that cannot be written; planners install: a "
         "missing prerequisite or a source that does not match its pin"),
-    (130, "interrupted (Ctrl-C); validate prints how to resume, and every stored run is kept"),
+    (130, "interrupted (Ctrl-C); validate and simulate print how to resume, and every stored "
+          "run is kept"),
     (141, "the output was cut: the reader of a pipe went away (`gisdsl ... | head -1`)"),
 )
 EXIT_INTERRUPTED = 130  # 128 + SIGINT

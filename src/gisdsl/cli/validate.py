@@ -41,18 +41,18 @@ CONFIG_OPTIONS = {
 def config_arguments(config) -> list[str]:
     """The options of `validate` that give `config` again, built from the configuration
     itself (so a new field cannot be forgotten: CONFIG_OPTIONS must name it)."""
-    argv = []
-    for field, value in config.as_json().items():
-        option, write = CONFIG_OPTIONS[field]
-        if value is not None:
-            argv += [option, write(value)]
-    return argv
+    from gisdsl.campaign.run import command_arguments
+
+    return command_arguments(config.as_json(), CONFIG_OPTIONS)
 
 
-def resume_command(file: str, config, db: str, executor: str, scheduler: str | None) -> str:
+def resume_command(file: str, config, db: str, executor: str, scheduler: str | None,
+                   command: str = "validate") -> str:
     """The command line that reaches the same campaign again (same id, so it resumes),
-    starting with the program as it was invoked."""
-    argv = [*invoked_program(), "validate", file, *config_arguments(config), "--db", db]
+    starting with the program as it was invoked; a configuration with an `argv` method
+    (a simulation's) gives its own options."""
+    arguments = config.argv() if hasattr(config, "argv") else config_arguments(config)
+    argv = [*invoked_program(), command, file, *arguments, "--db", db]
     if executor != "local":
         argv += ["--executor", executor] + (["--scheduler", scheduler] if scheduler else [])
     return shlex.join(argv)
@@ -64,9 +64,12 @@ def _reason(exc: BaseException) -> str:
         type(exc).__name__
 
 
-def open_store(db: str, as_json: bool, hint: str | None = None):
-    """The results file, or exit 2 when it is not one (a folder, not SQLite, read-only)."""
+def open_store(db: str, as_json: bool, hint: str | None = None, kind=None):
+    """The results file (a `kind` of store: the campaign's by default), or exit 2 when it
+    is not one (a folder, not SQLite, read-only)."""
     from gisdsl.campaign.store import Store
+
+    kind = kind or Store
 
     folder = Path(db).absolute().parent
     while not folder.exists() and folder != folder.parent:
@@ -76,7 +79,7 @@ def open_store(db: str, as_json: bool, hint: str | None = None):
              hint=hint or "give --db a file name in a folder (missing folders are created)",
              as_json=as_json)
     try:
-        return Store(db)
+        return kind(db)
     except (sqlite3.Error, OSError) as exc:
         fail(f"cannot use {db} as a results file: {_reason(exc)}",
              hint=hint or "give --db a new file name, or a results file gisdsl wrote",
@@ -97,14 +100,15 @@ def _cannot_write(path: str, exc: OSError, option: str, as_json: bool) -> None:
     fail(f"cannot write {path}: {_reason(exc)}", hint=hints[option], as_json=as_json)
 
 
-def save_report(report, report_dir: str | None, as_json: bool):
-    """The report's files, or exit 2 saying why they cannot be written."""
+def save_report(report, report_dir: str | None, as_json: bool, write=None):
+    """The report's files (written by `write`: a campaign's report by default), or exit 2
+    saying why they cannot be written."""
     from gisdsl.report.page import write_report
 
     if not report_dir:
         return None
     try:
-        return write_report(report, report_dir)
+        return (write or write_report)(report, report_dir)
     except OSError as exc:
         _cannot_write(getattr(exc, "filename", None) or report_dir, exc, "--report", as_json)
 
@@ -156,6 +160,52 @@ def print_report(report, out, report_paths=None) -> None:
         out.print(f"report: {report_paths['html']}")
 
 
+def check_run_options(file: str, planners: str | None, executor: str, scheduler: str | None,
+                      report_dir: str | None, as_json: bool):
+    """What `validate` and `simulate` check before any work: the site file exists, the
+    planners are known and available, --scheduler goes with Dask, the report folder can be
+    written. Returns the chosen planners and the ones `all` left out (exit 2 otherwise)."""
+    from gisdsl.campaign.sites import choose_planners
+
+    if not Path(file).is_file():
+        fail(f"no such file: {file}", as_json=as_json)
+    if scheduler and executor != "dask":
+        fail("--scheduler is an address of a Dask scheduler", hint="add --executor dask",
+             as_json=as_json)
+    try:
+        chosen, left_out = choose_planners(_names(planners), with_left_out=True)
+    except ValueError as exc:
+        fail(str(exc), hint="`gisdsl planners` lists the planner backends and whether each "
+             "is available here", as_json=as_json)
+    if report_dir:
+        writable_folder(report_dir, as_json)
+    return chosen, left_out
+
+
+def run_resumably(run, stored, total: int, db: str, resume: str, as_json: bool):
+    """`run()` the runs not stored yet; what stops it ends the command the same way for a
+    campaign and a simulation: a Ctrl-C with 130 and the command that resumes, an executor
+    that cannot run or a results file that cannot be written with 2 (what was stored
+    stays). `stored()` counts the stored runs."""
+    from gisdsl.campaign.executors import ExecutorUnavailable, WorkersFailing
+
+    try:
+        return run()
+    except (ExecutorUnavailable, WorkersFailing) as exc:
+        fail(str(exc), hint=f"{stored()} runs are stored; resume with: {resume}",
+             as_json=as_json)
+    except BrokenPipeError:  # the progress's reader went away: gisdsl.cli.main ends it
+        raise
+    except (sqlite3.Error, OSError) as exc:
+        fail(f"cannot write {db}: {_reason(exc)}", hint="free some space or give --db a "
+             f"file you can write to; what was stored stays there. Resume with: {resume}",
+             as_json=as_json)
+    except KeyboardInterrupt:
+        click.echo(f"\ninterrupted: {stored()} of {total} runs are stored in {db}. "
+                   f"Resume with:\n  {resume}", err=True)
+        sys.exit(EXIT_INTERRUPTED)
+
+
 @click.command("validate")
 @click.argument("file", type=click.Path(dir_okay=False))
 @click.option("--planners", help="Comma-separated planners, or `all` for every available one "
@@ -201,24 +251,14 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
              as_json: bool) -> None:
     """Plan every situation of FILE (or a sample) with each planner and report the share
     solved within the timeout, the makespans and the plan lengths."""
-    from gisdsl.campaign.executors import ExecutorUnavailable, WorkersFailing, make_executor
+    from gisdsl.campaign.executors import make_executor
     from gisdsl.campaign.progress import progress_for
-    from gisdsl.campaign.sites import choose_planners, prepare
+    from gisdsl.campaign.sites import prepare
     from gisdsl.report.page import report_for
 
     nps = int_list(nps_text, "--nps")
-    if not Path(file).is_file():
-        fail(f"no such file: {file}", as_json=as_json)
-    if scheduler and executor != "dask":
-        fail("--scheduler is an address of a Dask scheduler", hint="add --executor dask",
-             as_json=as_json)
-    try:
-        chosen, left_out = choose_planners(_names(planners), with_left_out=True)
-    except ValueError as exc:
-        fail(str(exc), hint="`gisdsl planners` lists the planner backends and whether each "
-             "is available here", as_json=as_json)
-    if report_dir:
-        writable_folder(report_dir, as_json)
+    chosen, left_out = check_run_options(file, planners, executor, scheduler, report_dir,
+                                         as_json)
 
     scenario, kinds, _ = load_site(file, as_json)
     campaign = prepare(scenario, kinds, planners=chosen, nps=nps, scenes=scenes, seed=seed,
@@ -254,22 +294,9 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
                 err.print(f"note: the site has only {len(campaign.source.scene_set)} distinct "
                           f"scenes, fewer than --scenes {scenes}: every one of them is used")
         progress = progress_for(chosen, enabled=not quiet, stream=sys.stderr)
-        try:
-            stats = campaign.run(store, runner, progress=progress)
-        except (ExecutorUnavailable, WorkersFailing) as exc:
-            fail(str(exc), hint=f"{store.count(campaign.id)} runs are stored; resume with: "
-                 f"{resume}", as_json=as_json)
-        except BrokenPipeError:  # the progress's reader went away: gisdsl.cli.main ends it
-            raise
-        except (sqlite3.Error, OSError) as exc:
-            fail(f"cannot write {db}: {_reason(exc)}", hint="free some space or give --db a "
-                 f"file you can write to; what was stored stays there. Resume with: {resume}",
-                 as_json=as_json)
-        except KeyboardInterrupt:
-            stored = store.count(campaign.id)
-            click.echo(f"\ninterrupted: {stored} of {campaign.total} runs are stored in {db}. "
-                       f"Resume with:\n  {resume}", err=True)
-            sys.exit(EXIT_INTERRUPTED)
+        stats = run_resumably(lambda: campaign.run(store, runner, progress=progress),
+                              lambda: store.count(campaign.id), campaign.total, db, resume,
+                              as_json)
         report = report_for(store.campaign(campaign.id), store.runs(campaign.id, plans=False),
                             target=target, width=width)
     paths = save_report(report, report_dir, as_json)

@@ -47,7 +47,7 @@ def solved_cell(cell: Cell) -> str:
     return f"{pct(cell.share)} [{pct(low)}–{pct(high)}]"
 
 
-def _num(x: float | None, digits: int) -> str:
+def num(x: float | None, digits: int) -> str:
     return "–" if x is None else f"{x:.{digits}f}"
 
 
@@ -78,21 +78,25 @@ def mean_grid(summary: Summary, attr: str) -> Grid:
             c = summary.cell(p, n)
             value = getattr(c, raw)
             scaled = getattr(c, norm)
-            cells.append("–" if value is None else _num(value, digits) if scaled is None else
-                         f"{_num(value, digits)} ({_num(scaled, 2)})")
+            cells.append("–" if value is None else num(value, digits) if scaled is None else
+                         f"{num(value, digits)} ({num(scaled, 2)})")
         rows.append((p, *cells))
     return Grid(title, _head(summary), tuple(rows),
                 "normalised per n_ps over every valid plan of every planner (equation 5); "
                 "0 = the best plan, 1 = the worst; 0 when all plans are equal", heading, "n_ps")
 
 
-def status_grid(rows: Iterable[RunLike], planners: tuple[str, ...]) -> Grid:
+def status_grid(rows: Iterable[RunLike], planners: tuple[str, ...],
+                statuses: tuple[str, ...] = STATUSES, title: str = "Runs by status",
+                across: str = "status") -> Grid:
+    """Runs per planner and status, the statuses that occur in the order of `statuses`
+    (others after them, sorted); a simulation passes its end reasons."""
     counts = Counter((r.planner, r.status) for r in rows)
-    used = [s for s in STATUSES if any(counts[(p, s)] for p in planners)]
-    used += sorted({s for _, s in counts} - set(STATUSES))
-    return Grid("Runs by status", ("planner", *used),
+    used = [s for s in statuses if any(counts[(p, s)] for p in planners)]
+    used += sorted({s for _, s in counts} - set(statuses))
+    return Grid(title, ("planner", *used),
                 tuple((p, *(str(counts[(p, s)]) for s in used)) for p in planners),
-                value="runs", across="status")
+                value="runs", across=across)
 
 
 def time_grid(rows: Iterable[RunLike], planners: tuple[str, ...]) -> Grid:
@@ -112,7 +116,7 @@ def time_grid(rows: Iterable[RunLike], planners: tuple[str, ...]) -> Grid:
         wall = sum(walls[p]) / len(walls[p]) if walls[p] else None
         cpu = sum(cpus[p]) / len(cpus[p]) if cpus[p] else None
         ratio = f"{cpu / wall:.2f}" if cpu is not None and wall else "–"
-        out.append((p, str(len(walls[p])), _num(wall, 2), _num(cpu, 2), ratio))
+        out.append((p, str(len(walls[p])), num(wall, 2), num(cpu, 2), ratio))
     return Grid("Time per run (seconds)", ("planner", "runs", "mean wall", "mean CPU", "CPU / wall"),
                 tuple(out), "CPU: user + system time of the planner's whole process tree; runs "
                 "of an older results file have none", "seconds", "time")

@@ -1,0 +1,176 @@
+"""`gisdsl simulate`: execute the plans of each planner on a simulated shop floor (the site's
+`execution` block: noise, failures), re-plan when an action fails, and report how often the
+goal is reached, how far the executed makespan strays from the plan and how much
+re-planning it took (docs/simulate.md)."""
+
+from __future__ import annotations
+
+import sys
+
+import click
+
+from gisdsl.cli.output import (CLOCK_HELP, CLOCKS, MEMORY_HELP, console, fail, guarded,
+                               int_list, json_option, load_site, print_json)
+from gisdsl.cli.validate import (check_run_options, open_store, print_grid, resume_command,
+                                 run_resumably, save_report)
+
+VALIDATE_SCENES = 250  # validate's default: situations are drawn as validate draws them
+
+
+def _gantt_path(path: str | None, as_json: bool) -> None:
+    from gisdsl.cli.output import check_writable
+
+    if path is None:
+        return
+    if not path.lower().endswith((".png", ".svg", ".pdf")):
+        fail(f"--gantt {path}: the chart is written as PNG, SVG or PDF, by the file's suffix",
+             hint="end the file name with .png, .svg or .pdf", as_json=as_json)
+    check_writable(path, as_json, hint="give --gantt a file in a folder that exists and you "
+                   "can write to")
+
+
+def print_simulation(report, out, paths=None, gantt=None) -> None:
+    for grid in report.grids:
+        print_grid(out, grid)
+    out.print()
+    out.print(f"[bold]{report.headline}[/bold]")
+    if not report.complete:
+        out.print(f"[yellow]{report.stored} of {report.total} runs stored: the tables cover "
+                  "only those.[/yellow]")
+    if report.gantt is not None and (paths or gantt):
+        out.print(f"Gantt chart: {report.gantt.title}")
+    if gantt:
+        out.print(f"gantt: {gantt}")
+    if paths:
+        out.print(f"report: {paths['html']}")
+
+
+@click.command("simulate")
+@click.argument("file", type=click.Path(dir_okay=False))
+@click.option("--planners", help="Comma-separated planners, or `all` for every available one "
+                                 "[default: the available ones among kairos, lpg, aries].")
+@click.option("--runs", type=click.IntRange(min=1), default=10, show_default=True,
+              help="Runs per planner and start situation, each with its own seed.")
+@click.option("--seed", type=int, default=1, show_default=True,
+              help="Seed of the simulation: every run's seed (noise, failures, planner) is "
+                   "drawn from it, the start situation and the run's number.")
+@click.option("--nps", "nps_text", default=None,
+              help="Start from the situations with these numbers of steps to do, drawn as "
+                   "`validate` draws them [default: the main problem].")
+@click.option("--scenes", type=click.IntRange(min=1), default=None,
+              help=f"With --nps: random scenes per step-set pair [default: {VALIDATE_SCENES}].")
+@click.option("--sample", type=click.IntRange(min=1), default=None,
+              help="With --nps: start from K situations drawn uniformly.")
+@click.option("--timeout", type=click.FloatRange(min=0.1), default=10.0, show_default=True,
+              help="Seconds each planner call gets (the first plan and each re-plan).")
+@click.option("--clock", type=click.Choice(CLOCKS), default="wall", show_default=True,
+              help=CLOCK_HELP)
+@click.option("--max-replans", type=click.IntRange(min=0), default=20, show_default=True,
+              help="A run that needs more re-plans ends with the reason max-replans.")
+@click.option("--memory", "memory_mb", type=click.IntRange(min=16), default=None,
+              help=MEMORY_HELP)
+@click.option("--jobs", type=click.IntRange(min=1), default=None,
+              help="Runs at once [default: the cores].")
+@click.option("--executor", type=click.Choice(["local", "dask"]), default="local",
+              show_default=True, help="Worker processes on this machine, or dask.distributed.")
+@click.option("--scheduler", metavar="ADDRESS", default=None,
+              help="Dask scheduler address [default: a LocalCluster of --jobs workers].")
+@click.option("--db", default="results.sqlite", show_default=True,
+              type=click.Path(dir_okay=False),
+              help="SQLite file of the results; running the same command again resumes.")
+@click.option("--report", "report_dir", type=click.Path(file_okay=False), default=None,
+              help="Write the HTML and Markdown report, its figures and a Gantt chart into DIR.")
+@click.option("--gantt", "gantt_file", type=click.Path(dir_okay=False), default=None,
+              help="Write the Gantt chart of one run (planned and executed bars per agent, "
+                   "failures marked) into FILE (.png, .svg or .pdf).")
+@click.option("--gantt-run", type=click.IntRange(min=0), default=None,
+              help="The run the Gantt chart shows: run N of the first planner at the first "
+                   "start [default: its completed run with the most re-plans].")
+@click.option("--quiet", is_flag=True, help="No progress output.")
+@json_option
+@guarded
+def simulate(file: str, planners: str | None, runs: int, seed: int, nps_text: str | None,
+             scenes: int | None, sample: int | None, timeout: float, clock: str,
+             max_replans: int, memory_mb: int | None, jobs: int | None, executor: str,
+             scheduler: str | None, db: str, report_dir: str | None, gantt_file: str | None,
+             gantt_run: int | None, quiet: bool, as_json: bool) -> None:
+    """Execute each planner's plans for FILE on a simulated floor, RUNS times from each start,
+    re-planning from the reached state when an action fails; report completion, executed
+    against planned makespan and re-planning."""
+    from gisdsl.campaign.executors import make_executor
+    from gisdsl.campaign.progress import progress_for
+    from gisdsl.report.simulation_page import (simulation_report, write_gantt_file,
+                                               write_simulation_report)
+    from gisdsl.simulate.campaign import SimulationConfig, prepare_simulation
+    from gisdsl.simulate.store import SimulationStore, trace_from_json
+
+    nps = int_list(nps_text, "--nps") if nps_text is not None else None
+    if nps is None and (scenes is not None or sample is not None):
+        option = "--scenes" if scenes is not None else "--sample"
+        fail(f"{option} draws start situations, which --nps chooses",
+             hint="add --nps (e.g. --nps 2,4), or leave out " + option +
+                  " to start from the main problem", as_json=as_json)
+    chosen, left_out = check_run_options(file, planners, executor, scheduler, report_dir,
+                                         as_json)
+    _gantt_path(gantt_file, as_json)
+    scenario, kinds, _ = load_site(file, as_json)
+    config = SimulationConfig(chosen, runs, seed, float(timeout), clock, max_replans, memory_mb,
+                              tuple(sorted(nps)) if nps else None,
+                              (scenes or VALIDATE_SCENES) if nps else None, sample)
+    simulation = prepare_simulation(scenario, kinds, config, path=file)
+    if not simulation.starts:
+        steps = len(scenario.steps)
+        fail(f"the site has no situation with n_ps in {', '.join(map(str, nps or ()))}",
+             hint=f"its process has {steps} step{'s' * (steps != 1)}, so n_ps is from 1 to "
+                  f"{steps}", as_json=as_json)
+    if sample and simulation.population is not None and sample > simulation.population:
+        fail(f"--sample {sample} is more than the {simulation.population} situations of the "
+             "site", hint=f"use --sample {simulation.population} or less", as_json=as_json)
+
+    runner = make_executor(executor, jobs, scheduler)
+    err = console(stderr=True)
+    resume = resume_command(file, config, db, executor, scheduler, command="simulate")
+    with open_store(db, as_json, kind=SimulationStore) as store:
+        already = store.sim_count(simulation.id) if store.simulation(simulation.id) else 0
+        if not as_json and not quiet:
+            starts = ("the main problem" if config.from_main else
+                      f"{len(simulation.starts):,} situations")
+            err.print(f"simulation {simulation.id}: {starts} x {runs} run{'s' * (runs != 1)} x "
+                      f"{len(chosen)} planner{'s' * (len(chosen) != 1)} = {simulation.total:,} "
+                      f"runs ({already:,} stored), {runner.describe()}, results in {db}")
+            for name, reason in left_out:
+                err.print(f"note: --planners all leaves out {name}: {reason}")
+            if scenario.execution is None:
+                err.print("note: the site has no `execution` block, so execution is exact (no "
+                          "noise, no failures): every run executes its first plan as planned")
+        progress = progress_for(chosen, enabled=not quiet, stream=sys.stderr,
+                                doing="simulating", success="completed")
+        stats = run_resumably(lambda: simulation.run(store, runner, progress=progress),
+                              lambda: store.sim_count(simulation.id), simulation.total, db,
+                              resume, as_json)
+        rows = store.sim_runs(simulation.id)
+        report = simulation_report(store.simulation(simulation.id), rows, trace_from_json,
+                                   gantt_run)
+    if gantt_run is not None and report.gantt is None:
+        fail(f"--gantt-run {gantt_run}: there is no run {gantt_run} (runs are numbered from 0 "
+             f"to {runs - 1})", hint=f"use --gantt-run {runs - 1} or less", as_json=as_json)
+    paths = save_report(report, report_dir, as_json, write=write_simulation_report)
+    gantt = None
+    if gantt_file:
+        try:
+            gantt = write_gantt_file(report, gantt_file)
+        except OSError as exc:
+            fail(f"cannot write {gantt_file}: {exc.strerror or exc}",
+                 hint="give --gantt a file in a folder you can write to", as_json=as_json)
+    if as_json:
+        print_json({"ok": True, "db": db, "resume": resume,
+                    "report_dir": str(report_dir) if report_dir else None,
+                    "gantt_file": str(gantt) if gantt else None,
+                    "ran": stats.ran, "skipped": stats.skipped, "wall_time": stats.wall_time,
+                    "planner_time": stats.planner_time, **report.as_json(),
+                    "runs": [r.as_json(trace=False) for r in rows]})
+    else:
+        print_simulation(report, console(), paths, gantt)
+
+
+COMMANDS = [simulate]

@@ -1,0 +1,153 @@
+"""The figures of a simulation: completion and re-plan rate per planner, the distribution of
+executed ÷ planned makespan, and the Gantt chart of one run with its planned and executed
+bars per agent and its failures marked.
+
+Same rules as `figures`: Agg, no metadata that changes between runs, so the same rows give
+a byte-identical PNG. The Gantt reads a trace by its attributes (`executed`, `calls`, as
+`simulate.trace.Trace` has them); this stage imports no other.
+"""
+
+from __future__ import annotations
+
+import textwrap
+from pathlib import Path
+from typing import Any, Sequence
+
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
+
+from gisdsl.report.figures import save_png
+from gisdsl.report.simulation import PlannerSummary
+
+FAILED = "#d62728"
+PLANNED = "#9e9e9e"
+PLAN_COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#17becf")
+ACTIVATIONS = "activations"  # the lane of actions no agent does (update_type*)
+
+
+def rates_figure(summaries: Sequence[PlannerSummary]) -> Figure:
+    """Three panels, a bar per planner: % of runs completed (its Wilson 95 % interval as an
+    error bar), re-plans per run, and re-plans per 100 executed actions."""
+    fig = Figure(figsize=(12, 4), dpi=100, layout="constrained")
+    done, per_run, per_100 = fig.subplots(1, 3)
+    names = [s.planner for s in summaries]
+    xs = list(range(len(names)))
+    colours = [PLAN_COLOURS[k % len(PLAN_COLOURS)] for k in xs]
+    shares = [100 * (s.completion or 0.0) for s in summaries]
+    lows = [share - 100 * s.completion_interval[0] for share, s in zip(shares, summaries)]
+    highs = [100 * s.completion_interval[1] - share for share, s in zip(shares, summaries)]
+    done.bar(xs, shares, color=colours, yerr=[lows, highs], capsize=6)
+    done.set_ylim(0, 105)
+    done.set_ylabel("% of runs")
+    done.set_title("Completed [Wilson 95 % interval]", fontsize=11)
+    per_run.bar(xs, [s.replans_per_run or 0.0 for s in summaries], color=colours)
+    per_run.set_title("Re-plans per run", fontsize=11)
+    per_100.bar(xs, [s.replans_per_100_actions or 0.0 for s in summaries], color=colours)
+    per_100.set_title("Re-plans per 100 executed actions", fontsize=11)
+    for ax in (done, per_run, per_100):
+        ax.set_xticks(xs, names)
+        ax.grid(axis="y", alpha=0.3)
+    return fig
+
+
+def ratio_figure(summaries: Sequence[PlannerSummary]) -> Figure:
+    """One box per planner of executed ÷ planned makespan over its completed runs, every run
+    a dot beside it; the 95th percentile marked, and 1 (executed as planned) as a line."""
+    fig = Figure(figsize=(max(5, 1.6 * len(summaries) + 3), 4), dpi=100, layout="constrained")
+    ax = fig.add_subplot(1, 1, 1)
+    with_data = [(k, s) for k, s in enumerate(summaries) if s.ratios]
+    if with_data:
+        ax.boxplot([list(s.ratios) for _, s in with_data], positions=[k for k, _ in with_data],
+                   widths=0.4, showfliers=False)
+        for k, s in with_data:
+            n = len(s.ratios)
+            offsets = [k + 0.3 + 0.1 * ((j * 0.618) % 1.0) for j in range(n)]  # fixed jitter
+            ax.plot(offsets, list(s.ratios), "o", markersize=3, alpha=0.5,
+                    color=PLAN_COLOURS[k % len(PLAN_COLOURS)])
+            ax.plot([k - 0.25, k + 0.25], [s.ratio_p95] * 2, color=FAILED, linewidth=1.5)
+    ax.axhline(1.0, color="#444444", linewidth=0.8, linestyle=":")
+    ax.set_xticks(range(len(summaries)), [s.planner if s.ratios else f"{s.planner}\n(no completed run)"
+                                          for s in summaries])
+    ax.set_xlim(-0.6, len(summaries) - 0.2)
+    ax.set_ylabel("executed ÷ planned makespan")
+    ax.set_title("Executed ÷ planned makespan of the completed runs (red: 95th percentile)",
+                 fontsize=11)
+    ax.grid(axis="y", alpha=0.3)
+    return fig
+
+
+def gantt_figure(trace: Any, agents: Sequence[str], title: str = "") -> Figure:
+    """Two bars per action of an agent: its planned timing (grey outline, above) and what
+    happened (filled, below; coloured by the plan it came from: the first plan, re-plan 1,
+    ...). A failed action is red with a cross where it ended; each re-plan is a dashed line
+    at the time it was called. Actions of no agent (activations) are diamonds on a lane of
+    their own."""
+    executed = list(trace.executed)
+    lanes = [a for a in agents if any(a in x.agents for x in executed)]
+    lanes += sorted({a for x in executed for a in x.agents} - set(lanes))
+    has_free = any(not x.agents for x in executed)
+    all_lanes = lanes + ([ACTIVATIONS] if has_free else [])
+    y_of = {lane: i for i, lane in enumerate(reversed(all_lanes))}
+    end = max([x.start + x.duration for x in executed] +
+              [x.planned_start + x.planned_duration for x in executed] + [1e-9])
+    fig = Figure(figsize=(max(8.0, min(24.0, 4 + 0.1 * len(executed))),
+                          1.6 + 0.8 * max(1, len(all_lanes))), dpi=100, layout="constrained")
+    ax = fig.add_subplot(1, 1, 1)
+    plans = sorted({x.plan for x in executed})
+    for x in executed:
+        colour = FAILED if x.failed else PLAN_COLOURS[x.plan % len(PLAN_COLOURS)]
+        if not x.agents:
+            y = y_of[ACTIVATIONS]
+            ax.plot([x.start], [y], marker="D", markersize=5, linestyle="none", color=colour)
+            continue
+        for agent in x.agents:
+            y = y_of[agent]
+            ax.broken_barh([(x.planned_start, max(x.planned_duration, end / 500))],
+                           (y + 0.05, 0.3), facecolors="none", edgecolor=PLANNED, linewidth=0.8)
+            ax.broken_barh([(x.start, max(x.duration, end / 500))], (y - 0.35, 0.35),
+                           facecolors=colour, edgecolor="white", linewidth=0.5,
+                           hatch="xx" if x.failed else None)
+            if x.failed:
+                ax.plot([x.start + x.duration], [y - 0.175], marker="X", markersize=9,
+                        color=FAILED, markeredgecolor="black", linestyle="none", zorder=5)
+    for call in list(trace.calls)[1:]:
+        ax.axvline(call.at, color="#444444", linestyle="--", linewidth=0.9)
+        ax.annotate(f"re-plan {call.index}: {call.status}", (call.at, len(all_lanes) - 0.45),
+                    xytext=(3, 0), textcoords="offset points", fontsize=7, va="top")
+    ax.set_yticks(range(len(all_lanes)), list(reversed(all_lanes)))
+    ax.set_ylim(-0.7, len(all_lanes) - 0.3)
+    ax.set_xlim(0, end * 1.02)
+    ax.set_xlabel("time (site time units)")
+    ax.grid(axis="x", alpha=0.3)
+    ax.set_title("\n".join(textwrap.wrap(title, 110)), fontsize=9)
+    handles = [Patch(facecolor="none", edgecolor=PLANNED, label="planned")]
+    handles += [Patch(facecolor=PLAN_COLOURS[p % len(PLAN_COLOURS)],
+                      label="executed, first plan" if p == 0 else f"executed, re-plan {p}")
+                for p in plans]
+    if any(x.failed for x in executed):
+        handles.append(Line2D([], [], marker="X", color=FAILED, markeredgecolor="black",
+                              linestyle="none", markersize=8, label="failed action"))
+    if len(trace.calls) > 1:
+        handles.append(Line2D([], [], color="#444444", linestyle="--", label="re-plan called"))
+    fig.legend(handles=handles, loc="outside right upper", fontsize=8, frameon=False)
+    return fig
+
+
+def write_rates_figure(summaries: Sequence[PlannerSummary], path: str | Path) -> Path:
+    return save_png(rates_figure(summaries), path)
+
+
+def write_ratio_figure(summaries: Sequence[PlannerSummary], path: str | Path) -> Path:
+    return save_png(ratio_figure(summaries), path)
+
+
+def write_gantt(trace: Any, agents: Sequence[str], path: str | Path, title: str = "") -> Path:
+    """The chart in the format of the file's suffix (png, svg or pdf); a PNG without the
+    metadata that changes between runs."""
+    path = Path(path)
+    fig = gantt_figure(trace, agents, title)
+    if path.suffix.lower() == ".png":
+        return save_png(fig, path)
+    fig.savefig(path)
+    return path
