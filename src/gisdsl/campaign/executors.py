@@ -147,13 +147,31 @@ class LocalExecutor:
         answered = False  # has any task come back? Until then a dying worker may be no task's fault
         held: list[tuple[Hashable, Reply]] = []
         try:
+            idle_deaths = 0  # pools found broken with nothing in flight, in a row
             while True:
                 limit = 1 if suspects else window
                 while len(pending) < limit:
                     item = suspects.popleft() if suspects else next(items, None)
                     if item is None:
                         break
-                    pending[pool.submit(attempt, solve, item[1])] = item
+                    try:
+                        future = pool.submit(attempt, solve, item[1])
+                    except BrokenProcessPool:
+                        # A worker died since the last wait: the item was not sent. The
+                        # futures in flight fail too and are handled below; with none in
+                        # flight, a worker died idle and the pool is replaced here.
+                        suspects.appendleft(item)
+                        if pending:
+                            break
+                        idle_deaths += 1
+                        if idle_deaths >= 3:
+                            raise WorkersFailing("the worker processes keep dying before they "
+                                                 "are given a task") from None
+                        _stop(pool)
+                        pool = self._pool()
+                        continue
+                    pending[future] = item
+                    idle_deaths = 0
                 if not pending:
                     # Runs whose worker died before any task came back are still owed: they
                     # are recorded as crashed, never dropped.

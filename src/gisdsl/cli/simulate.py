@@ -29,6 +29,11 @@ def _gantt_path(path: str | None, as_json: bool) -> None:
                    "can write to")
 
 
+def _no_such_run(index: int, runs: int, as_json: bool) -> None:
+    fail(f"--gantt-run {index}: there is no run {index} (runs are numbered from 0 to "
+         f"{runs - 1})", hint=f"use --gantt-run {runs - 1} or less", as_json=as_json)
+
+
 def print_simulation(report, out, paths=None, gantt=None) -> None:
     for grid in report.grids:
         print_grid(out, grid)
@@ -110,6 +115,8 @@ def simulate(file: str, planners: str | None, runs: int, seed: int, nps_text: st
         fail(f"{option} draws start situations, which --nps chooses",
              hint="add --nps (e.g. --nps 2,4), or leave out " + option +
                   " to start from the main problem", as_json=as_json)
+    if gantt_run is not None and gantt_run >= runs:
+        _no_such_run(gantt_run, runs, as_json)
     chosen, left_out = check_run_options(file, planners, executor, scheduler, report_dir,
                                          as_json)
     _gantt_path(gantt_file, as_json)
@@ -152,8 +159,7 @@ def simulate(file: str, planners: str | None, runs: int, seed: int, nps_text: st
         report = simulation_report(store.simulation(simulation.id), rows, trace_from_json,
                                    gantt_run)
     if gantt_run is not None and report.gantt is None:
-        fail(f"--gantt-run {gantt_run}: there is no run {gantt_run} (runs are numbered from 0 "
-             f"to {runs - 1})", hint=f"use --gantt-run {runs - 1} or less", as_json=as_json)
+        _no_such_run(gantt_run, runs, as_json)
     paths = save_report(report, report_dir, as_json, write=write_simulation_report)
     gantt = None
     if gantt_file:
