@@ -100,17 +100,37 @@ ADDED_COLUMNS = tuple(("run", f.name, f.metadata["sql"]) for f in _run_fields()
                       if f.metadata["added"]) + (("campaign", "population_by_nps", "TEXT"),)
 
 
-def _run_table() -> str:
-    lines = ["CREATE TABLE IF NOT EXISTS run (",
-             "    campaign TEXT NOT NULL REFERENCES campaign(id),"]
-    for f in _run_fields():
+SQL_KEYWORDS = frozenset({"index"})  # column names that must be quoted
+
+
+def column_name(name: str) -> str:
+    return f'"{name}"' if name.lower() in SQL_KEYWORDS else name
+
+
+def table_sql(table: str, parent: str, fields, key: tuple[str, ...]) -> str:
+    """CREATE TABLE for rows of an attrs class whose fields are `_column`s (in `fields`
+    order), after the `parent` column that names the row's campaign (or simulation)."""
+    lines = [f"CREATE TABLE IF NOT EXISTS {table} (", f"    {parent},"]
+    for f in fields:
         comment = f"  -- {f.metadata['comment']}" if f.metadata["comment"] else ""
-        lines.append(f"    {f.name} {f.metadata['sql']},{comment}")
-    lines += ["    PRIMARY KEY (campaign, situation, planner)", ");"]
+        lines.append(f"    {column_name(f.name)} {f.metadata['sql']},{comment}")
+    lines += [f"    PRIMARY KEY ({', '.join(map(column_name, key))})", ");"]
     return "\n".join(lines)
 
 
-_SCHEMA = _SCHEMA.replace("{run_table}", _run_table())
+def by_prefix(found: list, ident: str):
+    """The one of `found` (things with an `id`) whose id is `ident`, or else the only one
+    whose id starts with it (as git takes short hashes); None otherwise."""
+    found = [c for c in found if c.id.startswith(ident)]
+    exact = [c for c in found if c.id == ident]
+    if exact:
+        return exact[0]
+    return found[0] if len(found) == 1 else None
+
+
+_SCHEMA = _SCHEMA.replace("{run_table}", table_sql(
+    "run", "campaign TEXT NOT NULL REFERENCES campaign(id)", _run_fields(),
+    ("campaign", "situation", "planner")))
 
 
 @attrs.frozen
@@ -223,11 +243,7 @@ class Store:
 
     def campaign(self, ident: str) -> CampaignInfo | None:
         """A campaign by its id or by a unique prefix of it (as git takes short hashes)."""
-        found = [c for c in self.campaigns() if c.id.startswith(ident)]
-        exact = [c for c in found if c.id == ident]
-        if exact:
-            return exact[0]
-        return found[0] if len(found) == 1 else None
+        return by_prefix(self.campaigns(), ident)
 
     # ---- runs -----------------------------------------------------------------------
     def done(self, campaign: str) -> set[tuple[str, str]]:
@@ -254,13 +270,20 @@ class Store:
 
     def tally(self, campaign: str) -> list[tuple[str, str, int]]:
         """(planner, status, runs) of the stored runs: what a resumed progress bar starts at."""
-        return self.db.execute(
-            "SELECT planner, status, COUNT(*) FROM run WHERE campaign = ?"
-            " GROUP BY planner, status ORDER BY planner, status", (campaign,)).fetchall()
+        return self._tally("run", "campaign", "status", campaign)
 
     def count(self, campaign: str) -> int:
-        return self.db.execute("SELECT COUNT(*) FROM run WHERE campaign = ?",
-                               (campaign,)).fetchone()[0]
+        return self._count("run", "campaign", campaign)
+
+    def _tally(self, table: str, parent: str, status: str, ident: str) -> list[tuple[str, str, int]]:
+        """(planner, status, rows) of one campaign's (or simulation's) rows in `table`."""
+        return self.db.execute(
+            f"SELECT planner, {status}, COUNT(*) FROM {table} WHERE {parent} = ?"
+            f" GROUP BY planner, {status} ORDER BY planner, {status}", (ident,)).fetchall()
+
+    def _count(self, table: str, parent: str, ident: str) -> int:
+        return self.db.execute(f"SELECT COUNT(*) FROM {table} WHERE {parent} = ?",
+                               (ident,)).fetchone()[0]
 
 
 def write_csv(runs: Iterable[Run], out: IO[str], campaign: str | None = None,

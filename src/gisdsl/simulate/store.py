@@ -16,7 +16,7 @@ from typing import Any
 
 import attrs
 
-from gisdsl.campaign.store import Store, _column
+from gisdsl.campaign.store import Store, _column, by_prefix, column_name, table_sql
 
 # 1: the first simulation schema (issue 11).
 SIM_SCHEMA_VERSION = 1
@@ -100,13 +100,8 @@ JSON_COLUMNS = tuple(f.name for f in _fields() if f.metadata.get("json"))
 
 
 def _sim_schema() -> str:
-    lines = ["CREATE TABLE IF NOT EXISTS sim_run (",
-             "    simulation TEXT NOT NULL REFERENCES simulation(id),"]
-    for f in _fields():
-        comment = f"  -- {f.metadata['comment']}" if f.metadata["comment"] else ""
-        lines.append(f"    {f.name} {f.metadata['sql']},{comment}")
-    lines += ["    PRIMARY KEY (simulation, planner, situation, \"index\")", ");"]
-    table = "\n".join(lines).replace("    index ", '    "index" ')
+    table = table_sql("sim_run", "simulation TEXT NOT NULL REFERENCES simulation(id)",
+                      _fields(), ("simulation", "planner", "situation", "index"))
     return f"""
 CREATE TABLE IF NOT EXISTS sim_schema (version INTEGER NOT NULL);
 CREATE TABLE IF NOT EXISTS simulation (
@@ -124,7 +119,7 @@ CREATE TABLE IF NOT EXISTS simulation (
 
 
 _SIM_SCHEMA = _sim_schema()
-_QUOTED = ", ".join(f'"{c}"' for c in SIM_COLUMNS)
+_QUOTED = ", ".join(map(column_name, SIM_COLUMNS))
 
 
 @attrs.frozen
@@ -192,11 +187,7 @@ class SimulationStore(Store):
 
     def simulation(self, ident: str) -> SimulationInfo | None:
         """A simulation by its id or a unique prefix of it."""
-        found = [s for s in self.simulations() if s.id.startswith(ident)]
-        exact = [s for s in found if s.id == ident]
-        if exact:
-            return exact[0]
-        return found[0] if len(found) == 1 else None
+        return by_prefix(self.simulations(), ident)
 
     # ---- runs -----------------------------------------------------------------------
     def sim_done(self, simulation: str) -> set[tuple[str, str, int]]:
@@ -220,20 +211,17 @@ class SimulationStore(Store):
     def sim_runs(self, simulation: str, traces: bool = True) -> list[SimRun]:
         """Every stored run, in a fixed order (planner, situation, index); `traces=False`
         leaves the trace JSON out."""
-        columns = [f'"{c}"' if traces or c != "trace" else "NULL" for c in SIM_COLUMNS]
+        columns = [column_name(c) if traces or c != "trace" else "NULL" for c in SIM_COLUMNS]
         return [SimRun.from_row(r) for r in self.db.execute(
             f"SELECT {', '.join(columns)} FROM sim_run WHERE simulation = ?"
             ' ORDER BY planner, situation, "index"', (simulation,))]
 
     def sim_tally(self, simulation: str) -> list[tuple[str, str, int]]:
         """(planner, reason, runs) of the stored runs: what a resumed progress starts at."""
-        return self.db.execute(
-            "SELECT planner, reason, COUNT(*) FROM sim_run WHERE simulation = ?"
-            " GROUP BY planner, reason ORDER BY planner, reason", (simulation,)).fetchall()
+        return self._tally("sim_run", "simulation", "reason", simulation)
 
     def sim_count(self, simulation: str) -> int:
-        return self.db.execute("SELECT COUNT(*) FROM sim_run WHERE simulation = ?",
-                               (simulation,)).fetchone()[0]
+        return self._count("sim_run", "simulation", simulation)
 
 
 def trace_from_json(data: str | dict):
