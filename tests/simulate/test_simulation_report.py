@@ -123,3 +123,17 @@ def test_the_json_of_a_report_has_every_quantity_of_each_planner(tmp_path):
     assert p["reasons"] == {"completed": 3, "unsolvable": 1}
     assert data["gantt"]["index"] == 1 and "1 failure, 1 re-plan" in data["gantt"]["title"]
     json.dumps(data)  # plain data
+
+
+def test_runs_that_ended_with_a_planner_error_are_named_with_their_most_common_message(tmp_path):
+    broken = [attrs.evolve(row(index=i, completed=False, reason="planner-error"),
+                           message="RuntimeError: the planner's wrapper broke" if i else "other")
+              for i in range(3)]
+    info = SimulationInfo("abc", "site", "site.gis", "0" * 64,
+                          {"planners": ["p", "q"], "runs": 3, "nps": None}, 6, AGENTS, "now", 3)
+    report = simulation_report(info, broken, trace_from_json)
+    assert report.errors == (("p", 3, "RuntimeError: the planner's wrapper broke"),)
+    assert "p: 3 runs" in report.errors_note
+    assert report.as_json()["planner_errors"][0]["runs"] == 3
+    page = write_simulation_report(report, tmp_path)["markdown"].read_text()
+    assert "the planner's wrapper broke" in page

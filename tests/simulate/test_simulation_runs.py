@@ -17,8 +17,7 @@ import attrs
 import pytest
 
 from gisdsl.campaign.executors import LocalExecutor, Reply
-from gisdsl.campaign.sites import load_site
-from gisdsl.model import Execution, FailureRate, Noise
+from gisdsl.check import load, load_text
 from gisdsl.simulate.campaign import (MAIN, OPTIONS, SimulationConfig, prepare_simulation,
                                       sim_run_from_reply, sim_seed)
 from gisdsl.simulate.store import SimulationStore, trace_from_json
@@ -35,13 +34,11 @@ SAME = ("planner", "situation", "index", "seed", "completed", "reason", "execute
 
 @pytest.fixture(scope="module")
 def site():
-    scenario, kinds, _, _ = load_site(SITE)
-    return scenario, kinds
+    return load(SITE)
 
 
 def sim(site, planners=("p", "weak"), **kw):
-    scenario, kinds = site
-    return prepare_simulation(scenario, kinds, SimulationConfig(planners, **{"runs": 6, **kw}),
+    return prepare_simulation(site, SimulationConfig(planners, **{"runs": 6, **kw}),
                               path=str(SITE))
 
 
@@ -70,13 +67,15 @@ def test_run_k_has_the_same_seed_for_every_planner_and_another_seed_than_run_k_p
 
 
 def test_the_same_inputs_reach_the_same_simulation_and_a_changed_one_another(site):
-    scenario, kinds = site
     assert sim(site).id == sim(site).id
     assert sim(site, runs=7).id != sim(site).id
     assert sim(site, max_replans=3).id != sim(site).id
-    noisy = attrs.evolve(scenario, execution=Execution(noise=(Noise("robot", "lognormal", 0.1),),
-                                                       failures=(FailureRate("grasp", 0.1),)))
-    other = prepare_simulation(noisy, kinds, SimulationConfig(("p", "weak"), runs=6))
+    text = SITE.read_text()
+    block = text.index("execution {")
+    exact = load_text(text[:block] + text[text.index("}", block) + 1:], "exact.gis")
+    assert exact.scenario.execution is None and site.scenario.execution is not None
+    other = prepare_simulation(exact, SimulationConfig(("p", "weak"), runs=6))
+    # the planning model is the same, the execution model is not: another simulation
     assert other.id != sim(site).id and other.model_hash != sim(site).model_hash
 
 
@@ -164,14 +163,13 @@ KILLED = textwrap.dedent("""
     import sys
     sys.path.insert(0, {here!r})
     from gisdsl.campaign.executors import LocalExecutor
-    from gisdsl.campaign.sites import load_site
+    from gisdsl.check import load
     from gisdsl.simulate.campaign import SimulationConfig, prepare_simulation
     from gisdsl.simulate.store import SimulationStore
     import simfakes
 
     if __name__ == "__main__":
-        scenario, kinds, _, _ = load_site({site!r})
-        s = prepare_simulation(scenario, kinds, SimulationConfig(("slow",), runs=40))
+        s = prepare_simulation(load({site!r}), SimulationConfig(("slow",), runs=40))
         with SimulationStore({db!r}) as store:
             s.run(store, LocalExecutor(2, preload=()), simfakes.fake_simulate)
 """)

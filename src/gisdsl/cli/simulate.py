@@ -39,6 +39,8 @@ def print_simulation(report, out, paths=None, gantt=None) -> None:
         print_grid(out, grid)
     out.print()
     out.print(f"[bold]{report.headline}[/bold]")
+    if report.errors_note:
+        out.print(f"[yellow]{report.errors_note}[/yellow]")
     if not report.complete:
         out.print(f"[yellow]{report.stored} of {report.total} runs stored: the tables cover "
                   "only those.[/yellow]")
@@ -120,11 +122,12 @@ def simulate(file: str, planners: str | None, runs: int, seed: int, nps_text: st
     chosen, left_out = check_run_options(file, planners, executor, scheduler, report_dir,
                                          as_json)
     _gantt_path(gantt_file, as_json)
-    scenario, kinds, _ = load_site(file, as_json)
+    site = load_site(file, as_json)
+    scenario = site.scenario
     config = SimulationConfig(chosen, runs, seed, float(timeout), clock, max_replans, memory_mb,
                               tuple(sorted(nps)) if nps else None,
                               (scenes or VALIDATE_SCENES) if nps else None, sample)
-    simulation = prepare_simulation(scenario, kinds, config, path=file)
+    simulation = prepare_simulation(site, config, path=file)
     if not simulation.starts:
         steps = len(scenario.steps)
         fail(f"the site has no situation with n_ps in {', '.join(map(str, nps or ()))}",

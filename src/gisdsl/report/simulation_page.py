@@ -10,7 +10,9 @@ from typing import Any, Sequence
 
 import attrs
 
-from gisdsl.report.page import _templates
+from collections import Counter
+
+from gisdsl.report.page import _short, _templates
 from gisdsl.report.simulation import (PlannerSummary, SimRunLike, gantt_choice,
                                       simulation_grids, summarise_simulation)
 from gisdsl.report.tables import Grid, markdown_table
@@ -58,6 +60,16 @@ class SimulationReport:
     summaries: tuple[PlannerSummary, ...]
     grids: tuple[Grid, ...]
     gantt: GanttRun | None = None
+    errors: tuple[tuple[str, int, str | None], ...] = ()  # (planner, planner-error runs, message)
+
+    @property
+    def errors_note(self) -> str:
+        """Why runs ended with planner-error: the most common message of each planner's."""
+        if not self.errors:
+            return ""
+        parts = [f"{p}: {n} run{'s' * (n != 1)}" + (f' ("{m}")' if m else "")
+                 for p, n, m in self.errors]
+        return "Runs that ended with planner-error: " + "; ".join(parts) + "."
 
     @property
     def complete(self) -> bool:
@@ -90,6 +102,8 @@ class SimulationReport:
                 "stored": self.stored, "complete": self.complete, "agents": list(self.agents),
                 "headline": self.headline,
                 "planners": [s.as_json() for s in self.summaries],
+                "planner_errors": [{"planner": p, "runs": n, "message": m}
+                                   for p, n, m in self.errors],
                 "gantt": self.gantt.as_json() if self.gantt else None}
 
 
@@ -107,7 +121,20 @@ def simulation_report(info, rows: Sequence[SimRunLike], read_trace=None,
                          read_trace(chosen.trace))
     return SimulationReport(info.site, info.source, info.id, info.model_hash, info.config,
                             info.total, len(rows), agents, summaries,
-                            simulation_grids(rows, summaries, agents), gantt)
+                            simulation_grids(rows, summaries, agents), gantt,
+                            planner_errors(rows, planners))
+
+
+def planner_errors(rows: Sequence[SimRunLike], planners: Sequence[str]):
+    """(planner, runs that ended with planner-error, their most common message), for the
+    planners that have such runs: a broken planner says why."""
+    out = []
+    for p in planners:
+        failed = [r for r in rows if r.planner == p and r.reason == "planner-error"]
+        if failed:
+            messages = Counter(m for r in failed if (m := _short(getattr(r, "message", None))))
+            out.append((p, len(failed), messages.most_common(1)[0][0] if messages else None))
+    return tuple(out)
 
 
 def write_gantt_file(report: SimulationReport, path: str | Path) -> Path | None:

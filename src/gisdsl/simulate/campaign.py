@@ -24,7 +24,8 @@ from gisdsl import __version__
 from gisdsl.campaign.executors import Reply
 from gisdsl.campaign.run import (NoProgress, Progress, RunStats, Tally, command_arguments, drive,
                                  model_hash, run_seed)
-from gisdsl.model import ActionKind, Scenario
+from gisdsl.check import Site
+from gisdsl.model import Scenario
 from gisdsl.simulate.store import SimRun, SimulationInfo, SimulationStore
 from gisdsl.simulate.trace import Trace
 
@@ -147,8 +148,7 @@ class SimTask:
     """What a worker needs for one run (picklable): the site, the start, the settings."""
 
     planner: str
-    scenario: Scenario
-    kinds: Mapping[str, ActionKind]
+    site: Site
     start: Start
     seed: int
     timeout: float
@@ -162,7 +162,7 @@ def simulate_task(task: SimTask) -> Trace:
     """The solve function of the workers: one run of the simulator."""
     from gisdsl.simulate.run import simulate_run
 
-    return simulate_run(task.scenario, task.kinds, task.planner, scene=task.start.scene,
+    return simulate_run(task.site, task.planner, scene=task.start.scene,
                         done=task.start.done, goal=task.start.goal, seed=task.seed,
                         timeout=task.timeout, clock=task.clock, max_replans=task.max_replans,
                         memory_mb=task.memory_mb)
@@ -170,7 +170,11 @@ def simulate_task(task: SimTask) -> Trace:
 
 def sim_run_from(key: SimKey, trace: Trace, agents: Sequence[str],
                  message: str | None = None) -> SimRun:
-    """The stored row of one run: its trace and the quantities read from it."""
+    """The stored row of one run: its trace and the quantities read from it. A run that
+    did not complete keeps its last planner call's message (why no plan came) unless it has
+    its own (an exception)."""
+    if message is None and not trace.completed and trace.calls:
+        message = getattr(trace.calls[-1], "message", None) or None
     return SimRun(
         key.planner, key.situation, key.n_ps, key.scene, key.index, key.seed, trace.completed,
         trace.reason, trace.executed_makespan if trace.executed else None,
@@ -196,17 +200,16 @@ def sim_run_from_reply(key: SimKey, reply: Reply, agents: Sequence[str]) -> SimR
 class Simulation:
     """One site, one configuration: its id, its runs and how to simulate the ones not stored."""
 
-    def __init__(self, scenario: Scenario, kinds: Mapping[str, ActionKind],
-                 starts: Sequence[Start], config: SimulationConfig, model: str,
-                 path: str = "", population: int | None = None):
-        self.scenario, self.kinds = scenario, dict(kinds)
+    def __init__(self, site: Site, starts: Sequence[Start], config: SimulationConfig,
+                 model: str, path: str = "", population: int | None = None):
+        self.site = site
         self.starts = tuple(starts)
         self.config = config
         self.model_hash = model
         self.path = path
         self.population = population
         self.id = simulation_id(model, config)
-        self.agents = tuple(a.name for a in scenario.agents)
+        self.agents = tuple(a.name for a in site.scenario.agents)
 
     @property
     def total(self) -> int:
@@ -215,7 +218,7 @@ class Simulation:
 
     def info(self) -> SimulationInfo:
         created = datetime.now(timezone.utc).replace(microsecond=0).isoformat()
-        return SimulationInfo(self.id, self.scenario.name, self.path, self.model_hash,
+        return SimulationInfo(self.id, self.site.scenario.name, self.path, self.model_hash,
                               self.config.as_json(), self.total, self.agents, created)
 
     def tasks(self, skip: set[tuple[str, str, int]] = frozenset()
@@ -229,7 +232,7 @@ class Simulation:
                     if (planner, start.id, index) in skip:
                         continue
                     key = SimKey(planner, start.id, start.n_ps, start.scene_index, index, seed)
-                    yield key, SimTask(planner, self.scenario, self.kinds, start, seed,
+                    yield key, SimTask(planner, self.site, start, seed,
                                        c.timeout, c.clock, c.max_replans, c.memory_mb,
                                        label=f"{start.id}#{index}")
 
@@ -249,27 +252,24 @@ class Simulation:
                      progress or NoProgress())
 
 
-def starts_of(scenario: Scenario, kinds: Mapping[str, ActionKind],
-              config: SimulationConfig) -> tuple[tuple[Start, ...], int]:
+def starts_of(site: Site, config: SimulationConfig) -> tuple[tuple[Start, ...], int]:
     """The start situations and how many the site has to draw from: the main problem
     alone, or the situations of `nps` as `validate` lists (or samples) them."""
     if config.from_main:
-        return (Start(MAIN, len(scenario.steps)),), 1
+        return (Start(MAIN, len(site.scenario.steps)),), 1
     from gisdsl.campaign.sites import SiteSource
 
-    source = SiteSource(scenario, kinds, config.nps, config.scenes or 1, config.seed,
+    source = SiteSource(site, config.nps, config.scenes or 1, config.seed,
                         config.sample)
     starts = tuple(Start(s.id, s.n_ps, s.scene, source.scene_set.scene(s.scene, s.done),
                          frozenset(s.done), frozenset(s.todo)) for s in source.situations())
     return starts, source.population()
 
 
-def prepare_simulation(scenario: Scenario, kinds: Mapping[str, ActionKind],
-                       config: SimulationConfig, path: str = "") -> Simulation:
+def prepare_simulation(site: Site, config: SimulationConfig, path: str = "") -> Simulation:
     from gisdsl.emit.pddl import compile_domain, compile_problem
 
-    model = simulation_hash(compile_domain(scenario, kinds), compile_problem(scenario, kinds),
-                            scenario)
-    starts, population = starts_of(scenario, kinds, config)
-    return Simulation(scenario, kinds, starts, config, model, path=str(path),
+    model = simulation_hash(compile_domain(site), compile_problem(site), site.scenario)
+    starts, population = starts_of(site, config)
+    return Simulation(site, starts, config, model, path=str(path),
                       population=population)
