@@ -16,6 +16,7 @@ from gisdsl.simulate.replay import executed_plan, relax_durations
 from gisdsl.simulate.run import simulate_run
 from gisdsl.simulate.state import State, inconsistencies
 
+EXACT = Execution()  # no noise, no failures (the site's own block is not exact)
 NOISE = (Noise("human", "lognormal", 0.3), Noise("robot", "normal", 0.1))
 FAILURES = (FailureRate("grasp", 0.15), FailureRate("connect", 0.1), FailureRate("screw", 0.2),
             FailureRate("navigate", 0.03))
@@ -28,11 +29,11 @@ def _val(tmp_path, domain: str, problem: str, plan) -> object:
 
 
 def _run(site, **kw):
-    return simulate_run(site.scenario, site.kinds, keep_problems=True, **kw)
+    return simulate_run(site.site, keep_problems=True, **kw)
 
 
 def test_exact_execution_is_the_plan_and_val_accepts_it(grippers, tmp_path):
-    trace = _run(grippers, seed=0)
+    trace = _run(grippers, seed=0, execution=EXACT)
     assert trace.completed and trace.reason == "completed" and trace.replans == 0
     plan = parse_plan(trace.calls[0].plan)
     assert [(a.name, a.args, a.start, a.duration) for a in trace.executed] == \
@@ -74,7 +75,7 @@ def test_with_failures_every_replanning_state_is_consistent_and_every_plan_valid
     for call in trace.calls:
         problem = read_problem(call.problem)
         state = State.from_problem(problem)
-        assert inconsistencies(state, grippers.scenario, grippers.kinds) == [], call.index
+        assert inconsistencies(state, grippers.site) == [], call.index
         done = state.done_steps()
         assert all(fact.args not in done for fact in problem.goal)  # only steps left to do
         assert call.status == "solved" and call.valid is True
@@ -100,6 +101,13 @@ def test_the_same_seed_gives_the_same_run_byte_for_byte(grippers):
     assert runs[0] != runs[2]
 
 
+def test_a_run_follows_the_execution_block_of_its_site(grippers):
+    assert grippers.scenario.execution is not None
+    runs = [_run(grippers, seed=s) for s in range(1, 4)]
+    assert any(r.executed_makespan != pytest.approx(r.planned_makespan) for r in runs)
+    assert all(r.completed for r in runs)
+
+
 def test_a_run_ends_when_the_replans_are_used_up(grippers):
     execution = Execution(failures=(FailureRate("grasp", 0.9),))
     trace = _run(grippers, seed=1, execution=execution, max_replans=1)
@@ -108,6 +116,16 @@ def test_a_run_ends_when_the_replans_are_used_up(grippers):
 
 
 def test_a_planner_that_is_not_there_ends_the_run_with_a_planner_error(grippers):
-    trace = _run(grippers, seed=1, planner="no-such-planner")
+    trace = _run(grippers, seed=1, planner="no-such-planner", execution=EXACT)
     assert trace.reason == "planner-error" and not trace.completed
     assert trace.calls[0].status == "unavailable" and trace.executed == ()
+
+
+def test_a_run_from_a_situation_starts_from_its_done_steps(grippers):
+    done = frozenset({("base", "step1")})
+    trace = _run(grippers, seed=2, done=done, execution=Execution(noise=NOISE))
+    assert trace.completed and trace.replans == 0
+    steps = {(a.args[2], a.args[3]) for a in trace.executed if a.name == "connect"}
+    assert ("base", "step1") not in steps and ("profile_big1", "step1") in steps
+    first = read_problem(trace.calls[0].problem)
+    assert ("base", "step1") in State.from_problem(first).done_steps()

@@ -15,10 +15,12 @@ state a failed action leaves behind (docs/language.md, "Execution").
   ?to)` at end) and leaves the agent at `?from`. So every thing stays where it was, every
   hand holds what it held, and a process step stays todo, ready to be tried again.
 
-The draws of one plan are made when the dispatcher receives it, for every action in plan
-order, always the same number of draws per action (a standard normal per agent, a uniform
-for failure; the normal's redraws come from the same stream): the same seed gives the same
-run whatever the noise lines say and whichever actions end up running.
+The draws of one plan are made when the run receives it, for every action in plan order
+(a standard normal per agent, then a uniform for failure; a `normal` factor at or below 0
+draws again from the same stream), whether or not the action ends up running: the same
+seed gives the same run, and which actions the floor reaches does not shift the draws of
+the others. Drawing at receipt or at the start is the same distribution (every draw is
+independent); at receipt the order is the plan's, not the order events happen in.
 """
 
 from __future__ import annotations
@@ -45,16 +47,24 @@ class Draw:
 
 
 def draw(rng: random.Random, action: GroundAction, execution: Execution | None,
-         scenario: Scenario) -> Draw:
+         scenario: Scenario, _lines: dict | None = None) -> Draw:
     """One action's draw (see the module docstring for the fixed order of draws)."""
+    lines = {} if _lines is None else _lines  # the execution's lines, looked up once
     factors = []
     probability = 0.0
     for agent in action.agents:
         z = rng.gauss(0.0, 1.0)
-        noise = execution.noise_for(scenario.agent[agent]) if execution else None
-        factors.append(_factor(noise, z, rng))
-        if execution is not None and action.family not in BOOKKEEPING:
-            probability = max(probability, execution.failure_probability(action.name, agent))
+        if execution is None:
+            factors.append(1.0)
+            continue
+        if agent not in lines:
+            lines[agent] = execution.noise_for(scenario.agent[agent])
+        factors.append(_factor(lines[agent], z, rng))
+        if action.family not in BOOKKEEPING:
+            key = (action.name, agent)
+            if key not in lines:
+                lines[key] = execution.failure_probability(action.name, agent)
+            probability = max(probability, lines[key])
     u = rng.random()
     factor = max(factors) if factors else 1.0
     return Draw(factor, u < probability)
@@ -75,7 +85,8 @@ def _factor(noise, z: float, rng: random.Random) -> float:
 
 def draws(rng: random.Random, actions: Sequence[GroundAction], execution: Execution | None,
           scenario: Scenario) -> list[Draw]:
-    return [draw(rng, a, execution, scenario) for a in actions]
+    lines: dict = {}
+    return [draw(rng, a, execution, scenario, lines) for a in actions]
 
 
 def failed_form(action: GroundAction) -> GroundAction:

@@ -1,6 +1,7 @@
 """One simulated run: plan, execute, re-plan from the state reached, until done.
 
-`simulate_run` is the whole loop for one run from one seed. The planner is called exactly
+`simulate_run(site, ...)` (a checked `Site`, as every stage after `check` takes) is the
+whole loop for one run from one seed. The planner is called exactly
 as `gisdsl plan` calls it (`planners.task.run_task`: the same isolation, deadline, clock and
 VAL check) on the PDDL form of that planner (`planners.forms.compile_for`: partial joins,
 whole-number time scale; the scale is undone in the plan, so a trace is in site time units).
@@ -20,17 +21,25 @@ not reached (a re-plan would repeat it).
 All randomness is one `random.Random(seed)` per run, drawn in plan order (`failures`), and
 the planner's own seed is fixed: the same seed gives the same trace (`Trace.as_json` with
 `timings=False` byte for byte; a planner that does not honour its seed aside). Inputs are
-plain picklable values, so a campaign runs `simulate_run` in a process pool or on Dask.
+plain picklable values, so a campaign runs `simulate_run` in a process pool or on Dask;
+`prepare` (the compile and the reading of the PDDL) is cached per process, so the runs of
+one problem with other seeds pay for it once. A plan step the simulator cannot model
+(`ground.NotSimulable`: an action the domain lacks, a numeric or quantified condition of a
+hand-written domain) raises: that is no planner failure but a domain outside the GPP.
 """
 
 from __future__ import annotations
 
 import random
-from typing import Iterable, Mapping
+from typing import Iterable
 
+import attrs
+
+from gisdsl.emit.document import Problem
 from gisdsl.emit.reader import read_domain, read_problem
 from gisdsl.emit.scene import Scene
-from gisdsl.model import ActionKind, Execution, Scenario
+from gisdsl.check.site import Site, require_site
+from gisdsl.model import Execution
 from gisdsl.planners.results import SolveResult, Status
 from gisdsl.simulate.dispatch import dispatch
 from gisdsl.simulate.failures import draws
@@ -46,46 +55,93 @@ StepKey = tuple[str, str]
 _END_OF = {Status.UNSOLVABLE: "unsolvable", Status.TIMEOUT: "timeout"}
 
 
-def simulate_run(scenario: Scenario, kinds: Mapping[str, ActionKind], planner: str = "kairos",
+@attrs.frozen(eq=False)
+class Prepared:
+    """What every run of one problem shares: the planner's PDDL form of the site, the first
+    problem read, the domain's ground actions (cached across runs), the process order."""
+
+    domain_text: str
+    problem_text: str
+    time_scale: int | None
+    first_problem: Problem
+    grounder: Grounder
+    targets: tuple[StepKey, ...]
+    order: tuple[StepKey, ...]
+    shared: frozenset[str]
+
+
+_PREPARED: dict[tuple, Prepared] = {}
+_PREPARED_MAX = 16
+
+
+def prepare(site: Site, planner: str, time_scale: int | None = None, scene: Scene | None = None,
+            done: Iterable[StepKey] = frozenset(),
+            goal: Iterable[StepKey] | None = None) -> Prepared:
+    """Compile and read once per problem and planner in a process; runs of other seeds
+    reuse it. Keyed by value (the scenario and its kinds), not by the `Site` object: a
+    worker unpickles a new `Site` for every task of one site."""
+    done = frozenset(done)
+    goal = None if goal is None else frozenset(goal)
+    key = (site.scenario, tuple(sorted(site.kinds.items())), planner, time_scale, scene,
+           done, goal)
+    hit = _PREPARED.get(key)
+    if hit is None:
+        if len(_PREPARED) >= _PREPARED_MAX:
+            del _PREPARED[next(iter(_PREPARED))]  # the oldest
+        hit = _PREPARED[key] = _prepare(site, planner, time_scale, scene, done, goal)
+    return hit
+
+
+def _prepare(site: Site, planner: str, time_scale: int | None, scene: Scene | None,
+             done: frozenset[StepKey], goal: frozenset[StepKey] | None) -> Prepared:
+    from gisdsl.emit.pddl import compile_problem
+    from gisdsl.planners.forms import compile_for
+    from gisdsl.planners.interface import Capabilities
+    from gisdsl.planners.registry import UnknownPlanner, get_backend
+
+    scenario = site.scenario
+    try:
+        capabilities = get_backend(planner).capabilities
+    except UnknownPlanner:
+        capabilities = Capabilities()  # run_task says `unavailable`, the run ends there
+    compiled = compile_for(site, capabilities, time_scale)
+    problem_text = compiled.problem
+    if scene is not None or done or goal is not None:
+        problem_text = compile_problem(site, scene=scene, done=done, goal=goal,
+                                       max_join=compiled.form.max_join)
+    first_problem = read_problem(problem_text)
+    return Prepared(
+        compiled.domain, problem_text, compiled.form.time_scale, first_problem,
+        Grounder(read_domain(compiled.domain), site.families),
+        goal_steps(first_problem), process_order(scenario),
+        frozenset((*scenario.agent_names, *scenario.agentpose_names, *scenario.thingpose_names,
+                   *scenario.hand_names, *(t.name for t in scenario.things))))
+
+
+def simulate_run(site: Site, planner: str = "kairos",
                  scene: Scene | None = None, done: Iterable[StepKey] = frozenset(),
                  goal: Iterable[StepKey] | None = None, seed: int = 0, timeout: float = 10.0,
                  clock: str = "wall", max_replans: int = 10, memory_mb: int | None = None,
                  *, execution: Execution | None = None, horizon: int | None = None,
                  planner_seed: int = 1, time_scale: int | None = None,
                  keep_problems: bool = False, first: SolveResult | None = None) -> Trace:
-    """Simulate one run of `scenario` (see the module docstring).
+    """Simulate one run of a checked site (see the module docstring).
 
     `execution` defaults to the site's `execution` block (None: exact execution);
     `horizon` is the n_ps of a re-plan's goal (None: every goal step left); `first` is the
     first call's result when the caller planned it already (runs of one situation share
     it); `keep_problems` keeps each call's problem and plan text in the trace.
     """
-    from gisdsl.emit.pddl import compile_problem
+    from gisdsl.emit.printer import print_problem
     from gisdsl.planners import PlanTask, run_task
-    from gisdsl.planners.forms import compile_for
-    from gisdsl.planners.interface import Capabilities
-    from gisdsl.planners.registry import UnknownPlanner, get_backend
 
+    scenario = require_site(site, "simulate_run").scenario
     execution = scenario.execution if execution is None else execution
-    try:
-        capabilities = get_backend(planner).capabilities
-    except UnknownPlanner:
-        capabilities = Capabilities()  # run_task says `unavailable`, the run ends there
-    compiled = compile_for(scenario, kinds, capabilities, time_scale)
-    form = compiled.form
-    domain_text = compiled.domain
-    problem_text = compiled.problem
-    if scene is not None or done or goal is not None:
-        problem_text = compile_problem(scenario, kinds, scene=scene, done=done, goal=goal,
-                                       max_join=form.max_join)
-    first_problem = read_problem(problem_text)
-    grounder = Grounder(read_domain(domain_text), {n: k.family for n, k in kinds.items()})
+    prepared = prepare(site, planner, time_scale, scene, done, goal)
+    domain_text, problem_text = prepared.domain_text, prepared.problem_text
+    first_problem, grounder, targets, order = (prepared.first_problem, prepared.grounder,
+                                               prepared.targets, prepared.order)
     state = State.from_problem(first_problem)
-    targets = goal_steps(first_problem)
-    order = process_order(scenario)
-    shared = frozenset((*scenario.agent_names, *scenario.agentpose_names,
-                        *scenario.thingpose_names, *scenario.hand_names,
-                        *(t.name for t in scenario.things)))
     rng = random.Random(seed)
     now = 0.0
     executed, calls, failures = [], [], 0
@@ -100,7 +156,7 @@ def simulate_run(scenario: Scenario, kinds: Mapping[str, ActionKind], planner: s
         else:
             task = PlanTask(planner, domain_text, problem_text, timeout=timeout,
                             seed=planner_seed, memory_mb=memory_mb, clock=clock,
-                            time_scale=form.time_scale,
+                            time_scale=prepared.time_scale,
                             label=f"seed {seed} call {index}")
             result = run_task(task)
         seconds = result.cpu_time if clock == "cpu" and result.cpu_time is not None \
@@ -116,7 +172,7 @@ def simulate_run(scenario: Scenario, kinds: Mapping[str, ActionKind], planner: s
         actions = plan.actions
         ground = [grounder(a) for a in actions]
         outcome = dispatch(state, actions, ground,
-                           plan_order(actions, ground, shared),
+                           plan_order(actions, ground, prepared.shared),
                            draws(rng, ground, execution, scenario), now, index)
         executed.extend(outcome.executed)
         failures += sum(a.failed for a in outcome.executed)
@@ -133,8 +189,6 @@ def simulate_run(scenario: Scenario, kinds: Mapping[str, ActionKind], planner: s
             name=f"{first_problem.name}_replan{index + 1}",
             description=(f"re-plan {index + 1} of run seed {seed} of site `{scenario.name}` "
                          f"at time {now:g}: {len(state.done_steps())} steps done"))
-        from gisdsl.emit.printer import print_problem
-
         problem_text = print_problem(problem)
 
 
