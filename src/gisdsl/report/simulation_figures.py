@@ -37,16 +37,24 @@ def rates_figure(summaries: Sequence[PlannerSummary]) -> Figure:
     shares = [100 * (s.completion or 0.0) for s in summaries]
     lows = [share - 100 * s.completion_interval[0] for share, s in zip(shares, summaries)]
     highs = [100 * s.completion_interval[1] - share for share, s in zip(shares, summaries)]
-    done.bar(xs, shares, color=colours, yerr=[lows, highs], capsize=6)
+    width = 0.5
+    bars = done.bar(xs, shares, width, color=colours, yerr=[lows, highs], capsize=6)
+    done.bar_label(bars, [f"{v:.1f} %" for v in shares], label_type="center", fontsize=9,
+                   color="white")
     done.set_ylim(0, 105)
     done.set_ylabel("% of runs")
     done.set_title("Completed [Wilson 95 % interval]", fontsize=11)
-    per_run.bar(xs, [s.replans_per_run or 0.0 for s in summaries], color=colours)
-    per_run.set_title("Re-plans per run", fontsize=11)
-    per_100.bar(xs, [s.replans_per_100_actions or 0.0 for s in summaries], color=colours)
-    per_100.set_title("Re-plans per 100 executed actions", fontsize=11)
+    for ax, values, title in (
+            (per_run, [s.replans_per_run or 0.0 for s in summaries], "Re-plans per run"),
+            (per_100, [s.replans_per_100_actions or 0.0 for s in summaries],
+             "Re-plans per 100 executed actions")):
+        bars = ax.bar(xs, values, width, color=colours)
+        ax.bar_label(bars, [f"{v:.2f}" for v in values], fontsize=9)
+        ax.set_ylim(0, max(values + [0.1]) * 1.15)
+        ax.set_title(title, fontsize=11)
     for ax in (done, per_run, per_100):
         ax.set_xticks(xs, names)
+        ax.set_xlim(-0.75, len(names) - 0.25)
         ax.grid(axis="y", alpha=0.3)
     return fig
 
@@ -54,7 +62,7 @@ def rates_figure(summaries: Sequence[PlannerSummary]) -> Figure:
 def ratio_figure(summaries: Sequence[PlannerSummary]) -> Figure:
     """One box per planner of executed ÷ planned makespan over its completed runs, every run
     a dot beside it; the 95th percentile marked, and 1 (executed as planned) as a line."""
-    fig = Figure(figsize=(max(5, 1.6 * len(summaries) + 3), 4), dpi=100, layout="constrained")
+    fig = Figure(figsize=(max(7, 1.6 * len(summaries) + 3), 4), dpi=100, layout="constrained")
     ax = fig.add_subplot(1, 1, 1)
     with_data = [(k, s) for k, s in enumerate(summaries) if s.ratios]
     if with_data:
@@ -71,8 +79,8 @@ def ratio_figure(summaries: Sequence[PlannerSummary]) -> Figure:
                                           for s in summaries])
     ax.set_xlim(-0.6, len(summaries) - 0.2)
     ax.set_ylabel("executed ÷ planned makespan")
-    ax.set_title("Executed ÷ planned makespan of the completed runs (red: 95th percentile)",
-                 fontsize=11)
+    ax.set_title("Executed ÷ planned makespan of the completed runs\n(red: the 95th "
+                 "percentile; dotted: executed as planned)", fontsize=10)
     ax.grid(axis="y", alpha=0.3)
     return fig
 
@@ -111,10 +119,13 @@ def gantt_figure(trace: Any, agents: Sequence[str], title: str = "") -> Figure:
             if x.failed:
                 ax.plot([x.start + x.duration], [y - 0.175], marker="X", markersize=9,
                         color=FAILED, markeredgecolor="black", linestyle="none", zorder=5)
-    for call in list(trace.calls)[1:]:
+    for k, call in enumerate(list(trace.calls)[1:]):
         ax.axvline(call.at, color="#444444", linestyle="--", linewidth=0.9)
-        ax.annotate(f"re-plan {call.index}: {call.status}", (call.at, len(all_lanes) - 0.45),
-                    xytext=(3, 0), textcoords="offset points", fontsize=7, va="top")
+        said = "" if call.status == "solved" else f": {call.status}"
+        # re-plans close in time: their labels on three staggered rows
+        ax.annotate(f"re-plan {call.index}{said}", (call.at, len(all_lanes) - 0.32),
+                    xytext=(3, -9 * (k % 3)), textcoords="offset points", fontsize=7,
+                    va="top")
     ax.set_yticks(range(len(all_lanes)), list(reversed(all_lanes)))
     ax.set_ylim(-0.7, len(all_lanes) - 0.3)
     ax.set_xlim(0, end * 1.02)
