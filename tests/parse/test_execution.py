@@ -28,7 +28,7 @@ def site_with(*lines: str) -> str:
 
 def diagnostics(text: str, severity: str = "error") -> list:
     try:
-        _, _, found = load_text(text, "site.gis", kinds=KINDS)
+        found = load_text(text, "site.gis", kinds=KINDS).warnings
     except GisError as exc:
         found = exc.diagnostics
     return [d for d in found if d.severity == severity]
@@ -76,8 +76,7 @@ def test_the_example_of_the_language_reference_checks_clean_beside_its_agents():
     text = small_site(("by human1 at workbench1", "by human1 at workbench1\n"
                        "        step3 screw with screwdriver by human1 at workbench1")
                       ) + "\n" + block + "\n"
-    _, _, warnings = load_text(text, "site.gis", kinds=KINDS)
-    assert [w.code for w in warnings] == []
+    assert [w.code for w in load_text(text, "site.gis", kinds=KINDS).warnings] == []
 
 
 # ---- errors of the text --------------------------------------------------------------------
@@ -107,6 +106,17 @@ def test_a_negative_spread_is_a_number_with_a_sign():
     assert (d.code, d.message) == ("syntax", "a number has no sign: `-0.1` cannot be negative")
     assert at(d) == (BLOCK_LINE + 1, 24)
 
+
+
+def test_a_number_with_more_decimals_than_the_output_keeps_is_out_of_range_with_its_rule():
+    d = only(site_with("fail grasp 0.0000001"))
+    assert (d.code, d.message) == ("out-of-range", "the probability `0.0000001` is out of range: "
+                                   "a probability is from 0 to below 1, with at most 6 digits "
+                                   "after the point")
+    assert at(d) == (BLOCK_LINE + 1, 16)
+    d = only(site_with("noise robot normal 1" + "0" * 400))
+    assert d.code == "out-of-range" and d.message.startswith("the spread `1000")
+    assert "a spread is at most 3 (lognormal) or 0.5 (normal)" in d.message
 
 def test_a_second_execution_block_is_a_duplicate_block_with_the_first_as_related():
     d = only(site_with("fail grasp 0.1") + "execution { fail release 0.1 }\n")
