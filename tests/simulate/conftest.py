@@ -3,6 +3,7 @@ emitted domain and a real plan for the dispatcher's unit and property tests."""
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import attrs
@@ -18,6 +19,7 @@ from gisdsl.simulate.plan_order import plan_order
 from gisdsl.simulate.state import State
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+sys.path.insert(0, str(Path(__file__).parent))  # simfakes, the orchestration tests' double
 
 
 @attrs.frozen
