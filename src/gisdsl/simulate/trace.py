@@ -32,7 +32,10 @@ class ExecutedAction:
 
     @property
     def end(self) -> float:
-        return self.start + self.duration
+        # rounded as the dispatcher rounds its times: start + duration in floating point
+        # can land a hair after the instant the dispatcher ended the action, and an action
+        # started at that instant (the first of a re-plan) would seem to overlap it
+        return round(self.start + self.duration, 9)
 
     def as_json(self) -> dict[str, Any]:
         return {"name": self.name, "args": list(self.args), "agents": list(self.agents),
