@@ -223,6 +223,12 @@ def _stop(pool: ProcessPoolExecutor, pending: dict[Future, Item] | None = None) 
         future.cancel()
     processes = list(getattr(pool, "_processes", {}).values())
     pool.shutdown(wait=False, cancel_futures=True)
+    if not pending:
+        # Every task answered: the idle workers end on the pool's own sentinel. Terminating
+        # them while the pool's thread closes their task queue made one now and then print
+        # a worker traceback (EOFError) on the user's terminal.
+        for process in processes:
+            process.join(timeout=5)
     for process in processes:
         if process.is_alive():
             process.terminate()
