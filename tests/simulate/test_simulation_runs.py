@@ -207,3 +207,14 @@ def test_a_simulation_killed_with_sigkill_resumes_without_losing_or_repeating_a_
     with SimulationStore(":memory:") as store:
         s.run(store, simfakes.InlineExecutor(), simfakes.fake_simulate)
         assert resumed == same(store.sim_runs(s.id))  # the same rows, each once
+
+
+def test_a_horizon_is_an_option_of_the_simulation_that_reaches_its_runs(site):
+    """The issue's re-plan goal `remaining steps or the next n_ps`: `--horizon N`."""
+    config = SimulationConfig(("kairos",), runs=1, horizon=3)
+    assert config.argv()[-2:] == ["--horizon", "3"]
+    assert SimulationConfig.from_json(json.loads(json.dumps(config.as_json()))) == config
+    assert "horizon" not in SimulationConfig(("kairos",)).as_json()  # old ids stay the same
+    assert sim(site, horizon=3).id != sim(site).id
+    tasks = list(sim(site, horizon=3, runs=1).tasks(set()))
+    assert tasks and all(task.horizon == 3 for _, task in tasks)

@@ -74,6 +74,9 @@ def print_simulation(report, out, paths=None, gantt=None) -> None:
               help=CLOCK_HELP)
 @click.option("--max-replans", type=click.IntRange(min=0), default=20, show_default=True,
               help="A run that needs more re-plans ends with the reason max-replans.")
+@click.option("--horizon", type=click.IntRange(min=1), default=None,
+              help="A re-plan's goal is the next N steps left, in process order, and the "
+                   "run plans again when they are done [default: every step left].")
 @click.option("--memory", "memory_mb", type=click.IntRange(min=16), default=None,
               help=MEMORY_HELP)
 @click.option("--jobs", type=click.IntRange(min=1), default=None,
@@ -98,7 +101,7 @@ def print_simulation(report, out, paths=None, gantt=None) -> None:
 @guarded
 def simulate(file: str, planners: str | None, runs: int, seed: int, nps_text: str | None,
              scenes: int | None, sample: int | None, timeout: float, clock: str,
-             max_replans: int, memory_mb: int | None, jobs: int | None, executor: str,
+             max_replans: int, horizon: int | None, memory_mb: int | None, jobs: int | None, executor: str,
              scheduler: str | None, db: str, report_dir: str | None, gantt_file: str | None,
              gantt_run: int | None, quiet: bool, as_json: bool) -> None:
     """Execute each planner's plans for FILE on a simulated floor, RUNS times from each start,
@@ -126,7 +129,7 @@ def simulate(file: str, planners: str | None, runs: int, seed: int, nps_text: st
     scenario = site.scenario
     config = SimulationConfig(chosen, runs, seed, float(timeout), clock, max_replans, memory_mb,
                               tuple(sorted(nps)) if nps else None,
-                              (scenes or VALIDATE_SCENES) if nps else None, sample)
+                              (scenes or VALIDATE_SCENES) if nps else None, sample, horizon)
     simulation = prepare_simulation(site, config, path=file)
     if not simulation.starts:
         steps = len(scenario.steps)

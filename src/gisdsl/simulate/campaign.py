@@ -50,6 +50,7 @@ class SimulationConfig:
     nps: tuple[int, ...] | None = None  # None: start from the main problem
     scenes: int | None = None  # with nps: random scenes per step-set pair, as `validate`
     sample: int | None = None  # with nps: K situations drawn uniformly
+    horizon: int | None = None  # a re-plan's goal: the next n_ps steps (None: every one left)
 
     def __attrs_post_init__(self) -> None:
         if self.nps is None and (self.scenes is not None or self.sample is not None):
@@ -64,7 +65,9 @@ class SimulationConfig:
                 "timeout": self.timeout, "clock": self.clock, "max_replans": self.max_replans,
                 "memory_mb": self.memory_mb,
                 "nps": None if self.nps is None else list(self.nps),
-                "scenes": self.scenes, "sample": self.sample}
+                "scenes": self.scenes, "sample": self.sample,
+                # only when set: the ids of simulations without it stay what they were
+                **({} if self.horizon is None else {"horizon": self.horizon})}
 
     @classmethod
     def from_json(cls, data: dict) -> "SimulationConfig":
@@ -72,7 +75,8 @@ class SimulationConfig:
                    timeout=data["timeout"], clock=data.get("clock", "wall"),
                    max_replans=data["max_replans"], memory_mb=data.get("memory_mb"),
                    nps=None if data.get("nps") is None else tuple(data["nps"]),
-                   scenes=data.get("scenes"), sample=data.get("sample"))
+                   scenes=data.get("scenes"), sample=data.get("sample"),
+                   horizon=data.get("horizon"))
 
     def argv(self) -> list[str]:
         """The options of `gisdsl simulate` that give this configuration again."""
@@ -89,6 +93,7 @@ OPTIONS: dict[str, tuple[str, Callable[[Any], str]]] = {
     "timeout": ("--timeout", repr), "clock": ("--clock", str),
     "max_replans": ("--max-replans", str), "memory_mb": ("--memory", str),
     "nps": ("--nps", _list), "scenes": ("--scenes", str), "sample": ("--sample", str),
+    "horizon": ("--horizon", str),
 }
 
 
@@ -156,6 +161,7 @@ class SimTask:
     max_replans: int = DEFAULT_MAX_REPLANS
     memory_mb: int | None = None
     label: str = ""
+    horizon: int | None = None
 
 
 def simulate_task(task: SimTask) -> Trace:
@@ -165,7 +171,7 @@ def simulate_task(task: SimTask) -> Trace:
     return simulate_run(task.site, task.planner, scene=task.start.scene,
                         done=task.start.done, goal=task.start.goal, seed=task.seed,
                         timeout=task.timeout, clock=task.clock, max_replans=task.max_replans,
-                        memory_mb=task.memory_mb)
+                        memory_mb=task.memory_mb, horizon=task.horizon)
 
 
 def sim_run_from(key: SimKey, trace: Trace, agents: Sequence[str],
@@ -234,7 +240,7 @@ class Simulation:
                     key = SimKey(planner, start.id, start.n_ps, start.scene_index, index, seed)
                     yield key, SimTask(planner, self.site, start, seed,
                                        c.timeout, c.clock, c.max_replans, c.memory_mb,
-                                       label=f"{start.id}#{index}")
+                                       label=f"{start.id}#{index}", horizon=c.horizon)
 
     def run(self, store: SimulationStore, executor,
             solve: Callable[[SimTask], Any] | None = None,
