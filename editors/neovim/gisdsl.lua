@@ -66,7 +66,9 @@ local function on_attach(_, bufnr)
     end
     map("K", vim.lsp.buf.hover, "gisdsl: hover")
     map("gd", vim.lsp.buf.definition, "gisdsl: go to definition")
-    map("gr", vim.lsp.buf.references, "gisdsl: references")
+    if vim.fn.has("nvim-0.11") == 0 then -- 0.11 has grr (and grn, gra) of its own
+      map("gr", vim.lsp.buf.references, "gisdsl: references")
+    end
     map("<leader>rn", vim.lsp.buf.rename, "gisdsl: rename")
     map("<leader>f", function() M.format(bufnr) end, "gisdsl: format")
   end

@@ -110,6 +110,7 @@ def test_the_session_uses_the_shipped_snippet_as_its_header_says():
 def test_a_gis_file_gets_its_filetype_comments_and_the_gisdsl_server(seen):
     assert seen["filetype"] == "gis"
     assert seen["commentstring"] == "# %s"
+    assert seen["omnifunc"] == "v:lua.vim.lsp.omnifunc"  # <C-x><C-o> asks the server
     assert seen["server"] == ["gisdsl", "lsp"]
     assert seen["opened"] == []  # the published site checks clean
 
@@ -189,3 +190,18 @@ def test_writing_a_badly_indented_copy_formats_it_as_gisdsl_fmt_does(seen):
     assert seen["bad_opened"] == []
     assert seen["written"] == fmt == TEXT
     assert seen["formatted"] == TEXT
+
+
+def test_a_server_that_cannot_start_is_named_with_how_to_give_its_path(tmp_path):
+    nvim = _nvim()
+    messages = tmp_path / "messages.txt"
+    setup = (f'dofile("{SNIPPET}").setup({{ cmd = {{ "{tmp_path}/no/gisdsl", "lsp" }} }})')
+    subprocess.run(
+        [nvim, "--headless", "--clean", "-c", f"lua {setup}", "-c", "edit site.gis",
+         "-c", f"lua io.open('{messages}', 'w'):write(vim.fn.execute('messages'))", "-c", "qall!"],
+        cwd=tmp_path, env=dict(os.environ, XDG_STATE_HOME=str(tmp_path / "state")),
+        capture_output=True, text=True, timeout=120, check=True)
+    assert messages.read_text().strip() == (
+        f"gisdsl: cannot start the language server: `{tmp_path}/no/gisdsl` is not an "
+        'executable; install gisdsl or give its path: require("gisdsl").setup({ cmd = '
+        '{ "/path/to/.venv/bin/gisdsl", "lsp" } })')

@@ -22,7 +22,15 @@ vim.lsp.handlers["textDocument/publishDiagnostics"] = function(err, result, ctx,
 end
 
 local function client_of(buf)
-  for _, client in pairs(vim.lsp.buf_get_clients(buf)) do
+  local attached
+  if vim.lsp.get_clients then -- 0.10 and later
+    attached = vim.lsp.get_clients({ bufnr = buf })
+  elseif vim.fn.has("nvim-0.8") == 1 then
+    attached = vim.lsp.get_active_clients({ bufnr = buf })
+  else
+    attached = vim.lsp.buf_get_clients(buf)
+  end
+  for _, client in pairs(attached) do
     if client.name == "gisdsl" then
       return client
     end
@@ -141,6 +149,7 @@ local function session()
   local buf = open(site)
   seen.filetype = vim.bo[buf].filetype
   seen.commentstring = vim.bo[buf].commentstring
+  seen.omnifunc = vim.bo[buf].omnifunc
   seen.server = client_of(buf).config.cmd
   step("opened", function() return diagnostics(buf) end)
 
