@@ -19,6 +19,7 @@ M.defaults = {
   cmd = { "gisdsl", "lsp" },                  -- the server, as `gisdsl lsp` is started
   root_markers = { "pyproject.toml", ".git" }, -- the project folder of a file: its server
   format_on_save = false,                      -- format the buffer with the server on :write
+  format_timeout_ms = 5000,                    -- how long a save waits for the formatting
   keymaps = true,                              -- K, gd, gr, <leader>rn, <leader>f in .gis buffers
 }
 
@@ -44,15 +45,25 @@ local function root_dir(path)
   end
 end
 
--- Format the buffer with gisdsl's server (synchronously: on save, before the write).
+-- Format the buffer with gisdsl's server only (synchronously: on save, before the write).
 function M.format(bufnr)
   bufnr = bufnr or vim.api.nvim_get_current_buf()
   if vim.lsp.buf.format then -- Neovim 0.8 and later
-    vim.lsp.buf.format({ bufnr = bufnr, name = "gisdsl", timeout_ms = 5000 })
-  else
-    vim.api.nvim_buf_call(bufnr, function()
-      vim.lsp.buf.formatting_sync(nil, 5000)
-    end)
+    vim.lsp.buf.format({ bufnr = bufnr, name = "gisdsl", timeout_ms = options.format_timeout_ms })
+    return
+  end
+  for _, client in pairs(vim.lsp.buf_get_clients(bufnr)) do
+    if client.name == "gisdsl" then
+      local params = vim.api.nvim_buf_call(bufnr, vim.lsp.util.make_formatting_params)
+      local answer, err = client.request_sync("textDocument/formatting", params,
+        options.format_timeout_ms, bufnr)
+      if answer and answer.result then
+        vim.lsp.util.apply_text_edits(answer.result, bufnr, client.offset_encoding)
+      elseif err or (answer and answer.err) then
+        vim.notify("gisdsl: formatting failed: " .. tostring(err or answer.err.message),
+          vim.log.levels.WARN)
+      end
+    end
   end
 end
 

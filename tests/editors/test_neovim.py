@@ -100,8 +100,8 @@ def lsp_range(line: int, word: str, nth: int = 1) -> dict:
 def test_the_session_uses_the_shipped_snippet_as_its_header_says():
     code = [line for line in (HERE / "init.lua").read_text().splitlines()
             if line.strip() and not line.lstrip().startswith("--")]
-    assert code == ['dofile(os.getenv("GISDSL_ROOT") .. "/editors/neovim/gisdsl.lua")'
-                    '.setup({ format_on_save = true })']
+    assert code == ['dofile(os.getenv("GISDSL_ROOT") .. "/editors/neovim/gisdsl.lua").setup({',
+                    "  format_on_save = true,", "  format_timeout_ms = 30000,", "})"]
     header = SNIPPET.read_text()
     assert 'dofile("/path/to/gisdsl/editors/neovim/gisdsl.lua").setup()' in header
     assert 'require("gisdsl").setup()' in header
