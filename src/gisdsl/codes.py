@@ -105,13 +105,15 @@ CODES: dict[str, Code] = _codes(
          ("check",)),
     Code("pddl-name", "warning", "a name that is not a portable PDDL name (starts with `_`)",
          ("check",)),
-    # ---- the installed plugins and planners (shown by `gisdsl check` as warnings) ------------
-    Code("plugin-broken", "error", "an installed plugin failed to load or to answer a hook",
+    # ---- the installed plugins: warnings wherever they are shown (`check`, `plugins`,
+    # `planners`): gisdsl works on without the plugin, and they are never the file's fault ----
+    Code("plugin-broken", "warning", "an installed plugin failed to load or to answer a hook",
          ("plugins",), no_fixture="about the installed plugins, not the file"),
-    Code("plugin-clash", "error", "two plugins (or a plugin and gisdsl) with one name",
+    Code("plugin-clash", "warning", "two plugins (or a plugin and gisdsl) with one name",
          ("plugins",), no_fixture="about the installed plugins, not the file"),
-    Code("plugin-family", "error", "a plugin's action kind of a family it cannot have",
+    Code("plugin-family", "warning", "a plugin's action kind of a family it cannot have",
          ("plugins",), no_fixture="about the installed plugins, not the file"),
+    # ---- the planners (`gisdsl planners`, `plugins`, `plan`, `validate`) ------------------------
     Code("planner-broken", "error", "a planner backend that failed to load", ("planners",),
          no_fixture="about the installed planners, not the file"),
     Code("planner-clash", "error", "two planner backends with one name", ("planners",),

@@ -215,6 +215,11 @@ class ActionKind:
     source: str = "builtin"
     pos: SourcePosition | None = attrs.field(default=None, eq=False)
 
+    def as_json(self) -> dict:
+        """The kind as `gisdsl plugins --json` lists it (where it was written is not part)."""
+        return {"name": self.name, "family": self.family, "duration": self.duration,
+                "doc": self.doc, "source": self.source}
+
     @property
     def configuration_predicate(self) -> str:
         if self.name == "collaborate":

@@ -27,26 +27,42 @@ from gisdsl.hooks import PROJECT, SPEC_NAMES, Specs, hookimpl
 from gisdsl.model import DERIVABLE_FAMILIES, FAMILIES, ActionKind
 
 
-class _BuiltinPlanners:
-    """The built-in planners' plugin: their modules load when the hook is first called."""
+class _PlannersOnDemand:
+    """A plugin named by its module, as an entry point names one, whose module is imported
+    when its hook is first called: the built-in planners, so that checking a `.gis` file
+    imports no planner. This module never imports a stage above it: the planners stage
+    registers through the manager like any plugin."""
+
+    def __init__(self, module: str):
+        self.module = module
 
     @hookimpl
     def gisdsl_planner_backends(self, register: Callable[..., None]) -> None:
-        from gisdsl.planners import builtin
-
-        builtin.gisdsl_planner_backends(register)
+        importlib.import_module(self.module).gisdsl_planner_backends(register)
 
 
 # Registered before the entry points, as ordinary plugins: name -> the plugin object.
 BUILTIN_PLUGINS: dict[str, Callable[[], object]] = {
     "gisdsl.actions": lambda: importlib.import_module("gisdsl.actions"),
-    "gisdsl.planners.builtin": _BuiltinPlanners,
+    "gisdsl.planners.builtin": lambda: _PlannersOnDemand("gisdsl.planners.builtin"),
 }
 
 
 @attrs.frozen
+class Lost:
+    """A registration that lost a clash of names: `name`, kept from the plugin `kept`."""
+
+    name: str
+    kept: str
+
+    def as_json(self) -> dict:
+        return {"name": self.name, "kept": self.kept}
+
+
+@attrs.frozen
 class PluginInfo:
-    """One plugin for `gisdsl plugins`; a distribution that failed to load has `error` set."""
+    """One plugin for `gisdsl plugins`; a distribution that failed to load has `error` set.
+    `lost_*` are its registrations that lost a clash of names (another plugin's is used)."""
 
     name: str
     version: str
@@ -55,6 +71,15 @@ class PluginInfo:
     action_kinds: tuple[str, ...] = ()
     backends: tuple[str, ...] = ()
     error: str | None = None
+    lost_action_kinds: tuple[Lost, ...] = ()
+    lost_backends: tuple[Lost, ...] = ()
+
+    def as_json(self) -> dict:
+        return {"name": self.name, "version": self.version, "builtin": self.builtin,
+                "hooks": list(self.hooks), "action_kinds": list(self.action_kinds),
+                "planners": list(self.backends), "error": self.error,
+                "lost_action_kinds": [lost.as_json() for lost in self.lost_action_kinds],
+                "lost_planners": [lost.as_json() for lost in self.lost_backends]}
 
 
 @attrs.frozen
@@ -92,7 +117,7 @@ def _load() -> _Loaded:
         try:
             pm.register(plugin(), name=module_name)
         except ImportError as exc:  # a stage under construction must not hide the others
-            problems.append(Diagnostic("error", "plugin-broken", f"built-in plugin {module_name} "
+            problems.append(Diagnostic("warning", "plugin-broken", f"built-in plugin {module_name} "
                                        f"failed to load: {type(exc).__name__}: {exc}"))
     for dist, entry_points in _plugin_distributions():
         _load_distribution(pm, dist, entry_points, dists, failed, problems)
@@ -128,7 +153,7 @@ def _load_distribution(pm: pluggy.PluginManager, dist, entry_points: list,
     for ep in entry_points:
         if pm.get_plugin(ep.name) is not None:
             problems.append(Diagnostic(
-                "error", "plugin-clash", f"plugin `{label}` has entry point `{ep.name}`, a name "
+                "warning", "plugin-clash", f"plugin `{label}` has entry point `{ep.name}`, a name "
                 f"`{plugin_label(pm, pm.get_plugin(ep.name), dists)}` already uses; it is not "
                 f"loaded", hint="rename the entry point in one of them, or uninstall one"))
             continue
@@ -143,7 +168,7 @@ def _load_distribution(pm: pluggy.PluginManager, dist, entry_points: list,
             error = f"{type(exc).__name__}: {exc}"
             failed.append(PluginInfo(name, version, builtin=False, hooks=(), error=error))
             problems.append(Diagnostic(
-                "error", "plugin-broken", f"plugin `{label}` failed to load (entry point "
+                "warning", "plugin-broken", f"plugin `{label}` failed to load (entry point "
                 f"`{ep.name} = {ep.value}`): {error}; its action kinds and planners are missing",
                 hint=f"fix the plugin, or uninstall it: pip uninstall {name}"))
             return
@@ -160,7 +185,7 @@ def _unknown_hooks(pm: pluggy.PluginManager, plugin_name_: str, label: str) -> l
     if not unknown:
         return []
     return [Diagnostic(
-        "error", "plugin-broken", f"plugin `{label}` implements hook"
+        "warning", "plugin-broken", f"plugin `{label}` implements hook"
         f"{'s' * (len(unknown) > 1)} {', '.join(f'`{u}`' for u in unknown)} that gisdsl "
         f"does not know; it is never called",
         hint="the hooks are " + ", ".join(f"`{h}`" for h in SPEC_NAMES))]
@@ -265,11 +290,13 @@ class Registration:
 @attrs.frozen
 class Registry:
     """What one hook registered: items by name (the first registration kept, in
-    registration order, built-ins first), the problems, and the names each plugin added."""
+    registration order, built-ins first), the problems, the names each plugin added, and
+    each plugin's registrations that lost a clash of names."""
 
     items: dict[str, Any]
     problems: tuple[Diagnostic, ...]
     by_plugin: dict[str, tuple[str, ...]]
+    lost: dict[str, tuple[Lost, ...]] = attrs.field(factory=dict)
 
 
 def collect(registration: Registration) -> Registry:
@@ -279,12 +306,14 @@ def collect(registration: Registration) -> Registry:
     items: dict[str, Any] = {}
     source_of: dict[str, str] = {}
     by_plugin: dict[str, list[str]] = {}
+    lost: dict[str, list[Lost]] = {}
     problems: list[Diagnostic] = []
     for impl in getattr(pm.hook, registration.hook).get_hookimpls():  # registration order
         added = by_plugin.setdefault(impl.plugin_name, [])
+        lost_here = lost.setdefault(impl.plugin_name, [])
 
         def register(*args, _source: str = plugin_source(pm, impl.plugin),
-                     _added: list = added, **kwargs) -> None:
+                     _added: list = added, _lost: list = lost_here, **kwargs) -> None:
             try:
                 name, item, source = registration.admit(_source, *args, **kwargs)
             except Refused as refused:
@@ -294,6 +323,7 @@ def collect(registration: Registration) -> Registry:
                 clash = registration.clash(name, items[name], source_of[name], item, source)
                 if clash is not None:
                     problems.append(clash)
+                    _lost.append(Lost(name, source_of[name]))
                     return
             else:
                 items[name], source_of[name] = item, source
@@ -303,17 +333,18 @@ def collect(registration: Registration) -> Registry:
             call_hook(registration.hook, impl, register=register)
         except Exception as exc:
             problems.append(registration.broken(plugin_label(pm, impl.plugin), exc))
-    return Registry(items, tuple(problems), {k: tuple(v) for k, v in by_plugin.items()})
+    return Registry(items, tuple(problems), {k: tuple(v) for k, v in by_plugin.items()},
+                    {k: tuple(v) for k, v in lost.items() if v})
 
 
 def _admit_kind(source: str, name: str, family: str, duration: float = 1.0,
                 doc: str = "") -> tuple[str, ActionKind, str]:
     problems = Collector()
     if family not in FAMILIES:
-        problems.error("plugin-family", f"plugin `{source}` registers action `{name}` "
+        problems.warning("plugin-family", f"plugin `{source}` registers action `{name}` "
                        f"with unknown family `{family}`", hint=f"use one of {', '.join(FAMILIES)}")
     elif name != family and family not in DERIVABLE_FAMILIES:
-        problems.error("plugin-family", f"plugin `{source}` derives `{name}` from "
+        problems.warning("plugin-family", f"plugin `{source}` derives `{name}` from "
                        f"`{family}`; only {' and '.join(DERIVABLE_FAMILIES)} can be derived")
     if problems.diagnostics:
         raise Refused(problems.diagnostics[0])
@@ -324,7 +355,7 @@ def _kind_clash(name: str, old: ActionKind, old_source: str, kind: ActionKind,
                 source: str) -> Diagnostic | None:
     if (old.family, old.duration) == (kind.family, kind.duration):
         return None
-    return Diagnostic("error", "plugin-clash", f"plugins `{old.source}` and `{source}` both "
+    return Diagnostic("warning", "plugin-clash", f"plugins `{old.source}` and `{source}` both "
                       f"define action `{name}` differently",
                       hint="uninstall one of them, or rename the action in one plugin")
 
@@ -332,7 +363,7 @@ def _kind_clash(name: str, old: ActionKind, old_source: str, kind: ActionKind,
 ACTION_KINDS = Registration(
     "gisdsl_action_kinds", _admit_kind, _kind_clash,
     lambda label, exc: Diagnostic(
-        "error", "plugin-broken", f"plugin `{label}` failed in gisdsl_action_kinds: "
+        "warning", "plugin-broken", f"plugin `{label}` failed in gisdsl_action_kinds: "
         f"{type(exc).__name__}: {exc}; the kinds it registered before are kept",
         hint="fix the plugin, or uninstall it"))
 
@@ -357,11 +388,19 @@ def _backend_clash(name: str, old: Any, old_source: str, backend: Any, source: s
                       hint="uninstall one of them, or rename the planner in one")
 
 
-PLANNER_BACKENDS = Registration(
-    "gisdsl_planner_backends", _admit_backend, _backend_clash,
-    lambda label, exc: Diagnostic(
-        "error", "planner-broken", f"plugin `{label}` failed in gisdsl_planner_backends: "
-        f"{type(exc).__name__}: {exc}", hint="fix or uninstall the plugin"))
+def _backends_broken(label: str, exc: Exception) -> Diagnostic:
+    if label.endswith("(built-in)"):  # gisdsl's own planners: a bug or a broken install
+        return Diagnostic("error", "planner-broken", f"the built-in planners of gisdsl did not "
+                          f"all load: {type(exc).__name__}: {exc}; the planners named there are "
+                          "missing", hint="reinstall gisdsl (pip install --force-reinstall "
+                          "gisdsl); if that does not help, it is a bug in gisdsl: report it")
+    return Diagnostic("error", "planner-broken", f"plugin `{label}` failed in "
+                      f"gisdsl_planner_backends: {type(exc).__name__}: {exc}",
+                      hint="fix or uninstall the plugin")
+
+
+PLANNER_BACKENDS = Registration("gisdsl_planner_backends", _admit_backend, _backend_clash,
+                                _backends_broken)
 
 
 @lru_cache(maxsize=1)
@@ -383,14 +422,14 @@ def plugin_problems() -> list[Diagnostic]:
     return load_problems() + list(_action_kinds().problems)
 
 
-def plugins() -> list[PluginInfo]:
+def plugins(planners: Registry | None = None) -> list[PluginInfo]:
     """Every plugin with its version, hooks and what it adds (`gisdsl plugins`), and every
-    distribution that failed to load, with its error."""
-    from gisdsl.planners.registry import planner_registry
-
+    distribution that failed to load, with its error. `planners` is the planner stage's
+    registry (`gisdsl.planners.registry.planner_registry()`): given by the caller, so that
+    listing the plugins imports no planner, and this module no stage above it."""
     pm = plugin_manager()
-    kinds_by_plugin = _action_kinds().by_plugin
-    backends_by_plugin = planner_registry().by_plugin
+    kinds = _action_kinds()
+    planners = planners or Registry({}, (), {})
     out = list(broken_plugins())
     for plugin in pm.get_plugins():
         name = plugin_name(pm, plugin)
@@ -401,8 +440,10 @@ def plugins() -> list[PluginInfo]:
             version=_gisdsl_version() if builtin else (version or "?"),
             builtin=builtin,
             hooks=tuple(sorted(h.name for h in pm.get_hookcallers(plugin) or ())),
-            action_kinds=kinds_by_plugin.get(name, ()),
-            backends=backends_by_plugin.get(name, ()),
+            action_kinds=kinds.by_plugin.get(name, ()),
+            backends=planners.by_plugin.get(name, ()),
+            lost_action_kinds=kinds.lost.get(name, ()),
+            lost_backends=planners.lost.get(name, ()),
         ))
     out.sort(key=lambda p: (not p.builtin, p.name))
     return out
@@ -417,9 +458,15 @@ def _gisdsl_version() -> str:
 def reset() -> None:
     """Forget the cached manager and registries (tests that register a throw-away plugin)."""
     _load.cache_clear()
-    _action_kinds.cache_clear()  # the planner registry is keyed by the manager it read
+    reset_registries()
+
+
+def reset_registries() -> None:
+    """Collect the action kinds again from the same manager (a plugin was registered into
+    it); the planner registry is keyed by the manager, and `planners.reset` clears it."""
+    _action_kinds.cache_clear()
 
 
 __all__ = ["plugin_manager", "action_kinds", "plugins", "plugin_problems", "call_hook",
            "collect", "Registration", "Registry", "Refused", "load_problems",
-           "broken_plugins", "reset", "PluginInfo", "GisError"]
+           "broken_plugins", "reset", "reset_registries", "PluginInfo", "Lost", "GisError"]

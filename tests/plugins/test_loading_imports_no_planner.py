@@ -40,6 +40,8 @@ def test_asking_for_the_backends_loads_the_built_in_planners_through_the_same_pl
     from gisdsl.planners import backends
 
     assert {"kairos", "lpg", "aries"} <= set(backends())
-    by_name = {p.name: p for p in plugins.plugins()}
+    from gisdsl.planners.registry import planner_registry
+
+    by_name = {p.name: p for p in plugins.plugins(planner_registry())}
     assert by_name["gisdsl.planners.builtin"].builtin
     assert "kairos" in by_name["gisdsl.planners.builtin"].backends

@@ -5,8 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Mapping
 
-import attrs
-
 from gisdsl.check.checker import check
 from gisdsl.diagnostics import Diagnostic, GisError
 from gisdsl.model import ActionKind, Scenario
@@ -46,14 +44,14 @@ def load_text(text: str, uri: str = "<string>", strict: bool = False,
 def action_kinds_for(scenario: Scenario, kinds: Mapping[str, ActionKind] | None = None,
                      ) -> tuple[dict[str, ActionKind], list[Diagnostic]]:
     """The kinds a file may use: the plugins' (or `kinds`), then its own `action` lines,
-    which win over a plugin's kind of the same name. Plugin problems come back as warnings."""
+    which win over a plugin's kind of the same name. The plugins' problems come too: they
+    are warnings (gisdsl works on without the plugin), never the file's errors."""
     notes: list[Diagnostic] = []
     if kinds is None:
         from gisdsl import plugins as hooks
 
         base = dict(hooks.action_kinds())
-        for d in hooks.plugin_problems():
-            notes.append(attrs.evolve(d, severity="warning"))
+        notes = hooks.plugin_problems()
     else:
         base = dict(kinds)
     for action in scenario.actions:

@@ -13,9 +13,8 @@ Measured on GPP problems, see docs/planners.md.
 
 from __future__ import annotations
 
+import importlib
 import importlib.metadata
-import importlib.util
-import os
 import platform
 import re
 import shutil
@@ -28,61 +27,10 @@ from gisdsl.planners.interface import Capabilities, PrepareError, ProcessBackend
 from gisdsl.planners.results import Reading, SolveResult, Status
 from gisdsl.planners.command import config_backends
 from gisdsl.planners.isolate import Finished, last_line
+from gisdsl.planners.packaged import (CachedLookup, dist_version, executable_file, first_line,
+                                      package_dir)
 from gisdsl.planners.plans import Plan
 from gisdsl.planners.validate import pddl_reader, up_lock
-
-
-def _package_dir(name: str) -> Path | None:
-    """A package's folder without importing it (up_lpg imports unified-planning: slow)."""
-    try:
-        spec = importlib.util.find_spec(name)
-    except (ImportError, ValueError):
-        return None
-    if spec is None or not spec.submodule_search_locations:
-        return None
-    return Path(list(spec.submodule_search_locations)[0])
-
-
-def _dist_version(dist: str) -> str | None:
-    try:
-        return importlib.metadata.version(dist)
-    except importlib.metadata.PackageNotFoundError:
-        return None
-
-
-def _executable(path: Path | str | None) -> str | None:
-    if path is None:
-        return None
-    path = Path(path)
-    return str(path) if path.is_file() and os.access(path, os.X_OK) else None
-
-
-def _first_line(text: str) -> str:
-    return next((line.strip() for line in text.splitlines() if line.strip()), "")
-
-
-class _Cached:
-    """Look the executable and version up once per backend object."""
-
-    _exe: str | None | bool = False
-    _version_text: str | None = None
-
-    def executable(self) -> str | None:
-        if self._exe is False:
-            self._exe = self.locate()
-        return self._exe
-
-    def locate(self) -> str | None:  # pragma: no cover - every backend defines it
-        return None
-
-    @property
-    def version(self) -> str:
-        if self._version_text is None:
-            self._version_text = self.ask_version() if self.executable() else "?"
-        return self._version_text
-
-    def ask_version(self) -> str:
-        return "?"
 
 
 # --------------------------------------------------------------------------- kairos
@@ -99,7 +47,7 @@ KAIROS_EXIT = {
 }
 
 
-class KairosBackend(_Cached, ProcessBackend):
+class KairosBackend(CachedLookup, ProcessBackend):
     """`kairos DOMAIN PROBLEM --timeout S --no-anytime --threads 1 --seed N`."""
 
     name = "kairos"
@@ -110,7 +58,7 @@ class KairosBackend(_Cached, ProcessBackend):
         self.threads = threads
 
     def locate(self) -> str | None:
-        beside = _executable(Path(sys.executable).parent / "kairos")
+        beside = executable_file(Path(sys.executable).parent / "kairos")
         if beside:
             return beside
         on_path = shutil.which("kairos")
@@ -120,7 +68,7 @@ class KairosBackend(_Cached, ProcessBackend):
             dist = importlib.metadata.distribution("kairos-planner")
             for file in dist.files or ():
                 if file.name == "kairos" and "bin" in file.parts:
-                    found = _executable(dist.locate_file(file))
+                    found = executable_file(dist.locate_file(file))
                     if found:
                         return found
         except importlib.metadata.PackageNotFoundError:
@@ -128,7 +76,7 @@ class KairosBackend(_Cached, ProcessBackend):
         return None
 
     def missing_reason(self) -> str:
-        if _dist_version("kairos-planner") is None:
+        if dist_version("kairos-planner") is None:
             return "kairos-planner is not installed (pip install kairos-planner)"
         return "the kairos binary is neither beside the Python interpreter nor on PATH"
 
@@ -141,7 +89,7 @@ class KairosBackend(_Cached, ProcessBackend):
                 return m.group(1)
         except (OSError, subprocess.SubprocessError):
             pass
-        return _dist_version("kairos-planner") or "?"
+        return dist_version("kairos-planner") or "?"
 
     def command(self, domain, problem, timeout, seed, workdir, anytime, memory_mb):
         argv = [self.executable(), str(domain), str(problem), "--timeout", f"{timeout:g}",
@@ -172,7 +120,7 @@ def _kairos_reason(stderr: str) -> str:
         line = line.strip()
         if line.startswith(("error:", "note:")):
             return line[:300]
-    return _first_line(stderr)[:300]
+    return first_line(stderr)[:300]
 
 
 # --------------------------------------------------------------------------- lpg
@@ -242,7 +190,7 @@ def lpg_segfault_cause(domain_text: str, problem_text: str) -> str:
             f"(docs/planners.md)")
 
 
-class LpgBackend(_Cached, ProcessBackend):
+class LpgBackend(CachedLookup, ProcessBackend):
     """`lpg -o DOMAIN -f PROBLEM -n 1 -seed N -cputime T -out plan.txt` (up-lpg's binary)."""
 
     name = "lpg"
@@ -252,12 +200,12 @@ class LpgBackend(_Cached, ProcessBackend):
     plan_file = "plan.txt"
 
     def locate(self) -> str | None:
-        folder = _package_dir("up_lpg")
-        found = _executable(folder / "lpg") if folder else None
+        folder = package_dir("up_lpg")
+        found = executable_file(folder / "lpg") if folder else None
         return found or shutil.which("lpg-td")
 
     def missing_reason(self) -> str:
-        if _package_dir("up_lpg") is None:
+        if package_dir("up_lpg") is None:
             return "up-lpg is not installed (pip install up-lpg), and no lpg-td on PATH"
         return "the lpg binary inside up_lpg is missing or not executable"
 
@@ -269,7 +217,7 @@ class LpgBackend(_Cached, ProcessBackend):
         except (OSError, subprocess.SubprocessError):
             pass
         m = re.search(r"LPG-td-([\d.]+)", text)
-        wrapper = _dist_version("up-lpg")
+        wrapper = dist_version("up-lpg")
         version = f"LPG-td {m.group(1)}" if m else "LPG-td"
         return version + (f" (up-lpg {wrapper})" if wrapper else "")
 
@@ -347,7 +295,7 @@ _ARIES_STATUS = {
 }
 
 
-class AriesBackend(_Cached, ProcessBackend):
+class AriesBackend(CachedLookup, ProcessBackend):
     """The up-aries binary: `up-aries solve --timeout T problem.bin`, where problem.bin is
     the time-scaled PDDL read by unified-planning and written as its protobuf. Aries has no
     seed option, and runs several search strategies in parallel threads."""
@@ -361,21 +309,21 @@ class AriesBackend(_Cached, ProcessBackend):
                    "durations only, so it plans on the time-scaled PDDL")
 
     def locate(self) -> str | None:
-        folder = _package_dir("up_aries")
+        folder = package_dir("up_aries")
         binary = _ARIES_BINARIES.get((platform.system(), platform.machine()))
         if folder is None or binary is None:
             return None
-        return _executable(folder / "bin" / binary)
+        return executable_file(folder / "bin" / binary)
 
     def missing_reason(self) -> str:
-        if _package_dir("up_aries") is None:
+        if package_dir("up_aries") is None:
             return "up-aries is not installed (pip install up-aries)"
         if (platform.system(), platform.machine()) not in _ARIES_BINARIES:
             return f"up-aries has no binary for {platform.system()} {platform.machine()}"
         return "the up-aries binary is missing or not executable"
 
     def ask_version(self) -> str:
-        return _dist_version("up-aries") or "?"
+        return dist_version("up-aries") or "?"
 
     def prepare(self, domain: Path, problem: Path, workdir: Path) -> tuple[Path, Path]:
         out = workdir / "problem.upp"
@@ -416,7 +364,7 @@ class AriesBackend(_Cached, ProcessBackend):
         found = re.findall(r"\(([A-Z_]+)\)\s*$", run.stdout, re.MULTILINE)
         verdict = next((f for f in reversed(found) if f in _ARIES_STATUS), None)
         if verdict is None:
-            error = _first_line(run.stderr)
+            error = first_line(run.stderr)
             if "panicked" in run.stderr:
                 return Reading(Status.CRASHED, None, f"Aries panicked: {error[:300]}")
             if error.startswith("Error"):
@@ -464,23 +412,49 @@ def _aries_hint(stderr: str) -> str:
 
 # --------------------------------------------------------------------------- registration
 
+# The backends of `gisdsl planners install`, each in its own module, imported one at a time:
+# one that fails to import (a bug, a broken install) leaves the others and the shipped ones.
+INSTALLABLE = (("gisdsl.planners.popf", ("PopfBackend", "OpticBackend")),
+               ("gisdsl.planners.tfd", ("TfdBackend",)),
+               ("gisdsl.planners.nextflap", ("NextflapBackend",)))
+
+
+class BrokenBuiltin(ImportError):
+    """Built-in planner modules that failed to import, each with its error."""
+
+
 def builtin_backends() -> list[ProcessBackend]:
     """The shipped backends, then the ones `gisdsl planners install` builds (listed whether
-    installed or not, so that `gisdsl planners` says how to install them)."""
-    from gisdsl.planners.nextflap import NextflapBackend
-    from gisdsl.planners.popf import OpticBackend, PopfBackend
-    from gisdsl.planners.tfd import TfdBackend
-
-    return [KairosBackend(), LpgBackend(), AriesBackend(), PopfBackend(), OpticBackend(),
-            TfdBackend(), NextflapBackend()]
+    installed or not, so that `gisdsl planners` says how to install them). `BrokenBuiltin`
+    names the modules that failed to import (`.found` holds the backends that did)."""
+    found: list[ProcessBackend] = [KairosBackend(), LpgBackend(), AriesBackend()]
+    broken = []
+    for module, names in INSTALLABLE:
+        try:
+            loaded = importlib.import_module(module)
+        except Exception as exc:  # noqa: BLE001 - reported as planner-broken, never fatal
+            broken.append(f"{module} ({', '.join(names)}): {type(exc).__name__}: {exc}")
+            continue
+        found += [getattr(loaded, name)() for name in names]
+    if broken:
+        error = BrokenBuiltin("built-in planner modules failed to import: " + "; ".join(broken))
+        error.found = found
+        raise error
+    return found
 
 
 @hookimpl
 def gisdsl_planner_backends(register) -> None:
-    for backend in builtin_backends():
+    """Registers every backend that loaded, then says which ones did not (`collect` keeps
+    what was registered before a hook raised, and reports the error as planner-broken)."""
+    try:
+        shipped, broken = builtin_backends(), None
+    except BrokenBuiltin as exc:
+        shipped, broken = exc.found, exc
+    for backend in [*shipped, *config_backends()]:
         register(backend)
-    for backend in config_backends():
-        register(backend)
+    if broken is not None:
+        raise broken
 
 
 __all__ = ["KairosBackend", "LpgBackend", "AriesBackend", "builtin_backends",

@@ -7,16 +7,17 @@ from __future__ import annotations
 from functools import lru_cache
 from typing import Sequence
 
+import attrs
+
 from gisdsl.diagnostics import Diagnostic, did_you_mean
 from gisdsl.planners.command import _load_config, config_path, config_problems
 from gisdsl.planners.interface import Backend
+from gisdsl.plugins import PLANNER_BACKENDS, collect, plugin_manager
 
 DEFAULT_PLANNER = "kairos"
 
 
 def _config_key() -> tuple:
-    from gisdsl.plugins import plugin_manager
-
     path = config_path()
     try:
         mtime = path.stat().st_mtime_ns if path is not None else None
@@ -28,10 +29,8 @@ def _config_key() -> tuple:
 @lru_cache(maxsize=4)
 def _collect(key: tuple):
     """The registry for one plugin manager and one state of the TOML (`_config_key`)."""
-    from gisdsl.plugins import PLANNER_BACKENDS, Registry, collect
-
     found = collect(PLANNER_BACKENDS)
-    return Registry(found.items, found.problems + tuple(config_problems()), found.by_plugin)
+    return attrs.evolve(found, problems=found.problems + tuple(config_problems()))
 
 
 def planner_registry():
@@ -56,23 +55,30 @@ def reset() -> None:
 
 
 class UnknownPlanner(KeyError):
-    def __init__(self, name: str, known: Sequence[str]):
+    """A name no backend has. `broken` are the planner-broken problems of the moment: the
+    planner may be missing because its plugin (or gisdsl's own module) failed to load."""
+
+    def __init__(self, name: str, known: Sequence[str], broken: Sequence[Diagnostic] = ()):
         self.name = name
         self.known = tuple(known)
         self.suggestion = did_you_mean(name, known)
+        self.broken = tuple(broken)
         super().__init__(name)
 
     def __str__(self) -> str:
         msg = f"unknown planner `{self.name}`"
         if self.suggestion:
             msg += f"; did you mean `{self.suggestion}`?"
+        for problem in self.broken:
+            msg += f"; it may be missing because {problem.message}"
         return msg
 
 
 def get_backend(name: str) -> Backend:
     found = backends()
     if name not in found:
-        raise UnknownPlanner(name, sorted(found))
+        broken = [d for d in planner_problems() if d.code == "planner-broken"]
+        raise UnknownPlanner(name, sorted(found), broken)
     return found[name]
 
 
