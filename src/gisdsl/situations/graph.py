@@ -35,6 +35,11 @@ _PRECEDENCE = re.compile(r"^process_step_precedence_type(\d+)$")
 PRECEDENCE_READINGS = ("gisdsl", "published")
 
 
+def step_text(key: StepKey) -> str:
+    """A step as the user writes it: `item.step`."""
+    return f"{key[0]}.{key[1]}"
+
+
 def step_label(key: StepKey) -> str:
     return f"{key[0]}_{key[1]}"
 
@@ -353,3 +358,19 @@ def to_dot(graph: nx.DiGraph) -> str:
         lines.append(f"  {_dot_quote(f'{u[0]}.{u[1]}')} -> {_dot_quote(f'{v[0]}.{v[1]}')};")
     lines.append("}")
     return "\n".join(lines) + "\n"
+
+
+def graph_json(graph: nx.DiGraph) -> dict:
+    """The graph as `gisdsl graph --json` lists it: the steps in process order with their
+    depth and parents, the edges, and the start, finish and done steps."""
+    depth, order = depths(graph), topological_order(graph)
+
+    def listed(key: str) -> list[str]:
+        return [step_text(k) for k in order if k in graph.graph.get(key, ())]
+
+    return {"name": graph.graph.get("name"), "precedence": graph.graph.get("precedence"),
+            "steps": [{"item": v[0], "step": v[1], "action": graph.nodes[v].get("action"),
+                       "depth": depth[v], "parents": [step_text(p) for p in graph.predecessors(v)]}
+                      for v in order],
+            "edges": [[step_text(u), step_text(v)] for u, v in graph.edges],
+            "start": listed("start"), "finish": listed("finish"), "done": listed("done")}

@@ -23,7 +23,7 @@ import attrs
 import networkx as nx
 
 from gisdsl.model import ActionKind, Scenario
-from gisdsl.situations.graph import free_graph
+from gisdsl.situations.graph import free_graph, step_text
 from gisdsl.situations.scenes import SceneSet
 from gisdsl.situations.stepsets import PairTable, StepPair, paper_pairs, paper_subgraphs, pairs as _pairs
 
@@ -31,12 +31,8 @@ StepKey = tuple[str, str]
 METHODS = ("exact", "paper")
 
 
-def _step_text(key: StepKey) -> str:
-    return f"{key[0]}.{key[1]}"
-
-
 def pair_digest(done: Iterable[StepKey], final: Iterable[StepKey]) -> str:
-    text = " ".join(sorted(map(_step_text, done))) + " | " + " ".join(sorted(map(_step_text, final)))
+    text = " ".join(sorted(map(step_text, done))) + " | " + " ".join(sorted(map(step_text, final)))
     return hashlib.blake2b(text.encode(), digest_size=6).hexdigest()
 
 
@@ -70,7 +66,7 @@ class Situation:
     def as_json(self, order: Sequence[StepKey] | None = None) -> dict:
         def listed(steps: frozenset) -> list[str]:
             keys = [k for k in order if k in steps] if order is not None else sorted(steps)
-            return [_step_text(k) for k in keys]
+            return [step_text(k) for k in keys]
         return {"id": self.id, "scene": self.scene, "n_ps": self.n_ps, "done": listed(self.done),
                 "final": listed(self.final), "todo": listed(self.todo)}
 
@@ -211,6 +207,10 @@ class Written:
     problems: tuple[Path, ...]
     manifest_csv: Path
     manifest_json: Path
+
+    def as_json(self) -> dict:
+        return {"directory": str(self.directory), "problems": len(self.problems),
+                "manifest_csv": str(self.manifest_csv), "manifest_json": str(self.manifest_json)}
 
 
 MANIFEST_FIELDS = ("id", "scene", "n_ps", "problem", "done", "final", "todo")
