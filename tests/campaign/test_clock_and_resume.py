@@ -18,13 +18,16 @@ from pathlib import Path
 import attrs
 import psutil
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from gisdsl import __version__, planners
 from gisdsl.campaign.run import CampaignConfig, campaign_id
 from gisdsl.campaign.sites import choose_planners
 from gisdsl.campaign.store import Run, Store, write_csv
 from gisdsl.cli import output
-from gisdsl.cli.validate import CONFIG_OPTIONS, config_arguments, resume_command
+from gisdsl.campaign.run import VALIDATE_OPTIONS
+from gisdsl.cli.validate import resume_command
 
 ROOT = Path(__file__).resolve().parents[2]
 SITE = ROOT / "examples" / "product_a.gis"
@@ -80,12 +83,12 @@ def test_a_results_file_of_the_first_schema_opens_with_every_row_and_takes_cpu_t
 
 
 def test_the_resume_command_is_built_from_every_field_of_the_configuration(monkeypatch):
-    assert set(CONFIG_OPTIONS) >= {f.name for f in attrs.fields(CampaignConfig)}
+    assert set(VALIDATE_OPTIONS) >= {f.name for f in attrs.fields(CampaignConfig)}
     config = CampaignConfig(("kairos", "lpg"), (4, 6), 3, 5, 2.5, 10, 512, "cpu")
-    assert config_arguments(config) == [
+    assert config.argv() == [
         "--planners", "kairos,lpg", "--nps", "4,6", "--scenes", "3", "--seed", "5",
         "--timeout", "2.5", "--sample", "10", "--memory", "512", "--clock", "cpu"]
-    assert "--clock" not in config_arguments(attrs.evolve(config, clock="wall"))
+    assert "--clock" not in attrs.evolve(config, clock="wall").argv()
     monkeypatch.setattr(sys, "argv", [".venv/bin/gisdsl", "validate"])
     assert resume_command("s.gis", config, "r.sqlite", "local", None).startswith(
         ".venv/bin/gisdsl validate s.gis --planners kairos,lpg")
@@ -134,3 +137,27 @@ def test_a_planner_that_escapes_its_session_leaves_nothing_behind(command, plann
     assert done.returncode in (0, 1), done.stderr
     escaped = [int(line) for line in Path(str(pidfile) + ".all").read_text().split()]
     assert escaped and _gone(escaped) == []
+
+
+_NAMES = st.from_regex(r"[a-z][a-z0-9_-]{0,8}", fullmatch=True)
+CONFIGS = st.builds(
+    CampaignConfig.of,
+    planners=st.lists(_NAMES, min_size=1, max_size=4, unique=True),
+    nps=st.lists(st.integers(1, 40), min_size=1, max_size=6),
+    scenes=st.integers(1, 10_000), seed=st.integers(-2**40, 2**40),
+    timeout=st.floats(0.1, 1e6, allow_nan=False, allow_infinity=False),
+    sample=st.none() | st.integers(1, 10**6), memory_mb=st.none() | st.integers(16, 10**6),
+    clock=st.sampled_from(output.CLOCKS))
+
+
+@given(CONFIGS)
+@settings(max_examples=200, deadline=None)
+def test_the_options_of_a_configuration_parsed_by_validate_give_the_configuration_again(config):
+    from gisdsl.cli.validate import _names, config_from_options, validate
+
+    params = validate.make_context("validate", ["site.gis", *config.argv()]).params
+    again = config_from_options(_names(params["planners"]), params["nps_text"], params["scenes"],
+                                params["seed"], params["timeout"], params["sample"],
+                                params["memory_mb"], params["clock"])
+    assert again == config
+    assert campaign_id("model", again) == campaign_id("model", config)

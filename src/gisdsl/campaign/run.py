@@ -14,7 +14,7 @@ import json
 import time
 from collections import deque
 from datetime import datetime, timezone
-from typing import Any, Callable, Iterable, Iterator, Mapping, Protocol
+from typing import Any, Callable, Iterable, Iterator, Mapping, Protocol, Sequence
 
 import attrs
 
@@ -59,6 +59,37 @@ class CampaignConfig:
                    scenes=data["scenes"], seed=data["seed"], timeout=data["timeout"],
                    sample=data.get("sample"), memory_mb=data.get("memory_mb"),
                    clock=data.get("clock", "wall"))
+
+    @classmethod
+    def of(cls, planners: Sequence[str], nps: Iterable[int], scenes: int, seed: int,
+           timeout: float, sample: int | None = None, memory_mb: int | None = None,
+           clock: str = "wall") -> "CampaignConfig":
+        """The configuration asked for, in its one written form (n_ps sorted, each once; the
+        timeout a float), so that the same request always has the same campaign id."""
+        return cls(tuple(planners), tuple(sorted(dict.fromkeys(nps))), scenes, seed,
+                   float(timeout), sample, memory_mb, clock)
+
+    def argv(self) -> list[str]:
+        """The options of `gisdsl validate` that ask for this configuration again (the
+        resume command's). Every field has its option: a field added without one fails
+        here, not in a resumed campaign that silently gets another id. A value left out of
+        `as_json` (None, the wall clock) is left out here too."""
+        stored = self.as_json()
+        argv: list[str] = []
+        for field in attrs.fields(type(self)):
+            option, write = VALIDATE_OPTIONS[field.name]
+            if stored.get(field.name) is not None:
+                argv += [option, write(stored[field.name])]
+        return argv
+
+
+# The option of `gisdsl validate` that sets each field of a CampaignConfig, and how a value
+# is written on its command line (the timeout as repr: the float again, to the last digit).
+VALIDATE_OPTIONS: dict[str, tuple[str, Callable[[Any], str]]] = {
+    "planners": ("--planners", ",".join), "nps": ("--nps", lambda v: ",".join(map(str, v))),
+    "scenes": ("--scenes", str), "seed": ("--seed", str), "timeout": ("--timeout", repr),
+    "sample": ("--sample", str), "memory_mb": ("--memory", str), "clock": ("--clock", str),
+}
 
 
 def _sha(text: str) -> str:
@@ -175,6 +206,11 @@ class RunStats:
     planner_time: float  # the planners' own wall times, summed
     task_time: float  # the workers' time in the solve function (planner, files, VAL), summed
     jobs: int
+
+    def as_json(self) -> dict:
+        """What `validate --json` says of the call (besides the report)."""
+        return {"ran": self.ran, "skipped": self.skipped, "wall_time": self.wall_time,
+                "planner_time": self.planner_time}
 
     @property
     def overhead(self) -> float | None:

@@ -143,17 +143,16 @@ def make_task(**fields):
     return PlanTask(**fields)
 
 
-def prepare(scenario: Scenario, kinds: Mapping[str, ActionKind], *, planners: Sequence[str],
-            nps: Sequence[int], scenes: int, seed: int, timeout: float,
-            sample: int | None = None, memory_mb: int | None = None, clock: str = "wall",
-            path: str = "") -> Campaign:
-    """The campaign of a site: each form of the domain compiled once (the reference one,
-    and the forms some planners need), the situations, and the task builder."""
+def prepare(scenario: Scenario, kinds: Mapping[str, ActionKind],
+            config: CampaignConfig | None = None, *, path: str = "", **options) -> Campaign:
+    """The campaign of a site for `config` (or the `CampaignConfig.of(**options)`): each
+    form of the domain compiled once (the reference one, and the forms some planners
+    need), the situations, and the task builder."""
     from gisdsl.emit.pddl import compile_domain, compile_problem
     from gisdsl.planners import whole_scale
 
-    config = CampaignConfig(tuple(planners), tuple(sorted(dict.fromkeys(nps))), scenes, seed,
-                            float(timeout), sample, memory_mb, clock)
+    config = config or CampaignConfig.of(**options)
+    planners, scenes, seed, sample = config.planners, config.scenes, config.seed, config.sample
     domain = compile_domain(scenario, kinds)
     main = compile_problem(scenario, kinds)
     scale = whole_scale(domain, main) if whole_number_planners(planners) else None

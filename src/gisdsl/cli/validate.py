@@ -28,31 +28,19 @@ def _names(value: str | None) -> tuple[str, ...] | None:
     return out
 
 
-# The option of `validate` that sets each field of a campaign's configuration, and how a
-# value is written on the command line; a field left at None (or the default clock) is not
-# written. Every field must be here: the resume command must reach the same campaign id.
-CONFIG_OPTIONS = {
-    "planners": ("--planners", ",".join), "nps": ("--nps", lambda v: ",".join(map(str, v))),
-    "scenes": ("--scenes", str), "seed": ("--seed", str), "timeout": ("--timeout", repr),
-    "sample": ("--sample", str), "memory_mb": ("--memory", str), "clock": ("--clock", str),
-}
+def config_from_options(planners: tuple[str, ...], nps_text: str, scenes: int, seed: int,
+                        timeout: float, sample: int | None, memory_mb: int | None, clock: str):
+    """The campaign configuration the options of `validate` ask for (`planners` as chosen)."""
+    from gisdsl.campaign.run import CampaignConfig
 
-
-def config_arguments(config) -> list[str]:
-    """The options of `validate` that give `config` again, built from the configuration
-    itself (so a new field cannot be forgotten: CONFIG_OPTIONS must name it)."""
-    argv = []
-    for field, value in config.as_json().items():
-        option, write = CONFIG_OPTIONS[field]
-        if value is not None:
-            argv += [option, write(value)]
-    return argv
+    return CampaignConfig.of(planners, int_list(nps_text, "--nps"), scenes, seed, timeout,
+                             sample, memory_mb, clock)
 
 
 def resume_command(file: str, config, db: str, executor: str, scheduler: str | None) -> str:
     """The command line that reaches the same campaign again (same id, so it resumes),
-    starting with the program as it was invoked."""
-    argv = [*invoked_program(), "validate", file, *config_arguments(config), "--db", db]
+    starting with the program as it was invoked; the configuration writes its own options."""
+    argv = [*invoked_program(), "validate", file, *config.argv(), "--db", db]
     if executor != "local":
         argv += ["--executor", executor] + (["--scheduler", scheduler] if scheduler else [])
     return shlex.join(argv)
@@ -201,12 +189,43 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
              as_json: bool) -> None:
     """Plan every situation of FILE (or a sample) with each planner and report the share
     solved within the timeout, the makespans and the plan lengths."""
-    from gisdsl.campaign.executors import ExecutorUnavailable, WorkersFailing, make_executor
+    from gisdsl.campaign.executors import make_executor
     from gisdsl.campaign.progress import progress_for
-    from gisdsl.campaign.sites import choose_planners, prepare
+    from gisdsl.campaign.sites import prepare
     from gisdsl.report.page import report_for
 
-    nps = int_list(nps_text, "--nps")
+    int_list(nps_text, "--nps")  # a bad --nps is told before anything is loaded
+    chosen, left_out = _check_options(file, planners, executor, scheduler, report_dir, as_json)
+    scenario, kinds, _ = load_site(file, as_json)
+    config = config_from_options(chosen, nps_text, scenes, seed, timeout, sample, memory_mb, clock)
+    campaign = prepare(scenario, kinds, config, path=file)
+    _check_population(campaign, len(scenario.steps), file, as_json)
+    runner = make_executor(executor, jobs, scheduler)
+    resume = resume_command(file, campaign.config, db, executor, scheduler)
+    with open_store(db, as_json) as store:
+        if not as_json and not quiet:
+            _announce(campaign, store, runner, db, left_out)
+        progress = progress_for(chosen, enabled=not quiet, stream=sys.stderr)
+        stats = _run(campaign, store, runner, progress, db, resume, as_json)
+        report = report_for(store.campaign(campaign.id), store.runs(campaign.id, plans=False),
+                            target=target, width=width)
+    paths = save_report(report, report_dir, as_json)
+    if as_json:
+        print_json({"ok": True, "db": db, "resume": resume,
+                    "report_dir": str(report_dir) if report_dir else None,
+                    **stats.as_json(), **report.as_json()})
+    else:
+        print_report(report, console(), paths)
+    if check_target and not report.verdict.meets:
+        sys.exit(1)
+
+
+def _check_options(file: str, planners: str | None, executor: str, scheduler: str | None,
+                   report_dir: str | None, as_json: bool):
+    """The planners chosen (and the ones `all` leaves out), once the options that need no
+    site are known to be good: nothing is loaded or compiled for a campaign that cannot run."""
+    from gisdsl.campaign.sites import choose_planners
+
     if not Path(file).is_file():
         fail(f"no such file: {file}", as_json=as_json)
     if scheduler and executor != "dask":
@@ -219,70 +238,64 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
              "is available here", as_json=as_json)
     if report_dir:
         writable_folder(report_dir, as_json)
+    return chosen, left_out
 
-    scenario, kinds, _ = load_site(file, as_json)
-    campaign = prepare(scenario, kinds, planners=chosen, nps=nps, scenes=scenes, seed=seed,
-                       timeout=timeout, sample=sample, memory_mb=memory_mb, clock=clock,
-                       path=file)
+
+def _check_population(campaign, steps: int, file: str, as_json: bool) -> None:
+    """A campaign with no situation, or a sample larger than its situations, is bad input."""
+    from gisdsl.diagnostics import plural
+
+    config = campaign.config
     if campaign.population == 0:
-        from gisdsl.diagnostics import plural
-
-        steps = len(scenario.steps)
         every = ",".join(map(str, range(1, min(steps, 12) + 1)))  # a long process: the first 12
-        fail(f"the site has no situation with n_ps in {', '.join(map(str, campaign.config.nps))}",
+        fail(f"the site has no situation with n_ps in {', '.join(map(str, config.nps))}",
              hint=f"its process has {plural(steps, 'step')}, so n_ps is from 1 to {steps}; "
                   f"`gisdsl situations {file} --count-only --nps {every}` counts them per n_ps",
              as_json=as_json)
-    if sample and sample > campaign.population:
-        fail(f"--sample {sample} is more than the {campaign.population} situations of the site",
-             hint=f"use --sample {campaign.population} or less, or leave --sample out",
-             as_json=as_json)
-    runner = make_executor(executor, jobs, scheduler)
-    out = console()
+    if config.sample and config.sample > campaign.population:
+        fail(f"--sample {config.sample} is more than the {campaign.population} situations of "
+             "the site", hint=f"use --sample {campaign.population} or less, or leave --sample "
+             "out", as_json=as_json)
+
+
+def _announce(campaign, store, runner, db: str, left_out) -> None:
+    """What is about to run, on stderr: the runs, how many are stored, where they go."""
     err = console(stderr=True)
-    resume = resume_command(file, campaign.config, db, executor, scheduler)
-    with open_store(db, as_json) as store:
-        already = store.count(campaign.id) if store.campaign(campaign.id) else 0
-        if not as_json and not quiet:
-            of = f" (sampled from {campaign.population:,})" if sample else ""
-            err.print(f"campaign {campaign.id}: {campaign.source.count():,} situations{of} x "
-                      f"{len(chosen)} planner{'s' * (len(chosen) != 1)} = {campaign.total:,} runs "
-                      f"({already:,} stored), {runner.describe()}, results in {db}")
-            for name, reason in left_out:
-                err.print(f"note: --planners all leaves out {name}: {reason}")
-            if getattr(campaign.source, "scenes_short", False):
-                err.print(f"note: the site has only {len(campaign.source.scene_set)} distinct "
-                          f"scenes, fewer than --scenes {scenes}: every one of them is used")
-        progress = progress_for(chosen, enabled=not quiet, stream=sys.stderr)
-        try:
-            stats = campaign.run(store, runner, progress=progress)
-        except (ExecutorUnavailable, WorkersFailing) as exc:
-            fail(str(exc), hint=f"{store.count(campaign.id)} runs are stored; resume with: "
-                 f"{resume}", as_json=as_json)
-        except BrokenPipeError:  # the progress's reader went away: gisdsl.cli.main ends it
-            raise
-        except (sqlite3.Error, OSError) as exc:
-            fail(f"cannot write {db}: {_reason(exc)}", hint="free some space or give --db a "
-                 f"file you can write to; what was stored stays there. Resume with: {resume}",
-                 as_json=as_json)
-        except KeyboardInterrupt:
-            stored = store.count(campaign.id)
-            click.echo(f"\ninterrupted: {stored} of {campaign.total} runs are stored in {db}. "
-                       f"Resume with:\n  {resume}", err=True)
-            sys.exit(EXIT_INTERRUPTED)
-        report = report_for(store.campaign(campaign.id), store.runs(campaign.id, plans=False),
-                            target=target, width=width)
-    paths = save_report(report, report_dir, as_json)
-    if as_json:
-        print_json({"ok": True, "db": db, "resume": resume,
-                    "report_dir": str(report_dir) if report_dir else None,
-                    "ran": stats.ran, "skipped": stats.skipped,
-                    "wall_time": stats.wall_time, "planner_time": stats.planner_time,
-                    **report.as_json()})
-    else:
-        print_report(report, out, paths)
-    if check_target and not report.verdict.meets:
-        sys.exit(1)
+    config = campaign.config
+    already = store.count(campaign.id) if store.campaign(campaign.id) else 0
+    of = f" (sampled from {campaign.population:,})" if config.sample else ""
+    planners = len(config.planners)
+    err.print(f"campaign {campaign.id}: {campaign.source.count():,} situations{of} x "
+              f"{planners} planner{'s' * (planners != 1)} = {campaign.total:,} runs "
+              f"({already:,} stored), {runner.describe()}, results in {db}")
+    for name, reason in left_out:
+        err.print(f"note: --planners all leaves out {name}: {reason}")
+    if getattr(campaign.source, "scenes_short", False):
+        err.print(f"note: the site has only {len(campaign.source.scene_set)} distinct "
+                  f"scenes, fewer than --scenes {config.scenes}: every one of them is used")
+
+
+def _run(campaign, store, runner, progress, db: str, resume: str, as_json: bool):
+    """Run the campaign; a failing executor, a full disk or Ctrl-C end it saying how to
+    resume, and every stored run is kept."""
+    from gisdsl.campaign.executors import ExecutorUnavailable, WorkersFailing
+
+    try:
+        return campaign.run(store, runner, progress=progress)
+    except (ExecutorUnavailable, WorkersFailing) as exc:
+        fail(str(exc), hint=f"{store.count(campaign.id)} runs are stored; resume with: "
+             f"{resume}", as_json=as_json)
+    except BrokenPipeError:  # the progress's reader went away: gisdsl.cli.main ends it
+        raise
+    except (sqlite3.Error, OSError) as exc:
+        fail(f"cannot write {db}: {_reason(exc)}", hint="free some space or give --db a "
+             f"file you can write to; what was stored stays there. Resume with: {resume}",
+             as_json=as_json)
+    except KeyboardInterrupt:
+        stored = store.count(campaign.id)
+        click.echo(f"\ninterrupted: {stored} of {campaign.total} runs are stored in {db}. "
+                   f"Resume with:\n  {resume}", err=True)
+        sys.exit(EXIT_INTERRUPTED)
 
 
 @click.command("results")
