@@ -70,6 +70,18 @@ def test_check_json_reports_errors_with_the_summary_of_what_parsed():
     assert data["summary"]["items"] == 3
 
 
+def test_check_json_sums_up_a_site_that_does_not_check_without_reading_it_twice(monkeypatch):
+    import importlib
+
+    loading = importlib.import_module("gisdsl.check.load")  # the module, not its `load`
+    reads = []
+    parse_file = loading.parse_file
+    monkeypatch.setattr(loading, "parse_file", lambda path: reads.append(path) or parse_file(path))
+    data = json.loads(run(UNKNOWN_BENCH, "--json").output)
+    assert data["summary"]["steps"] == 5 and data["ok"] is False
+    assert reads == [str(UNKNOWN_BENCH)]
+
+
 def test_check_json_of_a_syntax_error_has_no_summary():
     result = run(FIXTURES / "bad" / "unknown_keyword.gis", "--json")
     assert result.exit_code == 2

@@ -17,7 +17,8 @@ def load(source: str | Path, strict: bool = False, *, text: str | None = None,
     """Parse a `.gis` file (or `text`, shown as `source`), build its action kinds, check it.
 
     Returns (scenario, kinds, warnings); raises `GisError` (with `.sources`) on errors, and
-    with `strict=True` on warnings too. `kinds` defaults to the installed plugins' kinds.
+    with `strict=True` on warnings too; an error of the check (not of the parse) also has
+    `.parsed`, the (scenario, kinds) it checked. `kinds` defaults to the installed plugins' kinds.
     """
     uri = str(source)
     if text is None:
@@ -31,6 +32,7 @@ def load(source: str | Path, strict: bool = False, *, text: str | None = None,
         warnings = check(scenario, all_kinds, strict=strict, _extra=plugin_notes)
     except GisError as exc:
         exc.sources = {**(getattr(exc, "sources", None) or {}), uri: shown}
+        exc.parsed = (scenario, all_kinds)  # it parsed: `check --json` still sums it up
         raise
     return scenario, all_kinds, warnings
 

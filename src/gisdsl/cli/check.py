@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import sys
-from collections import Counter
-from typing import Mapping
 
 import click
 from rich.table import Table
@@ -12,39 +10,8 @@ from rich.table import Table
 from gisdsl.cli.output import (EXIT_BAD_INPUT, console, guarded, json_option, print_diagnostics,
                                print_json)
 from gisdsl.diagnostics import GisError, plural
-from gisdsl.model import ActionKind, Scenario
 
 MAX_LISTED = 8  # start steps shown before "and N more", to keep the summary on one screen
-
-
-def summary(scenario: Scenario, kinds: Mapping[str, ActionKind]) -> dict:
-    """The counts a reader checks first: who, where, what, how many steps, where they start."""
-    used = Counter(st.action for st in scenario.steps)
-    benches = Counter(b.kind for b in scenario.benches)
-    return {
-        "name": scenario.name,
-        "title": scenario.title,
-        "agents": {"robots": sum(a.kind == "robot" for a in scenario.agents),
-                   "humans": sum(a.kind == "human" for a in scenario.agents),
-                   "total": len(scenario.agents)},
-        "rooms": len(scenario.rooms),
-        "benches": {"itemsbench": benches["itemsbench"], "toolbench": benches["toolbench"],
-                    "workbench": benches["workbench"], "total": len(scenario.benches)},
-        "agentposes": sum(b.agentposes for b in scenario.benches),
-        "itemposes": sum(b.itemposes for b in scenario.benches),
-        "toolposes": sum(b.toolposes for b in scenario.benches),
-        "hands": sum(a.hands for a in scenario.agents),
-        "items": len(scenario.items),
-        "tools": len(scenario.tools),
-        "steps": len(scenario.steps),
-        "action_kinds": {
-            name: {"family": kinds[name].family if name in kinds else None,
-                   "source": kinds[name].source if name in kinds else None,
-                   "steps": count}
-            for name, count in used.items()
-        },
-        "start_steps": [str(st) for st in scenario.start_steps],
-    }
 
 
 def _rows(info: dict) -> list[tuple[str, str]]:
@@ -99,32 +66,24 @@ def check(file: str, strict: bool, as_json: bool) -> None:
     Exit code 0 when the site checks clean (warnings allowed unless --strict), 2 on errors.
     """
     from gisdsl.check import load
-    from gisdsl.parse import parse_file, read_source
+    from gisdsl.check.summary import SiteSummary, check_json
+    from gisdsl.parse import read_source
 
     try:
         scenario, kinds, warnings = load(file, strict=strict)
     except GisError as exc:
         if not as_json:
             raise  # `guarded` prints the located diagnostics and exits 2
-        info = None
-        try:  # a site that parses but does not check still gets its summary
-            parsed = parse_file(file)
-            from gisdsl.check import action_kinds_for
-
-            info = summary(parsed, action_kinds_for(parsed)[0])
-        except GisError:
-            pass
-        print_json({"ok": False, "scenario": info["name"] if info else None, "summary": info,
-                    "diagnostics": [d.as_json() for d in exc.diagnostics]})
+        parsed = getattr(exc, "parsed", None)  # a site that parses but does not check
+        print_json(check_json(False, SiteSummary(*parsed) if parsed else None, exc.diagnostics))
         sys.exit(EXIT_BAD_INPUT)
-    info = summary(scenario, kinds)
+    summary = SiteSummary(scenario, kinds)
     if as_json:
-        print_json({"ok": True, "scenario": scenario.name, "summary": info,
-                    "diagnostics": [d.as_json() for d in warnings]})
+        print_json(check_json(True, summary, warnings))
         return
     if warnings:
         print_diagnostics(warnings, {scenario.uri: read_source(file)})
-    print_summary(info)
+    print_summary(summary.as_json())
 
 
 COMMANDS = [check]

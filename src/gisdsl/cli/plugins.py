@@ -33,8 +33,8 @@ def plugins_command(as_json: bool) -> None:
     to load, with its error."""
     from gisdsl.planners.registry import planner_problems, planner_registry
 
+    kinds = action_kinds()  # the action kinds first, the planners after (as the traces show)
     infos = plugins(planner_registry())
-    kinds = action_kinds()
     problems = plugin_problems() + planner_problems()
     if as_json:
         print_json({"plugins": [p.as_json() for p in infos],
