@@ -14,6 +14,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+import attrs
 import click
 
 from gisdsl.cli.output import EXIT_BAD_INPUT, guarded, json_option, print_diagnostics, print_json
@@ -82,6 +83,65 @@ def unified_diff(path: str, before: str, after: str) -> str:
                                         tofile=f"{path}\t(formatted)"))
 
 
+@attrs.define
+class Formatted:
+    """What `fmt` did with one file: `status` is unchanged, reformatted, would-reformat or
+    error; `text` is the formatted standard input, `diff` the change asked for with --diff."""
+
+    path: str
+    status: str = "error"
+    diagnostics: list[Diagnostic] = attrs.field(factory=list)
+    sources: dict | None = None
+    text: str | None = None
+    diff: str | None = None
+
+    @property
+    def changed(self) -> bool:
+        return self.status in ("reformatted", "would-reformat")
+
+    def as_json(self) -> dict:
+        data: dict = {"path": self.path}
+        if self.text is not None:
+            data["text"] = self.text
+        data["status"] = self.status
+        if self.diagnostics:
+            data["diagnostics"] = [d.as_json() for d in self.diagnostics]
+        if self.diff is not None:
+            data["diff"] = self.diff
+        return data
+
+
+def format_file(path: str, write: bool, show_diff: bool) -> Formatted:
+    """Format one file (or `-`): written back in place when `write` and it changes; a file
+    that does not read, parse or write is left as it was, with the located error."""
+    from gisdsl.format import format_text
+
+    shown = "<stdin>" if path == STDIN else path
+    done = Formatted(shown)
+    try:
+        data = read_gis(path)
+        after = format_text(data, shown)
+        before = data.decode("utf-8-sig")  # it decodes: format_text has read it
+        if path == STDIN and write:
+            done.text = after
+        elif write and data != after.encode("utf-8"):  # a BOM alone is a change too
+            write_atomically(path, after)
+    except GisError as exc:
+        done.diagnostics, done.sources = list(exc.diagnostics), getattr(exc, "sources", None)
+        return done
+    except OSError as exc:  # the formatted file cannot be written
+        done.diagnostics = [Diagnostic("error", "io", f"cannot write {shown}: "
+                                       f"{exc.strerror or type(exc).__name__}",
+                                       SourcePosition(shown, 0, 0),
+                                       hint="check that you may write the file and its folder")]
+        return done
+    differs = data != after.encode("utf-8")  # a BOM or CRLF line ends are changes too
+    done.status = "unchanged" if not differs else "reformatted" if write else "would-reformat"
+    if show_diff and differs:
+        done.diff = unified_diff(shown, before, after)
+    return done
+
+
 @click.command("fmt")
 @click.argument("files", nargs=-1, required=True, type=click.Path())
 @click.option("--check", is_flag=True,
@@ -96,67 +156,24 @@ def fmt(files: tuple[str, ...], check: bool, show_diff: bool, as_json: bool) -> 
     `-` formats standard input to standard output. Exit code 0 when done, 1 with --check when
     a file would change, 2 when a file cannot be read or does not parse (it is left as it was).
     """
-    from gisdsl.format import format_text
-
     paths, problems = gis_files(files)
     write = not (check or show_diff)
-    results: list[dict] = []
-    errors = changed = 0
-    for problem in problems:
-        errors += 1
-        results.append({"path": problem.pos.uri, "status": "error",
-                        "diagnostics": [problem.as_json()]})
-        if not as_json:
+    results = [Formatted(p.pos.uri, diagnostics=[p]) for p in problems]
+    if not as_json:
+        for problem in problems:
             print_diagnostics([problem])
     for path in paths:
-        shown = "<stdin>" if path == STDIN else path
-        entry: dict = {"path": shown}
-        try:
-            data = read_gis(path)
-            after = format_text(data, shown)
-            before = data.decode("utf-8-sig")  # it decodes: format_text has read it
-            if path == STDIN and write:
-                entry["text"] = after
-                if not as_json:
-                    sys.stdout.write(after)
-            elif write and data != after.encode("utf-8"):  # a BOM alone is a change too
-                write_atomically(path, after)
-        except GisError as exc:
-            errors += 1
-            entry.update(status="error", diagnostics=[d.as_json() for d in exc.diagnostics])
-            results.append(entry)
-            if not as_json:
-                print_diagnostics(exc.diagnostics, getattr(exc, "sources", None))
-            continue
-        except OSError as exc:  # the formatted file cannot be written
-            errors += 1
-            problem = Diagnostic("error", "io", f"cannot write {shown}: "
-                                 f"{exc.strerror or type(exc).__name__}",
-                                 SourcePosition(shown, 0, 0),
-                                 hint="check that you may write the file and its folder")
-            entry.update(status="error", diagnostics=[problem.as_json()])
-            results.append(entry)
-            if not as_json:
-                print_diagnostics([problem])
-            continue
-        differs = data != after.encode("utf-8")  # a BOM or CRLF line ends are changes too
-        changed += differs
-        entry["status"] = ("unchanged" if not differs else
-                           "reformatted" if write else "would-reformat")
-        if show_diff and differs:
-            entry["diff"] = unified_diff(shown, before, after)
-            if not as_json:
-                sys.stdout.write(entry["diff"])
-        results.append(entry)
-        if differs and not as_json and path != STDIN:
-            verb = "reformatted" if write else "would reformat"
-            click.echo(f"{verb} {shown}", err=True)
-
-    unchanged = sum(r["status"] == "unchanged" for r in results)
+        done = format_file(path, write, show_diff)
+        results.append(done)
+        if not as_json:
+            _print_file(done, path)
+    errors = sum(r.status == "error" for r in results)
+    changed = sum(r.changed for r in results)
+    unchanged = sum(r.status == "unchanged" for r in results)
     code = EXIT_BAD_INPUT if errors else EXIT_WOULD_CHANGE if check and changed else 0
     if as_json:
         print_json({"ok": code == 0, "changed": changed, "unchanged": unchanged,
-                    "errors": errors, "files": results})
+                    "errors": errors, "files": [r.as_json() for r in results]})
     elif paths != [STDIN]:
         verb = "reformatted" if write else "would be reformatted"
         parts = [f"{plural(changed, 'file')} {verb}"] if changed else []
@@ -166,6 +183,21 @@ def fmt(files: tuple[str, ...], check: bool, show_diff: bool, as_json: bool) -> 
             parts.append(f"{plural(errors, 'file')} not formatted (errors above)")
         click.echo(", ".join(parts) or "nothing to format", err=True)
     sys.exit(code)
+
+
+def _print_file(done: Formatted, path: str) -> None:
+    """One file's outcome as text: its errors, the formatted standard input, its diff, and
+    the status line on stderr."""
+    if done.status == "error":
+        print_diagnostics(done.diagnostics, done.sources)
+        return
+    if done.text is not None:
+        sys.stdout.write(done.text)
+    if done.diff is not None:
+        sys.stdout.write(done.diff)
+    if done.changed and path != STDIN:
+        click.echo(f"{'reformatted' if done.status == 'reformatted' else 'would reformat'} "
+                   f"{done.path}", err=True)
 
 
 COMMANDS = [fmt]
