@@ -190,25 +190,10 @@ def _check_inputs(file, domain_path, problem_path, as_json: bool) -> None:
 def plan(file, domain_path, problem_path, planner, timeout, seed, time_scale, anytime,
          memory_mb, clock, gantt_path, plan_out, as_json) -> None:
     """Solve FILE.gis (or --domain D --problem P) with a planner and check the plan with VAL."""
-    from gisdsl.planners import PlanTask, UnknownPlanner, get_backend, run_task
+    from gisdsl.planners import PlanTask, run_task
 
     _check_inputs(file, domain_path, problem_path, as_json)
-    try:
-        backend = get_backend(planner)
-    except UnknownPlanner as exc:
-        from gisdsl.plugins import broken_plugins
-
-        broken = ", ".join(f"`{p.name} {p.version}`" for p in broken_plugins())
-        fail(str(exc), hint="`gisdsl planners` lists them" + (
-            f"; plugins that failed to load may have brought it: {broken} (`gisdsl plugins` "
-            f"says why)" if broken else ""), as_json=as_json)
-    if clock == "cpu" and anytime:
-        fail("--anytime and --clock cpu do not go together: an anytime planner stops itself by "
-             "its own clock to print its best plan", hint="use --clock wall with --anytime",
-             as_json=as_json)
-    if clock == "cpu" and not getattr(backend, "cpu_clock", False):
-        fail(f"the {planner} backend cannot limit the CPU time of its processes",
-             hint="use --clock wall", as_json=as_json)
+    backend = _backend(planner, clock, anytime, as_json)
     _check_output(plan_out, "plan", as_json)
     _check_output(gantt_path, "Gantt chart", as_json, GANTT_SUFFIXES)
     needs_whole = backend.capabilities.whole_durations
@@ -250,6 +235,29 @@ def plan(file, domain_path, problem_path, planner, timeout, seed, time_scale, an
             console().print(f"gantt chart: {drawn}")
     if not result.solved:
         sys.exit(EXIT_NO_PLAN)
+
+
+def _backend(planner: str, clock: str, anytime: bool, as_json: bool):
+    """The backend named, once it is known to exist and to take the clock asked for."""
+    from gisdsl.planners import UnknownPlanner, get_backend
+
+    try:
+        backend = get_backend(planner)
+    except UnknownPlanner as exc:
+        from gisdsl.plugins import broken_plugins
+
+        broken = ", ".join(f"`{p.name} {p.version}`" for p in broken_plugins())
+        fail(str(exc), hint="`gisdsl planners` lists them" + (
+            f"; plugins that failed to load may have brought it: {broken} (`gisdsl plugins` "
+            f"says why)" if broken else ""), as_json=as_json)
+    if clock == "cpu" and anytime:
+        fail("--anytime and --clock cpu do not go together: an anytime planner stops itself by "
+             "its own clock to print its best plan", hint="use --clock wall with --anytime",
+             as_json=as_json)
+    if clock == "cpu" and not getattr(backend, "cpu_clock", False):
+        fail(f"the {planner} backend cannot limit the CPU time of its processes",
+             hint="use --clock wall", as_json=as_json)
+    return backend
 
 
 def _capabilities(caps: dict) -> str:

@@ -312,7 +312,6 @@ def _run(campaign, store, runner, progress, db: str, resume: str, as_json: bool)
 def results(db: str, ident: str | None, csv_file: str | None, report_dir: str | None,
             target: float, as_json: bool) -> None:
     """List the campaigns of a results file, or show and export one campaign's runs."""
-    from gisdsl.campaign.store import write_csv
     from gisdsl.report.page import report_for
 
     if not Path(db).is_file():
@@ -324,34 +323,9 @@ def results(db: str, ident: str | None, csv_file: str | None, report_dir: str | 
     with open_store(db, as_json, hint="`gisdsl results` reads a file that `gisdsl validate "
                     "--db FILE` wrote; check the path") as store:
         campaigns = store.campaigns()
-        chosen = None
-        if ident is not None:
-            chosen = store.campaign(ident)
-            if chosen is None:
-                fail(f"no campaign {ident!r} in {db}" if not any(
-                    c.id.startswith(ident) for c in campaigns) else
-                    f"{ident!r} names more than one campaign", hint="`gisdsl results "
-                    f"{db}` lists the campaigns", as_json=as_json)
-        elif len(campaigns) == 1 and report_dir:
-            chosen = campaigns[0]
-        if report_dir and chosen is None:
-            fail("--report needs one campaign", hint="add --campaign ID", as_json=as_json)
-
+        chosen = _chosen_campaign(store, campaigns, ident, db, report_dir, as_json)
         if csv_file:
-            targets = [chosen] if chosen else campaigns
-            try:
-                stream = sys.stdout if csv_file == "-" else open(csv_file, "w", newline="")
-            except OSError as exc:
-                _cannot_write(csv_file, exc, "--csv", as_json)
-            try:
-                written = sum(write_csv(store.runs(c.id), stream, c.id, header=(n == 0))
-                              for n, c in enumerate(targets))
-            finally:
-                if stream is not sys.stdout:
-                    stream.close()
-            if csv_file != "-" and not as_json:
-                click.echo(f"{written} runs written to {csv_file}", err=True)
-
+            _export_csv(store, [chosen] if chosen else campaigns, csv_file, as_json)
         if chosen is None:
             if as_json:
                 print_json({"ok": True, "db": db, "campaigns": [c.as_json() for c in campaigns]})
@@ -370,6 +344,43 @@ def results(db: str, ident: str | None, csv_file: str | None, report_dir: str | 
         out.print(f"campaign {chosen.id}: {chosen.site} ({chosen.source}), "
                   f"{chosen.stored} of {chosen.total} runs")
         print_report(report, out, paths)
+
+
+def _chosen_campaign(store, campaigns, ident: str | None, db: str, report_dir: str | None,
+                     as_json: bool):
+    """The campaign named by --campaign (an id or a unique prefix), the only one when a
+    report is asked for, or None for all of them."""
+    chosen = None
+    if ident is not None:
+        chosen = store.campaign(ident)
+        if chosen is None:
+            fail(f"no campaign {ident!r} in {db}" if not any(
+                c.id.startswith(ident) for c in campaigns) else
+                f"{ident!r} names more than one campaign", hint="`gisdsl results "
+                f"{db}` lists the campaigns", as_json=as_json)
+    elif len(campaigns) == 1 and report_dir:
+        chosen = campaigns[0]
+    if report_dir and chosen is None:
+        fail("--report needs one campaign", hint="add --campaign ID", as_json=as_json)
+    return chosen
+
+
+def _export_csv(store, campaigns, csv_file: str, as_json: bool) -> None:
+    """The runs of the campaigns as one CSV table (one header), into a file or stdout (-)."""
+    from gisdsl.campaign.store import write_csv
+
+    try:
+        stream = sys.stdout if csv_file == "-" else open(csv_file, "w", newline="")
+    except OSError as exc:
+        _cannot_write(csv_file, exc, "--csv", as_json)
+    try:
+        written = sum(write_csv(store.runs(c.id), stream, c.id, header=(n == 0))
+                      for n, c in enumerate(campaigns))
+    finally:
+        if stream is not sys.stdout:
+            stream.close()
+    if csv_file != "-" and not as_json:
+        click.echo(f"{written} runs written to {csv_file}", err=True)
 
 
 def campaigns_grid(db: str, campaigns):
