@@ -90,33 +90,34 @@ def place_label(rows: list[list[tuple[float, float]]], start: float, width: floa
     return None
 
 
-def draw_gantt(plan: Plan, path: str | os.PathLike, title: str | None = None,
-               families: Mapping[str, str] | None = None) -> Path:
-    """Write the chart to `path` (png, svg or pdf, by its suffix) and return the path."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-    from matplotlib.lines import Line2D
-    from matplotlib.patches import Patch
-
+def _rows_and_lanes(plan: Plan, families: Mapping[str, str] | None):
+    """Each action with its family and agents, and the lanes: the agents in order of first
+    appearance, then the activations' lane when the plan has any."""
     rows: list[tuple[PlanAction, str, tuple[str, ...]]] = []
     lanes: list[str] = []
     for action in plan.actions:
         family = action_family(action, families)
         agents = agents_of(action, family)
         rows.append((action, family, agents))
-        for agent in agents:
-            if agent not in lanes:
-                lanes.append(agent)
-    has_updates = any(f == "update" for _, f, _ in rows)
-    all_lanes = lanes + ([ACTIVATIONS_LANE] if has_updates else [])
-    y_of = {lane: i for i, lane in enumerate(reversed(all_lanes))}
+        lanes += [agent for agent in agents if agent not in lanes]
+    if any(f == "update" for _, f, _ in rows):
+        lanes.append(ACTIVATIONS_LANE)
+    return rows, lanes
 
+
+def draw_gantt(plan: Plan, path: str | os.PathLike, title: str | None = None,
+               families: Mapping[str, str] | None = None) -> Path:
+    """Write the chart to `path` (png, svg or pdf, by its suffix) and return the path."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    rows, all_lanes = _rows_and_lanes(plan, families)
+    y_of = {lane: i for i, lane in enumerate(reversed(all_lanes))}
     makespan = plan.makespan or 1.0
     fig = Figure(figsize=(max(8.0, min(24.0, 4 + 0.12 * len(rows))), 1.2 + 0.7 * max(1, len(all_lanes))),
                  dpi=110)
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 1, 1)
-    used: list[str] = []
     # the width of one character of a 7 pt label, in time units (the axes take ~70 % of it)
     point = makespan * 1.02 / 72 / (fig.get_figwidth() * 0.7)  # one typographic point
     char_width = 7 * 0.6 * point
@@ -125,29 +126,12 @@ def draw_gantt(plan: Plan, path: str | os.PathLike, title: str | None = None,
     label_rows: list[list[tuple[float, float]]] = [[] for _ in range(LABEL_LEVELS)]
     for action, family, agents in rows:
         colour = FAMILY_COLOURS.get(family, "#7f7f7f")
-        if family not in used:
-            used.append(family)
         if family == "update":
-            y = y_of[ACTIVATIONS_LANE]
-            ax.plot([action.start], [y], marker="D", color=colour, markersize=6, linestyle="none")
-            ax.axvline(action.start, color=colour, alpha=0.15, linewidth=0.8, zorder=0)
-            if len(action.args) >= 2:
-                text = f"{action.args[-2]}.{action.args[-1]}"
-                k = place_label(label_rows, action.start + 4 * point, len(text) * char_width)
-                if k is not None:
-                    ax.annotate(text, (action.start, y), xytext=(4, 5 + 9 * k),
-                                textcoords="offset points", fontsize=7)
-            continue
-        width = action.duration or 0.0
-        for agent in agents:
-            y = y_of[agent]
-            ax.broken_barh([(action.start, max(width, makespan / 400))], (y - 0.35, 0.7),
-                           facecolors=colour, edgecolor="white", linewidth=0.6,
-                           hatch="//" if action.name not in GENERIC else None)
-            label = _label(action, family)
-            if len(label) * char_width <= width:
-                ax.text(action.start + width / 2, y, label, ha="center",
-                        va="center", fontsize=7, color="white", clip_on=True)
+            _draw_activation(ax, action, y_of[ACTIVATIONS_LANE], colour, label_rows, point,
+                             char_width)
+        else:
+            for agent in agents:
+                _draw_bar(ax, action, family, y_of[agent], colour, makespan, char_width)
     ax.set_yticks(range(len(all_lanes)))
     ax.set_yticklabels(list(reversed(all_lanes)))
     ax.set_ylim(-0.7, len(all_lanes) - 0.3)
@@ -156,12 +140,7 @@ def draw_gantt(plan: Plan, path: str | os.PathLike, title: str | None = None,
     ax.grid(axis="x", alpha=0.3)
     ax.set_title(title or f"makespan {makespan:.3f}, {plan.n_actions} actions (of them "
                           f"{plan.n_updates} activations)", fontsize=10)
-    handles = [Patch(facecolor=FAMILY_COLOURS.get(f, "#7f7f7f"), label=f) for f in used if f != "update"]
-    if has_updates:
-        handles.append(Line2D([], [], marker="D", color=FAMILY_COLOURS["update"], linestyle="none",
-                              label="activation (update)"))
-    if any(a.name not in GENERIC and f not in ("update",) for a, f, _ in rows):
-        handles.append(Patch(facecolor="white", edgecolor="black", hatch="//", label="derived action"))
+    handles = _legend(rows)
     if handles:
         ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8,
                   frameon=False)
@@ -169,6 +148,47 @@ def draw_gantt(plan: Plan, path: str | os.PathLike, title: str | None = None,
     out = Path(path)
     fig.savefig(out)
     return out
+
+
+def _draw_activation(ax, action: PlanAction, y: float, colour: str, label_rows, point: float,
+                     char_width: float) -> None:
+    """An activation: a marker on its lane, a faint line across, the step it activates."""
+    ax.plot([action.start], [y], marker="D", color=colour, markersize=6, linestyle="none")
+    ax.axvline(action.start, color=colour, alpha=0.15, linewidth=0.8, zorder=0)
+    if len(action.args) >= 2:
+        text = f"{action.args[-2]}.{action.args[-1]}"
+        k = place_label(label_rows, action.start + 4 * point, len(text) * char_width)
+        if k is not None:
+            ax.annotate(text, (action.start, y), xytext=(4, 5 + 9 * k),
+                        textcoords="offset points", fontsize=7)
+
+
+def _draw_bar(ax, action: PlanAction, family: str, y: float, colour: str, makespan: float,
+              char_width: float) -> None:
+    """One agent's bar of an action (hatched when derived), labelled when the label fits."""
+    width = action.duration or 0.0
+    ax.broken_barh([(action.start, max(width, makespan / 400))], (y - 0.35, 0.7),
+                   facecolors=colour, edgecolor="white", linewidth=0.6,
+                   hatch="//" if action.name not in GENERIC else None)
+    label = _label(action, family)
+    if len(label) * char_width <= width:
+        ax.text(action.start + width / 2, y, label, ha="center",
+                va="center", fontsize=7, color="white", clip_on=True)
+
+
+def _legend(rows) -> list:
+    """A patch per family in order of first use, the activation marker, the derived hatch."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    used = list(dict.fromkeys(f for _, f, _ in rows))
+    handles = [Patch(facecolor=FAMILY_COLOURS.get(f, "#7f7f7f"), label=f) for f in used if f != "update"]
+    if "update" in used:
+        handles.append(Line2D([], [], marker="D", color=FAMILY_COLOURS["update"], linestyle="none",
+                              label="activation (update)"))
+    if any(a.name not in GENERIC and f not in ("update",) for a, f, _ in rows):
+        handles.append(Patch(facecolor="white", edgecolor="black", hatch="//", label="derived action"))
+    return handles
 
 
 __all__ = ["draw_gantt", "action_family", "agents_of", "place_label", "FAMILY_COLOURS"]

@@ -357,16 +357,7 @@ def run_isolated(argv: Sequence[str], cwd: str | os.PathLike, limit: float,
     argv = tuple(str(a) for a in argv)
     cwd = Path(cwd)
     out_path, err_path = cwd / ".stdout", cwd / ".stderr"
-    preexec = None
-    late_limit = None
-    if memory_mb:
-        limit_bytes = int(memory_mb) * 1024 * 1024
-        # preexec_fn is unsafe in a threaded process (Dask workers are): there the limit is
-        # set with prlimit(2) right after the start instead.
-        if threading.active_count() == 1:
-            preexec = lambda: _limit_memory(limit_bytes)  # noqa: E731
-        else:
-            late_limit = limit_bytes
+    preexec, late_limit = _memory_limit(memory_mb)
     become_subreaper()
     with open(out_path, "wb") as out, open(err_path, "wb") as err:
         t0 = time.monotonic()
@@ -383,62 +374,89 @@ def run_isolated(argv: Sequence[str], cwd: str | os.PathLike, limit: float,
         stopped_by = None
         fd = None
         try:
-            try:
-                fd = os.pidfd_open(proc.pid)
-            except (AttributeError, OSError):  # pragma: no cover - old kernel
-                fd = None
-            if late_limit is not None:
-                try:
-                    resource.prlimit(proc.pid, resource.RLIMIT_AS, (late_limit, late_limit))
-                except (ProcessLookupError, PermissionError, OSError):
-                    pass
-            if stdin_text is not None:
-                try:
-                    proc.stdin.write(stdin_text.encode())
-                    proc.stdin.close()
-                except (BrokenPipeError, OSError):
-                    pass
-            deadline = t0 + max(0.0, limit)
-            discovered = t0 - DISCOVER  # the first look reads all of /proc
-            while True:
-                left = deadline - time.monotonic()
-                if left <= 0:
-                    stopped_by = "backstop" if cpu_limit is not None else "wall"
-                    break
-                if _wait_leader(tree, left if cpu_limit is None else min(left, POLL), fd):
-                    break
-                if cpu_limit is None:  # the wall clock needs no look until the end
-                    continue
-                everything = time.monotonic() - discovered >= DISCOVER
-                discovered = time.monotonic() if everything else discovered
-                tree.look(everything)
-                if tree.cpu >= cpu_limit:
-                    stopped_by = "cpu"
-                    break
+            fd = _pidfd(proc.pid)
+            _after_start(proc, late_limit, stdin_text)
+            stopped_by = _watch(tree, fd, t0 + max(0.0, limit), cpu_limit)
         finally:
-            # the leader is gone, or the limit is reached, or the caller was interrupted
-            # (KeyboardInterrupt, ...): what is left of the tree ends with it, never leaks
-            try:
-                # at the CPU limit at once: every thread would go on using CPU time in the
-                # grace (a plan printed then would not count anyway: the run timed out)
-                tree.end(0.0 if stopped_by == "cpu" else TERM_GRACE)
-            finally:
-                if fd is not None:
-                    os.close(fd)
-                with _runs_lock:
-                    _active.pop(proc.pid, None)
-                if tree.returncode is not None:
-                    proc.returncode = tree.returncode
-                else:  # pragma: no cover - reaped elsewhere: ask Popen
-                    try:
-                        proc.wait(timeout=5)
-                    except (subprocess.TimeoutExpired, ChildProcessError):
-                        pass
+            _end(proc, tree, fd, stopped_by)
         wall = time.monotonic() - t0
     cpu = tree.cpu if sys.platform.startswith("linux") else None
     return Finished(argv=argv, returncode=proc.returncode if proc.returncode is not None else -9,
                     stdout=_read(out_path), stderr=_read(err_path), wall_time=wall,
                     killed_at_limit=stopped_by is not None, cpu_time=cpu, stopped_by=stopped_by)
+
+
+def _memory_limit(memory_mb: int | None):
+    """(a preexec_fn that sets the limit, or the limit to set just after the start)."""
+    if not memory_mb:
+        return None, None
+    limit_bytes = int(memory_mb) * 1024 * 1024
+    # preexec_fn is unsafe in a threaded process (Dask workers are): there the limit is
+    # set with prlimit(2) right after the start instead.
+    if threading.active_count() == 1:
+        return (lambda: _limit_memory(limit_bytes)), None
+    return None, limit_bytes
+
+
+def _pidfd(pid: int) -> int | None:
+    try:
+        return os.pidfd_open(pid)
+    except (AttributeError, OSError):  # pragma: no cover - old kernel
+        return None
+
+
+def _after_start(proc: subprocess.Popen, late_limit: int | None, stdin_text: str | None) -> None:
+    """The memory limit of a threaded caller, and the standard input."""
+    if late_limit is not None:
+        try:
+            resource.prlimit(proc.pid, resource.RLIMIT_AS, (late_limit, late_limit))
+        except (ProcessLookupError, PermissionError, OSError):
+            pass
+    if stdin_text is not None:
+        try:
+            proc.stdin.write(stdin_text.encode())
+            proc.stdin.close()
+        except (BrokenPipeError, OSError):
+            pass
+
+
+def _watch(tree: "_Tree", fd: int | None, deadline: float, cpu_limit: float | None) -> str | None:
+    """Wait for the leader to end, or a limit: None, or which limit stopped it."""
+    discovered = time.monotonic() - DISCOVER  # the first look reads all of /proc
+    while True:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            return "backstop" if cpu_limit is not None else "wall"
+        if _wait_leader(tree, left if cpu_limit is None else min(left, POLL), fd):
+            return None
+        if cpu_limit is None:  # the wall clock needs no look until the end
+            continue
+        everything = time.monotonic() - discovered >= DISCOVER
+        discovered = time.monotonic() if everything else discovered
+        tree.look(everything)
+        if tree.cpu >= cpu_limit:
+            return "cpu"
+
+
+def _end(proc: subprocess.Popen, tree: "_Tree", fd: int | None, stopped_by: str | None) -> None:
+    """The leader is gone, or the limit is reached, or the caller was interrupted
+    (KeyboardInterrupt, ...): what is left of the tree ends with it, never leaks."""
+    try:
+        # at the CPU limit at once: every thread would go on using CPU time in the
+        # grace (a plan printed then would not count anyway: the run timed out)
+        tree.end(0.0 if stopped_by == "cpu" else TERM_GRACE)
+    finally:
+        if fd is not None:
+            os.close(fd)
+        with _runs_lock:
+            _active.pop(proc.pid, None)
+        if tree.returncode is not None:
+            proc.returncode = tree.returncode
+        else:  # pragma: no cover - reaped elsewhere: ask Popen
+            try:
+                proc.wait(timeout=5)
+            except (subprocess.TimeoutExpired, ChildProcessError):
+                pass
 
 
 __all__ = ["Finished", "run_isolated", "grace_for", "cpu_backstop", "tail", "become_subreaper",
