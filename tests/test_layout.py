@@ -27,17 +27,6 @@ MAX_FUNCTION_LINES = 60
 LONG_MODULES: dict[str, str] = {}
 LONG_FUNCTIONS: dict[str, str] = {
     "emit/pddl.py:problem_and_facts": "being restructured by issue 10 target 2 (i10-pddl)",
-    # one loop that reads a problem file's facts into the graph, fact by fact
-    "situations/graph.py:problem_graph": "not split yet: reads a problem file's facts in one "
-                                         "pass, one branch per predicate",
-    "situations/draw.py:draw_graph": "not split yet: one matplotlib figure, drawn top to bottom",
-    "planners/gantt.py:draw_gantt": "not split yet: one matplotlib figure, drawn top to bottom",
-    "planners/isolate.py:run_isolated": "not split yet: one process's life (start, limits, "
-                                        "deadline, kill, reap) in the order it happens",
-    "planners/install/installer.py:build_one": "not split yet: one build in its order (stage, "
-                                               "patch, build, verify, move into place)",
-    "planners/tfd_driver.py:main": "a stand-alone driver script run in the planner's process; "
-                                   "its three stages under one deadline",
 }
 
 # The pipeline, first to last: a module may import the ones before it (and its own stage).

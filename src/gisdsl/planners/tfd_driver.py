@@ -102,7 +102,7 @@ def _on_term(signum, frame):  # pragma: no cover - exercised through a real kill
     raise KeyboardInterrupt
 
 
-def main(argv: list[str] | None = None) -> int:
+def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="tfd_driver", description=__doc__.split("\n\n")[0])
     parser.add_argument("--translate", required=True, help="TFD's translate/translate.py")
     parser.add_argument("--preprocess", required=True)
@@ -116,8 +116,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--python", default=sys.executable, help="runs the translator")
     parser.add_argument("domain")
     parser.add_argument("problem")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
     try:
-        args = parser.parse_args(argv)
+        args = _parser().parse_args(argv)
     except SystemExit as exc:
         return EXIT_USAGE if exc.code else 0
     start = time.monotonic()

@@ -172,12 +172,7 @@ def problem_graph(text: str, uri: str = "<string>", precedence: str = "gisdsl") 
     """
     if precedence not in PRECEDENCE_READINGS:
         raise ValueError(f"unknown precedence reading {precedence!r}; use one of {', '.join(PRECEDENCE_READINGS)}")
-    forms = read_sexpr(text, uri)
-    problem = next((f for f in forms if isinstance(f, list) and len(f) > 1 and f[0] == "define"
-                    and isinstance(f[1], list) and f[1][:1] == ["problem"]), None)
-    if problem is None:
-        raise _pddl_error(uri, 1, "no `(define (problem ...) ...)` in this file",
-                          hint="`gisdsl graph` reads a problem file; a domain file has no steps")
+    problem = _problem(read_sexpr(text, uri), uri)
     name = problem[1][1] if len(problem[1]) > 1 else Path(uri).stem
     init = _section(problem, ":init")
     if init is None:
@@ -185,7 +180,48 @@ def problem_graph(text: str, uri: str = "<string>", precedence: str = "gisdsl") 
     goal = _section(problem, ":goal")
 
     graph = _new_graph(str(name))
-    todo, done, edges, wide = set(), set(), [], 0  # wide: facts with K >= 2, where the readings differ
+    todo, done, edges, wide = _read_init(graph, init, uri, precedence)
+    for parent, child in edges:
+        _add_step(graph, (str(parent[0]), str(parent[1])), None)
+        _add_step(graph, (str(child[0]), str(child[1])), None)
+        graph.add_edge((str(parent[0]), str(parent[1])), (str(child[0]), str(child[1])))
+    for key in sorted(todo | done):
+        _add_step(graph, key, None)
+    finish = set()
+    if goal is not None:
+        for fact in _facts(["and", *goal[1:]]):
+            if fact[0] == "process_step_done" and len(fact) >= 3:
+                key = (str(fact[1]), str(fact[2]))
+                finish.add(key)
+                _add_step(graph, key, None)
+    if not graph:
+        raise _pddl_error(uri, 1, "no process steps in this problem: it has no `process_step_*` facts")
+    other = PRECEDENCE_READINGS[1 - PRECEDENCE_READINGS.index(precedence)]
+    _check_acyclic(graph, uri, hint=None if not wide else (
+        f"read with --precedence {precedence}; if the file means "
+        + ("the parent first, then its children (the published Definition 4)" if other == "published"
+           else "the parents first, then the child they activate (gisdsl's encoding)")
+        + f", use --precedence {other}"))
+    graph.graph.update(start=frozenset(todo), finish=frozenset(finish), done=frozenset(done),
+                       precedence=precedence)
+    return graph
+
+
+def _problem(forms: list, uri: str) -> list:
+    """The `(define (problem ...) ...)` form of a file."""
+    problem = next((f for f in forms if isinstance(f, list) and len(f) > 1 and f[0] == "define"
+                    and isinstance(f[1], list) and f[1][:1] == ["problem"]), None)
+    if problem is None:
+        raise _pddl_error(uri, 1, "no `(define (problem ...) ...)` in this file",
+                          hint="`gisdsl graph` reads a problem file; a domain file has no steps")
+    return problem
+
+
+def _read_init(graph: nx.DiGraph, init: list, uri: str, precedence: str):
+    """The steps of the configuration facts (added to `graph`), the todo and done steps, the
+    precedence edges as `precedence` reads them, and how many facts have K >= 2 (where the
+    two readings differ)."""
+    todo, done, edges, wide = set(), set(), [], 0
     for fact in _facts(["and", *init[1:]]):
         pred = fact[0]
         if not pred.startswith("process_step_"):
@@ -214,30 +250,7 @@ def problem_graph(text: str, uri: str = "<string>", precedence: str = "gisdsl") 
         if suffix.startswith("precedence_type"):
             raise _pddl_error(uri, fact[0].line, f"`{pred}`: the arity after `precedence_type` must be a number")
         _add_step(graph, key, _PREDICATE_ACTIONS.get(suffix, suffix))
-    for parent, child in edges:
-        _add_step(graph, (str(parent[0]), str(parent[1])), None)
-        _add_step(graph, (str(child[0]), str(child[1])), None)
-        graph.add_edge((str(parent[0]), str(parent[1])), (str(child[0]), str(child[1])))
-    for key in sorted(todo | done):
-        _add_step(graph, key, None)
-    finish = set()
-    if goal is not None:
-        for fact in _facts(["and", *goal[1:]]):
-            if fact[0] == "process_step_done" and len(fact) >= 3:
-                key = (str(fact[1]), str(fact[2]))
-                finish.add(key)
-                _add_step(graph, key, None)
-    if not graph:
-        raise _pddl_error(uri, 1, "no process steps in this problem: it has no `process_step_*` facts")
-    other = PRECEDENCE_READINGS[1 - PRECEDENCE_READINGS.index(precedence)]
-    _check_acyclic(graph, uri, hint=None if not wide else (
-        f"read with --precedence {precedence}; if the file means "
-        + ("the parent first, then its children (the published Definition 4)" if other == "published"
-           else "the parents first, then the child they activate (gisdsl's encoding)")
-        + f", use --precedence {other}"))
-    graph.graph.update(start=frozenset(todo), finish=frozenset(finish), done=frozenset(done),
-                       precedence=precedence)
-    return graph
+    return todo, done, edges, wide
 
 
 def read_problem_graph(path: str | Path, precedence: str = "gisdsl") -> nx.DiGraph:

@@ -175,7 +175,7 @@ def build_one(fetched: _Fetched, *, jobs: int, prefix: Path | None,
     """Build and install one planner from its verified source (its prerequisites already
     checked); a failing build is an `Installed(action="failed")`."""
     recipe, scratch = fetched.recipe, fetched.scratch
-    archive, origin, verified_by = fetched.archive, fetched.origin, fetched.verified_by
+    archive = fetched.archive
     name = recipe.name
     target = _target(name, prefix)
     target.parent.mkdir(parents=True, exist_ok=True)
@@ -209,21 +209,8 @@ def build_one(fetched: _Fetched, *, jobs: int, prefix: Path | None,
             return Installed(name, "failed", message=f"the recipe raised {type(exc).__name__}: {exc}",
                              log=kept, log_tail=_log_tail(log), seconds=time.monotonic() - t0)
         on_stage(name, "installing")
-        from gisdsl import __version__
-
         seconds = time.monotonic() - t0
-        pin = recipe.pin
-        manifest = Manifest(
-            name=name, folder=target, repository=pin.repository, ref=pin.ref, commit=pin.commit,
-            archive=pin.archive, archive_sha256=pin.archive_sha256, tree_sha256=pin.tree_sha256,
-            license=pin.license, recipe_version=recipe.version,
-            paths={k: target / v for k, v in paths.items()}, compiler=cxx,
-            compiler_version=compiler_version(cxx), flags=dict(ctx.flags),
-            patches=tuple(ctx.patches), build_seconds=round(seconds, 1),
-            build_cpu_seconds=round(_children_cpu() - cpu0, 1), jobs=jobs,
-            installed_at=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-            source=origin, verified_by=verified_by, gisdsl_version=__version__,
-            python=sys.executable)
+        manifest = _manifest(fetched, target, paths, ctx, seconds, _children_cpu() - cpu0)
         manifest.write(staging)
         shutil.copyfile(log, staging / "build.log")
         _replace(staging, target)
@@ -234,6 +221,26 @@ def build_one(fetched: _Fetched, *, jobs: int, prefix: Path | None,
         shutil.rmtree(scratch, ignore_errors=True)
         if staging.exists():
             shutil.rmtree(staging, ignore_errors=True)
+
+
+def _manifest(fetched: _Fetched, target: Path, paths: dict, ctx: BuildContext, seconds: float,
+              cpu_seconds: float) -> Manifest:
+    """What an install records about itself: the pinned source, how it was verified and
+    built (compiler, flags, patches, time), and where its programs are."""
+    from gisdsl import __version__
+
+    recipe, pin = fetched.recipe, fetched.recipe.pin
+    return Manifest(
+        name=recipe.name, folder=target, repository=pin.repository, ref=pin.ref,
+        commit=pin.commit, archive=pin.archive, archive_sha256=pin.archive_sha256,
+        tree_sha256=pin.tree_sha256, license=pin.license, recipe_version=recipe.version,
+        paths={k: target / v for k, v in paths.items()}, compiler=ctx.cxx,
+        compiler_version=compiler_version(ctx.cxx), flags=dict(ctx.flags),
+        patches=tuple(ctx.patches), build_seconds=round(seconds, 1),
+        build_cpu_seconds=round(cpu_seconds, 1), jobs=ctx.jobs,
+        installed_at=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        source=fetched.origin, verified_by=fetched.verified_by, gisdsl_version=__version__,
+        python=sys.executable)
 
 
 def _children_cpu() -> float:
