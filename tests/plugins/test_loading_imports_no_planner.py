@@ -45,3 +45,13 @@ def test_asking_for_the_backends_loads_the_built_in_planners_through_the_same_pl
     by_name = {p.name: p for p in plugins.plugins(planner_registry())}
     assert by_name["gisdsl.planners.builtin"].builtin
     assert "kairos" in by_name["gisdsl.planners.builtin"].backends
+
+
+def test_reading_a_results_file_imports_no_planner_module():
+    """`gisdsl results` reads the store: the campaign package must not pull the planners in."""
+    probe = ("import sys, gisdsl.campaign.store, gisdsl.campaign.run\n"
+             "print(sorted(m for m in sys.modules if m.startswith('gisdsl.planners')))")
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "[]"

@@ -21,7 +21,6 @@ import attrs
 from gisdsl import __version__
 from gisdsl.campaign.executors import Reply
 from gisdsl.campaign.store import CampaignInfo, Run, Store
-from gisdsl.planners.forms import Form
 
 PUBLISHED_NPS = (4, 6, 8, 10, 12)
 PUBLISHED_SCENES = 250
@@ -228,7 +227,14 @@ class RunStats:
         return self.wall_time / (self.task_time / self.jobs)
 
 
-Variant = Form  # the form of the PDDL a planner reads (chosen by planners.forms.form_for)
+def __getattr__(name: str):
+    """`Variant`, the form of the PDDL a planner reads (`planners.forms.Form`, chosen by
+    `form_for`), imported on use: `gisdsl results` reads campaigns without the planners."""
+    if name == "Variant":
+        from gisdsl.planners.forms import Form
+
+        return Form
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 class Campaign:
@@ -244,7 +250,7 @@ class Campaign:
     def __init__(self, source: Source, domain: str, main_problem: str, config: CampaignConfig,
                  make_task: Callable[..., Any], site: str = "", path: str = "",
                  domains: Mapping[tuple[int | None, int | None], str] | None = None,
-                 variants: Mapping[str, Variant] | None = None):
+                 variants: Mapping[str, "Variant"] | None = None):
         self.source = source
         self.domain = domain
         self.config = config
@@ -293,14 +299,14 @@ class Campaign:
 
             seed = run_seed(self.config.seed, situation.id)
             for planner in planners:
-                form = self.variants.get(planner, Variant())
-                scale = form.time_scale
+                form = self.variants.get(planner)  # None: the reference form
+                join, scale = (form.max_join, form.time_scale) if form else (None, None)
                 key = RunKey(situation.id, situation.n_ps, situation.scene, planner, seed)
                 yield key, self.make_task(
-                    planner=planner, domain=self.domains[(form.max_join, None)],
-                    problem=problem(form.max_join, None),
-                    scaled_domain=self.domains[(form.max_join, scale)] if scale else None,
-                    scaled_problem=problem(form.max_join, scale) if scale else None,
+                    planner=planner, domain=self.domains[(join, None)],
+                    problem=problem(join, None),
+                    scaled_domain=self.domains[(join, scale)] if scale else None,
+                    scaled_problem=problem(join, scale) if scale else None,
                     time_scale=scale, timeout=self.config.timeout, seed=seed,
                     memory_mb=self.config.memory_mb, clock=self.config.clock,
                     label=situation.id)

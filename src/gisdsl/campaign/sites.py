@@ -7,7 +7,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Iterable, Mapping, Sequence
 
-from gisdsl.campaign.run import DEFAULT_PORTFOLIO, Campaign, CampaignConfig, Variant
+from gisdsl.campaign.run import DEFAULT_PORTFOLIO, Campaign, CampaignConfig
 from gisdsl.model import ActionKind, Scenario
 
 
@@ -61,13 +61,13 @@ def choose_planners(names: Sequence[str] | None, with_left_out: bool = False):
     return (chosen, tuple(left_out)) if with_left_out else chosen
 
 
-def planner_forms(planners: Iterable[str], scale: int | None) -> dict[str, Variant]:
+def planner_forms(planners: Iterable[str], scale: int | None) -> dict:
     """The form of the PDDL each planner reads, where it is not the reference one: partial
     joins for a planner that reads narrow predicates only, and the time scale for one that
     takes whole-number durations only."""
     from gisdsl.planners import backends
 
-    from gisdsl.planners.forms import form_for
+    from gisdsl.planners.forms import Form, form_for
 
     known = backends()
     forms = {}
@@ -75,7 +75,7 @@ def planner_forms(planners: Iterable[str], scale: int | None) -> dict[str, Varia
         if p not in known:
             continue
         form = form_for(known[p].capabilities, scale)
-        if form != Variant():
+        if form != Form():
             forms[p] = form
     return forms
 
