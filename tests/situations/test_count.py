@@ -20,14 +20,14 @@ EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "product_a.gis"
 
 @pytest.fixture(scope="module")
 def site():
-    scenario, kinds, _ = load(EXAMPLE)
-    return scenario, kinds, process_graph(scenario)
+    checked = load(EXAMPLE)
+    return checked, process_graph(checked.scenario)
 
 
 def _count(site, **options):
-    scenario, kinds, graph = site
+    checked, graph = site
     settings = {"nps": (1, 2), "scenes": 3, "seed": 7, **options}
-    return count_situations(str(EXAMPLE), graph, scenario, kinds, **settings)
+    return count_situations(str(EXAMPLE), graph, checked, **settings)
 
 
 def test_the_json_of_the_command_is_the_json_of_the_count(site):
@@ -66,10 +66,10 @@ def test_a_comparison_too_large_to_pair_lists_the_unclosed_subgraphs_instead(sit
 
 
 def test_writing_more_than_max_problems_is_refused_and_a_sample_is_written(site, tmp_path):
-    scenario, kinds, _ = site
+    checked, _ = site
     counted = _count(site)
     with pytest.raises(Refused):
-        write_counted(counted, scenario, kinds, tmp_path / "all", max_problems=counted.total - 1)
-    written = write_counted(_count(site, sample=2), scenario, kinds, tmp_path / "two").written
+        write_counted(counted, checked, tmp_path / "all", max_problems=counted.total - 1)
+    written = write_counted(_count(site, sample=2), checked, tmp_path / "two").written
     assert len(written.problems) == 2 and written.manifest_json.is_file()
     assert not (tmp_path / "all").exists()

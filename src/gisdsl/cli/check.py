@@ -70,19 +70,19 @@ def check(file: str, strict: bool, as_json: bool) -> None:
     from gisdsl.parse import read_source
 
     try:
-        scenario, kinds, warnings = load(file, strict=strict)
+        site = load(file, strict=strict)
     except GisError as exc:
         if not as_json:
             raise  # `guarded` prints the located diagnostics and exits 2
         parsed = getattr(exc, "parsed", None)  # a site that parses but does not check
         print_json(check_json(False, SiteSummary(*parsed) if parsed else None, exc.diagnostics))
         sys.exit(EXIT_BAD_INPUT)
-    summary = SiteSummary(scenario, kinds)
+    summary = SiteSummary(site.scenario, site.kinds)
     if as_json:
-        print_json(check_json(True, summary, warnings))
+        print_json(check_json(True, summary, site.warnings))
         return
-    if warnings:
-        print_diagnostics(warnings, {scenario.uri: read_source(file)})
+    if site.warnings:
+        print_diagnostics(list(site.warnings), {site.scenario.uri: read_source(file)})
     print_summary(summary.as_json())
 
 

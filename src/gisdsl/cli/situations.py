@@ -30,7 +30,7 @@ def _is_pddl(path: str) -> bool:
 
 
 def load_graph(path: str, as_json: bool, precedence: str | None = None):
-    """(graph, scenario, kinds); scenario and kinds are None for a problem file.
+    """(graph, site); the site is None for a problem file.
 
     `precedence` is how a problem file's precedence facts read (None: gisdsl's encoding); a
     site has no such facts, so asking for a reading of one is an error rather than ignored."""
@@ -39,13 +39,13 @@ def load_graph(path: str, as_json: bool, precedence: str | None = None):
     if not Path(path).is_file():
         fail(f"no such file: {path}", as_json=as_json)
     if _is_pddl(path):
-        return read_problem_graph(path, precedence or "gisdsl"), None, None
+        return read_problem_graph(path, precedence or "gisdsl"), None
     if precedence is not None:
         fail(f"--precedence reads the precedence facts of a problem file; {path} is a site",
              hint="a site's process comes from its `after` lists; leave out --precedence, or give "
                   "a .pddl problem file", as_json=as_json)
-    scenario, kinds, _ = load_site(path, as_json)
-    return process_graph(scenario), scenario, kinds
+    site = load_site(path, as_json)
+    return process_graph(site.scenario), site
 
 
 @contextlib.contextmanager
@@ -106,14 +106,14 @@ def situations(file: str, nps_text: str, scenes: int, seed: int, method: str, sa
     if out_dir:
         check_writable(out_dir, as_json, folder=True)
     started = time.perf_counter()
-    graph, scenario, kinds = load_graph(file, as_json, precedence)
+    graph, site = load_graph(file, as_json, precedence)
     try:
-        counted = count_situations(file, graph, scenario, kinds, nps=nps, scenes=scenes, seed=seed,
+        counted = count_situations(file, graph, site, nps=nps, scenes=scenes, seed=seed,
                                    method=method, sample=sample, compare=compare,
                                    count_only=count_only, load_seconds=time.perf_counter() - started)
         if out_dir:
-            with _progress(counted.sample or counted.total, as_json or scenario is None) as advance:
-                counted = write_counted(counted, scenario, kinds, out_dir, time_scale, max_problems,
+            with _progress(counted.sample or counted.total, as_json or site is None) as advance:
+                counted = write_counted(counted, site, out_dir, time_scale, max_problems,
                                         on_written=advance)
     except Refused as refused:
         fail(str(refused), hint=refused.hint, as_json=as_json)
@@ -217,7 +217,7 @@ def graph(file: str, out_file: str | None, precedence: str | None, as_json: bool
         fail(f"cannot draw into {out_file}", hint="name a .png, .svg, .pdf or .dot file", as_json=as_json)
     if out_file:
         check_writable(out_file, as_json)
-    g, _, _ = load_graph(file, as_json, precedence)
+    g, _ = load_graph(file, as_json, precedence)
     depth = depths(g)
     order = topological_order(g)
     if out_file:

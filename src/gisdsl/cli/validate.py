@@ -196,10 +196,10 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
 
     int_list(nps_text, "--nps")  # a bad --nps is told before anything is loaded
     chosen, left_out = _check_options(file, planners, executor, scheduler, report_dir, as_json)
-    scenario, kinds, _ = load_site(file, as_json)
+    site = load_site(file, as_json)
     config = config_from_options(chosen, nps_text, scenes, seed, timeout, sample, memory_mb, clock)
-    campaign = prepare(scenario, kinds, config, path=file)
-    _check_population(campaign, len(scenario.steps), file, as_json)
+    campaign = prepare(site, config, path=file)
+    _check_population(campaign, len(site.scenario.steps), file, as_json)
     runner = make_executor(executor, jobs, scheduler)
     resume = resume_command(file, campaign.config, db, executor, scheduler)
     with open_store(db, as_json) as store:

@@ -17,7 +17,7 @@ import attrs
 import networkx as nx
 
 from gisdsl.diagnostics import plural
-from gisdsl.model import ActionKind, Scenario
+from gisdsl.check.site import Site
 from gisdsl.situations.graph import StepKey, free_graph, step_text, topological_order
 from gisdsl.situations.problems import (Situation, SituationSet, Written,
                                         write_problem_file_situations, write_situations)
@@ -93,16 +93,15 @@ def published_method(graph: nx.DiGraph, nps: Sequence[int], method: str,
     return found
 
 
-def choose_scenes(scenario: Scenario | None, kinds: Mapping[str, ActionKind] | None,
-                  scenes: int, seed: int, count_only: bool,
+def choose_scenes(site: Site | None, scenes: int, seed: int, count_only: bool,
                   ) -> tuple[SceneSet | None, int, str | None]:
     """(the scenes drawn, how many a pair is multiplied by, a note on them). A problem file
     keeps its own scene; a count only draws nothing and multiplies by what was asked."""
-    if scenario is None:
+    if site is None:
         return None, 1, "a problem file keeps its own scene: one scene per pair"
     if count_only:
         return None, scenes, None
-    drawn = draw_scenes(scenario, scenes, seed, kinds)
+    drawn = draw_scenes(site, scenes, seed)
     note = (f"the site has only {len(drawn)} distinct scenes; asked for {scenes}"
             if drawn.short else None)
     return drawn, len(drawn), note
@@ -187,16 +186,16 @@ class SituationCount:
         }
 
 
-def count_situations(file: str, graph: nx.DiGraph, scenario: Scenario | None,
-                     kinds: Mapping[str, ActionKind] | None, *, nps: Sequence[int], scenes: int,
+def count_situations(file: str, graph: nx.DiGraph, site: Site | None, *,
+                     nps: Sequence[int], scenes: int,
                      seed: int, method: str = "exact", sample: int | None = None,
                      compare: bool = False, count_only: bool = False,
                      load_seconds: float = 0.0) -> SituationCount:
-    """Count the situations of `graph` (a site's, with its `scenario`, or a problem file's,
-    with None), and compare the methods when asked. `Refused` says what cannot be done."""
+    """Count the situations of `graph` (a site's, with its `site`, or a problem file's, with
+    None), and compare the methods when asked. `Refused` says what cannot be done."""
     started = time.perf_counter()
     published = published_method(graph, nps, method, compare)
-    scene_set, scene_count, scene_note = choose_scenes(scenario, kinds, scenes, seed, count_only)
+    scene_set, scene_count, scene_note = choose_scenes(site, scenes, seed, count_only)
     space = SituationSet(graph, nps, scene_count, method,
                          subgraphs=published.subgraphs if published else None)
     notes = tuple(n for n in (scene_note, _nps_note(space, graph)) if n)
@@ -214,8 +213,7 @@ def count_situations(file: str, graph: nx.DiGraph, scenario: Scenario | None,
                           sample, notes, comparisons, unclosed, seconds, load_seconds)
 
 
-def write_counted(count: SituationCount, scenario: Scenario | None,
-                  kinds: Mapping[str, ActionKind] | None, directory: str | Path,
+def write_counted(count: SituationCount, site: Site | None, directory: str | Path,
                   time_scale: int | None = None, max_problems: int | None = None,
                   on_written: Callable[[Situation], None] | None = None) -> SituationCount:
     """Write the counted situations (the sample, or all) with the domain and the manifest;
@@ -229,12 +227,12 @@ def write_counted(count: SituationCount, scenario: Scenario | None,
     meta = {"method": count.method, "seed": count.seed, "nps": list(count.nps),
             "scenes_requested": count.scenes_requested, "scenes": count.scene_count,
             "sample": count.sample, "population": count.total}
-    if scenario is None:
+    if site is None:
         written = write_problem_file_situations(Path(count.file), count.graph, chosen,
                                                 directory, meta)
     else:
-        written = write_situations(scenario, kinds, chosen, count.scene_set, directory,
-                                   time_scale, meta, on_written=on_written)
+        written = write_situations(site, chosen, count.scene_set, directory, time_scale, meta,
+                                   on_written=on_written)
     return attrs.evolve(count, written=written)
 
 
