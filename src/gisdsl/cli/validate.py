@@ -37,10 +37,12 @@ def config_from_options(planners: tuple[str, ...], nps_text: str, scenes: int, s
                              sample, memory_mb, clock)
 
 
-def resume_command(file: str, config, db: str, executor: str, scheduler: str | None) -> str:
+def resume_command(file: str, config, db: str, executor: str, scheduler: str | None,
+                   command: str = "validate") -> str:
     """The command line that reaches the same campaign again (same id, so it resumes),
-    starting with the program as it was invoked; the configuration writes its own options."""
-    argv = [*invoked_program(), "validate", file, *config.argv(), "--db", db]
+    starting with the program as it was invoked; the configuration (a campaign's or a
+    simulation's) writes its own options (`argv`)."""
+    argv = [*invoked_program(), command, file, *config.argv(), "--db", db]
     if executor != "local":
         argv += ["--executor", executor] + (["--scheduler", scheduler] if scheduler else [])
     return shlex.join(argv)
@@ -52,9 +54,12 @@ def _reason(exc: BaseException) -> str:
         type(exc).__name__
 
 
-def open_store(db: str, as_json: bool, hint: str | None = None):
-    """The results file, or exit 2 when it is not one (a folder, not SQLite, read-only)."""
+def open_store(db: str, as_json: bool, hint: str | None = None, kind=None):
+    """The results file (a `kind` of store: the campaign's by default), or exit 2 when it
+    is not one (a folder, not SQLite, read-only)."""
     from gisdsl.campaign.store import Store
+
+    kind = kind or Store
 
     folder = Path(db).absolute().parent
     while not folder.exists() and folder != folder.parent:
@@ -64,7 +69,7 @@ def open_store(db: str, as_json: bool, hint: str | None = None):
              hint=hint or "give --db a file name in a folder (missing folders are created)",
              as_json=as_json)
     try:
-        return Store(db)
+        return kind(db)
     except (sqlite3.Error, OSError) as exc:
         fail(f"cannot use {db} as a results file: {_reason(exc)}",
              hint=hint or "give --db a new file name, or a results file gisdsl wrote",
@@ -85,14 +90,15 @@ def _cannot_write(path: str, exc: OSError, option: str, as_json: bool) -> None:
     fail(f"cannot write {path}: {_reason(exc)}", hint=hints[option], as_json=as_json)
 
 
-def save_report(report, report_dir: str | None, as_json: bool):
-    """The report's files, or exit 2 saying why they cannot be written."""
+def save_report(report, report_dir: str | None, as_json: bool, write=None):
+    """The report's files (written by `write`: a campaign's report by default), or exit 2
+    saying why they cannot be written."""
     from gisdsl.report.page import write_report
 
     if not report_dir:
         return None
     try:
-        return write_report(report, report_dir)
+        return (write or write_report)(report, report_dir)
     except OSError as exc:
         _cannot_write(getattr(exc, "filename", None) or report_dir, exc, "--report", as_json)
 
@@ -142,6 +148,52 @@ def print_report(report, out, report_paths=None) -> None:
                   "only those.[/yellow]")
     if report_paths:
         out.print(f"report: {report_paths['html']}")
+
+
+def check_run_options(file: str, planners: str | None, executor: str, scheduler: str | None,
+                      report_dir: str | None, as_json: bool):
+    """What `validate` and `simulate` check before any work: the site file exists, the
+    planners are known and available, --scheduler goes with Dask, the report folder can be
+    written. Returns the chosen planners and the ones `all` left out (exit 2 otherwise)."""
+    from gisdsl.campaign.sites import choose_planners
+
+    if not Path(file).is_file():
+        fail(f"no such file: {file}", as_json=as_json)
+    if scheduler and executor != "dask":
+        fail("--scheduler is an address of a Dask scheduler", hint="add --executor dask",
+             as_json=as_json)
+    try:
+        chosen, left_out = choose_planners(_names(planners), with_left_out=True)
+    except ValueError as exc:
+        fail(str(exc), hint="`gisdsl planners` lists the planner backends and whether each "
+             "is available here", as_json=as_json)
+    if report_dir:
+        writable_folder(report_dir, as_json)
+    return chosen, left_out
+
+
+def run_resumably(run, stored, total: int, db: str, resume: str, as_json: bool):
+    """`run()` the runs not stored yet; what stops it ends the command the same way for a
+    campaign and a simulation: a Ctrl-C with 130 and the command that resumes, an executor
+    that cannot run or a results file that cannot be written with 2 (what was stored
+    stays). `stored()` counts the stored runs."""
+    from gisdsl.campaign.executors import ExecutorUnavailable, WorkersFailing
+
+    try:
+        return run()
+    except (ExecutorUnavailable, WorkersFailing) as exc:
+        fail(str(exc), hint=f"{stored()} runs are stored; resume with: {resume}",
+             as_json=as_json)
+    except BrokenPipeError:  # the progress's reader went away: gisdsl.cli.main ends it
+        raise
+    except (sqlite3.Error, OSError) as exc:
+        fail(f"cannot write {db}: {_reason(exc)}", hint="free some space or give --db a "
+             f"file you can write to; what was stored stays there. Resume with: {resume}",
+             as_json=as_json)
+    except KeyboardInterrupt:
+        click.echo(f"\ninterrupted: {stored()} of {total} runs are stored in {db}. "
+                   f"Resume with:\n  {resume}", err=True)
+        sys.exit(EXIT_INTERRUPTED)
 
 
 @click.command("validate")
@@ -195,7 +247,8 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
     from gisdsl.report.page import report_for
 
     int_list(nps_text, "--nps")  # a bad --nps is told before anything is loaded
-    chosen, left_out = _check_options(file, planners, executor, scheduler, report_dir, as_json)
+    chosen, left_out = check_run_options(file, planners, executor, scheduler, report_dir,
+                                         as_json)
     site = load_site(file, as_json)
     config = config_from_options(chosen, nps_text, scenes, seed, timeout, sample, memory_mb, clock)
     campaign = prepare(site, config, path=file)
@@ -206,7 +259,9 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
         if not as_json and not quiet:
             _announce(campaign, store, runner, db, left_out)
         progress = progress_for(chosen, enabled=not quiet, stream=sys.stderr)
-        stats = _run(campaign, store, runner, progress, db, resume, as_json)
+        stats = run_resumably(lambda: campaign.run(store, runner, progress=progress),
+                              lambda: store.count(campaign.id), campaign.total, db, resume,
+                              as_json)
         report = report_for(store.campaign(campaign.id), store.runs(campaign.id, plans=False),
                             target=target, width=width)
     paths = save_report(report, report_dir, as_json)
@@ -218,27 +273,6 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
         print_report(report, console(), paths)
     if check_target and not report.verdict.meets:
         sys.exit(1)
-
-
-def _check_options(file: str, planners: str | None, executor: str, scheduler: str | None,
-                   report_dir: str | None, as_json: bool):
-    """The planners chosen (and the ones `all` leaves out), once the options that need no
-    site are known to be good: nothing is loaded or compiled for a campaign that cannot run."""
-    from gisdsl.campaign.sites import choose_planners
-
-    if not Path(file).is_file():
-        fail(f"no such file: {file}", as_json=as_json)
-    if scheduler and executor != "dask":
-        fail("--scheduler is an address of a Dask scheduler", hint="add --executor dask",
-             as_json=as_json)
-    try:
-        chosen, left_out = choose_planners(_names(planners), with_left_out=True)
-    except ValueError as exc:
-        fail(str(exc), hint="`gisdsl planners` lists the planner backends and whether each "
-             "is available here", as_json=as_json)
-    if report_dir:
-        writable_folder(report_dir, as_json)
-    return chosen, left_out
 
 
 def _check_population(campaign, steps: int, file: str, as_json: bool) -> None:
@@ -273,29 +307,6 @@ def _announce(campaign, store, runner, db: str, left_out) -> None:
     if getattr(campaign.source, "scenes_short", False):
         err.print(f"note: the site has only {len(campaign.source.scene_set)} distinct "
                   f"scenes, fewer than --scenes {config.scenes}: every one of them is used")
-
-
-def _run(campaign, store, runner, progress, db: str, resume: str, as_json: bool):
-    """Run the campaign; a failing executor, a full disk or Ctrl-C end it saying how to
-    resume, and every stored run is kept."""
-    from gisdsl.campaign.executors import ExecutorUnavailable, WorkersFailing
-
-    try:
-        return campaign.run(store, runner, progress=progress)
-    except (ExecutorUnavailable, WorkersFailing) as exc:
-        fail(str(exc), hint=f"{store.count(campaign.id)} runs are stored; resume with: "
-             f"{resume}", as_json=as_json)
-    except BrokenPipeError:  # the progress's reader went away: gisdsl.cli.main ends it
-        raise
-    except (sqlite3.Error, OSError) as exc:
-        fail(f"cannot write {db}: {_reason(exc)}", hint="free some space or give --db a "
-             f"file you can write to; what was stored stays there. Resume with: {resume}",
-             as_json=as_json)
-    except KeyboardInterrupt:
-        stored = store.count(campaign.id)
-        click.echo(f"\ninterrupted: {stored} of {campaign.total} runs are stored in {db}. "
-                   f"Resume with:\n  {resume}", err=True)
-        sys.exit(EXIT_INTERRUPTED)
 
 
 @click.command("results")

@@ -36,7 +36,8 @@ _TOTAL_WORDS = {
     "steps": "process steps",
     "poses": "poses (agent, item and tool poses of the benches, and the agents' hands)",
     "references": "references (the names in `for`, `stored`, `starts`, `with`, `by`, `at` "
-                  "and `after`, counted for each thing, agent and step)",
+                  "and `after`, counted for each thing, agent and step, and in `noise` and "
+                  "`fail` lines)",
 }
 
 # The numbers of the grammar, each checked on its digits (never through a float): a range
@@ -159,6 +160,12 @@ class _Totals:
                 self.add("steps", n, step.children[0], "this step line adds one per item,")
                 self.add("references", n * refs, step.children[0],
                          "this step line adds, for each item,")
+
+    def execution_block(self, st: Tree) -> None:
+        for line in st.children:
+            names = line.children[0] if line.data == "noise_line" else (
+                line.children[1].children[0] if line.children[1] is not None else None)
+            self.add("references", _size(names), names or line, "this line adds")
 
 
 def check_totals(statements: list[Tree], problems: Collector,
