@@ -14,14 +14,13 @@ import json
 import time
 from collections import deque
 from datetime import datetime, timezone
-from typing import Any, Callable, Iterable, Iterator, Mapping, Protocol
+from typing import Any, Callable, Iterable, Iterator, Mapping, Protocol, Sequence
 
 import attrs
 
 from gisdsl import __version__
 from gisdsl.campaign.executors import Reply
 from gisdsl.campaign.store import CampaignInfo, Run, Store
-from gisdsl.planners.forms import Form
 
 PUBLISHED_NPS = (4, 6, 8, 10, 12)
 PUBLISHED_SCENES = 250
@@ -59,6 +58,34 @@ class CampaignConfig:
                    scenes=data["scenes"], seed=data["seed"], timeout=data["timeout"],
                    sample=data.get("sample"), memory_mb=data.get("memory_mb"),
                    clock=data.get("clock", "wall"))
+
+    @classmethod
+    def of(cls, planners: Sequence[str], nps: Iterable[int], scenes: int, seed: int,
+           timeout: float, sample: int | None = None, memory_mb: int | None = None,
+           clock: str = "wall") -> "CampaignConfig":
+        """The configuration asked for, in its one written form (n_ps sorted, each once; the
+        timeout a float), so that the same request always has the same campaign id."""
+        return cls(tuple(planners), tuple(sorted(dict.fromkeys(nps))), scenes, seed,
+                   float(timeout), sample, memory_mb, clock)
+
+    def argv(self) -> list[str]:
+        """The options of `gisdsl validate` that ask for this configuration again (the
+        resume command's). Every field has its option: a field added without one fails
+        here, not in a resumed campaign that silently gets another id. A value left out of
+        `as_json` (None, the wall clock) is left out here too."""
+        missing = {f.name for f in attrs.fields(type(self))} - set(VALIDATE_OPTIONS)
+        if missing:  # pragma: no cover - a field added without its option
+            raise KeyError(f"no validate option for {', '.join(sorted(missing))}")
+        return command_arguments(self.as_json(), VALIDATE_OPTIONS)
+
+
+# The option of `gisdsl validate` that sets each field of a CampaignConfig, and how a value
+# is written on its command line (the timeout as repr: the float again, to the last digit).
+VALIDATE_OPTIONS: dict[str, tuple[str, Callable[[Any], str]]] = {
+    "planners": ("--planners", ",".join), "nps": ("--nps", lambda v: ",".join(map(str, v))),
+    "scenes": ("--scenes", str), "seed": ("--seed", str), "timeout": ("--timeout", repr),
+    "sample": ("--sample", str), "memory_mb": ("--memory", str), "clock": ("--clock", str),
+}
 
 
 def _sha(text: str) -> str:
@@ -177,6 +204,11 @@ class RunStats:
     task_time: float  # the workers' time in the solve function (planner, files, VAL), summed
     jobs: int
 
+    def as_json(self) -> dict:
+        """What `validate --json` says of the call (besides the report)."""
+        return {"ran": self.ran, "skipped": self.skipped, "wall_time": self.wall_time,
+                "planner_time": self.planner_time}
+
     @property
     def overhead(self) -> float | None:
         """wall time / (planner time / jobs): 1.0 means the workers did nothing but plan."""
@@ -193,7 +225,14 @@ class RunStats:
         return self.wall_time / (self.task_time / self.jobs)
 
 
-Variant = Form  # the form of the PDDL a planner reads (chosen by planners.forms.form_for)
+def __getattr__(name: str):
+    """`Variant`, the form of the PDDL a planner reads (`planners.forms.Form`, chosen by
+    `form_for`), imported on use: `gisdsl results` reads campaigns without the planners."""
+    if name == "Variant":
+        from gisdsl.planners.forms import Form
+
+        return Form
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 class Campaign:
@@ -209,7 +248,7 @@ class Campaign:
     def __init__(self, source: Source, domain: str, main_problem: str, config: CampaignConfig,
                  make_task: Callable[..., Any], site: str = "", path: str = "",
                  domains: Mapping[tuple[int | None, int | None], str] | None = None,
-                 variants: Mapping[str, Variant] | None = None):
+                 variants: Mapping[str, "Variant"] | None = None):
         self.source = source
         self.domain = domain
         self.config = config
@@ -258,14 +297,14 @@ class Campaign:
 
             seed = run_seed(self.config.seed, situation.id)
             for planner in planners:
-                form = self.variants.get(planner, Variant())
-                scale = form.time_scale
+                form = self.variants.get(planner)  # None: the reference form
+                join, scale = (form.max_join, form.time_scale) if form else (None, None)
                 key = RunKey(situation.id, situation.n_ps, situation.scene, planner, seed)
                 yield key, self.make_task(
-                    planner=planner, domain=self.domains[(form.max_join, None)],
-                    problem=problem(form.max_join, None),
-                    scaled_domain=self.domains[(form.max_join, scale)] if scale else None,
-                    scaled_problem=problem(form.max_join, scale) if scale else None,
+                    planner=planner, domain=self.domains[(join, None)],
+                    problem=problem(join, None),
+                    scaled_domain=self.domains[(join, scale)] if scale else None,
+                    scaled_problem=problem(join, scale) if scale else None,
                     time_scale=scale, timeout=self.config.timeout, seed=seed,
                     memory_mb=self.config.memory_mb, clock=self.config.clock,
                     label=situation.id)

@@ -28,31 +28,21 @@ def _names(value: str | None) -> tuple[str, ...] | None:
     return out
 
 
-# The option of `validate` that sets each field of a campaign's configuration, and how a
-# value is written on the command line; a field left at None (or the default clock) is not
-# written. Every field must be here: the resume command must reach the same campaign id.
-CONFIG_OPTIONS = {
-    "planners": ("--planners", ",".join), "nps": ("--nps", lambda v: ",".join(map(str, v))),
-    "scenes": ("--scenes", str), "seed": ("--seed", str), "timeout": ("--timeout", repr),
-    "sample": ("--sample", str), "memory_mb": ("--memory", str), "clock": ("--clock", str),
-}
+def config_from_options(planners: tuple[str, ...], nps_text: str, scenes: int, seed: int,
+                        timeout: float, sample: int | None, memory_mb: int | None, clock: str):
+    """The campaign configuration the options of `validate` ask for (`planners` as chosen)."""
+    from gisdsl.campaign.run import CampaignConfig
 
-
-def config_arguments(config) -> list[str]:
-    """The options of `validate` that give `config` again, built from the configuration
-    itself (so a new field cannot be forgotten: CONFIG_OPTIONS must name it)."""
-    from gisdsl.campaign.run import command_arguments
-
-    return command_arguments(config.as_json(), CONFIG_OPTIONS)
+    return CampaignConfig.of(planners, int_list(nps_text, "--nps"), scenes, seed, timeout,
+                             sample, memory_mb, clock)
 
 
 def resume_command(file: str, config, db: str, executor: str, scheduler: str | None,
                    command: str = "validate") -> str:
     """The command line that reaches the same campaign again (same id, so it resumes),
-    starting with the program as it was invoked; a configuration with an `argv` method
-    (a simulation's) gives its own options."""
-    arguments = config.argv() if hasattr(config, "argv") else config_arguments(config)
-    argv = [*invoked_program(), command, file, *arguments, "--db", db]
+    starting with the program as it was invoked; the configuration (a campaign's or a
+    simulation's) writes its own options (`argv`)."""
+    argv = [*invoked_program(), command, file, *config.argv(), "--db", db]
     if executor != "local":
         argv += ["--executor", executor] + (["--scheduler", scheduler] if scheduler else [])
     return shlex.join(argv)
@@ -256,43 +246,18 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
     from gisdsl.campaign.sites import prepare
     from gisdsl.report.page import report_for
 
-    nps = int_list(nps_text, "--nps")
+    int_list(nps_text, "--nps")  # a bad --nps is told before anything is loaded
     chosen, left_out = check_run_options(file, planners, executor, scheduler, report_dir,
                                          as_json)
-
     site = load_site(file, as_json)
-    campaign = prepare(site, planners=chosen, nps=nps, scenes=scenes, seed=seed,
-                       timeout=timeout, sample=sample, memory_mb=memory_mb, clock=clock,
-                       path=file)
-    if campaign.population == 0:
-        from gisdsl.diagnostics import plural
-
-        steps = len(site.scenario.steps)
-        every = ",".join(map(str, range(1, min(steps, 12) + 1)))  # a long process: the first 12
-        fail(f"the site has no situation with n_ps in {', '.join(map(str, campaign.config.nps))}",
-             hint=f"its process has {plural(steps, 'step')}, so n_ps is from 1 to {steps}; "
-                  f"`gisdsl situations {file} --count-only --nps {every}` counts them per n_ps",
-             as_json=as_json)
-    if sample and sample > campaign.population:
-        fail(f"--sample {sample} is more than the {campaign.population} situations of the site",
-             hint=f"use --sample {campaign.population} or less, or leave --sample out",
-             as_json=as_json)
+    config = config_from_options(chosen, nps_text, scenes, seed, timeout, sample, memory_mb, clock)
+    campaign = prepare(site, config, path=file)
+    _check_population(campaign, len(site.scenario.steps), file, as_json)
     runner = make_executor(executor, jobs, scheduler)
-    out = console()
-    err = console(stderr=True)
     resume = resume_command(file, campaign.config, db, executor, scheduler)
     with open_store(db, as_json) as store:
-        already = store.count(campaign.id) if store.campaign(campaign.id) else 0
         if not as_json and not quiet:
-            of = f" (sampled from {campaign.population:,})" if sample else ""
-            err.print(f"campaign {campaign.id}: {campaign.source.count():,} situations{of} x "
-                      f"{len(chosen)} planner{'s' * (len(chosen) != 1)} = {campaign.total:,} runs "
-                      f"({already:,} stored), {runner.describe()}, results in {db}")
-            for name, reason in left_out:
-                err.print(f"note: --planners all leaves out {name}: {reason}")
-            if getattr(campaign.source, "scenes_short", False):
-                err.print(f"note: the site has only {len(campaign.source.scene_set)} distinct "
-                          f"scenes, fewer than --scenes {scenes}: every one of them is used")
+            _announce(campaign, store, runner, db, left_out)
         progress = progress_for(chosen, enabled=not quiet, stream=sys.stderr)
         stats = run_resumably(lambda: campaign.run(store, runner, progress=progress),
                               lambda: store.count(campaign.id), campaign.total, db, resume,
@@ -303,13 +268,45 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
     if as_json:
         print_json({"ok": True, "db": db, "resume": resume,
                     "report_dir": str(report_dir) if report_dir else None,
-                    "ran": stats.ran, "skipped": stats.skipped,
-                    "wall_time": stats.wall_time, "planner_time": stats.planner_time,
-                    **report.as_json()})
+                    **stats.as_json(), **report.as_json()})
     else:
-        print_report(report, out, paths)
+        print_report(report, console(), paths)
     if check_target and not report.verdict.meets:
         sys.exit(1)
+
+
+def _check_population(campaign, steps: int, file: str, as_json: bool) -> None:
+    """A campaign with no situation, or a sample larger than its situations, is bad input."""
+    from gisdsl.diagnostics import plural
+
+    config = campaign.config
+    if campaign.population == 0:
+        every = ",".join(map(str, range(1, min(steps, 12) + 1)))  # a long process: the first 12
+        fail(f"the site has no situation with n_ps in {', '.join(map(str, config.nps))}",
+             hint=f"its process has {plural(steps, 'step')}, so n_ps is from 1 to {steps}; "
+                  f"`gisdsl situations {file} --count-only --nps {every}` counts them per n_ps",
+             as_json=as_json)
+    if config.sample and config.sample > campaign.population:
+        fail(f"--sample {config.sample} is more than the {campaign.population} situations of "
+             "the site", hint=f"use --sample {campaign.population} or less, or leave --sample "
+             "out", as_json=as_json)
+
+
+def _announce(campaign, store, runner, db: str, left_out) -> None:
+    """What is about to run, on stderr: the runs, how many are stored, where they go."""
+    err = console(stderr=True)
+    config = campaign.config
+    already = store.count(campaign.id) if store.campaign(campaign.id) else 0
+    of = f" (sampled from {campaign.population:,})" if config.sample else ""
+    planners = len(config.planners)
+    err.print(f"campaign {campaign.id}: {campaign.source.count():,} situations{of} x "
+              f"{planners} planner{'s' * (planners != 1)} = {campaign.total:,} runs "
+              f"({already:,} stored), {runner.describe()}, results in {db}")
+    for name, reason in left_out:
+        err.print(f"note: --planners all leaves out {name}: {reason}")
+    if getattr(campaign.source, "scenes_short", False):
+        err.print(f"note: the site has only {len(campaign.source.scene_set)} distinct "
+                  f"scenes, fewer than --scenes {config.scenes}: every one of them is used")
 
 
 @click.command("results")
@@ -326,7 +323,6 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
 def results(db: str, ident: str | None, csv_file: str | None, report_dir: str | None,
             target: float, as_json: bool) -> None:
     """List the campaigns of a results file, or show and export one campaign's runs."""
-    from gisdsl.campaign.store import write_csv
     from gisdsl.report.page import report_for
 
     if not Path(db).is_file():
@@ -338,34 +334,9 @@ def results(db: str, ident: str | None, csv_file: str | None, report_dir: str | 
     with open_store(db, as_json, hint="`gisdsl results` reads a file that `gisdsl validate "
                     "--db FILE` wrote; check the path") as store:
         campaigns = store.campaigns()
-        chosen = None
-        if ident is not None:
-            chosen = store.campaign(ident)
-            if chosen is None:
-                fail(f"no campaign {ident!r} in {db}" if not any(
-                    c.id.startswith(ident) for c in campaigns) else
-                    f"{ident!r} names more than one campaign", hint="`gisdsl results "
-                    f"{db}` lists the campaigns", as_json=as_json)
-        elif len(campaigns) == 1 and report_dir:
-            chosen = campaigns[0]
-        if report_dir and chosen is None:
-            fail("--report needs one campaign", hint="add --campaign ID", as_json=as_json)
-
+        chosen = _chosen_campaign(store, campaigns, ident, db, report_dir, as_json)
         if csv_file:
-            targets = [chosen] if chosen else campaigns
-            try:
-                stream = sys.stdout if csv_file == "-" else open(csv_file, "w", newline="")
-            except OSError as exc:
-                _cannot_write(csv_file, exc, "--csv", as_json)
-            try:
-                written = sum(write_csv(store.runs(c.id), stream, c.id, header=(n == 0))
-                              for n, c in enumerate(targets))
-            finally:
-                if stream is not sys.stdout:
-                    stream.close()
-            if csv_file != "-" and not as_json:
-                click.echo(f"{written} runs written to {csv_file}", err=True)
-
+            _export_csv(store, [chosen] if chosen else campaigns, csv_file, as_json)
         if chosen is None:
             if as_json:
                 print_json({"ok": True, "db": db, "campaigns": [c.as_json() for c in campaigns]})
@@ -384,6 +355,43 @@ def results(db: str, ident: str | None, csv_file: str | None, report_dir: str | 
         out.print(f"campaign {chosen.id}: {chosen.site} ({chosen.source}), "
                   f"{chosen.stored} of {chosen.total} runs")
         print_report(report, out, paths)
+
+
+def _chosen_campaign(store, campaigns, ident: str | None, db: str, report_dir: str | None,
+                     as_json: bool):
+    """The campaign named by --campaign (an id or a unique prefix), the only one when a
+    report is asked for, or None for all of them."""
+    chosen = None
+    if ident is not None:
+        chosen = store.campaign(ident)
+        if chosen is None:
+            fail(f"no campaign {ident!r} in {db}" if not any(
+                c.id.startswith(ident) for c in campaigns) else
+                f"{ident!r} names more than one campaign", hint="`gisdsl results "
+                f"{db}` lists the campaigns", as_json=as_json)
+    elif len(campaigns) == 1 and report_dir:
+        chosen = campaigns[0]
+    if report_dir and chosen is None:
+        fail("--report needs one campaign", hint="add --campaign ID", as_json=as_json)
+    return chosen
+
+
+def _export_csv(store, campaigns, csv_file: str, as_json: bool) -> None:
+    """The runs of the campaigns as one CSV table (one header), into a file or stdout (-)."""
+    from gisdsl.campaign.store import write_csv
+
+    try:
+        stream = sys.stdout if csv_file == "-" else open(csv_file, "w", newline="")
+    except OSError as exc:
+        _cannot_write(csv_file, exc, "--csv", as_json)
+    try:
+        written = sum(write_csv(store.runs(c.id), stream, c.id, header=(n == 0))
+                      for n, c in enumerate(campaigns))
+    finally:
+        if stream is not sys.stdout:
+            stream.close()
+    if csv_file != "-" and not as_json:
+        click.echo(f"{written} runs written to {csv_file}", err=True)
 
 
 def campaigns_grid(db: str, campaigns):
