@@ -18,13 +18,13 @@ def test_scaling_multiplies_every_duration_and_writes_it_whole(domain_text):
 
 def test_the_smallest_whole_scale_of_the_gpp_domain_is_ten(domain_text):
     assert whole_scale(domain_text) == 10
-    assert whole_scale("(:durative-action a :duration (= ?duration 4))") == 1
-    assert whole_scale("(= ?duration 0.25)") == 100
+    assert whole_scale(_domain("(= ?duration 4)")) == 1
+    assert whole_scale(_domain("(= ?duration 0.25)")) == 100
 
 
 def test_a_scale_too_small_for_a_duration_is_refused():
     with pytest.raises(ValueError, match="not a whole number"):
-        scale_pddl("(:durative-action a :duration (= ?duration 0.25))", 10)
+        scale_pddl(_domain("(= ?duration 0.25)"), 10)
 
 
 def test_an_already_scaled_text_is_not_scaled_twice(domain_text):
@@ -35,8 +35,21 @@ def test_an_already_scaled_text_is_not_scaled_twice(domain_text):
 
 
 def test_travel_times_in_a_problem_are_scaled_too():
-    problem = "(:init (= (travel_time a b) 2.5) (at r a))"
+    problem = "(define (problem p) (:domain d) (:init (= (travel_time a b) 2.5) (at r a)) (:goal (and)))"
     assert "(= (travel_time a b) 25)" in scale_pddl(problem, 10)
+
+
+def test_the_bounds_of_a_duration_are_scaled_and_the_rest_of_the_file_is_kept():
+    scaled = scale_pddl(_domain("(and (>= ?duration 0.5) (<= ?duration 2))"), 10)
+    assert "(and (>= ?duration 5) (<= ?duration 20))" in scaled
+    assert "(:action other :parameters () :effect (p))" in scaled
+
+
+def _domain(duration: str) -> str:
+    return ("(define (domain d) (:requirements :durative-actions)\n"
+            "  (:action other :parameters () :effect (p))\n"
+            f"  (:durative-action a :parameters () :duration {duration}\n"
+            "   :condition (and (at start (p))) :effect (and (at end (not (p))))))\n")
 
 
 def test_the_scale_comment_is_read_from_a_problem_without_durations():

@@ -8,7 +8,6 @@ PDDL, an output path that cannot be written: all checked before planning).
 
 from __future__ import annotations
 
-import re
 import sys
 from pathlib import Path
 
@@ -48,31 +47,21 @@ def _write_output(path: str, write, as_json: bool) -> None:
         fail(f"cannot write {path}: {exc.strerror or exc}", as_json=as_json)
 
 
-def _locate(text: str, index: int) -> tuple[int, int]:
-    line = text.count("\n", 0, index) + 1
-    return line, index - (text.rfind("\n", 0, index) + 1) + 1
-
-
 def _check_pddl(path: str, text: str, kind: str, as_json: bool) -> None:
-    """Bad input (exit 2, located) unless the file is a PDDL `kind` (domain or problem)."""
-    code = re.sub(r";[^\n]*", lambda m: " " * len(m.group()), text)  # keeps the positions
-    m = re.search(r"\(\s*define\s*\(\s*(domain|problem)\b", code, re.IGNORECASE)
-    other = "problem" if kind == "domain" else "domain"
-    if m and m.group(1).lower() == kind:
-        return
-    if m:
-        line, col = _locate(text, m.start())
-        fail(f"{path}:{line}:{col}: this is a PDDL {other}, not a {kind}",
-             hint="swap --domain and --problem?", as_json=as_json)
-    first = re.search(r"\S+", code)
-    if first is None:
-        fail(f"{path}: the {kind} file is empty", hint=f"--{kind} takes a PDDL {kind} file",
-             as_json=as_json)
-    line, col = _locate(text, first.start())
-    hint = (f"plan a .gis file as `gisdsl plan {path}`" if path.lower().endswith(".gis")
-            else f"--{kind} takes a PDDL {kind} file")
-    fail(f"{path}:{line}:{col}: not a PDDL {kind}: expected `(define ({kind} NAME)`, found "
-         f"`{first.group()[:40]}`", hint=hint, as_json=as_json)
+    """Bad input (exit 2, located) unless the file reads as a PDDL `kind` (domain or
+    problem), with the one reader of PDDL."""
+    from gisdsl.diagnostics import GisError
+    from gisdsl.emit.reader import read_domain, read_problem
+
+    try:
+        (read_domain if kind == "domain" else read_problem)(text, path)
+    except GisError as exc:
+        d = exc.diagnostics[0]
+        hint = d.hint
+        if path.lower().endswith(".gis") and "not a PDDL" in d.message:
+            hint = f"plan a .gis file as `gisdsl plan {path}`"
+        where = f"{path}:{d.pos.line}:{d.pos.column}" if d.pos is not None else path
+        fail(f"{where}: {d.message}", hint=hint, as_json=as_json)
 
 
 def _read(path: str, what: str, as_json: bool) -> str:

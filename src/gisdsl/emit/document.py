@@ -25,18 +25,43 @@ START, OVER_ALL, END = "start", "all", "end"  # the three times of a durative ac
 TIMES = (START, OVER_ALL, END)
 
 
-@attrs.frozen(slots=True)
-class Fact:
-    """An atom: `(at r1 p1)`, or `(at ?agent ?from)` in a schema."""
+class Fact(tuple):
+    """An atom: `(at r1 p1)`, or `(at ?agent ?from)` in a schema.
 
-    predicate: str
-    args: tuple[str, ...] = ()
+    A tuple `(predicate, *args)`, so that the compiler can build millions of them as plain
+    tuples (an object per fact cost five times the time of the fact) and a plain tuple of
+    the same symbols is the same fact: equal, with the same hash, in the same state.
+    """
+
+    __slots__ = ()
+
+    def __new__(cls, predicate: str, args: Iterable[str] = ()):
+        return tuple.__new__(cls, (predicate, *args))
+
+    @property
+    def predicate(self) -> str:
+        return self[0]
+
+    @property
+    def args(self) -> tuple[str, ...]:
+        return self[1:]
 
     def ground(self, binding: Mapping[str, str]) -> "Fact":
-        return Fact(self.predicate, tuple(binding.get(a, a) for a in self.args))
+        return tuple.__new__(Fact, (self[0], *(binding.get(a, a) for a in self[1:])))
 
     def text(self) -> str:
-        return f"({self.predicate}{''.join(' ' + a for a in self.args)})"
+        return "(" + " ".join(self) + ")"
+
+    def __repr__(self) -> str:
+        return f"Fact({self[0]!r}, {self[1:]!r})"
+
+    def __getnewargs__(self):
+        return (self[0], self[1:])
+
+
+def as_fact(atom: tuple) -> Fact:
+    """A `Fact` of a plain tuple `(predicate, *args)` the compiler built."""
+    return atom if type(atom) is Fact else tuple.__new__(Fact, atom)
 
 
 @attrs.frozen(slots=True)
@@ -146,6 +171,8 @@ Expr = Union[Fact, Not, And, Comparison, NumericEffect, Timed, Raw]
 
 def ground(expr, binding: Mapping[str, str]):
     """`expr` with its `?variables` replaced as `binding` says (numbers and names unchanged)."""
+    if isinstance(expr, tuple):
+        return as_fact(expr).ground(binding)
     if isinstance(expr, str):
         return binding.get(expr, expr)
     if isinstance(expr, float | int):
@@ -178,6 +205,11 @@ class Predicate:
 
 def _at(parts: Iterable[Timed], when: str) -> tuple:
     return tuple(e for t in parts if t.when == when for e in conjuncts(t.expr))
+
+
+def is_atom(expr) -> bool:
+    """A `Fact`, or the plain tuple of one."""
+    return isinstance(expr, tuple)
 
 
 @attrs.frozen
@@ -216,11 +248,11 @@ class DurativeAction:
         return _at(self.effect, when)
 
     def adds(self, when: str) -> tuple[Fact, ...]:
-        return tuple(e for e in self.effects(when) if isinstance(e, Fact))
+        return tuple(as_fact(e) for e in self.effects(when) if is_atom(e))
 
     def deletes(self, when: str) -> tuple[Fact, ...]:
         return tuple(e.expr for e in self.effects(when)
-                     if isinstance(e, Not) and isinstance(e.expr, Fact))
+                     if isinstance(e, Not) and is_atom(e.expr))
 
     def numeric_effects(self, when: str) -> tuple[NumericEffect, ...]:
         return tuple(e for e in self.effects(when) if isinstance(e, NumericEffect))
@@ -281,12 +313,36 @@ class Domain:
         raise KeyError(name)
 
 
-@attrs.frozen
+def atom_of(text: str) -> Fact:
+    """The `Fact` of an atom's text `(at a b)`."""
+    return tuple.__new__(Fact, text[1:-1].split())
+
+
+@attrs.frozen(eq=False)
 class Section:
-    """A titled run of initial facts; the title is the `;` comment the printer writes."""
+    """A titled run of initial facts; the title is the `;` comment the printer writes.
+
+    A fact is a `Fact` (or its plain tuple), a `NumericFact`, a `Raw`, or, as the compiler
+    writes its big constant sections, the text of an atom `(at a b)` (an f-string per fact
+    is twice as fast to build and print as a tuple); `atoms()` reads those back, and two
+    sections are equal when their facts are, whichever way each is held.
+    """
 
     title: str | None
-    facts: tuple = ()  # of Fact, NumericFact, Raw
+    facts: tuple = ()
+
+    def atoms(self) -> tuple:
+        """The facts with every text atom read as a `Fact`."""
+        return tuple(atom_of(f) if type(f) is str else f for f in self.facts)
+
+    def __eq__(self, other) -> bool:
+        if not isinstance(other, Section):
+            return NotImplemented
+        return self.title == other.title and (self.facts == other.facts
+                                              or self.atoms() == other.atoms())
+
+    def __hash__(self) -> int:
+        return hash((self.title, self.atoms()))
 
 
 @attrs.frozen
@@ -311,12 +367,12 @@ class Problem:
         return sum(len(s.facts) for s in self.init)
 
     def init_facts(self) -> tuple:
-        """Every initial fact, in order."""
-        return tuple(f for s in self.init for f in s.facts)
+        """Every initial fact, in order (text atoms read as `Fact`s)."""
+        return tuple(f for s in self.init for f in s.atoms())
 
     def state(self) -> frozenset[Fact]:
         """The initial state: the set of its ground atoms."""
-        return frozenset(f for s in self.init for f in s.facts if isinstance(f, Fact))
+        return frozenset(as_fact(f) for f in self.init_facts() if isinstance(f, tuple))
 
     def fluents(self) -> dict[Fluent, float]:
         """The initial numeric values."""
@@ -326,7 +382,30 @@ class Problem:
         return {name: kind for names, kind in self.objects for name in names}
 
 
-__all__ = ["START", "OVER_ALL", "END", "TIMES", "Fact", "Fluent", "NumericFact", "Raw",
+@attrs.frozen
+class DomainOutline:
+    """The site's GPP domain at the granularity the compiler decides it: which derived
+    copies (`manipulations`, `collaborations`: `ActionKind`s), which update and join arities,
+    the requirements and the durations (name -> value). The domain template prints it; the
+    full schemas are `emit.pddl.domain_schema(outline)`, the printed text read back."""
+
+    scenario: str
+    name: str
+    requirements: tuple[str, ...]
+    manipulations: tuple = ()
+    collaborations: tuple = ()
+    update_arities: tuple[int, ...] = ()
+    join_arities: tuple[int, ...] = ()
+    travel: bool = False
+    durations: tuple[tuple[str, float], ...] = ()
+    time_scale: int | None = None
+
+    @property
+    def numeric_fluents(self) -> bool:
+        return ":numeric-fluents" in self.requirements
+
+
+__all__ = ["DomainOutline", "START", "OVER_ALL", "END", "TIMES", "Fact", "Fluent", "NumericFact", "Raw",
            "Operation", "Comparison", "NumericEffect", "Not", "And", "Timed", "ground",
            "conjuncts", "Parameter", "Predicate", "DurativeAction", "evaluate", "Domain",
-           "Section", "Problem"]
+           "Section", "Problem", "as_fact", "is_atom", "atom_of"]

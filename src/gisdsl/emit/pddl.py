@@ -12,56 +12,17 @@ from functools import lru_cache
 from typing import Iterable, Mapping
 
 import attrs
-import jinja2
 
 from gisdsl import __version__
 from gisdsl.diagnostics import Diagnostic, GisError
-from gisdsl.emit.scale import MAX_SCALE, is_whole, smallest_scale
+from gisdsl.emit.document import Domain, DomainOutline, Fluent, NumericFact, Problem, Section
+from gisdsl.emit.printer import number, one_line, print_problem, templates  # noqa: F401
+from gisdsl.emit.reader import read_domain, read_problem
 from gisdsl.emit.scene import Scene, main_scene
+from gisdsl.emit.transform import NotWhole, scale_outline, scale_problem
 from gisdsl.model import DEFAULT_DURATIONS, NOTHING, ActionKind, ProcessStep, Scenario
 
 StepKey = tuple[str, str]
-
-
-@lru_cache(maxsize=1)
-def _templates() -> jinja2.Environment:
-    env = jinja2.Environment(
-        loader=jinja2.PackageLoader("gisdsl.emit", "templates"),
-        trim_blocks=True,
-        lstrip_blocks=True,
-        keep_trailing_newline=True,
-        undefined=jinja2.StrictUndefined,
-        autoescape=False,
-    )
-    env.filters["one_line"] = one_line
-    return env
-
-
-def one_line(text: str) -> str:
-    """Text for a `;` comment: a plugin's doc with a line break would end the comment and
-    put the rest of its text into the PDDL."""
-    return " ".join(str(text).split())
-
-
-def number(value: float) -> str:
-    """`10`, `0.1`, `2.5`: PDDL numbers without float noise."""
-    if float(value).is_integer():
-        return str(int(value))
-    return f"{value:.6f}".rstrip("0").rstrip(".")
-
-
-def scaled(value: float, time_scale: int | None, what: str) -> str:
-    """A duration for the output; with a time scale, a whole number or an error that says
-    which scale would work."""
-    if not time_scale:
-        return number(value)
-    product = value * time_scale
-    if not is_whole(product):  # the rule of the hint's smallest_scale too
-        raise GisError([Diagnostic("error", 
-            "time-scale", f"--time-scale {time_scale} turns the duration {number(value)} of "
-            f"`{what}` into {number(product)}, which is not a whole number",
-            hint=f"use a time scale that is a multiple of {smallest_scale([value]) or MAX_SCALE}")])
-    return str(int(round(product)))
 
 
 # ---- the site's action kinds ---------------------------------------------------------------
@@ -139,9 +100,9 @@ def join_arities(scenario: Scenario, max_join: int | None = None) -> list[int]:
     return sorted({len(j.inputs) for j in _joins(scenario, max_join)})
 
 
-def durations(scenario: Scenario, kinds: Mapping[str, ActionKind], time_scale: int | None) -> dict[str, str]:
+def durations(scenario: Scenario, kinds: Mapping[str, ActionKind]) -> dict[str, float]:
     names = list(DEFAULT_DURATIONS) + [k.name for k in used_kinds(scenario, kinds)]
-    return {n: scaled(scenario.duration(n, kinds), time_scale, n) for n in dict.fromkeys(names)}
+    return {n: scenario.duration(n, kinds) for n in dict.fromkeys(names)}
 
 
 def domain_name(scenario: Scenario) -> str:
@@ -165,10 +126,10 @@ def domain_actions(scenario: Scenario, kinds: Mapping[str, ActionKind],
 
 
 def init_facts(problem: str) -> list[str]:
-    """The facts of a problem's initial state, one per line as `compile_problem` writes them."""
-    body = problem[problem.index("(:init"):problem.index("(:goal")]
-    lines = (line.strip() for line in body.splitlines())
-    return [line for line in lines if line.startswith("(") and not line.startswith("(:")]
+    """The facts of a problem's initial state, as text, read from the problem."""
+    from gisdsl.emit.printer import fact_text
+
+    return [fact_text(f) for f in read_problem(problem).init_facts()]
 
 
 def _check_max_join(max_join: int | None) -> None:
@@ -178,26 +139,57 @@ def _check_max_join(max_join: int | None) -> None:
                                    hint="use --max-join 3 for LPG-td (8 arguments at most)")])
 
 
-def compile_domain(scenario: Scenario, kinds: Mapping[str, ActionKind],
-                   time_scale: int | None = None, max_join: int | None = None) -> str:
-    """The domain of the site: the eight generic actions, one copy per derived action, and
+def domain_outline(scenario: Scenario, kinds: Mapping[str, ActionKind],
+                   max_join: int | None = None) -> DomainOutline:
+    """The site's domain: the eight generic actions, one copy per derived action, and
     `update_typeK` for exactly the arities the process uses (with `max_join`, also the
     `join_typeJ` actions of the partial joins; see `Join`)."""
     _check_max_join(max_join)
     all_kinds = used_kinds(scenario, kinds)
-    return _templates().get_template("domain.pddl.j2").render(
-        version=__version__,
-        scenario=scenario.name,
-        domain_name=domain_name(scenario),
-        time_scale=time_scale,
-        requirements=requirements(scenario),
-        manipulations=[k for k in all_kinds if k.family == "manipulate"],
-        collaborations=[k for k in all_kinds if k.family == "collaborate"],
-        update_arities=update_arities(scenario, max_join),
-        join_arities=join_arities(scenario, max_join),
+    return DomainOutline(
+        scenario=scenario.name, name=domain_name(scenario),
+        requirements=tuple(requirements(scenario)),
+        manipulations=tuple(k for k in all_kinds if k.family == "manipulate"),
+        collaborations=tuple(k for k in all_kinds if k.family == "collaborate"),
+        update_arities=tuple(update_arities(scenario, max_join)),
+        join_arities=tuple(join_arities(scenario, max_join)),
         travel=scenario.travel is not None,
-        durations=durations(scenario, kinds, time_scale),
-    )
+        durations=tuple(durations(scenario, kinds).items()))
+
+
+def print_outline(outline: DomainOutline) -> str:
+    """The domain template, filled from the outline."""
+    return templates().get_template("domain.pddl.j2").render(
+        version=__version__, scenario=outline.scenario, domain_name=outline.name,
+        time_scale=outline.time_scale, requirements=outline.requirements,
+        manipulations=outline.manipulations, collaborations=outline.collaborations,
+        update_arities=outline.update_arities, join_arities=outline.join_arities,
+        travel=outline.travel, durations={n: number(v) for n, v in outline.durations})
+
+
+@lru_cache(maxsize=16)
+def _schema(text: str) -> Domain:
+    return read_domain(text)
+
+
+def domain_schema(outline: DomainOutline) -> Domain:
+    """The full schemas of the outline's domain (what a simulator grounds), read back from
+    its printed text once per domain."""
+    return _schema(print_outline(outline))
+
+
+def compile_domain(scenario: Scenario, kinds: Mapping[str, ActionKind],
+                   time_scale: int | None = None, max_join: int | None = None) -> str:
+    """The domain of the site, in the form of `time_scale` and `max_join`."""
+    return print_outline(_scaled(scale_outline, domain_outline(scenario, kinds, max_join),
+                                 time_scale))
+
+
+def _scaled(transform, model, time_scale: int | None):
+    try:
+        return transform(model, time_scale)
+    except NotWhole as exc:
+        raise exc.diagnostic() from None
 
 
 # ---- configuration facts ---------------------------------------------------------------------
@@ -226,7 +218,8 @@ def _agentposes(scenario: Scenario, step: ProcessStep, index: int = 0) -> tuple[
 
 def configuration(scenario: Scenario, step: ProcessStep,
                   kinds: Mapping[str, ActionKind]) -> list[str]:
-    """One configuration fact for each alternative of a step (who, with what, where)."""
+    """One configuration fact for each alternative of a step (who, with what, where), as the
+    text of the atom: the largest section of a big site, written at the speed of f-strings."""
     family = family_of(step, kinds)
     pred = kinds[step.action].configuration_predicate
     i, s = step.item, step.name
@@ -257,13 +250,12 @@ def configuration(scenario: Scenario, step: ProcessStep,
             for p1 in poses for p2 in second_poses if p1 != p2]
 
 
-def _rule(predicate: str, inputs: Iterable[StepKey], output: StepKey) -> str:
+def _rule(predicate: str, inputs: Iterable[StepKey], output: StepKey) -> tuple[str, ...]:
     inputs = list(inputs)
-    args = " ".join(f"{i} {s}" for i, s in inputs)
-    return f"({predicate}{len(inputs)} {args} {output[0]} {output[1]})"
+    return (f"{predicate}{len(inputs)}", *(x for key in inputs for x in key), *output)
 
 
-def activation(step: ProcessStep, max_join: int | None = None) -> list[str]:
+def activation(step: ProcessStep, max_join: int | None = None) -> list[tuple[str, ...]]:
     """The activation rule of a step, after the partial-join rules it needs (if any)."""
     if not step.parents:
         return []
@@ -320,8 +312,19 @@ def problem_and_facts(scenario: Scenario, kinds: Mapping[str, ActionKind],
                       goal: Iterable[StepKey] | None = None, time_scale: int | None = None,
                       name: str | None = None, description: str | None = None,
                       max_join: int | None = None) -> tuple[str, int]:
-    """`compile_problem` and the number of facts of its initial state, counted while they are
-    written (re-reading a problem of hundreds of MB to count them cost a sixth of compile)."""
+    """`compile_problem` and the number of facts of its initial state, read from the model."""
+    problem = problem_model(scenario, kinds, scene, done, goal, name, description, max_join)
+    problem = _scaled(scale_problem, problem, time_scale)
+    return print_problem(problem), problem.n_init_facts
+
+
+def problem_model(scenario: Scenario, kinds: Mapping[str, ActionKind],
+                  scene: Scene | None = None, done: Iterable[StepKey] = (),
+                  goal: Iterable[StepKey] | None = None, name: str | None = None,
+                  description: str | None = None, max_join: int | None = None) -> Problem:
+    """The problem as data (unscaled; see `transform.scale_problem`). Facts are plain tuples
+    (which are `Fact`s) or, in the big constant sections, the text of the atom (a site of
+    1000 items has 200,000 of them; see `document.Section`)."""
     _check_max_join(max_join)
     done = frozenset(done)
     joins = _joins(scenario, max_join)
@@ -329,8 +332,18 @@ def problem_and_facts(scenario: Scenario, kinds: Mapping[str, ActionKind],
     order = {s.key: n for n, s in enumerate(scenario.steps)}
     goal_keys = sorted(set(goal_keys), key=lambda k: order.get(k, len(order)))
     scene = scene if scene is not None else main_scene(scenario)
-    connected = connected_items(scenario, done, kinds)
+    init = [*_constants(scenario, kinds, done, max_join), *_scene_facts(scenario, kinds, scene, done),
+            *_status(scenario, done, joins)]
+    if scenario.travel is not None:
+        init.append(Section("travel times", tuple(travel_facts(scenario))))
+    return Problem(
+        name=name or f"{scenario.name}_main", domain=domain_name(scenario),
+        objects=_objects(scenario, joins), init=tuple(s for s in init if s.facts),
+        goal=tuple(("process_step_done", i, s) for i, s in goal_keys),
+        description=description or f"main problem of site `{scenario.name}`")
 
+
+def _objects(scenario: Scenario, joins: list[Join]) -> tuple:
     objects = [
         ([a.name for a in scenario.agents if a.kind == "robot"], "robot"),
         ([a.name for a in scenario.agents if a.kind == "human"], "human"),
@@ -341,8 +354,13 @@ def problem_and_facts(scenario: Scenario, kinds: Mapping[str, ActionKind],
         (list(dict.fromkeys([*scenario.step_names, *(j.output[1] for j in joins)])), "step"),
         ([NOTHING], "no_thing"),
     ]
-    objects = [(names, kind) for names, kind in objects if names]
+    return tuple((tuple(names), kind) for names, kind in objects if names)
 
+
+def _constants(scenario: Scenario, kinds: Mapping[str, ActionKind], done: frozenset[StepKey],
+               max_join: int | None) -> list[Section]:
+    connected = connected_items(scenario, done, kinds)
+    # the big sections as the text of their atoms (tuples cost twice the time to print)
     reach = [f"(at {tp} {ap})" for b in scenario.benches for tp in b.thingpose_names
              for ap in b.agentpose_names]
     reach += [f"(at {h} {a.name})" for a in scenario.agents for h in a.hand_names]
@@ -350,64 +368,51 @@ def problem_and_facts(scenario: Scenario, kinds: Mapping[str, ActionKind],
                  for p in scenario.placeable_agentposes(t)]
     for_agent = [f"(thing_for_agent {t.name} {a})" for t in scenario.things
                  for a in scenario.agents_for(t.name)]
-    moveable = [f"(thing_moveable {t.name})" for t in scenario.things
+    moveable = [("thing_moveable", t.name) for t in scenario.things
                 if not t.fixed and t.name not in connected]
     config = [fact for s in scenario.steps for fact in configuration(scenario, s, kinds)]
     rules = [r for s in scenario.steps for r in activation(s, max_join)]
-    idle = [f"(not_acting {a.name})" for a in scenario.agents]
-    idle += [f"(navigate_allowed {a.name})" for a in scenario.agents]
+    idle = [("not_acting", a.name) for a in scenario.agents]
+    idle += [("navigate_allowed", a.name) for a in scenario.agents]
+    return [
+        Section("constants: reachability of thing poses and hands", tuple(reach)),
+        Section("constants: where things may be put down, and who may handle them",
+                tuple(placeable + for_agent)),
+        Section("constants: moveable things", tuple(moveable)),
+        Section("constants: process step configurations", tuple(config)),
+        Section("constants: activation rules", tuple(rules)),
+        Section("constants: idle agents", tuple(idle)),
+    ]
 
-    occupied = scene.agent_pose
-    agents_at = [f"(at {a} {p})" for a, p in scene.agents]
-    taken = set(occupied.values())
-    free = [f"(free {p})" for p in scenario.agentpose_names if p not in taken]
+
+def _scene_facts(scenario: Scenario, kinds: Mapping[str, ActionKind], scene: Scene,
+                 done: frozenset[StepKey]) -> list[Section]:
+    agents_at = [("at", a, p) for a, p in scene.agents]
+    taken = set(scene.agent_pose.values())
+    free = [("free", p) for p in scenario.agentpose_names if p not in taken]
     holding = dict(scene.things)
-    for item, target in connected.items():
-        holding[item] = target
+    holding.update(connected_items(scenario, done, kinds))
     filled = set(holding.values())
-    ordered_things = [t.name for t in scenario.things if t.name in holding]
-    things_at = [f"(at {t} {holding[t]})" for t in ordered_things]
-    empty = [f"(at {NOTHING} {p})" for p in list(scenario.thingpose_names) + list(scenario.hand_names)
+    things_at = [("at", t.name, holding[t.name]) for t in scenario.things if t.name in holding]
+    empty = [("at", NOTHING, p) for p in (*scenario.thingpose_names, *scenario.hand_names)
              if p not in filled]
+    return [Section("scene: agents", tuple(agents_at + free)),
+            Section("scene: things", tuple(things_at + empty))]
 
-    done_facts = [f"(process_step_done {s.item} {s.name})" for s in scenario.steps if s.key in done]
+
+def _status(scenario: Scenario, done: frozenset[StepKey], joins: list[Join]) -> list[Section]:
+    done_facts = [("process_step_done", s.item, s.name) for s in scenario.steps if s.key in done]
     joined = set(done)
     for j in joins:  # in order: a partial join's inputs come before it
         if all(k in joined for k in j.inputs):
             joined.add(j.output)
-            done_facts.append(f"(process_step_done {j.output[0]} {j.output[1]})")
-    todo_facts = [f"(process_step_todo {s.item} {s.name})" for s in frontier(scenario, done)]
-
-    init = [
-        ("constants: reachability of thing poses and hands", reach),
-        ("constants: where things may be put down, and who may handle them", placeable + for_agent),
-        ("constants: moveable things", moveable),
-        ("constants: process step configurations", config),
-        ("constants: activation rules", rules),
-        ("constants: idle agents", idle),
-        ("scene: agents", agents_at + free),
-        ("scene: things", things_at + empty),
-        ("process-step status: done", done_facts),
-        ("process-step status: todo (the enabled frontier)", todo_facts),
-    ]
-    if scenario.travel is not None:
-        init.append(("travel times", travel_facts(scenario, time_scale)))
-    n_facts = sum(len(facts) for _, facts in init)
-    init = [(section, "\n    ".join(facts)) for section, facts in init if facts]
-
-    return _templates().get_template("problem.pddl.j2").render(
-        version=__version__,
-        description=description or f"main problem of site `{scenario.name}`",
-        time_scale=time_scale,
-        problem_name=name or f"{scenario.name}_main",
-        domain_name=domain_name(scenario),
-        objects=objects,
-        init=init,
-        goal=[f"(process_step_done {i} {s})" for i, s in goal_keys], extra=(), metric=(),
-    ), n_facts
+            done_facts.append(("process_step_done", *j.output))
+    todo = [("process_step_todo", s.item, s.name) for s in frontier(scenario, done)]
+    return [Section("process-step status: done", tuple(done_facts)),
+            Section("process-step status: todo (the enabled frontier)", tuple(todo))]
 
 
-def travel_facts(scenario: Scenario, time_scale: int | None) -> list[str]:
+def travel_facts(scenario: Scenario) -> list[NumericFact]:
     """`travel_time` of every ordered pair of distinct agent poses, from the room layout."""
     travel = scenario.travel
     room_of = {p: b.room for b in scenario.benches for p in b.agentpose_names}
@@ -417,7 +422,7 @@ def travel_facts(scenario: Scenario, time_scale: int | None) -> list[str]:
             if a == b:
                 continue
             value = travel.within_room if room_of[a] == room_of[b] else travel.between_rooms
-            facts.append(f"(= (travel_time {a} {b}) {scaled(value, time_scale, 'travel')})")
+            facts.append(NumericFact(Fluent("travel_time", (a, b)), float(value)))
     return facts
 
 

@@ -11,8 +11,8 @@ from functools import lru_cache
 import jinja2
 
 from gisdsl import __version__
-from gisdsl.emit.document import (END, OVER_ALL, START, And, Comparison, Domain, DurativeAction,
-                                  Fact, Fluent, Not, NumericEffect, NumericFact, Operation,
+from gisdsl.emit.document import (END, OVER_ALL, START, And, Comparison, Domain, DurativeAction, Fact,
+                                  Fluent, Not, NumericEffect, NumericFact, Operation,
                                   Parameter, Problem, Raw, Timed)
 
 
@@ -45,8 +45,8 @@ def number(value: float) -> str:
 
 def sexpr(expr) -> str:
     """Any expression of `emit.document` as PDDL text, on one line."""
-    if isinstance(expr, Fact):
-        return f"({expr.predicate}{''.join(' ' + a for a in expr.args)})"
+    if isinstance(expr, tuple):  # a Fact, or the plain tuple of one
+        return "(" + " ".join(expr) + ")"
     if isinstance(expr, str):
         return expr
     if isinstance(expr, float | int):
@@ -80,14 +80,33 @@ def _raw(sx) -> str:
 
 def fact_text(fact) -> str:
     """One initial fact or goal: the common case (a `Fact`) without the dispatch."""
-    if type(fact) is Fact:
-        return f"({fact.predicate}{''.join(' ' + a for a in fact.args)})"
+    if isinstance(fact, str):  # an atom the compiler wrote as text
+        return fact
+    if isinstance(fact, tuple):
+        return "(" + " ".join(fact) + ")"
     return sexpr(fact)
+
+
+def facts_text(facts, separator: str = "\n    ") -> str:
+    """The facts of a section, one a line; atoms joined in one pass (millions in a big site)."""
+    if not facts:
+        return ""
+    if type(facts[0]) is str:  # the compiler's text atoms: joined as they are
+        try:
+            return separator.join(facts)
+        except TypeError:
+            pass
+    else:
+        try:  # atoms only: one pass in C
+            return "(" + (")" + separator + "(").join(map(" ".join, facts)) + ")"
+        except TypeError:  # a NumericFact, a Raw, text among tuples
+            pass
+    return separator.join(map(fact_text, facts))
 
 
 def print_problem(problem: Problem) -> str:
     """The problem as the compiler lays it out (the template), byte for byte."""
-    init = [(s.title, "\n    ".join(map(fact_text, s.facts))) for s in problem.init]
+    init = [(s.title, facts_text(s.facts)) for s in problem.init]
     return templates().get_template("problem.pddl.j2").render(
         version=__version__, description=problem.description, time_scale=problem.time_scale,
         problem_name=problem.name, domain_name=problem.domain,

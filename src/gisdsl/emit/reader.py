@@ -146,7 +146,7 @@ def _define(forms: list, kind: str, uri: str) -> list:
           f"`{shown[:40]}`", hint=f"a PDDL {kind} starts with `(define ({kind} NAME)`")
 
 
-def _header(forms: list) -> tuple[str | None, int | None]:
+def header(forms: list) -> tuple[str | None, int | None]:
     """The description and the time scale of the compiler's header comments."""
     description = scale = None
     for f in forms:
@@ -280,7 +280,7 @@ def read_problem(text: str, uri: str = "<string>") -> Problem:
     goal = parts.get(":goal")
     if goal is None or len(plain(goal)) != 2:
         _fail(uri, goal or define, "the problem needs one goal: `(:goal (and ...))`")
-    description, scale = _header(forms)
+    description, scale = header(forms)
     known = (":domain", ":objects", ":init", ":goal")
     return Problem(
         name=str(define[1][1]), domain=str(domain[1]),
@@ -317,7 +317,7 @@ def read_domain(text: str, uri: str = "<string>") -> Domain:
     durative actions typed; other sections kept as `Raw` in `extra`."""
     forms = read_sexpr(text, uri, comments=True)
     define = _define(forms, "domain", uri)
-    _, scale = _header(forms)
+    _, scale = header(forms)
     fields: dict = {"requirements": (), "types": (), "predicates": (), "functions": ()}
     actions, extra, comment = [], [], None
     for part in define[2:]:

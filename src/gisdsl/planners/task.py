@@ -7,7 +7,6 @@ solve isolated, a time-scaled plan turned back, VAL's verdict, and never an exce
 from __future__ import annotations
 
 import os
-import re
 import shutil
 import tempfile
 import traceback
@@ -76,10 +75,16 @@ def run_task(task: PlanTask, backend: Backend | None = None,
 
 def uses_numeric_fluents(domain_text: str) -> bool:
     """Whether a domain asks for numeric fluents (`:numeric-fluents` or `:fluents` among its
-    requirements; the compiler writes it for a site with a `travel` block)."""
-    text = re.sub(r";[^\n]*", "", domain_text).lower()
-    m = re.search(r"\(\s*:requirements([^()]*)\)", text)
-    return bool(m) and bool(re.search(r":(numeric-)?fluents\b", m.group(1)))
+    requirements; the compiler writes it for a site with a `travel` block), read from the
+    domain as data. A file that does not read says no here: the planner's own error on it
+    is the one to report."""
+    from gisdsl.diagnostics import GisError
+    from gisdsl.emit.reader import read_domain
+
+    try:
+        return read_domain(domain_text).numeric_fluents
+    except GisError:
+        return False
 
 
 def numeric_fluents_refused(task: PlanTask, backend: Backend) -> SolveResult | None:

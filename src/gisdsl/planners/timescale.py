@@ -2,50 +2,53 @@
 
 A scaled copy of a domain and problem multiplies every duration by N and writes it as a
 whole number, with the comment line `; gisdsl time-scale N` in both files. The compiler
-emits such copies itself (`compile_domain(..., time_scale=N)`); the helpers here read the
-comment, and scale hand-written PDDL the same way. A plan for the scaled copy is turned back
-with `Plan.scaled(1 / N)` before it is reported and validated, so makespans compare across
+emits such copies itself (`compile_domain(..., time_scale=N)`); the helpers here scale
+hand-written PDDL the same way, as data: the file is read (`emit.reader`), transformed
+(`emit.transform`) and printed. A plan for the scaled copy is turned back with
+`Plan.scaled(1 / N)` before it is reported and validated, so makespans compare across
 planners.
 """
 
 from __future__ import annotations
 
-import math
-import re
-
-from gisdsl.emit.scale import MAX_SCALE, is_whole, smallest_scale
+from gisdsl.diagnostics import GisError
+from gisdsl.emit.document import Domain, Problem
+from gisdsl.emit.printer import print_domain, print_problem
+from gisdsl.emit.reader import Comment, header, read_domain, read_problem, read_sexpr
+from gisdsl.emit.scale import MAX_SCALE, smallest_scale
+from gisdsl.emit.transform import (DURATION_FLUENTS, NotWhole, literal_durations, scale_domain,
+                                   scale_problem)
 
 COMMENT = "; gisdsl time-scale {n}"
 
-_COMMENT_RE = re.compile(r"^[ \t]*;[ \t]*gisdsl[ \t]+time-scale[ \t]+(\d+)[ \t]*$", re.MULTILINE)
-_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
-# `(= ?duration 0.1)`, and the bounds of duration inequalities `(<= ?duration 5)`.
-_DURATION_RE = re.compile(rf"(\(\s*(?:=|<=|>=)\s*\?duration\s+)({_NUMBER})(\s*\))", re.IGNORECASE)
-# Static numeric fluents used as durations: `(= (travel_time a b) 12.5)` in a problem's init.
-DURATION_FLUENTS = ("travel_time",)
 
-
-def _fluent_re(fluents: tuple[str, ...]) -> re.Pattern | None:
-    if not fluents:
-        return None
-    names = "|".join(re.escape(f) for f in fluents)
-    return re.compile(rf"(\(\s*=\s*\(\s*(?:{names})(?:\s+[^()\s]+)*\s*\)\s+)({_NUMBER})(\s*\))",
-                      re.IGNORECASE)
+def read_pddl(pddl_text: str) -> Domain | Problem:
+    """The domain or problem of a PDDL text (ValueError when it is neither)."""
+    try:
+        forms = read_sexpr(pddl_text)
+        kinds = [f[1][0] for f in forms if isinstance(f, list) and f[:1] == ["define"]
+                 and len(f) > 1 and isinstance(f[1], list) and f[1]]
+        if kinds[:1] == ["domain"]:
+            return read_domain(pddl_text)
+        if kinds[:1] == ["problem"]:
+            return read_problem(pddl_text)
+    except GisError as exc:
+        raise ValueError(str(exc.diagnostics[0].message)) from None
+    raise ValueError("not a PDDL domain or problem: no `(define (domain ...)` or "
+                     "`(define (problem ...)`")
 
 
 def read_time_scale(pddl_text: str) -> int | None:
     """N from a `; gisdsl time-scale N` comment line, None when the text has none."""
-    m = _COMMENT_RE.search(pddl_text)
-    return int(m.group(1)) if m else None
+    return header([f for f in read_sexpr(pddl_text, comments=True) if isinstance(f, Comment)])[1]
 
 
 def durations(pddl_text: str, fluents: tuple[str, ...] = DURATION_FLUENTS) -> list[float]:
     """Every literal duration (and duration-fluent value) written in the text."""
-    found = [float(m.group(2)) for m in _DURATION_RE.finditer(pddl_text)]
-    fluent_re = _fluent_re(fluents)
-    if fluent_re is not None:
-        found += [float(m.group(2)) for m in fluent_re.finditer(pddl_text)]
-    return found
+    model = read_pddl(pddl_text)
+    if isinstance(model, Domain):
+        return literal_durations(model, None, fluents)
+    return literal_durations(None, model, fluents)
 
 
 def whole_scale(*pddl_texts: str, fluents: tuple[str, ...] = DURATION_FLUENTS) -> int:
@@ -62,24 +65,17 @@ def scale_pddl(pddl_text: str, n: int, fluents: tuple[str, ...] = DURATION_FLUEN
     or the text is already scaled."""
     if not isinstance(n, int) or n < 1:
         raise ValueError(f"the time scale must be a whole number >= 1, not {n!r}")
-    already = read_time_scale(pddl_text)
-    if already is not None:
-        if already == n:
+    model = read_pddl(pddl_text)
+    if model.time_scale is not None:
+        if model.time_scale == n:
             return pddl_text
-        raise ValueError(f"the PDDL is already scaled by {already}")
-
-    def times_n(m: re.Match) -> str:
-        value = float(m.group(2)) * n
-        if not math.isfinite(value) or not is_whole(value):
-            raise ValueError(f"duration {m.group(2)} x {n} = {value:g} is not a whole number; "
-                             f"use a time scale of {whole_scale(m.group(0))} or more")
-        return f"{m.group(1)}{int(round(value))}{m.group(3)}"
-
-    text = _DURATION_RE.sub(times_n, pddl_text)
-    fluent_re = _fluent_re(fluents)
-    if fluent_re is not None:
-        text = fluent_re.sub(times_n, text)
-    return COMMENT.format(n=n) + "\n" + text
+        raise ValueError(f"the PDDL is already scaled by {model.time_scale}")
+    try:
+        if isinstance(model, Domain):
+            return print_domain(scale_domain(model, n))
+        return print_problem(scale_problem(model, n, fluents))
+    except NotWhole as exc:
+        raise ValueError(str(exc)) from None
 
 
-__all__ = ["read_time_scale", "scale_pddl", "whole_scale", "durations", "COMMENT"]
+__all__ = ["read_time_scale", "scale_pddl", "whole_scale", "durations", "COMMENT", "read_pddl"]
