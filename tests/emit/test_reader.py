@@ -129,3 +129,16 @@ def test_a_malformed_domain_is_an_error_at_its_place(text, where, words):
 
 def test_symbols_are_read_in_lower_case_and_comments_are_dropped():
     assert read_sexpr("(AT Robot1 ; where\n P1)") == [["at", "robot1", "p1"]]
+
+
+def test_the_compilers_problem_model_is_the_problem_its_printed_text_reads_as():
+    from gisdsl.check import load
+    from gisdsl.emit.pddl import (compile_domain, compile_problem, domain_outline, domain_schema,
+                                  problem_model)
+
+    scenario, kinds, _ = load(Path(__file__).parents[2] / "examples" / "product_a.gis")
+    model = problem_model(scenario, kinds)
+    assert read_problem(compile_problem(scenario, kinds)) == model
+    assert Fact("process_step_todo", ("item1", "step1")) in model.state()
+    assert domain_schema(domain_outline(scenario, kinds)) == read_domain(
+        compile_domain(scenario, kinds))

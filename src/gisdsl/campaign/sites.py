@@ -150,13 +150,13 @@ def prepare(scenario: Scenario, kinds: Mapping[str, ActionKind], *, planners: Se
     """The campaign of a site: each form of the domain compiled once (the reference one,
     and the forms some planners need), the situations, and the task builder."""
     from gisdsl.emit.pddl import compile_domain, compile_problem
-    from gisdsl.planners import whole_scale
+    from gisdsl.planners.forms import site_scale
 
     config = CampaignConfig(tuple(planners), tuple(sorted(dict.fromkeys(nps))), scenes, seed,
                             float(timeout), sample, memory_mb, clock)
     domain = compile_domain(scenario, kinds)
     main = compile_problem(scenario, kinds)
-    scale = whole_scale(domain, main) if whole_number_planners(planners) else None
+    scale = site_scale(scenario, kinds) if whole_number_planners(planners) else None
     forms = planner_forms(planners, scale)
     domains = {(None, None): domain}
     for form in forms.values():

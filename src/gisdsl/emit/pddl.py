@@ -15,11 +15,13 @@ import attrs
 
 from gisdsl import __version__
 from gisdsl.diagnostics import Diagnostic, GisError
+from gisdsl.emit import joins
 from gisdsl.emit.document import Domain, DomainOutline, Fluent, NumericFact, Problem, Section
 from gisdsl.emit.printer import number, one_line, print_problem, templates  # noqa: F401
 from gisdsl.emit.reader import read_domain, read_problem
 from gisdsl.emit.scene import Scene, main_scene
-from gisdsl.emit.transform import NotWhole, scale_outline, scale_problem
+from gisdsl.emit.scale import smallest_scale
+from gisdsl.emit.transform import NotWhole, literal_durations, scale_outline, scale_problem
 from gisdsl.model import DEFAULT_DURATIONS, NOTHING, ActionKind, ProcessStep, Scenario
 
 StepKey = tuple[str, str]
@@ -63,28 +65,15 @@ class Join:
 
 
 def join_step_name(step: ProcessStep, n: int) -> str:
-    """The auxiliary step object of the n-th partial join of `step`: `<step>-join<n>`.
-
-    The `-` makes it a name no `.gis` file can write (names there are `[a-z_][a-z0-9_]*`),
-    while PDDL, every planner and VAL read it: a user's step can never be taken for it. (A
-    step `s5_join1` beside `s5` was, and the plan then skipped that step.)
-    """
-    return f"{step.name}-join{n}"
+    """The auxiliary step object of the n-th partial join of `step` (`joins.join_step_name`)."""
+    return joins.join_step_name(step.name, n)
 
 
 def activation_plan(step: ProcessStep, max_join: int | None = None
                     ) -> tuple[list[Join], tuple[StepKey, ...]]:
     """The partial joins a step needs, and the inputs of its own activation rule."""
-    inputs = list(step.parent_keys)
-    joins: list[Join] = []
-    if max_join is None or len(inputs) <= max_join:
-        return joins, tuple(inputs)
-    while len(inputs) > max_join:
-        group, inputs = inputs[:max_join], inputs[max_join:]
-        output = (step.item, join_step_name(step, len(joins) + 1))
-        joins.append(Join(tuple(group), output))
-        inputs.append(output)
-    return joins, tuple(inputs)
+    tree, inputs = joins.join_tree(step.parent_keys, step.key, max_join)
+    return [Join(group, aux) for group, aux in tree], inputs
 
 
 def _joins(scenario: Scenario, max_join: int | None) -> list[Join]:
@@ -132,29 +121,21 @@ def init_facts(problem: str) -> list[str]:
     return [fact_text(f) for f in read_problem(problem).init_facts()]
 
 
-def _check_max_join(max_join: int | None) -> None:
-    if max_join is not None and max_join < 2:
-        raise GisError([Diagnostic("error", "max-join", f"--max-join {max_join} cannot build a "
-                                   "join; it needs at least 2 inputs per partial join",
-                                   hint="use --max-join 3 for LPG-td (8 arguments at most)")])
-
-
 def domain_outline(scenario: Scenario, kinds: Mapping[str, ActionKind],
                    max_join: int | None = None) -> DomainOutline:
     """The site's domain: the eight generic actions, one copy per derived action, and
     `update_typeK` for exactly the arities the process uses (with `max_join`, also the
     `join_typeJ` actions of the partial joins; see `Join`)."""
-    _check_max_join(max_join)
+    joins.check_max_join(max_join)
     all_kinds = used_kinds(scenario, kinds)
-    return DomainOutline(
+    return joins.split_outline_joins(DomainOutline(
         scenario=scenario.name, name=domain_name(scenario),
         requirements=tuple(requirements(scenario)),
         manipulations=tuple(k for k in all_kinds if k.family == "manipulate"),
         collaborations=tuple(k for k in all_kinds if k.family == "collaborate"),
-        update_arities=tuple(update_arities(scenario, max_join)),
-        join_arities=tuple(join_arities(scenario, max_join)),
+        update_arities=tuple(update_arities(scenario)),
         travel=scenario.travel is not None,
-        durations=tuple(durations(scenario, kinds).items()))
+        durations=tuple(durations(scenario, kinds).items())), max_join)
 
 
 def print_outline(outline: DomainOutline) -> str:
@@ -176,6 +157,16 @@ def domain_schema(outline: DomainOutline) -> Domain:
     """The full schemas of the outline's domain (what a simulator grounds), read back from
     its printed text once per domain."""
     return _schema(print_outline(outline))
+
+
+def site_time_scale(scenario: Scenario, kinds: Mapping[str, ActionKind]) -> int | None:
+    """The smallest power of ten that makes every duration the site's PDDL writes whole (the
+    domain's durations and the travel times), from the model; None when none up to
+    `MAX_SCALE` does. The same in every form: partial joins add no duration."""
+    schema = domain_schema(domain_outline(scenario, kinds))
+    travel = travel_facts(scenario) if scenario.travel is not None else []
+    values = literal_durations(schema) + [f.value for f in travel]
+    return smallest_scale(values)
 
 
 def compile_domain(scenario: Scenario, kinds: Mapping[str, ActionKind],
@@ -250,18 +241,13 @@ def configuration(scenario: Scenario, step: ProcessStep,
             for p1 in poses for p2 in second_poses if p1 != p2]
 
 
-def _rule(predicate: str, inputs: Iterable[StepKey], output: StepKey) -> tuple[str, ...]:
-    inputs = list(inputs)
-    return (f"{predicate}{len(inputs)}", *(x for key in inputs for x in key), *output)
-
-
 def activation(step: ProcessStep, max_join: int | None = None) -> list[tuple[str, ...]]:
     """The activation rule of a step, after the partial-join rules it needs (if any)."""
     if not step.parents:
         return []
-    joins, inputs = activation_plan(step, max_join)
-    rules = [_rule("process_step_join_type", j.inputs, j.output) for j in joins]
-    return rules + [_rule("process_step_precedence_type", inputs, step.key)]
+    tree, inputs = activation_plan(step, max_join)
+    rules = [joins.rule(joins.JOIN, j.inputs, j.output) for j in tree]
+    return rules + [joins.rule(joins.PRECEDENCE, inputs, step.key)]
 
 
 # ---- problems --------------------------------------------------------------------------------
@@ -325,25 +311,25 @@ def problem_model(scenario: Scenario, kinds: Mapping[str, ActionKind],
     """The problem as data (unscaled; see `transform.scale_problem`). Facts are plain tuples
     (which are `Fact`s) or, in the big constant sections, the text of the atom (a site of
     1000 items has 200,000 of them; see `document.Section`)."""
-    _check_max_join(max_join)
+    joins.check_max_join(max_join)
     done = frozenset(done)
-    joins = _joins(scenario, max_join)
     goal_keys = [s.key for s in scenario.steps] if goal is None else list(goal)
     order = {s.key: n for n, s in enumerate(scenario.steps)}
     goal_keys = sorted(set(goal_keys), key=lambda k: order.get(k, len(order)))
     scene = scene if scene is not None else main_scene(scenario)
-    init = [*_constants(scenario, kinds, done, max_join), *_scene_facts(scenario, kinds, scene, done),
-            *_status(scenario, done, joins)]
+    init = [*_constants(scenario, kinds, done), *_scene_facts(scenario, kinds, scene, done),
+            *_status(scenario, done)]
     if scenario.travel is not None:
         init.append(Section("travel times", tuple(travel_facts(scenario))))
-    return Problem(
+    reference = Problem(
         name=name or f"{scenario.name}_main", domain=domain_name(scenario),
-        objects=_objects(scenario, joins), init=tuple(s for s in init if s.facts),
+        objects=_objects(scenario), init=tuple(s for s in init if s.facts),
         goal=tuple(("process_step_done", i, s) for i, s in goal_keys),
         description=description or f"main problem of site `{scenario.name}`")
+    return joins.split_joins(reference, max_join)
 
 
-def _objects(scenario: Scenario, joins: list[Join]) -> tuple:
+def _objects(scenario: Scenario) -> tuple:
     objects = [
         ([a.name for a in scenario.agents if a.kind == "robot"], "robot"),
         ([a.name for a in scenario.agents if a.kind == "human"], "human"),
@@ -351,14 +337,14 @@ def _objects(scenario: Scenario, joins: list[Join]) -> tuple:
         (list(scenario.thingpose_names) + list(scenario.hand_names), "thingpose"),
         ([t.name for t in scenario.tools], "tool"),
         ([t.name for t in scenario.items], "item"),
-        (list(dict.fromkeys([*scenario.step_names, *(j.output[1] for j in joins)])), "step"),
+        (list(dict.fromkeys(scenario.step_names)), "step"),
         ([NOTHING], "no_thing"),
     ]
     return tuple((tuple(names), kind) for names, kind in objects if names)
 
 
-def _constants(scenario: Scenario, kinds: Mapping[str, ActionKind], done: frozenset[StepKey],
-               max_join: int | None) -> list[Section]:
+def _constants(scenario: Scenario, kinds: Mapping[str, ActionKind],
+               done: frozenset[StepKey]) -> list[Section]:
     connected = connected_items(scenario, done, kinds)
     # the big sections as the text of their atoms (tuples cost twice the time to print)
     reach = [f"(at {tp} {ap})" for b in scenario.benches for tp in b.thingpose_names
@@ -371,7 +357,7 @@ def _constants(scenario: Scenario, kinds: Mapping[str, ActionKind], done: frozen
     moveable = [("thing_moveable", t.name) for t in scenario.things
                 if not t.fixed and t.name not in connected]
     config = [fact for s in scenario.steps for fact in configuration(scenario, s, kinds)]
-    rules = [r for s in scenario.steps for r in activation(s, max_join)]
+    rules = [r for s in scenario.steps for r in activation(s)]
     idle = [("not_acting", a.name) for a in scenario.agents]
     idle += [("navigate_allowed", a.name) for a in scenario.agents]
     return [
@@ -400,13 +386,8 @@ def _scene_facts(scenario: Scenario, kinds: Mapping[str, ActionKind], scene: Sce
             Section("scene: things", tuple(things_at + empty))]
 
 
-def _status(scenario: Scenario, done: frozenset[StepKey], joins: list[Join]) -> list[Section]:
+def _status(scenario: Scenario, done: frozenset[StepKey]) -> list[Section]:
     done_facts = [("process_step_done", s.item, s.name) for s in scenario.steps if s.key in done]
-    joined = set(done)
-    for j in joins:  # in order: a partial join's inputs come before it
-        if all(k in joined for k in j.inputs):
-            joined.add(j.output)
-            done_facts.append(("process_step_done", *j.output))
     todo = [("process_step_todo", s.item, s.name) for s in frontier(scenario, done)]
     return [Section("process-step status: done", tuple(done_facts)),
             Section("process-step status: todo (the enabled frontier)", tuple(todo))]

@@ -12,6 +12,7 @@ import attrs
 
 from gisdsl.model import ActionKind, Scenario
 from gisdsl.planners.interface import Capabilities
+from gisdsl.emit.scale import MAX_SCALE
 from gisdsl.planners.timescale import read_time_scale, scale_pddl, whole_scale
 
 
@@ -49,18 +50,36 @@ def compile_for(scenario: Scenario, kinds: Mapping[str, ActionKind], capabilitie
     `time_scale` overrides the smallest scale that makes every duration whole."""
     from gisdsl.emit.pddl import compile_domain, compile_problem
 
-    max_join = form_for(capabilities, None).max_join
-    domain = compile_domain(scenario, kinds, max_join=max_join)
-    problem = compile_problem(scenario, kinds, max_join=max_join)
-    scale = None
-    if getattr(capabilities, "whole_durations", False):
-        scale = time_scale or whole_scale(domain, problem)
-    form = form_for(capabilities, scale)
+    form = site_form(scenario, kinds, capabilities, time_scale)
+    domain = compile_domain(scenario, kinds, max_join=form.max_join)
+    problem = compile_problem(scenario, kinds, max_join=form.max_join)
     if form.time_scale is None:
         return PlannerPddl(form, domain, problem)
     return PlannerPddl(form, domain, problem,
-                       compile_domain(scenario, kinds, time_scale=form.time_scale, max_join=max_join),
-                       compile_problem(scenario, kinds, time_scale=form.time_scale, max_join=max_join))
+                       compile_domain(scenario, kinds, form.time_scale, form.max_join),
+                       compile_problem(scenario, kinds, time_scale=form.time_scale,
+                                       max_join=form.max_join))
+
+
+def site_form(scenario: Scenario, kinds: Mapping[str, ActionKind], capabilities: Capabilities,
+              time_scale: int | None = None) -> Form:
+    """The form of a site's PDDL for a planner of these capabilities: the one choice, for
+    `plan`, `validate` and campaigns. The scale is read from the model (ValueError when no
+    scale makes the site's durations whole)."""
+    scale = None
+    if getattr(capabilities, "whole_durations", False):
+        scale = time_scale or site_scale(scenario, kinds)
+    return form_for(capabilities, scale)
+
+
+def site_scale(scenario: Scenario, kinds: Mapping[str, ActionKind]) -> int:
+    """The smallest scale that makes every duration of the site whole."""
+    from gisdsl.emit.pddl import site_time_scale
+
+    scale = site_time_scale(scenario, kinds)
+    if scale is None:
+        raise ValueError(f"no time scale up to {MAX_SCALE} makes every duration whole")
+    return scale
 
 
 def whole_number_copy(domain: str, problem: str, scaled_domain: str | None = None,
@@ -80,4 +99,5 @@ def whole_number_copy(domain: str, problem: str, scaled_domain: str | None = Non
     return scale_pddl(domain, scale), scale_pddl(problem, scale), scale
 
 
-__all__ = ["Form", "form_for", "PlannerPddl", "compile_for", "whole_number_copy"]
+__all__ = ["Form", "form_for", "PlannerPddl", "compile_for", "site_form", "site_scale",
+           "whole_number_copy"]
