@@ -136,9 +136,8 @@ def test_the_compilers_problem_model_is_the_problem_its_printed_text_reads_as():
     from gisdsl.emit.pddl import (compile_domain, compile_problem, domain_outline, domain_schema,
                                   problem_model)
 
-    scenario, kinds, _ = load(Path(__file__).parents[2] / "examples" / "product_a.gis")
-    model = problem_model(scenario, kinds)
-    assert read_problem(compile_problem(scenario, kinds)) == model
+    site = load(Path(__file__).parents[2] / "examples" / "product_a.gis")
+    model = problem_model(site)
+    assert read_problem(compile_problem(site)) == model
     assert Fact("process_step_todo", ("item1", "step1")) in model.state()
-    assert domain_schema(domain_outline(scenario, kinds)) == read_domain(
-        compile_domain(scenario, kinds))
+    assert domain_schema(domain_outline(site)) == read_domain(compile_domain(site))

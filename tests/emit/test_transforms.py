@@ -14,13 +14,9 @@ from gisdsl.emit.document import Fact, Fluent, NumericFact, Problem, Section
 from gisdsl.emit.joins import JOIN, PRECEDENCE, split_joins
 from gisdsl.emit.pddl import domain_outline, problem_model
 from gisdsl.emit.transform import scale_problem
-from gisdsl.plugins import action_kinds
 
 sys.path.insert(0, str(Path(__file__).parent))
 from test_properties import SETTINGS, sites  # noqa: E402
-
-KINDS = action_kinds()
-
 
 def _rules(problem: Problem, prefix: str) -> dict[tuple, tuple]:
     """output step -> input steps of every rule whose predicate starts with `prefix`."""
@@ -35,24 +31,24 @@ def _rules(problem: Problem, prefix: str) -> dict[tuple, tuple]:
 @SETTINGS
 @given(sites(), st.integers(2, 3), st.data())
 def test_partial_joins_keep_the_and_of_every_step_within_max_join_inputs(site, max_join, data):
-    done = {s.key for s in site.steps[:data.draw(st.integers(0, len(site.steps)))]}
-    joined = problem_model(site, KINDS, done=done, max_join=max_join)
+    steps = site.scenario.steps
+    done = {s.key for s in steps[:data.draw(st.integers(0, len(steps)))]}
+    joined = problem_model(site, done=done, max_join=max_join)
     joins, precedence = _rules(joined, JOIN), _rules(joined, PRECEDENCE)
     assert all(len(inputs) <= max_join for inputs in [*joins.values(), *precedence.values()])
 
     def expand(key):
         return {k for i in joins[key] for k in expand(i)} if key in joins else {key}
 
-    for step in site.steps:
+    for step in steps:
         if step.parents:
             assert {k for i in precedence[step.key] for k in expand(i)} == set(step.parent_keys)
     state = joined.state()
     for aux in joins:
         assert (Fact("process_step_done", aux) in state) == (expand(aux) <= done)
-    steps = dict(joined.objects)
     assert {k[1] for k in joins} <= {n for names, kind in joined.objects if kind == "step"
-                                      for n in names}, steps
-    outline = domain_outline(site, KINDS, max_join)
+                                      for n in names}
+    outline = domain_outline(site, max_join)
     assert set(outline.join_arities) == {len(v) for v in joins.values()}
     assert set(outline.update_arities) == {len(v) for v in precedence.values()}
 

@@ -1,4 +1,4 @@
-"""Compile a checked `Scenario` into the GPP: a PDDL 2.1 temporal domain and its problems.
+"""Compile a checked `Site` into the GPP: a PDDL 2.1 temporal domain and its problems.
 
 The domain depends only on the site (its derived actions, durations and the update arities
 it needs); every problem of the site (the main one, and each situation of the validation
@@ -9,15 +9,15 @@ done set and its own goal. Output is deterministic: facts follow the order of th
 from __future__ import annotations
 
 from functools import lru_cache
-from typing import Iterable, Mapping
+from typing import Iterable
 
 import attrs
 
 from gisdsl import __version__
-from gisdsl.diagnostics import Diagnostic, GisError
+from gisdsl.check.site import Site, require_site
 from gisdsl.emit import joins
 from gisdsl.emit.document import Domain, DomainOutline, Fluent, NumericFact, Problem, Section
-from gisdsl.emit.printer import number, one_line, print_problem, templates  # noqa: F401
+from gisdsl.emit.printer import number, print_problem, templates
 from gisdsl.emit.reader import read_domain, read_problem
 from gisdsl.emit.scene import Scene, main_scene
 from gisdsl.emit.scale import smallest_scale
@@ -29,24 +29,17 @@ StepKey = tuple[str, str]
 
 # ---- the site's action kinds ---------------------------------------------------------------
 
-def used_kinds(scenario: Scenario, kinds: Mapping[str, ActionKind]) -> list[ActionKind]:
+def used_kinds(site: Site) -> list[ActionKind]:
     """The manipulate and collaborate kinds the domain declares: the two generic ones always,
     and one copy for each derived kind the process uses, in order of first use."""
+    kinds = site.kinds
     out = {"manipulate": kinds.get("manipulate") or ActionKind("manipulate", "manipulate"),
            "collaborate": kinds.get("collaborate") or ActionKind("collaborate", "collaborate")}
-    for step in scenario.steps:
-        kind = kinds.get(step.action)
-        if kind is not None and kind.derived:
+    for step in site.scenario.steps:
+        kind = site.kind_of(step)
+        if kind.derived:
             out.setdefault(kind.name, kind)
     return list(out.values())
-
-
-def family_of(step: ProcessStep, kinds: Mapping[str, ActionKind]) -> str:
-    kind = kinds.get(step.action)
-    if kind is None:
-        raise GisError([Diagnostic("error", "unknown-action", f"action `{step.action}` of step "
-                                        f"{step} is not defined")])
-    return kind.family
 
 
 @attrs.frozen
@@ -89,9 +82,9 @@ def join_arities(scenario: Scenario, max_join: int | None = None) -> list[int]:
     return sorted({len(j.inputs) for j in _joins(scenario, max_join)})
 
 
-def durations(scenario: Scenario, kinds: Mapping[str, ActionKind]) -> dict[str, float]:
-    names = list(DEFAULT_DURATIONS) + [k.name for k in used_kinds(scenario, kinds)]
-    return {n: scenario.duration(n, kinds) for n in dict.fromkeys(names)}
+def durations(site: Site) -> dict[str, float]:
+    names = list(DEFAULT_DURATIONS) + [k.name for k in used_kinds(site)]
+    return {n: site.scenario.duration(n, site.kinds) for n in dict.fromkeys(names)}
 
 
 def domain_name(scenario: Scenario) -> str:
@@ -105,11 +98,11 @@ def requirements(scenario: Scenario) -> list[str]:
     return req
 
 
-def domain_actions(scenario: Scenario, kinds: Mapping[str, ActionKind],
-                   max_join: int | None = None) -> list[str]:
+def domain_actions(site: Site, max_join: int | None = None) -> list[str]:
     """The durative actions of the site's domain, in the order the domain declares them."""
+    scenario = require_site(site, "domain_actions").scenario
     generic = ["navigate", "grasp", "release", "fetch", "discard", "connect"]
-    return (generic + [k.name for k in used_kinds(scenario, kinds)]
+    return (generic + [k.name for k in used_kinds(site)]
             + [f"update_type{k}" for k in update_arities(scenario, max_join)]
             + [f"join_type{k}" for k in join_arities(scenario, max_join)])
 
@@ -121,13 +114,13 @@ def init_facts(problem: str) -> list[str]:
     return [fact_text(f) for f in read_problem(problem).init_facts()]
 
 
-def domain_outline(scenario: Scenario, kinds: Mapping[str, ActionKind],
-                   max_join: int | None = None) -> DomainOutline:
+def domain_outline(site: Site, max_join: int | None = None) -> DomainOutline:
     """The site's domain: the eight generic actions, one copy per derived action, and
     `update_typeK` for exactly the arities the process uses (with `max_join`, also the
     `join_typeJ` actions of the partial joins; see `Join`)."""
+    scenario = require_site(site, "compile_domain").scenario
     joins.check_max_join(max_join)
-    all_kinds = used_kinds(scenario, kinds)
+    all_kinds = used_kinds(site)
     return joins.split_outline_joins(DomainOutline(
         scenario=scenario.name, name=domain_name(scenario),
         requirements=tuple(requirements(scenario)),
@@ -135,7 +128,7 @@ def domain_outline(scenario: Scenario, kinds: Mapping[str, ActionKind],
         collaborations=tuple(k for k in all_kinds if k.family == "collaborate"),
         update_arities=tuple(update_arities(scenario)),
         travel=scenario.travel is not None,
-        durations=tuple(durations(scenario, kinds).items())), max_join)
+        durations=tuple(durations(site).items())), max_join)
 
 
 def print_outline(outline: DomainOutline) -> str:
@@ -159,21 +152,21 @@ def domain_schema(outline: DomainOutline) -> Domain:
     return _schema(print_outline(outline))
 
 
-def site_time_scale(scenario: Scenario, kinds: Mapping[str, ActionKind]) -> int | None:
+def site_time_scale(site: Site) -> int | None:
     """The smallest power of ten that makes every duration the site's PDDL writes whole (the
     domain's durations and the travel times), from the model; None when none up to
     `MAX_SCALE` does. The same in every form: partial joins add no duration."""
-    schema = domain_schema(domain_outline(scenario, kinds))
+    schema = domain_schema(domain_outline(site))
+    scenario = site.scenario
     travel = travel_facts(scenario) if scenario.travel is not None else []
     values = literal_durations(schema) + [f.value for f in travel]
     return smallest_scale(values)
 
 
-def compile_domain(scenario: Scenario, kinds: Mapping[str, ActionKind],
-                   time_scale: int | None = None, max_join: int | None = None) -> str:
+def compile_domain(site: Site, time_scale: int | None = None,
+                   max_join: int | None = None) -> str:
     """The domain of the site, in the form of `time_scale` and `max_join`."""
-    return print_outline(_scaled(scale_outline, domain_outline(scenario, kinds, max_join),
-                                 time_scale))
+    return print_outline(_scaled(scale_outline, domain_outline(site, max_join), time_scale))
 
 
 def _scaled(transform, model, time_scale: int | None):
@@ -207,12 +200,13 @@ def _agentposes(scenario: Scenario, step: ProcessStep, index: int = 0) -> tuple[
     return scenario.agentposes_at(ref)
 
 
-def configuration(scenario: Scenario, step: ProcessStep,
-                  kinds: Mapping[str, ActionKind]) -> list[str]:
+def configuration(site: Site, step: ProcessStep) -> list[str]:
     """One configuration fact for each alternative of a step (who, with what, where), as the
     text of the atom: the largest section of a big site, written at the speed of f-strings."""
-    family = family_of(step, kinds)
-    pred = kinds[step.action].configuration_predicate
+    scenario = site.scenario
+    kind = site.kind_of(step)
+    family = kind.family
+    pred = kind.configuration_predicate
     i, s = step.item, step.name
     if family == "connect":
         return [f"({pred} {i} {s} {ref.pose_name})" for ref in step.at if ref.pose_name]
@@ -257,16 +251,15 @@ def frontier(scenario: Scenario, done: frozenset[StepKey]) -> list[ProcessStep]:
     return [s for s in scenario.steps if s.key not in done and all(p in done for p in s.parent_keys)]
 
 
-def connected_items(scenario: Scenario, done: frozenset[StepKey],
-                    kinds: Mapping[str, ActionKind]) -> dict[str, str]:
+def connected_items(site: Site, done: frozenset[StepKey]) -> dict[str, str]:
     """Items joined to an assembly by a done connect step, with their target pose; an item
     discarded since (a done discard step) is gone, as the scenes of `situations` have it."""
     out = {}
     discarded = set()
-    for s in scenario.steps:
+    for s in site.scenario.steps:
         if s.key not in done:
             continue
-        family = family_of(s, kinds)
+        family = site.family_of(s)
         if family == "connect" and s.at and s.at[0].pose_name:
             out[s.item] = s.at[0].pose_name
         elif family == "discard":
@@ -281,7 +274,7 @@ class Compiled:
     init_facts: int = 0  # the number of facts of the problem's initial state
 
 
-def compile_problem(scenario: Scenario, kinds: Mapping[str, ActionKind], scene: Scene | None = None,
+def compile_problem(site: Site, scene: Scene | None = None,
                     done: Iterable[StepKey] = (), goal: Iterable[StepKey] | None = None,
                     time_scale: int | None = None, name: str | None = None,
                     description: str | None = None, max_join: int | None = None) -> str:
@@ -289,35 +282,34 @@ def compile_problem(scenario: Scenario, kinds: Mapping[str, ActionKind], scene: 
 
     Defaults give the main problem: the main scene, nothing done, every step to finish.
     """
-    return problem_and_facts(scenario, kinds, scene, done, goal, time_scale, name, description,
+    return problem_and_facts(site, scene, done, goal, time_scale, name, description,
                              max_join)[0]
 
 
-def problem_and_facts(scenario: Scenario, kinds: Mapping[str, ActionKind],
-                      scene: Scene | None = None, done: Iterable[StepKey] = (),
+def problem_and_facts(site: Site, scene: Scene | None = None, done: Iterable[StepKey] = (),
                       goal: Iterable[StepKey] | None = None, time_scale: int | None = None,
                       name: str | None = None, description: str | None = None,
                       max_join: int | None = None) -> tuple[str, int]:
     """`compile_problem` and the number of facts of its initial state, read from the model."""
-    problem = problem_model(scenario, kinds, scene, done, goal, name, description, max_join)
+    problem = problem_model(site, scene, done, goal, name, description, max_join)
     problem = _scaled(scale_problem, problem, time_scale)
     return print_problem(problem), problem.n_init_facts
 
 
-def problem_model(scenario: Scenario, kinds: Mapping[str, ActionKind],
-                  scene: Scene | None = None, done: Iterable[StepKey] = (),
+def problem_model(site: Site, scene: Scene | None = None, done: Iterable[StepKey] = (),
                   goal: Iterable[StepKey] | None = None, name: str | None = None,
                   description: str | None = None, max_join: int | None = None) -> Problem:
     """The problem as data (unscaled; see `transform.scale_problem`). Facts are plain tuples
     (which are `Fact`s) or, in the big constant sections, the text of the atom (a site of
     1000 items has 200,000 of them; see `document.Section`)."""
+    scenario = require_site(site, "compile_problem").scenario
     joins.check_max_join(max_join)
     done = frozenset(done)
     goal_keys = [s.key for s in scenario.steps] if goal is None else list(goal)
     order = {s.key: n for n, s in enumerate(scenario.steps)}
     goal_keys = sorted(set(goal_keys), key=lambda k: order.get(k, len(order)))
-    scene = scene if scene is not None else main_scene(scenario)
-    init = [*_constants(scenario, kinds, done), *_scene_facts(scenario, kinds, scene, done),
+    scene = scene if scene is not None else main_scene(site)
+    init = [*_constants(site, done), *_scene_facts(site, scene, done),
             *_status(scenario, done)]
     if scenario.travel is not None:
         init.append(Section("travel times", tuple(travel_facts(scenario))))
@@ -343,9 +335,9 @@ def _objects(scenario: Scenario) -> tuple:
     return tuple((tuple(names), kind) for names, kind in objects if names)
 
 
-def _constants(scenario: Scenario, kinds: Mapping[str, ActionKind],
-               done: frozenset[StepKey]) -> list[Section]:
-    connected = connected_items(scenario, done, kinds)
+def _constants(site: Site, done: frozenset[StepKey]) -> list[Section]:
+    scenario = site.scenario
+    connected = connected_items(site, done)
     # the big sections as the text of their atoms (tuples cost twice the time to print)
     reach = [f"(at {tp} {ap})" for b in scenario.benches for tp in b.thingpose_names
              for ap in b.agentpose_names]
@@ -356,7 +348,7 @@ def _constants(scenario: Scenario, kinds: Mapping[str, ActionKind],
                  for a in scenario.agents_for(t.name)]
     moveable = [("thing_moveable", t.name) for t in scenario.things
                 if not t.fixed and t.name not in connected]
-    config = [fact for s in scenario.steps for fact in configuration(scenario, s, kinds)]
+    config = [fact for s in scenario.steps for fact in configuration(site, s)]
     rules = [r for s in scenario.steps for r in activation(s)]
     idle = [("not_acting", a.name) for a in scenario.agents]
     idle += [("navigate_allowed", a.name) for a in scenario.agents]
@@ -371,13 +363,13 @@ def _constants(scenario: Scenario, kinds: Mapping[str, ActionKind],
     ]
 
 
-def _scene_facts(scenario: Scenario, kinds: Mapping[str, ActionKind], scene: Scene,
-                 done: frozenset[StepKey]) -> list[Section]:
+def _scene_facts(site: Site, scene: Scene, done: frozenset[StepKey]) -> list[Section]:
+    scenario = site.scenario
     agents_at = [("at", a, p) for a, p in scene.agents]
     taken = set(scene.agent_pose.values())
     free = [("free", p) for p in scenario.agentpose_names if p not in taken]
     holding = dict(scene.things)
-    holding.update(connected_items(scenario, done, kinds))
+    holding.update(connected_items(site, done))
     filled = set(holding.values())
     things_at = [("at", t.name, holding[t.name]) for t in scenario.things if t.name in holding]
     empty = [("at", NOTHING, p) for p in (*scenario.thingpose_names, *scenario.hand_names)
@@ -407,8 +399,8 @@ def travel_facts(scenario: Scenario) -> list[NumericFact]:
     return facts
 
 
-def compile_scenario(scenario: Scenario, kinds: Mapping[str, ActionKind],
-                     time_scale: int | None = None, max_join: int | None = None) -> Compiled:
+def compile_scenario(site: Site, time_scale: int | None = None,
+                     max_join: int | None = None) -> Compiled:
     """The domain and the main problem of a site."""
-    problem, n_facts = problem_and_facts(scenario, kinds, time_scale=time_scale, max_join=max_join)
-    return Compiled(compile_domain(scenario, kinds, time_scale, max_join), problem, n_facts)
+    problem, n_facts = problem_and_facts(site, time_scale=time_scale, max_join=max_join)
+    return Compiled(compile_domain(site, time_scale, max_join), problem, n_facts)

@@ -11,7 +11,7 @@ from functools import lru_cache
 import jinja2
 
 from gisdsl import __version__
-from gisdsl.emit.document import (END, OVER_ALL, START, And, Comparison, Domain, DurativeAction, Fact,
+from gisdsl.emit.document import (END, OVER_ALL, START, And, Comparison, Domain, DurativeAction,
                                   Fluent, Not, NumericEffect, NumericFact, Operation,
                                   Parameter, Problem, Raw, Timed)
 

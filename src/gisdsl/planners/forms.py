@@ -6,14 +6,16 @@ compiled in its form (`compile_for`); hand-written PDDL is scaled as text at run
 
 from __future__ import annotations
 
-from typing import Mapping
+from typing import TYPE_CHECKING
 
 import attrs
 
-from gisdsl.model import ActionKind, Scenario
-from gisdsl.planners.interface import Capabilities
 from gisdsl.emit.scale import MAX_SCALE
+from gisdsl.planners.interface import Capabilities
 from gisdsl.planners.timescale import read_time_scale, scale_pddl, whole_scale
+
+if TYPE_CHECKING:
+    from gisdsl.check import Site
 
 
 @attrs.frozen
@@ -44,39 +46,37 @@ class PlannerPddl:
     scaled_problem: str | None = None
 
 
-def compile_for(scenario: Scenario, kinds: Mapping[str, ActionKind], capabilities: Capabilities,
+def compile_for(site: Site, capabilities: Capabilities,
                 time_scale: int | None = None) -> PlannerPddl:
     """The site's main problem in the form a planner of these capabilities reads;
     `time_scale` overrides the smallest scale that makes every duration whole."""
     from gisdsl.emit.pddl import compile_domain, compile_problem
 
-    form = site_form(scenario, kinds, capabilities, time_scale)
-    domain = compile_domain(scenario, kinds, max_join=form.max_join)
-    problem = compile_problem(scenario, kinds, max_join=form.max_join)
+    form = site_form(site, capabilities, time_scale)
+    domain = compile_domain(site, max_join=form.max_join)
+    problem = compile_problem(site, max_join=form.max_join)
     if form.time_scale is None:
         return PlannerPddl(form, domain, problem)
     return PlannerPddl(form, domain, problem,
-                       compile_domain(scenario, kinds, form.time_scale, form.max_join),
-                       compile_problem(scenario, kinds, time_scale=form.time_scale,
-                                       max_join=form.max_join))
+                       compile_domain(site, form.time_scale, form.max_join),
+                       compile_problem(site, time_scale=form.time_scale, max_join=form.max_join))
 
 
-def site_form(scenario: Scenario, kinds: Mapping[str, ActionKind], capabilities: Capabilities,
-              time_scale: int | None = None) -> Form:
+def site_form(site: Site, capabilities: Capabilities, time_scale: int | None = None) -> Form:
     """The form of a site's PDDL for a planner of these capabilities: the one choice, for
     `plan`, `validate` and campaigns. The scale is read from the model (ValueError when no
     scale makes the site's durations whole)."""
     scale = None
     if getattr(capabilities, "whole_durations", False):
-        scale = time_scale or site_scale(scenario, kinds)
+        scale = time_scale or site_scale(site)
     return form_for(capabilities, scale)
 
 
-def site_scale(scenario: Scenario, kinds: Mapping[str, ActionKind]) -> int:
+def site_scale(site: Site) -> int:
     """The smallest scale that makes every duration of the site whole."""
     from gisdsl.emit.pddl import site_time_scale
 
-    scale = site_time_scale(scenario, kinds)
+    scale = site_time_scale(site)
     if scale is None:
         raise ValueError(f"no time scale up to {MAX_SCALE} makes every duration whole")
     return scale
