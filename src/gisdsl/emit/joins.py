@@ -7,6 +7,11 @@ LPG-td crashes on predicates of more than eight arguments, and
 of a problem becomes this form by rewriting its precedence facts, adding the auxiliary steps
 to its objects and marking done each partial join whose inputs are all done; the domain's
 outline gets the update and join arities that result.
+
+The rules are read where they are held as tuples (`Fact`s): every fact a reader returns, and
+the activation rules the compiler builds; a section the compiler writes as the text of its
+atoms (configurations, reachability, placement: static facts, no rules) is passed over, so
+that the form of a big site costs no pass over its hundreds of thousands of facts.
 """
 
 from __future__ import annotations
@@ -92,6 +97,9 @@ def split_joins(problem: Problem, max_join: int | None) -> Problem:
     joins: list[tuple[tuple[StepKey, ...], StepKey]] = []
     sections = []
     for section in problem.init:
+        if not section.facts or type(section.facts[0]) is str:  # see the module docstring
+            sections.append(section)
+            continue
         facts, changed = [], False
         for f in section.facts:
             found = _precedence(f)
