@@ -13,7 +13,7 @@ from gisdsl.diagnostics import GisError
 from gisdsl.emit.document import Fact, Fluent, NumericFact, Problem, Section
 from gisdsl.emit.joins import JOIN, PRECEDENCE, split_joins
 from gisdsl.emit.pddl import domain_outline, problem_model
-from gisdsl.emit.transform import scale_problem
+from gisdsl.emit.transform import NotWhole, scale_problem, scale_time
 
 sys.path.insert(0, str(Path(__file__).parent))
 from test_properties import SETTINGS, sites  # noqa: E402
@@ -74,3 +74,15 @@ def test_the_time_scale_multiplies_the_travel_times_and_nothing_else():
     with pytest.raises(GisError, match="not a whole number"):
         from gisdsl.emit.pddl import _scaled
         _scaled(scale_problem, problem, 3)
+
+
+def test_scale_time_scales_a_read_domain_and_refuses_a_fraction_it_cannot_make_whole():
+    from gisdsl.emit.reader import read_domain
+
+    domain = read_domain("(define (domain d) (:durative-action a :parameters ()"
+                         " :duration (= ?duration 0.25) :condition () :effect ()))")
+    assert scale_time(domain, 100).actions[0].duration.right == 25.0
+    with pytest.raises(NotWhole, match="use a time scale of 100"):
+        scale_time(domain, 10)
+    with pytest.raises(TypeError):
+        scale_time("text", 10)

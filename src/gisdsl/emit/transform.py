@@ -92,6 +92,18 @@ def scale_domain(domain: Domain, scale: int | None) -> Domain:
     return attrs.evolve(domain, actions=actions, time_scale=scale)
 
 
+def scale_time(model, scale: int | None, fluents: tuple[str, ...] = DURATION_FLUENTS):
+    """Any model (a `Problem`, a `Domain`, the compiler's `DomainOutline`) with every
+    duration times `scale`; `NotWhole` when one does not become whole."""
+    if isinstance(model, Problem):
+        return scale_problem(model, scale, fluents)
+    if isinstance(model, Domain):
+        return scale_domain(model, scale)
+    if isinstance(model, DomainOutline):
+        return scale_outline(model, scale)
+    raise TypeError(f"cannot scale {type(model).__name__}: not a PDDL model")
+
+
 def literal_durations(domain: Domain | None = None, problem: Problem | None = None,
                       fluents: tuple[str, ...] = DURATION_FLUENTS) -> list[float]:
     """Every literal duration of the actions and every value of a duration fluent."""
@@ -114,4 +126,4 @@ def literal_durations(domain: Domain | None = None, problem: Problem | None = No
 
 
 __all__ = ["DURATION_FLUENTS", "NotWhole", "scaled_value", "scale_outline", "scale_problem",
-           "scale_domain", "literal_durations"]
+           "scale_domain", "scale_time", "literal_durations"]
