@@ -8,8 +8,6 @@ done set and its own goal. Output is deterministic: facts follow the order of th
 
 from __future__ import annotations
 
-import contextlib
-import gc
 from functools import lru_cache
 from typing import Iterable
 
@@ -293,10 +291,9 @@ def problem_and_facts(site: Site, scene: Scene | None = None, done: Iterable[Ste
                       name: str | None = None, description: str | None = None,
                       max_join: int | None = None) -> tuple[str, int]:
     """`compile_problem` and the number of facts of its initial state, read from the model."""
-    with _collector_paused():
-        problem = problem_model(site, scene, done, goal, name, description, max_join)
-        problem = _scaled(scale_problem, problem, time_scale)
-        return print_problem(problem), problem.n_init_facts
+    problem = problem_model(site, scene, done, goal, name, description, max_join)
+    problem = _scaled(scale_problem, problem, time_scale)
+    return print_problem(problem), problem.n_init_facts
 
 
 def problem_model(site: Site, scene: Scene | None = None, done: Iterable[StepKey] = (),
@@ -305,27 +302,6 @@ def problem_model(site: Site, scene: Scene | None = None, done: Iterable[StepKey
     """The problem as data (unscaled; see `transform.scale_problem`). Facts are plain tuples
     (which are `Fact`s) or, in the big constant sections, the text of the atom (a site of
     1000 items has 200,000 of them; see `document.Section`)."""
-    with _collector_paused():
-        return _problem_model(site, scene, done, goal, name, description, max_join)
-
-
-@contextlib.contextmanager
-def _collector_paused():
-    """The cyclic garbage collector off while a problem is built: its hundreds of thousands
-    of facts form no cycles, and the collections their allocations set off traversed every
-    live fact again and again (a third of the time of a big site's problem, measured)."""
-    enabled = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if enabled:
-            gc.enable()
-
-
-def _problem_model(site: Site, scene: Scene | None, done: Iterable[StepKey],
-                   goal: Iterable[StepKey] | None, name: str | None, description: str | None,
-                   max_join: int | None) -> Problem:
     scenario = require_site(site, "compile_problem").scenario
     joins.check_max_join(max_join)
     done = frozenset(done)
