@@ -141,13 +141,13 @@ def prepare(site: Site, config: CampaignConfig | None = None, *, path: str = "",
     form of the domain compiled once (the reference one, and the forms some planners
     need), the situations, and the task builder."""
     from gisdsl.emit.pddl import compile_domain, compile_problem
-    from gisdsl.planners import whole_scale
+    from gisdsl.planners.forms import site_scale
 
     config = config or CampaignConfig.of(**options)
     planners, scenes, seed, sample = config.planners, config.scenes, config.seed, config.sample
     domain = compile_domain(site)
     main = compile_problem(site)
-    scale = whole_scale(domain, main) if whole_number_planners(planners) else None
+    scale = site_scale(site) if whole_number_planners(planners) else None
     forms = planner_forms(planners, scale)
     domains = {(None, None): domain}
     for form in forms.values():

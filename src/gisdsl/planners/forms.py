@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING
 
 import attrs
 
+from gisdsl.emit.scale import MAX_SCALE
 from gisdsl.planners.interface import Capabilities
 from gisdsl.planners.timescale import read_time_scale, scale_pddl, whole_scale
 
@@ -51,18 +52,34 @@ def compile_for(site: Site, capabilities: Capabilities,
     `time_scale` overrides the smallest scale that makes every duration whole."""
     from gisdsl.emit.pddl import compile_domain, compile_problem
 
-    max_join = form_for(capabilities, None).max_join
-    domain = compile_domain(site, max_join=max_join)
-    problem = compile_problem(site, max_join=max_join)
-    scale = None
-    if getattr(capabilities, "whole_durations", False):
-        scale = time_scale or whole_scale(domain, problem)
-    form = form_for(capabilities, scale)
+    form = site_form(site, capabilities, time_scale)
+    domain = compile_domain(site, max_join=form.max_join)
+    problem = compile_problem(site, max_join=form.max_join)
     if form.time_scale is None:
         return PlannerPddl(form, domain, problem)
     return PlannerPddl(form, domain, problem,
-                       compile_domain(site, time_scale=form.time_scale, max_join=max_join),
-                       compile_problem(site, time_scale=form.time_scale, max_join=max_join))
+                       compile_domain(site, form.time_scale, form.max_join),
+                       compile_problem(site, time_scale=form.time_scale, max_join=form.max_join))
+
+
+def site_form(site: Site, capabilities: Capabilities, time_scale: int | None = None) -> Form:
+    """The form of a site's PDDL for a planner of these capabilities: the one choice, for
+    `plan`, `validate` and campaigns. The scale is read from the model (ValueError when no
+    scale makes the site's durations whole)."""
+    scale = None
+    if getattr(capabilities, "whole_durations", False):
+        scale = time_scale or site_scale(site)
+    return form_for(capabilities, scale)
+
+
+def site_scale(site: Site) -> int:
+    """The smallest scale that makes every duration of the site whole."""
+    from gisdsl.emit.pddl import site_time_scale
+
+    scale = site_time_scale(site)
+    if scale is None:
+        raise ValueError(f"no time scale up to {MAX_SCALE} makes every duration whole")
+    return scale
 
 
 def whole_number_copy(domain: str, problem: str, scaled_domain: str | None = None,
@@ -82,4 +99,5 @@ def whole_number_copy(domain: str, problem: str, scaled_domain: str | None = Non
     return scale_pddl(domain, scale), scale_pddl(problem, scale), scale
 
 
-__all__ = ["Form", "form_for", "PlannerPddl", "compile_for", "whole_number_copy"]
+__all__ = ["Form", "form_for", "PlannerPddl", "compile_for", "site_form", "site_scale",
+           "whole_number_copy"]
