@@ -28,7 +28,6 @@ LONG_MODULES: dict[str, str] = {
     "parse/build.py": "grew with the execution block (issue 11, i11-lang); not split yet",
 }
 LONG_FUNCTIONS: dict[str, str] = {
-    "emit/pddl.py:problem_and_facts": "being restructured by issue 10 target 2 (i10-pddl)",
     "campaign/executors.py:LocalExecutor.map": "grew with issue 11 (i11-runs); not split yet",
     "simulate/dispatch.py:dispatch": "new with issue 11 (i11-runs); not split yet",
     "simulate/run.py:simulate_run": "new with issue 11 (i11-runs); not split yet",
