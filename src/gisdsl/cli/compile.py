@@ -7,7 +7,7 @@ from pathlib import Path
 import click
 
 from gisdsl.cli.output import check_writable, console, guarded, json_option, load_site, print_json
-from gisdsl.emit.pddl import compile_scenario, domain_actions
+from gisdsl.emit.pddl import compile_scenario
 
 
 @click.command("compile")
@@ -29,33 +29,17 @@ def compile_command(file: str, out_dir: str | None, time_scale: int | None,
     if out_dir:
         check_writable(out_dir, as_json, folder=True)
     site = load_site(file, as_json, strict)
-    scenario = site.scenario
     compiled = compile_scenario(site, time_scale, max_join)
-    folder = Path(out_dir) if out_dir else Path("build") / scenario.name
-    folder.mkdir(parents=True, exist_ok=True)
-    domain, problem = folder / "domain.pddl", folder / "problem.pddl"
-    domain.write_text(compiled.domain)
-    problem.write_text(compiled.problem)
-    actions = domain_actions(site, max_join)
-    result = {
-        "ok": True,
-        "scenario": scenario.name,
-        "domain": str(domain),
-        "problem": str(problem),
-        "time_scale": time_scale,
-        "actions": actions,
-        "init_facts": compiled.init_facts,
-        "warnings": [w.as_json() for w in site.warnings],
-    }
+    folder = Path(out_dir) if out_dir else Path("build") / compiled.scenario
+    domain, problem = compiled.write(folder)
     if as_json:
-        print_json(result)
+        print_json(compiled.as_json(domain, problem))
         return
     out = console()
-    out.print(f"compiled [bold]{scenario.name}[/bold]: {len(actions)} durative actions, "
-              f"{result['init_facts']} facts in the initial state"
+    out.print(f"compiled [bold]{compiled.scenario}[/bold]: {len(compiled.actions)} durative "
+              f"actions, {compiled.init_facts} facts in the initial state"
               + (f", time scale {time_scale}" if time_scale else ""))
     out.print(f"  domain   {domain}")
     out.print(f"  problem  {problem}")
-
 
 COMMANDS = [compile_command]

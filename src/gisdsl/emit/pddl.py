@@ -9,6 +9,7 @@ done set and its own goal. Output is deterministic: facts follow the order of th
 from __future__ import annotations
 
 from functools import lru_cache
+from pathlib import Path
 from typing import Iterable
 
 import attrs
@@ -269,9 +270,30 @@ def connected_items(site: Site, done: frozenset[StepKey]) -> dict[str, str]:
 
 @attrs.frozen
 class Compiled:
+    """A site's domain and main problem, with what `compile` reports about them."""
+
     domain: str
     problem: str
     init_facts: int = 0  # the number of facts of the problem's initial state
+    scenario: str = ""
+    time_scale: int | None = None
+    actions: tuple[str, ...] = ()  # the durative actions of the domain, in its order
+    warnings: tuple = ()  # the site's check warnings (Diagnostic)
+
+    def write(self, folder: Path) -> tuple[Path, Path]:
+        """`domain.pddl` and `problem.pddl` in `folder` (made if missing)."""
+        folder.mkdir(parents=True, exist_ok=True)
+        domain, problem = folder / "domain.pddl", folder / "problem.pddl"
+        domain.write_text(self.domain)
+        problem.write_text(self.problem)
+        return domain, problem
+
+    def as_json(self, domain: Path, problem: Path) -> dict:
+        """The `compile --json` record of the files written."""
+        return {"ok": True, "scenario": self.scenario, "domain": str(domain),
+                "problem": str(problem), "time_scale": self.time_scale,
+                "actions": list(self.actions), "init_facts": self.init_facts,
+                "warnings": [w.as_json() for w in self.warnings]}
 
 
 def compile_problem(site: Site, scene: Scene | None = None,
@@ -403,4 +425,6 @@ def compile_scenario(site: Site, time_scale: int | None = None,
                      max_join: int | None = None) -> Compiled:
     """The domain and the main problem of a site."""
     problem, n_facts = problem_and_facts(site, time_scale=time_scale, max_join=max_join)
-    return Compiled(compile_domain(site, time_scale, max_join), problem, n_facts)
+    return Compiled(compile_domain(site, time_scale, max_join), problem, n_facts,
+                    site.scenario.name, time_scale, tuple(domain_actions(site, max_join)),
+                    tuple(site.warnings))
