@@ -32,8 +32,6 @@ LONG_FUNCTIONS: dict[str, str] = {
     "simulate/dispatch.py:dispatch": "new with issue 11 (i11-runs); not split yet",
     "simulate/run.py:simulate_run": "new with issue 11 (i11-runs); not split yet",
     "cli/simulate.py:simulate": "new with issue 11 (i11-runs); not split yet",
-    "lsp/server.py:build_server": "the language server's features (issue 12, i12-lsp), one "
-                                  "registration each; not split yet",
 }
 
 # The pipeline, first to last: a module may import the ones before it (and its own stage).

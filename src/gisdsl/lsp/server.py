@@ -233,6 +233,15 @@ def answering(default, refusals: bool = False):
 def build_server() -> GisLanguageServer:
     """A new server with its features (tests and `gisdsl lsp` each build their own)."""
     server = GisLanguageServer()
+    register_documents(server)
+    register_navigation(server)
+    register_editing(server)
+    return server
+
+
+def register_documents(server: GisLanguageServer) -> None:
+    """Open, change, save and close: each (but close) checks the text and publishes what
+    `gisdsl check` says of it."""
 
     @server.feature(types.TEXT_DOCUMENT_DID_OPEN)
     def did_open(ls: GisLanguageServer, params: types.DidOpenTextDocumentParams) -> None:
@@ -264,6 +273,10 @@ def build_server() -> GisLanguageServer:
         ls.forget(uri)
         ls.text_document_publish_diagnostics(types.PublishDiagnosticsParams(uri=uri, diagnostics=[]))
 
+
+def register_navigation(server: GisLanguageServer) -> None:
+    """The outline, hover, definition and references: read from the newest text that parsed."""
+
     @server.feature(types.TEXT_DOCUMENT_DOCUMENT_SYMBOL)
     def symbols(ls: GisLanguageServer, params: types.DocumentSymbolParams):
         try:
@@ -272,26 +285,6 @@ def build_server() -> GisLanguageServer:
         except Exception:
             log.exception("the outline of %s failed", params.text_document.uri)
             return []
-
-    @server.feature(types.TEXT_DOCUMENT_FORMATTING)
-    def formatting(ls: GisLanguageServer, params: types.DocumentFormattingParams):
-        """The whole text in the layout of `gisdsl fmt`; nothing for a file that does not
-        parse (its diagnostics say why)."""
-        from gisdsl.format import format_text
-
-        document = ls.workspace.get_text_document(params.text_document.uri)
-        try:
-            formatted = format_text(document.source, ls.path_of(document.uri))
-        except GisError:
-            return None
-        except Exception:
-            log.exception("formatting %s failed", document.uri)
-            return None
-        if formatted == document.source:
-            return []
-        lines = document.source.split("\n")
-        end = types.Position(len(lines) - 1, len(lines[-1]))
-        return [types.TextEdit(types.Range(types.Position(0, 0), end), formatted)]
 
     @server.feature(types.TEXT_DOCUMENT_HOVER)
     @answering(None)
@@ -315,6 +308,30 @@ def build_server() -> GisLanguageServer:
     def references(ls: GisLanguageServer, params: types.ReferenceParams):
         return ls.places(params, lambda index, o: index.references(
             o.keys, params.context.include_declaration))
+
+
+def register_editing(server: GisLanguageServer) -> None:
+    """Formatting, completion and rename: the features that change the text."""
+
+    @server.feature(types.TEXT_DOCUMENT_FORMATTING)
+    def formatting(ls: GisLanguageServer, params: types.DocumentFormattingParams):
+        """The whole text in the layout of `gisdsl fmt`; nothing for a file that does not
+        parse (its diagnostics say why)."""
+        from gisdsl.format import format_text
+
+        document = ls.workspace.get_text_document(params.text_document.uri)
+        try:
+            formatted = format_text(document.source, ls.path_of(document.uri))
+        except GisError:
+            return None
+        except Exception:
+            log.exception("formatting %s failed", document.uri)
+            return None
+        if formatted == document.source:
+            return []
+        lines = document.source.split("\n")
+        end = types.Position(len(lines) - 1, len(lines[-1]))
+        return [types.TextEdit(types.Range(types.Position(0, 0), end), formatted)]
 
     @server.feature(types.TEXT_DOCUMENT_COMPLETION,
                     types.CompletionOptions(trigger_characters=["."]))
@@ -344,7 +361,3 @@ def build_server() -> GisLanguageServer:
         edits = rename_edits(index, occurrence.start, params.new_name)
         return types.WorkspaceEdit(changes={uri: [
             types.TextEdit(ls.range_of(index, a, b), new) for a, b, new in edits]})
-
-    return server
-
-
