@@ -28,7 +28,6 @@ LONG_MODULES: dict[str, str] = {
     "parse/build.py": "grew with the execution block (issue 11, i11-lang); not split yet",
 }
 LONG_FUNCTIONS: dict[str, str] = {
-    "campaign/executors.py:LocalExecutor.map": "grew with issue 11 (i11-runs); not split yet",
     "simulate/dispatch.py:dispatch": "new with issue 11 (i11-runs); not split yet",
     "simulate/run.py:simulate_run": "new with issue 11 (i11-runs); not split yet",
     "cli/simulate.py:simulate": "new with issue 11 (i11-runs); not split yet",

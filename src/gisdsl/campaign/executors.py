@@ -141,79 +141,108 @@ class LocalExecutor:
     def map(self, solve: Solve, items: Iterable[Item]) -> Iterator[tuple[Hashable, Reply]]:
         items = iter(items)
         window = 2 * self.jobs
-        pool = self._pool()
-        pending: dict[Future, Item] = {}
-        suspects: deque[Item] = deque()  # in flight when a worker died: retried one by one
-        answered = False  # has any task come back? Until then a dying worker may be no task's fault
-        held: list[tuple[Hashable, Reply]] = []
+        flight = _Flight(self, solve)
         try:
-            idle_deaths = 0  # pools found broken with nothing in flight, in a row
             while True:
-                limit = 1 if suspects else window
-                while len(pending) < limit:
-                    item = suspects.popleft() if suspects else next(items, None)
-                    if item is None:
-                        break
-                    try:
-                        future = pool.submit(attempt, solve, item[1])
-                    except BrokenProcessPool:
-                        # A worker died since the last wait: the item was not sent. The
-                        # futures in flight fail too and are handled below; with none in
-                        # flight, a worker died idle and the pool is replaced here.
-                        suspects.appendleft(item)
-                        if pending:
-                            break
-                        idle_deaths += 1
-                        if idle_deaths >= 3:
-                            raise WorkersFailing("the worker processes keep dying before they "
-                                                 "are given a task") from None
-                        _stop(pool)
-                        pool = self._pool()
-                        continue
-                    pending[future] = item
-                    idle_deaths = 0
-                if not pending:
+                limit = flight.fill(items, window)
+                if not flight.pending:
                     # Runs whose worker died before any task came back are still owed: they
                     # are recorded as crashed, never dropped.
-                    yield from held
+                    yield from flight.held
                     return
-                done, _ = wait(pending, return_when=FIRST_COMPLETED)
-                broken: list[Item] = []
-                for future in done:
-                    item = pending.pop(future)
-                    try:
-                        reply = future.result()
-                    except BrokenProcessPool:
-                        broken.append(item)
-                        continue
-                    except Exception as exc:  # noqa: BLE001 - e.g. a result that cannot be unpickled
-                        reply = Reply(error=f"{type(exc).__name__}: {exc}")
-                    answered = True
-                    while held:
-                        yield held.pop(0)
-                    yield item[0], reply
+                done, _ = wait(flight.pending, return_when=FIRST_COMPLETED)
+                broken = yield from flight.collect(done)
                 if broken:
-                    # Every future of a broken pool fails; the ones still pending are suspects too.
-                    broken += [pending.pop(f) for f in list(pending)]
-                    _stop(pool)
-                    pool = self._pool()
-                    if limit == 1 and len(broken) == 1:  # it ran alone: it is the guilty one
-                        guilty = (broken[0][0], Reply(
-                            error="the worker process died while planning this run "
-                                  "(killed, out of memory, or a crash in the interpreter)"))
-                        if answered:
-                            yield guilty
-                        else:  # no task ever came back: maybe no worker can even start
-                            held.append(guilty)
-                            if len(held) >= 3:
-                                raise WorkersFailing(
-                                    "every worker process died before finishing a single task; "
-                                    "is the main module importable (an `if __name__ == "
-                                    "'__main__':` guard)?")
-                    else:
-                        suspects.extendleft(reversed(broken))
+                    yield from flight.after_death(broken, alone=limit == 1)
         finally:
-            _stop(pool, pending)
+            _stop(flight.pool, flight.pending)
+
+
+class _Flight:
+    """The runs in flight on the pool of a `LocalExecutor.map`, and what the deaths of its
+    workers left to retry (the suspects) or to report (the held crashes)."""
+
+    def __init__(self, executor: LocalExecutor, solve: Solve):
+        self.executor = executor
+        self.solve = solve
+        self.pool = executor._pool()
+        self.pending: dict[Future, Item] = {}
+        self.suspects: deque[Item] = deque()  # in flight when a worker died: retried one by one
+        self.answered = False  # has any task come back? Until then a dying worker may be no task's fault
+        self.held: list[tuple[Hashable, Reply]] = []
+        self.idle_deaths = 0  # pools found broken with nothing in flight, in a row
+
+    def fill(self, items: Iterator[Item], window: int) -> int:
+        """Submit runs up to the window, or one at a time while there are suspects; the
+        limit used."""
+        limit = 1 if self.suspects else window
+        while len(self.pending) < limit:
+            item = self.suspects.popleft() if self.suspects else next(items, None)
+            if item is None:
+                break
+            try:
+                future = self.pool.submit(attempt, self.solve, item[1])
+            except BrokenProcessPool:
+                # A worker died since the last wait: the item was not sent. The futures in
+                # flight fail too and are handled by `collect`; with none in flight, a
+                # worker died idle and the pool is replaced here.
+                self.suspects.appendleft(item)
+                if self.pending:
+                    break
+                self.idle_deaths += 1
+                if self.idle_deaths >= 3:
+                    raise WorkersFailing("the worker processes keep dying before they "
+                                         "are given a task") from None
+                self.replace_pool()
+                continue
+            self.pending[future] = item
+            self.idle_deaths = 0
+        return limit
+
+    def collect(self, done) -> Iterator[tuple[Hashable, Reply]]:
+        """Yield the replies of the finished futures; return the items of a broken pool."""
+        broken: list[Item] = []
+        for future in done:
+            item = self.pending.pop(future)
+            try:
+                reply = future.result()
+            except BrokenProcessPool:
+                broken.append(item)
+                continue
+            except Exception as exc:  # noqa: BLE001 - e.g. a result that cannot be unpickled
+                reply = Reply(error=f"{type(exc).__name__}: {exc}")
+            self.answered = True
+            while self.held:
+                yield self.held.pop(0)
+            yield item[0], reply
+        return broken
+
+    def after_death(self, broken: list[Item], alone: bool) -> Iterator[tuple[Hashable, Reply]]:
+        """A new pool; a run that ran alone is the guilty one, else every run that was in
+        flight becomes a suspect."""
+        # Every future of a broken pool fails; the ones still pending are suspects too.
+        broken += [self.pending.pop(f) for f in list(self.pending)]
+        self.replace_pool()
+        if not (alone and len(broken) == 1):
+            self.suspects.extendleft(reversed(broken))
+            return
+        guilty = (broken[0][0], Reply(
+            error="the worker process died while planning this run "
+                  "(killed, out of memory, or a crash in the interpreter)"))
+        if self.answered:
+            yield guilty
+            return
+        # no task ever came back: maybe no worker can even start
+        self.held.append(guilty)
+        if len(self.held) >= 3:
+            raise WorkersFailing(
+                "every worker process died before finishing a single task; "
+                "is the main module importable (an `if __name__ == "
+                "'__main__':` guard)?")
+
+    def replace_pool(self) -> None:
+        _stop(self.pool)
+        self.pool = self.executor._pool()
 
 
 def _stop(pool: ProcessPoolExecutor, pending: dict[Future, Item] | None = None) -> None:
