@@ -24,9 +24,7 @@ MAX_FUNCTION_LINES = 60
 
 # Modules and functions that may be longer, each with why. The lead prunes this list when the
 # branches that restructure them are merged.
-LONG_MODULES: dict[str, str] = {
-    "parse/build.py": "grew with the execution block (issue 11, i11-lang); not split yet",
-}
+LONG_MODULES: dict[str, str] = {}
 LONG_FUNCTIONS: dict[str, str] = {
     "simulate/dispatch.py:dispatch": "new with issue 11 (i11-runs); not split yet",
     "simulate/run.py:simulate_run": "new with issue 11 (i11-runs); not split yet",
