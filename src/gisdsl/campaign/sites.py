@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Iterable, Sequence
 
-from gisdsl.campaign.run import DEFAULT_PORTFOLIO, Campaign, CampaignConfig, Variant
+from gisdsl.campaign.run import DEFAULT_PORTFOLIO, Campaign, CampaignConfig
 
 if TYPE_CHECKING:
     from gisdsl.check import Site
@@ -54,13 +54,13 @@ def choose_planners(names: Sequence[str] | None, with_left_out: bool = False):
     return (chosen, tuple(left_out)) if with_left_out else chosen
 
 
-def planner_forms(planners: Iterable[str], scale: int | None) -> dict[str, Variant]:
+def planner_forms(planners: Iterable[str], scale: int | None) -> dict:
     """The form of the PDDL each planner reads, where it is not the reference one: partial
     joins for a planner that reads narrow predicates only, and the time scale for one that
     takes whole-number durations only."""
     from gisdsl.planners import backends
 
-    from gisdsl.planners.forms import form_for
+    from gisdsl.planners.forms import Form, form_for
 
     known = backends()
     forms = {}
@@ -68,7 +68,7 @@ def planner_forms(planners: Iterable[str], scale: int | None) -> dict[str, Varia
         if p not in known:
             continue
         form = form_for(known[p].capabilities, scale)
-        if form != Variant():
+        if form != Form():
             forms[p] = form
     return forms
 
@@ -135,20 +135,19 @@ def make_task(**fields):
     return PlanTask(**fields)
 
 
-def prepare(site: Site, *, planners: Sequence[str],
-            nps: Sequence[int], scenes: int, seed: int, timeout: float,
-            sample: int | None = None, memory_mb: int | None = None, clock: str = "wall",
-            path: str = "") -> Campaign:
-    """The campaign of a site: each form of the domain compiled once (the reference one,
-    and the forms some planners need), the situations, and the task builder."""
+def prepare(site: Site, config: CampaignConfig | None = None, *, path: str = "",
+            **options) -> Campaign:
+    """The campaign of a site for `config` (or the `CampaignConfig.of(**options)`): each
+    form of the domain compiled once (the reference one, and the forms some planners
+    need), the situations, and the task builder."""
     from gisdsl.emit.pddl import compile_domain, compile_problem
-    from gisdsl.planners import whole_scale
+    from gisdsl.planners.forms import site_scale
 
-    config = CampaignConfig(tuple(planners), tuple(sorted(dict.fromkeys(nps))), scenes, seed,
-                            float(timeout), sample, memory_mb, clock)
+    config = config or CampaignConfig.of(**options)
+    planners, scenes, seed, sample = config.planners, config.scenes, config.seed, config.sample
     domain = compile_domain(site)
     main = compile_problem(site)
-    scale = whole_scale(domain, main) if whole_number_planners(planners) else None
+    scale = site_scale(site) if whole_number_planners(planners) else None
     forms = planner_forms(planners, scale)
     domains = {(None, None): domain}
     for form in forms.values():

@@ -6,8 +6,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Mapping
 
-import attrs
-
 from gisdsl.check.checker import check
 from gisdsl.check.site import Site
 from gisdsl.diagnostics import Diagnostic, GisError
@@ -20,7 +18,9 @@ def load(source: str | Path, strict: bool = False, *, text: str | None = None,
     """Parse a `.gis` file (or `text`, shown as `source`), build its action kinds, check it.
 
     Returns the checked `Site`; raises `GisError` (with `.sources`) on errors, and with
-    `strict=True` on warnings too. `kinds` defaults to the installed plugins' kinds.
+    `strict=True` on warnings too; an error of the check (not of the parse) also has
+    `.parsed`, the (scenario, kinds) it checked. `kinds` defaults to the installed plugins'
+    kinds.
     """
     uri = str(source)
     if text is None:
@@ -47,21 +47,25 @@ def checked(scenario: Scenario, kinds: Mapping[str, ActionKind] | None = None,
     """The `Site` of a scenario already built (by the parser, or as model objects in a
     test): its action kinds, then the check; `GisError` on errors, as `load` has it."""
     all_kinds, plugin_notes = action_kinds_for(scenario, kinds)
-    warnings = check(scenario, all_kinds, strict=strict, _extra=plugin_notes)
+    try:
+        warnings = check(scenario, all_kinds, strict=strict, _extra=plugin_notes)
+    except GisError as exc:
+        exc.parsed = (scenario, all_kinds)  # it parsed: `check --json` still sums it up
+        raise
     return Site.of(scenario, all_kinds, warnings)
 
 
 def action_kinds_for(scenario: Scenario, kinds: Mapping[str, ActionKind] | None = None,
                      ) -> tuple[dict[str, ActionKind], list[Diagnostic]]:
     """The kinds a file may use: the plugins' (or `kinds`), then its own `action` lines,
-    which win over a plugin's kind of the same name. Plugin problems come back as warnings."""
+    which win over a plugin's kind of the same name. The plugins' problems come too: they
+    are warnings (gisdsl works on without the plugin), never the file's errors."""
     notes: list[Diagnostic] = []
     if kinds is None:
         from gisdsl import plugins as hooks
 
         base = dict(hooks.action_kinds())
-        for d in hooks.plugin_problems():
-            notes.append(attrs.evolve(d, severity="warning"))
+        notes = hooks.plugin_problems()
     else:
         base = dict(kinds)
     for action in scenario.actions:

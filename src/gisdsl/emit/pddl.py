@@ -9,60 +9,23 @@ done set and its own goal. Output is deterministic: facts follow the order of th
 from __future__ import annotations
 
 from functools import lru_cache
+from pathlib import Path
 from typing import Iterable
 
 import attrs
-import jinja2
 
 from gisdsl import __version__
 from gisdsl.check.site import Site, require_site
-from gisdsl.diagnostics import Diagnostic, GisError
-from gisdsl.emit.scale import MAX_SCALE, is_whole, smallest_scale
+from gisdsl.emit import joins
+from gisdsl.emit.document import Domain, DomainOutline, Fluent, NumericFact, Problem, Section
+from gisdsl.emit.printer import number, print_problem, templates
+from gisdsl.emit.reader import read_domain, read_problem
 from gisdsl.emit.scene import Scene, main_scene
+from gisdsl.emit.scale import smallest_scale
+from gisdsl.emit.transform import NotWhole, literal_durations, scale_outline, scale_problem
 from gisdsl.model import DEFAULT_DURATIONS, NOTHING, ActionKind, ProcessStep, Scenario
 
 StepKey = tuple[str, str]
-
-
-@lru_cache(maxsize=1)
-def _templates() -> jinja2.Environment:
-    env = jinja2.Environment(
-        loader=jinja2.PackageLoader("gisdsl.emit", "templates"),
-        trim_blocks=True,
-        lstrip_blocks=True,
-        keep_trailing_newline=True,
-        undefined=jinja2.StrictUndefined,
-        autoescape=False,
-    )
-    env.filters["one_line"] = one_line
-    return env
-
-
-def one_line(text: str) -> str:
-    """Text for a `;` comment: a plugin's doc with a line break would end the comment and
-    put the rest of its text into the PDDL."""
-    return " ".join(str(text).split())
-
-
-def number(value: float) -> str:
-    """`10`, `0.1`, `2.5`: PDDL numbers without float noise."""
-    if float(value).is_integer():
-        return str(int(value))
-    return f"{value:.6f}".rstrip("0").rstrip(".")
-
-
-def scaled(value: float, time_scale: int | None, what: str) -> str:
-    """A duration for the output; with a time scale, a whole number or an error that says
-    which scale would work."""
-    if not time_scale:
-        return number(value)
-    product = value * time_scale
-    if not is_whole(product):  # the rule of the hint's smallest_scale too
-        raise GisError([Diagnostic("error", 
-            "time-scale", f"--time-scale {time_scale} turns the duration {number(value)} of "
-            f"`{what}` into {number(product)}, which is not a whole number",
-            hint=f"use a time scale that is a multiple of {smallest_scale([value]) or MAX_SCALE}")])
-    return str(int(round(product)))
 
 
 # ---- the site's action kinds ---------------------------------------------------------------
@@ -96,28 +59,15 @@ class Join:
 
 
 def join_step_name(step: ProcessStep, n: int) -> str:
-    """The auxiliary step object of the n-th partial join of `step`: `<step>-join<n>`.
-
-    The `-` makes it a name no `.gis` file can write (names there are `[a-z_][a-z0-9_]*`),
-    while PDDL, every planner and VAL read it: a user's step can never be taken for it. (A
-    step `s5_join1` beside `s5` was, and the plan then skipped that step.)
-    """
-    return f"{step.name}-join{n}"
+    """The auxiliary step object of the n-th partial join of `step` (`joins.join_step_name`)."""
+    return joins.join_step_name(step.name, n)
 
 
 def activation_plan(step: ProcessStep, max_join: int | None = None
                     ) -> tuple[list[Join], tuple[StepKey, ...]]:
     """The partial joins a step needs, and the inputs of its own activation rule."""
-    inputs = list(step.parent_keys)
-    joins: list[Join] = []
-    if max_join is None or len(inputs) <= max_join:
-        return joins, tuple(inputs)
-    while len(inputs) > max_join:
-        group, inputs = inputs[:max_join], inputs[max_join:]
-        output = (step.item, join_step_name(step, len(joins) + 1))
-        joins.append(Join(tuple(group), output))
-        inputs.append(output)
-    return joins, tuple(inputs)
+    tree, inputs = joins.join_tree(step.parent_keys, step.key, max_join)
+    return [Join(group, aux) for group, aux in tree], inputs
 
 
 def _joins(scenario: Scenario, max_join: int | None) -> list[Join]:
@@ -133,10 +83,9 @@ def join_arities(scenario: Scenario, max_join: int | None = None) -> list[int]:
     return sorted({len(j.inputs) for j in _joins(scenario, max_join)})
 
 
-def durations(site: Site, time_scale: int | None) -> dict[str, str]:
+def durations(site: Site) -> dict[str, float]:
     names = list(DEFAULT_DURATIONS) + [k.name for k in used_kinds(site)]
-    return {n: scaled(site.scenario.duration(n, site.kinds), time_scale, n)
-            for n in dict.fromkeys(names)}
+    return {n: site.scenario.duration(n, site.kinds) for n in dict.fromkeys(names)}
 
 
 def domain_name(scenario: Scenario) -> str:
@@ -160,40 +109,72 @@ def domain_actions(site: Site, max_join: int | None = None) -> list[str]:
 
 
 def init_facts(problem: str) -> list[str]:
-    """The facts of a problem's initial state, one per line as `compile_problem` writes them."""
-    body = problem[problem.index("(:init"):problem.index("(:goal")]
-    lines = (line.strip() for line in body.splitlines())
-    return [line for line in lines if line.startswith("(") and not line.startswith("(:")]
+    """The facts of a problem's initial state, as text, read from the problem."""
+    from gisdsl.emit.printer import fact_text
+
+    return [fact_text(f) for f in read_problem(problem).init_facts()]
 
 
-def _check_max_join(max_join: int | None) -> None:
-    if max_join is not None and max_join < 2:
-        raise GisError([Diagnostic("error", "max-join", f"--max-join {max_join} cannot build a "
-                                   "join; it needs at least 2 inputs per partial join",
-                                   hint="use --max-join 3 for LPG-td (8 arguments at most)")])
+def domain_outline(site: Site, max_join: int | None = None) -> DomainOutline:
+    """The site's domain: the eight generic actions, one copy per derived action, and
+    `update_typeK` for exactly the arities the process uses (with `max_join`, also the
+    `join_typeJ` actions of the partial joins; see `Join`)."""
+    scenario = require_site(site, "compile_domain").scenario
+    joins.check_max_join(max_join)
+    all_kinds = used_kinds(site)
+    return joins.split_outline_joins(DomainOutline(
+        scenario=scenario.name, name=domain_name(scenario),
+        requirements=tuple(requirements(scenario)),
+        manipulations=tuple(k for k in all_kinds if k.family == "manipulate"),
+        collaborations=tuple(k for k in all_kinds if k.family == "collaborate"),
+        update_arities=tuple(update_arities(scenario)),
+        travel=scenario.travel is not None,
+        durations=tuple(durations(site).items())), max_join)
+
+
+def print_outline(outline: DomainOutline) -> str:
+    """The domain template, filled from the outline."""
+    return templates().get_template("domain.pddl.j2").render(
+        version=__version__, scenario=outline.scenario, domain_name=outline.name,
+        time_scale=outline.time_scale, requirements=outline.requirements,
+        manipulations=outline.manipulations, collaborations=outline.collaborations,
+        update_arities=outline.update_arities, join_arities=outline.join_arities,
+        travel=outline.travel, durations={n: number(v) for n, v in outline.durations})
+
+
+@lru_cache(maxsize=16)
+def _schema(text: str) -> Domain:
+    return read_domain(text)
+
+
+def domain_schema(outline: DomainOutline) -> Domain:
+    """The full schemas of the outline's domain (what a simulator grounds), read back from
+    its printed text once per domain."""
+    return _schema(print_outline(outline))
+
+
+def site_time_scale(site: Site) -> int | None:
+    """The smallest power of ten that makes every duration the site's PDDL writes whole (the
+    domain's durations and the travel times), from the model; None when none up to
+    `MAX_SCALE` does. The same in every form: partial joins add no duration."""
+    schema = domain_schema(domain_outline(site))
+    scenario = site.scenario
+    travel = travel_facts(scenario) if scenario.travel is not None else []
+    values = literal_durations(schema) + [f.value for f in travel]
+    return smallest_scale(values)
 
 
 def compile_domain(site: Site, time_scale: int | None = None,
                    max_join: int | None = None) -> str:
-    """The domain of the site: the eight generic actions, one copy per derived action, and
-    `update_typeK` for exactly the arities the process uses (with `max_join`, also the
-    `join_typeJ` actions of the partial joins; see `Join`)."""
-    scenario = require_site(site, "compile_domain").scenario
-    _check_max_join(max_join)
-    all_kinds = used_kinds(site)
-    return _templates().get_template("domain.pddl.j2").render(
-        version=__version__,
-        scenario=scenario.name,
-        domain_name=domain_name(scenario),
-        time_scale=time_scale,
-        requirements=requirements(scenario),
-        manipulations=[k for k in all_kinds if k.family == "manipulate"],
-        collaborations=[k for k in all_kinds if k.family == "collaborate"],
-        update_arities=update_arities(scenario, max_join),
-        join_arities=join_arities(scenario, max_join),
-        travel=scenario.travel is not None,
-        durations=durations(site, time_scale),
-    )
+    """The domain of the site, in the form of `time_scale` and `max_join`."""
+    return print_outline(_scaled(scale_outline, domain_outline(site, max_join), time_scale))
+
+
+def _scaled(transform, model, time_scale: int | None):
+    try:
+        return transform(model, time_scale)
+    except NotWhole as exc:
+        raise exc.diagnostic() from None
 
 
 # ---- configuration facts ---------------------------------------------------------------------
@@ -221,7 +202,8 @@ def _agentposes(scenario: Scenario, step: ProcessStep, index: int = 0) -> tuple[
 
 
 def configuration(site: Site, step: ProcessStep) -> list[str]:
-    """One configuration fact for each alternative of a step (who, with what, where)."""
+    """One configuration fact for each alternative of a step (who, with what, where), as the
+    text of the atom: the largest section of a big site, written at the speed of f-strings."""
     scenario = site.scenario
     kind = site.kind_of(step)
     family = kind.family
@@ -254,19 +236,13 @@ def configuration(site: Site, step: ProcessStep) -> list[str]:
             for p1 in poses for p2 in second_poses if p1 != p2]
 
 
-def _rule(predicate: str, inputs: Iterable[StepKey], output: StepKey) -> str:
-    inputs = list(inputs)
-    args = " ".join(f"{i} {s}" for i, s in inputs)
-    return f"({predicate}{len(inputs)} {args} {output[0]} {output[1]})"
-
-
-def activation(step: ProcessStep, max_join: int | None = None) -> list[str]:
+def activation(step: ProcessStep, max_join: int | None = None) -> list[tuple[str, ...]]:
     """The activation rule of a step, after the partial-join rules it needs (if any)."""
     if not step.parents:
         return []
-    joins, inputs = activation_plan(step, max_join)
-    rules = [_rule("process_step_join_type", j.inputs, j.output) for j in joins]
-    return rules + [_rule("process_step_precedence_type", inputs, step.key)]
+    tree, inputs = activation_plan(step, max_join)
+    rules = [joins.rule(joins.JOIN, j.inputs, j.output) for j in tree]
+    return rules + [joins.rule(joins.PRECEDENCE, inputs, step.key)]
 
 
 # ---- problems --------------------------------------------------------------------------------
@@ -294,9 +270,30 @@ def connected_items(site: Site, done: frozenset[StepKey]) -> dict[str, str]:
 
 @attrs.frozen
 class Compiled:
+    """A site's domain and main problem, with what `compile` reports about them."""
+
     domain: str
     problem: str
     init_facts: int = 0  # the number of facts of the problem's initial state
+    scenario: str = ""
+    time_scale: int | None = None
+    actions: tuple[str, ...] = ()  # the durative actions of the domain, in its order
+    warnings: tuple = ()  # the site's check warnings (Diagnostic)
+
+    def write(self, folder: Path) -> tuple[Path, Path]:
+        """`domain.pddl` and `problem.pddl` in `folder` (made if missing)."""
+        folder.mkdir(parents=True, exist_ok=True)
+        domain, problem = folder / "domain.pddl", folder / "problem.pddl"
+        domain.write_text(self.domain)
+        problem.write_text(self.problem)
+        return domain, problem
+
+    def as_json(self, domain: Path, problem: Path) -> dict:
+        """The `compile --json` record of the files written."""
+        return {"ok": True, "scenario": self.scenario, "domain": str(domain),
+                "problem": str(problem), "time_scale": self.time_scale,
+                "actions": list(self.actions), "init_facts": self.init_facts,
+                "warnings": [w.as_json() for w in self.warnings]}
 
 
 def compile_problem(site: Site, scene: Scene | None = None,
@@ -315,18 +312,38 @@ def problem_and_facts(site: Site, scene: Scene | None = None, done: Iterable[Ste
                       goal: Iterable[StepKey] | None = None, time_scale: int | None = None,
                       name: str | None = None, description: str | None = None,
                       max_join: int | None = None) -> tuple[str, int]:
-    """`compile_problem` and the number of facts of its initial state, counted while they are
-    written (re-reading a problem of hundreds of MB to count them cost a sixth of compile)."""
+    """`compile_problem` and the number of facts of its initial state, read from the model."""
+    problem = problem_model(site, scene, done, goal, name, description, max_join)
+    problem = _scaled(scale_problem, problem, time_scale)
+    return print_problem(problem), problem.n_init_facts
+
+
+def problem_model(site: Site, scene: Scene | None = None, done: Iterable[StepKey] = (),
+                  goal: Iterable[StepKey] | None = None, name: str | None = None,
+                  description: str | None = None, max_join: int | None = None) -> Problem:
+    """The problem as data (unscaled; see `transform.scale_problem`). Facts are plain tuples
+    (which are `Fact`s) or, in the big constant sections, the text of the atom (a site of
+    1000 items has 200,000 of them; see `document.Section`)."""
     scenario = require_site(site, "compile_problem").scenario
-    _check_max_join(max_join)
+    joins.check_max_join(max_join)
     done = frozenset(done)
-    joins = _joins(scenario, max_join)
     goal_keys = [s.key for s in scenario.steps] if goal is None else list(goal)
     order = {s.key: n for n, s in enumerate(scenario.steps)}
     goal_keys = sorted(set(goal_keys), key=lambda k: order.get(k, len(order)))
     scene = scene if scene is not None else main_scene(site)
-    connected = connected_items(site, done)
+    init = [*_constants(site, done), *_scene_facts(site, scene, done),
+            *_status(scenario, done)]
+    if scenario.travel is not None:
+        init.append(Section("travel times", tuple(travel_facts(scenario))))
+    reference = Problem(
+        name=name or f"{scenario.name}_main", domain=domain_name(scenario),
+        objects=_objects(scenario), init=tuple(s for s in init if s.facts),
+        goal=tuple(("process_step_done", i, s) for i, s in goal_keys),
+        description=description or f"main problem of site `{scenario.name}`")
+    return joins.split_joins(reference, max_join)
 
+
+def _objects(scenario: Scenario) -> tuple:
     objects = [
         ([a.name for a in scenario.agents if a.kind == "robot"], "robot"),
         ([a.name for a in scenario.agents if a.kind == "human"], "human"),
@@ -334,11 +351,16 @@ def problem_and_facts(site: Site, scene: Scene | None = None, done: Iterable[Ste
         (list(scenario.thingpose_names) + list(scenario.hand_names), "thingpose"),
         ([t.name for t in scenario.tools], "tool"),
         ([t.name for t in scenario.items], "item"),
-        (list(dict.fromkeys([*scenario.step_names, *(j.output[1] for j in joins)])), "step"),
+        (list(dict.fromkeys(scenario.step_names)), "step"),
         ([NOTHING], "no_thing"),
     ]
-    objects = [(names, kind) for names, kind in objects if names]
+    return tuple((tuple(names), kind) for names, kind in objects if names)
 
+
+def _constants(site: Site, done: frozenset[StepKey]) -> list[Section]:
+    scenario = site.scenario
+    connected = connected_items(site, done)
+    # the big sections as the text of their atoms (tuples cost twice the time to print)
     reach = [f"(at {tp} {ap})" for b in scenario.benches for tp in b.thingpose_names
              for ap in b.agentpose_names]
     reach += [f"(at {h} {a.name})" for a in scenario.agents for h in a.hand_names]
@@ -346,64 +368,46 @@ def problem_and_facts(site: Site, scene: Scene | None = None, done: Iterable[Ste
                  for p in scenario.placeable_agentposes(t)]
     for_agent = [f"(thing_for_agent {t.name} {a})" for t in scenario.things
                  for a in scenario.agents_for(t.name)]
-    moveable = [f"(thing_moveable {t.name})" for t in scenario.things
+    moveable = [("thing_moveable", t.name) for t in scenario.things
                 if not t.fixed and t.name not in connected]
     config = [fact for s in scenario.steps for fact in configuration(site, s)]
-    rules = [r for s in scenario.steps for r in activation(s, max_join)]
-    idle = [f"(not_acting {a.name})" for a in scenario.agents]
-    idle += [f"(navigate_allowed {a.name})" for a in scenario.agents]
-
-    occupied = scene.agent_pose
-    agents_at = [f"(at {a} {p})" for a, p in scene.agents]
-    taken = set(occupied.values())
-    free = [f"(free {p})" for p in scenario.agentpose_names if p not in taken]
-    holding = dict(scene.things)
-    for item, target in connected.items():
-        holding[item] = target
-    filled = set(holding.values())
-    ordered_things = [t.name for t in scenario.things if t.name in holding]
-    things_at = [f"(at {t} {holding[t]})" for t in ordered_things]
-    empty = [f"(at {NOTHING} {p})" for p in list(scenario.thingpose_names) + list(scenario.hand_names)
-             if p not in filled]
-
-    done_facts = [f"(process_step_done {s.item} {s.name})" for s in scenario.steps if s.key in done]
-    joined = set(done)
-    for j in joins:  # in order: a partial join's inputs come before it
-        if all(k in joined for k in j.inputs):
-            joined.add(j.output)
-            done_facts.append(f"(process_step_done {j.output[0]} {j.output[1]})")
-    todo_facts = [f"(process_step_todo {s.item} {s.name})" for s in frontier(scenario, done)]
-
-    init = [
-        ("constants: reachability of thing poses and hands", reach),
-        ("constants: where things may be put down, and who may handle them", placeable + for_agent),
-        ("constants: moveable things", moveable),
-        ("constants: process step configurations", config),
-        ("constants: activation rules", rules),
-        ("constants: idle agents", idle),
-        ("scene: agents", agents_at + free),
-        ("scene: things", things_at + empty),
-        ("process-step status: done", done_facts),
-        ("process-step status: todo (the enabled frontier)", todo_facts),
+    rules = [r for s in scenario.steps for r in activation(s)]
+    idle = [("not_acting", a.name) for a in scenario.agents]
+    idle += [("navigate_allowed", a.name) for a in scenario.agents]
+    return [
+        Section("constants: reachability of thing poses and hands", tuple(reach)),
+        Section("constants: where things may be put down, and who may handle them",
+                tuple(placeable + for_agent)),
+        Section("constants: moveable things", tuple(moveable)),
+        Section("constants: process step configurations", tuple(config)),
+        Section("constants: activation rules", tuple(rules)),
+        Section("constants: idle agents", tuple(idle)),
     ]
-    if scenario.travel is not None:
-        init.append(("travel times", travel_facts(scenario, time_scale)))
-    n_facts = sum(len(facts) for _, facts in init)
-    init = [(section, "\n    ".join(facts)) for section, facts in init if facts]
-
-    return _templates().get_template("problem.pddl.j2").render(
-        version=__version__,
-        description=description or f"main problem of site `{scenario.name}`",
-        time_scale=time_scale,
-        problem_name=name or f"{scenario.name}_main",
-        domain_name=domain_name(scenario),
-        objects=objects,
-        init=init,
-        goal=[f"(process_step_done {i} {s})" for i, s in goal_keys], extra=(), metric=(),
-    ), n_facts
 
 
-def travel_facts(scenario: Scenario, time_scale: int | None) -> list[str]:
+def _scene_facts(site: Site, scene: Scene, done: frozenset[StepKey]) -> list[Section]:
+    scenario = site.scenario
+    agents_at = [("at", a, p) for a, p in scene.agents]
+    taken = set(scene.agent_pose.values())
+    free = [("free", p) for p in scenario.agentpose_names if p not in taken]
+    holding = dict(scene.things)
+    holding.update(connected_items(site, done))
+    filled = set(holding.values())
+    things_at = [("at", t.name, holding[t.name]) for t in scenario.things if t.name in holding]
+    empty = [("at", NOTHING, p) for p in (*scenario.thingpose_names, *scenario.hand_names)
+             if p not in filled]
+    return [Section("scene: agents", tuple(agents_at + free)),
+            Section("scene: things", tuple(things_at + empty))]
+
+
+def _status(scenario: Scenario, done: frozenset[StepKey]) -> list[Section]:
+    done_facts = [("process_step_done", s.item, s.name) for s in scenario.steps if s.key in done]
+    todo = [("process_step_todo", s.item, s.name) for s in frontier(scenario, done)]
+    return [Section("process-step status: done", tuple(done_facts)),
+            Section("process-step status: todo (the enabled frontier)", tuple(todo))]
+
+
+def travel_facts(scenario: Scenario) -> list[NumericFact]:
     """`travel_time` of every ordered pair of distinct agent poses, from the room layout."""
     travel = scenario.travel
     room_of = {p: b.room for b in scenario.benches for p in b.agentpose_names}
@@ -413,7 +417,7 @@ def travel_facts(scenario: Scenario, time_scale: int | None) -> list[str]:
             if a == b:
                 continue
             value = travel.within_room if room_of[a] == room_of[b] else travel.between_rooms
-            facts.append(f"(= (travel_time {a} {b}) {scaled(value, time_scale, 'travel')})")
+            facts.append(NumericFact(Fluent("travel_time", (a, b)), float(value)))
     return facts
 
 
@@ -421,4 +425,6 @@ def compile_scenario(site: Site, time_scale: int | None = None,
                      max_join: int | None = None) -> Compiled:
     """The domain and the main problem of a site."""
     problem, n_facts = problem_and_facts(site, time_scale=time_scale, max_join=max_join)
-    return Compiled(compile_domain(site, time_scale, max_join), problem, n_facts)
+    return Compiled(compile_domain(site, time_scale, max_join), problem, n_facts,
+                    site.scenario.name, time_scale, tuple(domain_actions(site, max_join)),
+                    tuple(site.warnings))
