@@ -106,3 +106,16 @@ def test_a_place_of_an_older_text_maps_to_the_same_character_of_the_edited_one(o
             assert moved.to_old(there) == offset
             kept += 1
     assert kept >= len(old) - cut - 1 - len(insert)  # only the edit itself loses its places
+
+
+def test_a_rename_onto_a_keyword_or_a_reserved_scenario_name_is_refused():
+    """Found by the rename property: `step2` renamed `with` made the next line a clause of
+    the step before it, and the scenario could be renamed `robot`, which check refuses."""
+    text, index, _ = indexed(ROOT / "examples" / "custom_grippers.gis")
+    step = next(o for o in index.occurrences if o.keys[0][0] == "step" and o.definition)
+    for new in ("with", "after", "by", "at", "stored", "room", "execution"):
+        with pytest.raises(RenameRefused, match="keyword of the language"):
+            rename_edits(index, step.start, new)
+    scenario = next(o for o in index.occurrences if o.keys[0][0] == "scenario")
+    with pytest.raises(RenameRefused, match="reserved|keyword"):
+        rename_edits(index, scenario.start, "nothing")

@@ -17,10 +17,11 @@ from __future__ import annotations
 import re
 
 from gisdsl.lsp.index import NAME, Key, Occurrence, SymbolIndex
-from gisdsl.model import RESERVED_NAMES
+from gisdsl.model import (JOIN_ACTION, JOIN_RULE, PRECEDENCE_RULE, RESERVED_NAMES,
+                          UPDATE_ACTION)
+from gisdsl.parse.grammar import keywords
 
-_GENERATED = re.compile(r"(update_type|join_type|process_step_precedence_type|"
-                        r"process_step_join_type)[0-9]+")
+_GENERATED = (UPDATE_ACTION, JOIN_ACTION, PRECEDENCE_RULE, JOIN_RULE)
 
 
 class RenameRefused(Exception):
@@ -131,7 +132,10 @@ def _rename_steps(index: SymbolIndex, group: set[Key], new: str) -> list[tuple[i
 
 
 def _check_name(name: str, what: str) -> None:
-    if name in RESERVED_NAMES or _GENERATED.fullmatch(name):
+    if name in keywords():
+        raise RenameRefused(f"`{name}` is a keyword of the language: written where the keyword "
+                            f"may stand it would be read as one, so it cannot name {what}")
+    if name in RESERVED_NAMES or any(g.matches(name) for g in _GENERATED):
         raise RenameRefused(f"`{name}` is a reserved name: PDDL or the domain uses it, so it "
                             f"cannot name {what}")
 
@@ -142,8 +146,7 @@ def _check_clashes(index: SymbolIndex, renamed: dict[Key, str]) -> None:
     mine = {key[1] for key in renamed}
     for key, name in renamed.items():
         what = "an action kind" if key[0] == "action" else f"a {key[0]}"
-        if key[0] != "scenario":
-            _check_name(name, what)
+        _check_name(name, what)
         other = taken.get(name)
         if other is not None and name not in mine:
             raise RenameRefused(f"`{name}` is already the name of the {other[0]} `{name}`")

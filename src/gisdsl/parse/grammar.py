@@ -40,3 +40,16 @@ def parser() -> Lark:
     the syntax-error wording reads lark's value stack of trees and tokens."""
     return Lark(grammar_text(), parser="lalr", lexer="contextual", propagate_positions=True,
                 maybe_placeholders=True, postlex=_NamesEverywhere())
+
+
+@functools.lru_cache(maxsize=1)
+def keywords() -> frozenset[str]:
+    """Every word the grammar uses as a keyword (`robot`, `with`, `after`, ...). A name may
+    be spelt like one only where the keyword cannot stand, so tools that write names (the
+    editor's rename) keep off them all."""
+    import re
+
+    name = re.compile(r"[a-z_][a-z0-9_]*")
+    return frozenset(t.pattern.value for t in parser().terminals
+                     if t.pattern.type == "str" and name.fullmatch(t.pattern.value))
+
