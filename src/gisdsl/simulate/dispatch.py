@@ -37,6 +37,7 @@ the plan's times to the digit.
 from __future__ import annotations
 
 import heapq
+import itertools
 from typing import Sequence
 
 import attrs
@@ -74,101 +75,135 @@ def dispatch(state: State, plan: Sequence[PlanAction], ground: Sequence[GroundAc
              order: Sequence[Sequence[Dependency]], draws: Sequence[Draw], origin: float,
              plan_index: int = 0) -> Outcome:
     """Execute `plan` from `state` (changed in place) starting at time `origin`."""
-    n = len(plan)
-    dependents: list[list[tuple[int, int, float]]] = [[] for _ in range(n)]
-    missing = [len(deps) for deps in order]
-    earliest = [_t(origin + a.start) if not order[k] else origin for k, a in enumerate(plan)]
-    for k, deps in enumerate(order):
-        for d in deps:
-            dependents[d.before].append((k, d.event, d.gap))
-    start_at: list[float | None] = [None] * n
-    end_at: list[float | None] = [None] * n
-    forms: list[GroundAction | None] = [None] * n
-    busy: set[str] = set()
-    waiting: list[int] = []  # ready by the order, their conditions not met yet
-    watched: dict[int, GroundAction] = {}  # running, with over-all conditions
-    records: list[tuple[float, int, ExecutedAction]] = []
-    violations: list[str] = []
-    failed = False
-    queue: list[tuple[float, int, int, int]] = []  # (time, 0 end | 1 start, plan index, seq)
-    seq = 0
+    floor = _Floor(state, plan, ground, order, draws, origin, plan_index)
+    queue, pop, start, end = floor.queue, heapq.heappop, floor.start, floor.end
+    while queue:
+        now, kind, _, k = pop(queue)
+        if kind == 1:
+            start(k, now)
+        else:
+            end(k, now)
+    return floor.outcome()
 
-    def push(time: float, kind: int, k: int) -> None:
-        nonlocal seq
-        heapq.heappush(queue, (time, kind, seq, k))
-        seq += 1
 
-    def happened(k: int, event: int, time: float) -> None:
-        for j, needs, gap in dependents[k]:
+class _Floor:
+    """The floor while one plan executes: the event queue, what each action waits for,
+    the busy agents, the running actions. One object, so that each kind of event is its own
+    short method; slots keep its attribute reads about as fast as the closures it replaced
+    (bench/simulate.py)."""
+
+    __slots__ = ("state", "plan", "ground", "draws", "origin", "plan_index", "dependents",
+                 "missing", "earliest", "start_at", "end_at", "forms", "busy", "waiting",
+                 "watched", "records", "violations", "failed", "queue", "seq")
+
+    def __init__(self, state: State, plan: Sequence[PlanAction],
+                 ground: Sequence[GroundAction], order: Sequence[Sequence[Dependency]],
+                 draws: Sequence[Draw], origin: float, plan_index: int) -> None:
+        n = len(plan)
+        self.state, self.plan, self.ground, self.draws = state, plan, ground, draws
+        self.origin, self.plan_index = origin, plan_index
+        self.dependents: list[list[tuple[int, int, float]]] = [[] for _ in range(n)]
+        for k, deps in enumerate(order):
+            for d in deps:
+                self.dependents[d.before].append((k, d.event, d.gap))
+        self.missing = [len(deps) for deps in order]
+        self.earliest = [_t(origin + a.start) if not order[k] else origin
+                         for k, a in enumerate(plan)]
+        self.start_at: list[float | None] = [None] * n
+        self.end_at: list[float | None] = [None] * n
+        self.forms: list[GroundAction | None] = [None] * n
+        self.busy: set[str] = set()
+        self.waiting: list[int] = []  # ready by the order, their conditions not met yet
+        self.watched: dict[int, GroundAction] = {}  # running, with over-all conditions
+        self.records: list[tuple[float, int, ExecutedAction]] = []
+        self.violations: list[str] = []
+        self.failed = False
+        self.queue: list[tuple[float, int, int, int]] = []  # (time, 0 end | 1 start, seq, k)
+        self.seq = itertools.count()
+        for k in range(n):
+            if self.missing[k] == 0:
+                self.push(self.earliest[k], 1, k)
+
+    def push(self, time: float, kind: int, k: int) -> None:
+        heapq.heappush(self.queue, (time, kind, next(self.seq), k))
+
+    def happened(self, k: int, event: int, time: float) -> None:
+        """An event of action `k`: the actions that wait for it may become ready."""
+        earliest, missing = self.earliest, self.missing
+        for j, needs, gap in self.dependents[k]:
             if needs == event:
                 if time + gap > earliest[j]:
                     earliest[j] = time + gap
                 missing[j] -= 1
                 if missing[j] == 0:
-                    push(_t(earliest[j]), 1, j)
+                    self.push(_t(earliest[j]), 1, j)
 
-    def try_start(k: int, now: float) -> bool:
-        action = ground[k]
-        if busy.intersection(action.agents) or state.unmet(action.at_start):
+    def try_start(self, k: int, now: float) -> bool:
+        """Start action `k` if its agents are free and its at-start conditions hold."""
+        action = self.ground[k]
+        if self.busy.intersection(action.agents) or self.state.unmet(action.at_start):
             return False
-        draw = draws[k]
-        form = forms[k] = failed_form(action) if draw.fails else action
-        start_at[k] = now
-        busy.update(action.agents)
-        state.apply(form.start_effects)
+        draw = self.draws[k]
+        form = self.forms[k] = failed_form(action) if draw.fails else action
+        self.start_at[k] = now
+        self.busy.update(action.agents)
+        self.state.apply(form.start_effects)
         if form.over_all:
-            watched[k] = form
-        push(_t(now + _t((plan[k].duration or 0.0) * draw.factor)), 0, k)
-        happened(k, START, now)
+            self.watched[k] = form
+        self.push(_t(now + _t((self.plan[k].duration or 0.0) * draw.factor)), 0, k)
+        self.happened(k, START, now)
         return True
 
-    def watch(now: float) -> None:
-        """The over-all conditions of the running actions, after the state changed."""
-        for k, form in list(watched.items()):
-            unmet = state.unmet(form.over_all)
-            if unmet:
-                violations.append(f"{ground[k]} at {now:g}, over all: "
-                                  + ", ".join(map(str, unmet)))
-                del watched[k]  # said once
+    def start(self, k: int, now: float) -> None:
+        """Action `k` is ready by the order: it starts, or waits for the state to change."""
+        if self.failed:
+            return
+        if not self.try_start(k, now):
+            self.waiting.append(k)
+        elif self.waiting:  # its start effects may let a waiting action start
+            self.waiting = [j for j in self.waiting if not self.try_start(j, now)]
+        if self.watched:
+            self.watch(now)
 
-    for k in range(n):
-        if missing[k] == 0:
-            push(earliest[k], 1, k)
-    while queue:
-        now, kind, _, k = heapq.heappop(queue)
-        if kind == 1:
-            if failed:
-                continue
-            if not try_start(k, now):
-                waiting.append(k)
-            elif waiting:  # its start effects may let a waiting action start
-                waiting = [j for j in waiting if not try_start(j, now)]
-            if watched:
-                watch(now)
-            continue
-        form = forms[k]
-        watched.pop(k, None)
-        unmet = state.unmet(form.at_end)
+    def end(self, k: int, now: float) -> None:
+        """Action `k` ends: its at-end effects apply, its agents are free, it is recorded."""
+        form = self.forms[k]
+        self.watched.pop(k, None)
+        unmet = self.state.unmet(form.at_end)
         if unmet:
-            violations.append(f"{ground[k]} at {now:g}, at end: " + ", ".join(map(str, unmet)))
-        state.apply(form.end_effects)
-        busy.difference_update(form.agents)
-        end_at[k] = now
-        a, draw = plan[k], draws[k]
-        records.append((start_at[k], k, ExecutedAction(
-            form.name, form.args, form.agents, plan_index, _t(origin + a.start),
-            a.duration or 0.0, start_at[k], _t(now - start_at[k]), failed=draw.fails)))
-        failed = failed or draw.fails
-        if not failed:
-            happened(k, END, now)
-            waiting = [j for j in waiting if not try_start(j, now)]  # the state changed
-        if watched:
-            watch(now)
-    never = tuple(k for k in range(n) if start_at[k] is None)
-    last = max((e for e in end_at if e is not None), default=origin)
-    records.sort(key=lambda r: r[:2])  # by start, ties in plan order
-    return Outcome(tuple(r[2] for r in records), failed, () if failed else never, last,
-                   tuple(violations))
+            self.violations.append(f"{self.ground[k]} at {now:g}, at end: "
+                                   + ", ".join(map(str, unmet)))
+        self.state.apply(form.end_effects)
+        self.busy.difference_update(form.agents)
+        self.end_at[k] = now
+        a, draw, start_at = self.plan[k], self.draws[k], self.start_at[k]
+        self.records.append((start_at, k, ExecutedAction(
+            form.name, form.args, form.agents, self.plan_index, _t(self.origin + a.start),
+            a.duration or 0.0, start_at, _t(now - start_at), failed=draw.fails)))
+        self.failed = self.failed or draw.fails
+        if not self.failed:
+            self.happened(k, END, now)
+            self.waiting = [j for j in self.waiting if not self.try_start(j, now)]
+        if self.watched:
+            self.watch(now)
+
+    def watch(self, now: float) -> None:
+        """The over-all conditions of the running actions, after the state changed."""
+        for k, form in list(self.watched.items()):
+            unmet = self.state.unmet(form.over_all)
+            if unmet:
+                self.violations.append(f"{self.ground[k]} at {now:g}, over all: "
+                                       + ", ".join(map(str, unmet)))
+                del self.watched[k]  # said once
+
+    def outcome(self) -> Outcome:
+        """What the plan did, once the queue is empty."""
+        n = len(self.plan)
+        never = tuple(k for k in range(n) if self.start_at[k] is None)
+        last = max((e for e in self.end_at if e is not None), default=self.origin)
+        records = sorted(self.records, key=lambda r: r[:2])  # by start, ties in plan order
+        return Outcome(tuple(r[2] for r in records), self.failed,
+                       () if self.failed else never, last, tuple(self.violations))
 
 
 __all__ = ["Outcome", "dispatch"]
