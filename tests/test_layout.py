@@ -26,7 +26,6 @@ MAX_FUNCTION_LINES = 60
 # branches that restructure them are merged.
 LONG_MODULES: dict[str, str] = {}
 LONG_FUNCTIONS: dict[str, str] = {
-    "simulate/run.py:simulate_run": "new with issue 11 (i11-runs); not split yet",
     "cli/simulate.py:simulate": "new with issue 11 (i11-runs); not split yet",
 }
 

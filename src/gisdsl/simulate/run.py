@@ -31,7 +31,7 @@ hand-written domain) raises: that is no planner failure but a domain outside the
 from __future__ import annotations
 
 import random
-from typing import Iterable
+from typing import Iterable, Sequence
 
 import attrs
 
@@ -39,9 +39,10 @@ from gisdsl.emit.document import Problem
 from gisdsl.emit.reader import read_domain, read_problem
 from gisdsl.emit.scene import Scene
 from gisdsl.check.site import Site, require_site
-from gisdsl.model import Execution
+from gisdsl.model import Execution, Scenario
+from gisdsl.planners.plans import PlanAction
 from gisdsl.planners.results import SolveResult, Status
-from gisdsl.simulate.dispatch import dispatch
+from gisdsl.simulate.dispatch import Outcome, dispatch
 from gisdsl.simulate.failures import draws
 from gisdsl.simulate.ground import Grounder
 from gisdsl.simulate.plan_order import plan_order
@@ -132,16 +133,13 @@ def simulate_run(site: Site, planner: str = "kairos",
     first call's result when the caller planned it already (runs of one situation share
     it); `keep_problems` keeps each call's problem and plan text in the trace.
     """
-    from gisdsl.emit.printer import print_problem
-    from gisdsl.planners import PlanTask, run_task
-
     scenario = require_site(site, "simulate_run").scenario
     execution = scenario.execution if execution is None else execution
     prepared = prepare(site, planner, time_scale, scene, done, goal)
-    domain_text, problem_text = prepared.domain_text, prepared.problem_text
-    first_problem, grounder, targets, order = (prepared.first_problem, prepared.grounder,
-                                               prepared.targets, prepared.order)
-    state = State.from_problem(first_problem)
+    caller = _Caller(planner, prepared, seed, timeout, clock, memory_mb, planner_seed,
+                     keep_problems)
+    problem_text = prepared.problem_text
+    state = State.from_problem(prepared.first_problem)
     rng = random.Random(seed)
     now = 0.0
     executed, calls, failures = [], [], 0
@@ -151,45 +149,97 @@ def simulate_run(site: Site, planner: str = "kairos",
 
     while True:
         index = len(calls)
-        if index == 0 and first is not None:
-            result = first
-        else:
-            task = PlanTask(planner, domain_text, problem_text, timeout=timeout,
-                            seed=planner_seed, memory_mb=memory_mb, clock=clock,
-                            time_scale=prepared.time_scale,
-                            label=f"seed {seed} call {index}")
-            result = run_task(task)
-        seconds = result.cpu_time if clock == "cpu" and result.cpu_time is not None \
-            else result.wall_time
+        result = first if index == 0 and first is not None else caller.solve(problem_text,
+                                                                              index)
+        calls.append(caller.record(result, index, now, problem_text))
         plan = result.plan if result.solved else None
-        calls.append(PlanCall(index, now, result.status.value, result.makespan,
-                              result.n_actions if result.plan is not None else None, seconds,
-                              result.val_ok, result.message,
-                              problem_text if keep_problems else None,
-                              plan.to_text() if keep_problems and plan is not None else None))
         if plan is None:
             return finish(_END_OF.get(result.status, "planner-error"))
-        actions = plan.actions
-        ground = [grounder(a) for a in actions]
-        outcome = dispatch(state, actions, ground,
-                           plan_order(actions, ground, prepared.shared),
-                           draws(rng, ground, execution, scenario), now, index)
+        outcome = _execute(state, plan.actions, prepared, rng, execution, scenario, now, index)
         executed.extend(outcome.executed)
         failures += sum(a.failed for a in outcome.executed)
         now = max(now, outcome.end)
-        left = remaining_goal(state, targets, order)
-        if not left:
-            return finish("completed")
-        if not outcome.executed:
-            return finish("stuck")
-        if len(calls) - 1 >= max_replans:
-            return finish("max-replans")
-        problem = state_problem(
-            first_problem, state, remaining_goal(state, targets, order, horizon),
-            name=f"{first_problem.name}_replan{index + 1}",
-            description=(f"re-plan {index + 1} of run seed {seed} of site `{scenario.name}` "
-                         f"at time {now:g}: {len(state.done_steps())} steps done"))
-        problem_text = print_problem(problem)
+        reason = _end_reason(state, prepared, outcome, replans=index, max_replans=max_replans)
+        if reason is not None:
+            return finish(reason)
+        problem_text = _replan_text(prepared, state, horizon, index + 1, seed, scenario.name,
+                                    now)
+
+
+@attrs.frozen
+class _Caller:
+    """One run's planner calls: every call (the first plan and each re-plan) is made as
+    `gisdsl plan` makes it, under the same limits, and recorded the same way."""
+
+    planner: str
+    prepared: Prepared
+    seed: int
+    timeout: float
+    clock: str
+    memory_mb: int | None
+    planner_seed: int
+    keep_problems: bool
+
+    def solve(self, problem_text: str, index: int) -> SolveResult:
+        """Call the planner through `run_task` (looked up at call time, as bench/simulate.py
+        times it there)."""
+        from gisdsl.planners import PlanTask, run_task
+
+        task = PlanTask(self.planner, self.prepared.domain_text, problem_text,
+                        timeout=self.timeout, seed=self.planner_seed,
+                        memory_mb=self.memory_mb, clock=self.clock,
+                        time_scale=self.prepared.time_scale,
+                        label=f"seed {self.seed} call {index}")
+        return run_task(task)
+
+    def record(self, result: SolveResult, index: int, now: float,
+               problem_text: str) -> PlanCall:
+        """The call as the trace keeps it; its seconds on the clock the limits use."""
+        seconds = result.cpu_time if self.clock == "cpu" and result.cpu_time is not None \
+            else result.wall_time
+        plan = result.plan if result.solved else None
+        keep = self.keep_problems
+        return PlanCall(index, now, result.status.value, result.makespan,
+                        result.n_actions if result.plan is not None else None, seconds,
+                        result.val_ok, result.message, problem_text if keep else None,
+                        plan.to_text() if keep and plan is not None else None)
+
+
+def _execute(state: State, actions: Sequence[PlanAction], prepared: Prepared,
+             rng: random.Random, execution: Execution | None, scenario: Scenario, now: float,
+             index: int) -> Outcome:
+    """Execute one plan from `state`: ground it, order it, draw its noise and failures
+    (from the run's one `rng`, in plan order) and dispatch it."""
+    ground = [prepared.grounder(a) for a in actions]
+    return dispatch(state, actions, ground, plan_order(actions, ground, prepared.shared),
+                    draws(rng, ground, execution, scenario), now, index)
+
+
+def _end_reason(state: State, prepared: Prepared, outcome: Outcome, replans: int,
+                max_replans: int) -> str | None:
+    """Why the run ends after a plan executed, or None when it re-plans."""
+    if not remaining_goal(state, prepared.targets, prepared.order):
+        return "completed"
+    if not outcome.executed:
+        return "stuck"
+    if replans >= max_replans:
+        return "max-replans"
+    return None
+
+
+def _replan_text(prepared: Prepared, state: State, horizon: int | None, number: int,
+                 seed: int, site_name: str, now: float) -> str:
+    """The PDDL of re-plan `number`: the state reached as the initial state, the goal steps
+    left (the next `horizon` of them with a horizon)."""
+    from gisdsl.emit.printer import print_problem
+
+    first_problem = prepared.first_problem
+    problem = state_problem(
+        first_problem, state, remaining_goal(state, prepared.targets, prepared.order, horizon),
+        name=f"{first_problem.name}_replan{number}",
+        description=(f"re-plan {number} of run seed {seed} of site `{site_name}` "
+                     f"at time {now:g}: {len(state.done_steps())} steps done"))
+    return print_problem(problem)
 
 
 __all__ = ["simulate_run", "prepare", "Prepared"]
