@@ -25,9 +25,7 @@ MAX_FUNCTION_LINES = 60
 # Modules and functions that may be longer, each with why. The lead prunes this list when the
 # branches that restructure them are merged.
 LONG_MODULES: dict[str, str] = {}
-LONG_FUNCTIONS: dict[str, str] = {
-    "cli/simulate.py:simulate": "new with issue 11 (i11-runs); not split yet",
-}
+LONG_FUNCTIONS: dict[str, str] = {}
 
 # The pipeline, first to last: a module may import the ones before it (and its own stage).
 # The top-level modules sit where their imports put them: the shared vocabulary first

@@ -6,6 +6,7 @@ re-planning it took (docs/simulate.md)."""
 from __future__ import annotations
 
 import sys
+from typing import TYPE_CHECKING, Iterable
 
 import click
 
@@ -13,6 +14,13 @@ from gisdsl.cli.output import (CLOCK_HELP, CLOCKS, MEMORY_HELP, console, fail, g
                                int_list, json_option, load_site, print_json)
 from gisdsl.cli.validate import (check_run_options, open_store, print_grid, resume_command,
                                  run_resumably, save_report)
+
+if TYPE_CHECKING:
+    from pathlib import Path
+
+    from gisdsl.model import Scenario
+    from gisdsl.report.simulation_page import SimulationReport
+    from gisdsl.simulate.campaign import Simulation, SimulationConfig
 
 VALIDATE_SCENES = 250  # validate's default: situations are drawn as validate draws them
 
@@ -109,53 +117,28 @@ def simulate(file: str, planners: str | None, runs: int, seed: int, nps_text: st
     against planned makespan and re-planning."""
     from gisdsl.campaign.executors import make_executor
     from gisdsl.campaign.progress import progress_for
-    from gisdsl.report.simulation_page import (simulation_report, write_gantt_file,
-                                               write_simulation_report)
+    from gisdsl.report.simulation_page import simulation_report, write_simulation_report
     from gisdsl.simulate.campaign import SimulationConfig, prepare_simulation
     from gisdsl.simulate.store import SimulationStore, trace_from_json
 
-    nps = int_list(nps_text, "--nps") if nps_text is not None else None
-    if nps is None and (scenes is not None or sample is not None):
-        option = "--scenes" if scenes is not None else "--sample"
-        fail(f"{option} draws start situations, which --nps chooses",
-             hint="add --nps (e.g. --nps 2,4), or leave out " + option +
-                  " to start from the main problem", as_json=as_json)
-    if gantt_run is not None and gantt_run >= runs:
-        _no_such_run(gantt_run, runs, as_json)
+    nps = _start_options(nps_text, scenes, sample, gantt_run, runs, as_json)
     chosen, left_out = check_run_options(file, planners, executor, scheduler, report_dir,
                                          as_json)
     _gantt_path(gantt_file, as_json)
     site = load_site(file, as_json)
-    scenario = site.scenario
     config = SimulationConfig(chosen, runs, seed, float(timeout), clock, max_replans, memory_mb,
                               tuple(sorted(nps)) if nps else None,
                               (scenes or VALIDATE_SCENES) if nps else None, sample, horizon)
     simulation = prepare_simulation(site, config, path=file)
-    if not simulation.starts:
-        steps = len(scenario.steps)
-        fail(f"the site has no situation with n_ps in {', '.join(map(str, nps or ()))}",
-             hint=f"its process has {steps} step{'s' * (steps != 1)}, so n_ps is from 1 to "
-                  f"{steps}", as_json=as_json)
-    if sample and simulation.population is not None and sample > simulation.population:
-        fail(f"--sample {sample} is more than the {simulation.population} situations of the "
-             "site", hint=f"use --sample {simulation.population} or less", as_json=as_json)
+    _check_starts(simulation, site.scenario, nps, sample, as_json)
 
     runner = make_executor(executor, jobs, scheduler)
-    err = console(stderr=True)
     resume = resume_command(file, config, db, executor, scheduler, command="simulate")
     with open_store(db, as_json, kind=SimulationStore) as store:
-        already = store.sim_count(simulation.id) if store.simulation(simulation.id) else 0
         if not as_json and not quiet:
-            starts = ("the main problem" if config.from_main else
-                      f"{len(simulation.starts):,} situations")
-            err.print(f"simulation {simulation.id}: {starts} x {runs} run{'s' * (runs != 1)} x "
-                      f"{len(chosen)} planner{'s' * (len(chosen) != 1)} = {simulation.total:,} "
-                      f"runs ({already:,} stored), {runner.describe()}, results in {db}")
-            for name, reason in left_out:
-                err.print(f"note: --planners all leaves out {name}: {reason}")
-            if scenario.execution is None:
-                err.print("note: the site has no `execution` block, so execution is exact (no "
-                          "noise, no failures): every run executes its first plan as planned")
+            already = store.sim_count(simulation.id) if store.simulation(simulation.id) else 0
+            _print_plan_of_work(simulation, site.scenario, config, already, runner, db,
+                                left_out)
         progress = progress_for(chosen, enabled=not quiet, stream=sys.stderr,
                                 doing="simulating", success="completed")
         stats = run_resumably(lambda: simulation.run(store, runner, progress=progress),
@@ -167,13 +150,7 @@ def simulate(file: str, planners: str | None, runs: int, seed: int, nps_text: st
     if gantt_run is not None and report.gantt is None:
         _no_such_run(gantt_run, runs, as_json)
     paths = save_report(report, report_dir, as_json, write=write_simulation_report)
-    gantt = None
-    if gantt_file:
-        try:
-            gantt = write_gantt_file(report, gantt_file)
-        except OSError as exc:
-            fail(f"cannot write {gantt_file}: {exc.strerror or exc}",
-                 hint="give --gantt a file in a folder you can write to", as_json=as_json)
+    gantt = _write_gantt(report, gantt_file, as_json)
     if as_json:
         print_json({"ok": True, "db": db, "resume": resume,
                     "report_dir": str(report_dir) if report_dir else None,
@@ -183,6 +160,68 @@ def simulate(file: str, planners: str | None, runs: int, seed: int, nps_text: st
                     "runs": [r.as_json(trace=False) for r in rows]})
     else:
         print_simulation(report, console(), paths, gantt)
+
+
+def _start_options(nps_text: str | None, scenes: int | None, sample: int | None,
+                   gantt_run: int | None, runs: int, as_json: bool) -> list[int] | None:
+    """The start options that contradict each other are refused before the site is even
+    read: --scenes and --sample draw the situations --nps chooses."""
+    nps = int_list(nps_text, "--nps") if nps_text is not None else None
+    if nps is None and (scenes is not None or sample is not None):
+        option = "--scenes" if scenes is not None else "--sample"
+        fail(f"{option} draws start situations, which --nps chooses",
+             hint="add --nps (e.g. --nps 2,4), or leave out " + option +
+                  " to start from the main problem", as_json=as_json)
+    if gantt_run is not None and gantt_run >= runs:
+        _no_such_run(gantt_run, runs, as_json)
+    return nps
+
+
+def _check_starts(simulation: Simulation, scenario: Scenario, nps: list[int] | None, sample: int | None,
+                  as_json: bool) -> None:
+    """Refuse a simulation with nothing to start from (no situation with those n_ps) or
+    with more situations asked for than the site has: both are mistakes of the options."""
+    if not simulation.starts:
+        steps = len(scenario.steps)
+        fail(f"the site has no situation with n_ps in {', '.join(map(str, nps or ()))}",
+             hint=f"its process has {steps} step{'s' * (steps != 1)}, so n_ps is from 1 to "
+                  f"{steps}", as_json=as_json)
+    if sample and simulation.population is not None and sample > simulation.population:
+        fail(f"--sample {sample} is more than the {simulation.population} situations of the "
+             "site", hint=f"use --sample {simulation.population} or less", as_json=as_json)
+
+
+def _print_plan_of_work(simulation: Simulation, scenario: Scenario, config: SimulationConfig,
+                        already: int, runner, db: str,
+                        left_out: Iterable[tuple[str, str]]) -> None:
+    """Say on stderr what is about to run and where it is stored, before the runs take
+    their time; and why a site without an `execution` block simulates nothing noisy."""
+    err = console(stderr=True)
+    runs, planners = config.runs, len(config.planners)
+    starts = "the main problem" if config.from_main else f"{len(simulation.starts):,} situations"
+    err.print(f"simulation {simulation.id}: {starts} x {runs} run{'s' * (runs != 1)} x "
+              f"{planners} planner{'s' * (planners != 1)} = {simulation.total:,} "
+              f"runs ({already:,} stored), {runner.describe()}, results in {db}")
+    for name, reason in left_out:
+        err.print(f"note: --planners all leaves out {name}: {reason}")
+    if scenario.execution is None:
+        err.print("note: the site has no `execution` block, so execution is exact (no "
+                  "noise, no failures): every run executes its first plan as planned")
+
+
+def _write_gantt(report: SimulationReport, gantt_file: str | None,
+                 as_json: bool) -> Path | None:
+    """Write the --gantt chart; a file that cannot be written is the user's to fix (exit 2),
+    not a traceback."""
+    from gisdsl.report.simulation_page import write_gantt_file
+
+    if not gantt_file:
+        return None
+    try:
+        return write_gantt_file(report, gantt_file)
+    except OSError as exc:
+        fail(f"cannot write {gantt_file}: {exc.strerror or exc}",
+             hint="give --gantt a file in a folder you can write to", as_json=as_json)
 
 
 COMMANDS = [simulate]
