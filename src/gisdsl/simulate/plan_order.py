@@ -106,10 +106,13 @@ def plan_order(plan: Sequence[PlanAction], ground: Sequence[GroundAction],
 
     last_user: dict[str, int] = {}
     for k, g in enumerate(ground):
-        for name in dict.fromkeys((*g.agents, *g.args)):
+        deps = found[k]
+        agents = g.agents
+        for name in dict.fromkeys((*agents, *g.args)):
             if name in shared:
-                if name in last_user:
-                    link(last_user[name], k, "agent" if name in g.agents else "thing")
+                before = last_user.get(name)
+                if before is not None and before != k:  # `link`, with k the later one
+                    deps.setdefault(before, "agent" if name in agents else "thing")
                 last_user[name] = k
 
     return tuple(tuple(_dependency(plan[i], plan[j], i, why) for i, why in sorted(deps.items()))
