@@ -104,6 +104,15 @@ def plan_order(plan: Sequence[PlanAction], ground: Sequence[GroundAction],
                 link(changer, k, "threat")
             last_change[fact] = k
 
+    _link_shared(ground, shared, found)
+    return tuple(tuple(_dependency(plan[i], plan[j], i, why) for i, why in sorted(deps.items()))
+                 for j, deps in enumerate(found))
+
+
+def _link_shared(ground: Sequence[GroundAction], shared: frozenset[str],
+                 found: list[dict[int, str]]) -> None:
+    """Each action waits for the last earlier action that used one of its agents or shared
+    things or poses."""
     last_user: dict[str, int] = {}
     for k, g in enumerate(ground):
         deps = found[k]
@@ -111,12 +120,9 @@ def plan_order(plan: Sequence[PlanAction], ground: Sequence[GroundAction],
         for name in dict.fromkeys((*agents, *g.args)):
             if name in shared:
                 before = last_user.get(name)
-                if before is not None and before != k:  # `link`, with k the later one
+                if before is not None:  # always earlier: the names of one action are unique
                     deps.setdefault(before, "agent" if name in agents else "thing")
                 last_user[name] = k
-
-    return tuple(tuple(_dependency(plan[i], plan[j], i, why) for i, why in sorted(deps.items()))
-                 for j, deps in enumerate(found))
 
 
 def _dependency(a: PlanAction, b: PlanAction, i: int, why: str) -> Dependency:
