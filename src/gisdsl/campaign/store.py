@@ -12,7 +12,7 @@ import csv
 import json
 import sqlite3
 from pathlib import Path
-from typing import IO, Iterable, Iterator
+from typing import IO, Iterable, Iterator, Sequence
 
 import attrs
 
@@ -255,10 +255,7 @@ class Store:
         """Commit one run at once; False when it was stored already (never a duplicate)."""
         values = [getattr(run, c) for c in RUN_COLUMNS]
         values[RUN_COLUMNS.index("val_ok")] = None if run.val_ok is None else int(run.val_ok)
-        cur = self.db.execute(
-            f"INSERT OR IGNORE INTO run (campaign, {', '.join(RUN_COLUMNS)})"
-            f" VALUES (?{', ?' * len(RUN_COLUMNS)})", (campaign, *values))
-        return cur.rowcount == 1
+        return self._insert("run", "campaign", RUN_COLUMNS, campaign, values)
 
     def runs(self, campaign: str, plans: bool = True) -> list[Run]:
         """Every stored run of a campaign, in a fixed order (n_ps, situation, planner);
@@ -280,6 +277,15 @@ class Store:
         return self.db.execute(
             f"SELECT planner, {status}, COUNT(*) FROM {table} WHERE {parent} = ?"
             f" GROUP BY planner, {status} ORDER BY planner, {status}", (ident,)).fetchall()
+
+    def _insert(self, table: str, parent: str, columns: Sequence[str], ident: str,
+                values: Sequence[object]) -> bool:
+        """One row of a campaign's (or simulation's) `table`; False when it was there already
+        (a resumed run written twice keeps the first)."""
+        cur = self.db.execute(
+            f"INSERT OR IGNORE INTO {table} ({parent}, {', '.join(map(column_name, columns))})"
+            f" VALUES (?{', ?' * len(columns)})", (ident, *values))
+        return cur.rowcount == 1
 
     def _count(self, table: str, parent: str, ident: str) -> int:
         return self.db.execute(f"SELECT COUNT(*) FROM {table} WHERE {parent} = ?",

@@ -119,7 +119,6 @@ CREATE TABLE IF NOT EXISTS simulation (
 
 
 _SIM_SCHEMA = _sim_schema()
-_QUOTED = ", ".join(map(column_name, SIM_COLUMNS))
 
 
 @attrs.frozen
@@ -203,10 +202,7 @@ class SimulationStore(Store):
             k = SIM_COLUMNS.index(name)
             values[k] = json.dumps(values[k], sort_keys=True)
         values[SIM_COLUMNS.index("completed")] = int(run.completed)
-        cur = self.db.execute(
-            f"INSERT OR IGNORE INTO sim_run (simulation, {_QUOTED})"
-            f" VALUES (?{', ?' * len(SIM_COLUMNS)})", (simulation, *values))
-        return cur.rowcount == 1
+        return self._insert("sim_run", "simulation", SIM_COLUMNS, simulation, values)
 
     def sim_runs(self, simulation: str, traces: bool = True) -> list[SimRun]:
         """Every stored run, in a fixed order (planner, situation, index); `traces=False`
