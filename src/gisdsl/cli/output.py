@@ -26,6 +26,18 @@ CLOCK_HELP = ("What the timeout limits: wall-clock time (as published), or the C
               "planner's whole process tree, which a loaded machine does not change (with a "
               "wall-clock backstop of 5 x timeout + grace).")
 
+# the options `plan`, `validate` and `simulate` share, declared once so they read the same
+memory_option = click.option("--memory", "memory_mb", type=click.IntRange(min=16), default=None,
+                             help=MEMORY_HELP)
+clock_option = click.option("--clock", type=click.Choice(CLOCKS), default="wall",
+                            show_default=True, help=CLOCK_HELP)
+executor_option = click.option("--executor", type=click.Choice(["local", "dask"]),
+                               default="local", show_default=True,
+                               help="Worker processes on this machine, or dask.distributed.")
+scheduler_option = click.option("--scheduler", metavar="ADDRESS", default=None,
+                                help="Dask scheduler address [default: a LocalCluster of "
+                                     "--jobs workers].")
+
 
 class _Console(Console):
     def on_broken_pipe(self) -> None:

@@ -15,8 +15,8 @@ import click
 from rich.table import Table
 
 from gisdsl.diagnostics import plural
-from gisdsl.cli.output import (CLOCK_HELP, CLOCKS, MEMORY_HELP, check_writable, console, fail,
-                               guarded, json_option, load_site, print_diagnostics, print_json)
+from gisdsl.cli.output import (check_writable, clock_option, console, fail, guarded, json_option,
+                               load_site, memory_option, print_diagnostics, print_json)
 
 EXIT_NO_PLAN = 1
 # what matplotlib writes here (no .jpg: it needs Pillow; the same set as `gisdsl graph`
@@ -167,10 +167,8 @@ def _check_inputs(file, domain_path, problem_path, as_json: bool) -> None:
                    "smallest power of ten that makes every duration whole).")
 @click.option("--anytime", is_flag=True,
               help="Let an anytime planner improve its plan until the timeout (default: first plan).")
-@click.option("--memory", "memory_mb", type=click.IntRange(min=16), default=None,
-              help=MEMORY_HELP)
-@click.option("--clock", type=click.Choice(CLOCKS), default="wall", show_default=True,
-              help=CLOCK_HELP)
+@memory_option
+@clock_option
 @click.option("--gantt", "gantt_path", type=click.Path(dir_okay=False),
               help="Draw the plan as a Gantt chart: a .png, .svg or .pdf file.")
 @click.option("--output", "-o", "plan_out", type=click.Path(dir_okay=False),

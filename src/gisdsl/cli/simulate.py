@@ -10,8 +10,9 @@ from typing import TYPE_CHECKING, Iterable
 
 import click
 
-from gisdsl.cli.output import (CLOCK_HELP, CLOCKS, MEMORY_HELP, console, fail, guarded,
-                               int_list, json_option, load_site, print_json)
+from gisdsl.cli.output import (clock_option, console, executor_option, fail, guarded, int_list,
+                               json_option, load_site, memory_option, print_json,
+                               scheduler_option)
 from gisdsl.cli.validate import (check_run_options, open_store, print_grid, resume_command,
                                  run_resumably, save_report)
 
@@ -78,21 +79,17 @@ def print_simulation(report, out, paths=None, gantt=None) -> None:
               help="With --nps: start from K situations drawn uniformly.")
 @click.option("--timeout", type=click.FloatRange(min=0.1), default=10.0, show_default=True,
               help="Seconds each planner call gets (the first plan and each re-plan).")
-@click.option("--clock", type=click.Choice(CLOCKS), default="wall", show_default=True,
-              help=CLOCK_HELP)
+@clock_option
 @click.option("--max-replans", type=click.IntRange(min=0), default=20, show_default=True,
               help="A run that needs more re-plans ends with the reason max-replans.")
 @click.option("--horizon", type=click.IntRange(min=1), default=None,
               help="A re-plan's goal is the next N steps left, in process order, and the "
                    "run plans again when they are done [default: every step left].")
-@click.option("--memory", "memory_mb", type=click.IntRange(min=16), default=None,
-              help=MEMORY_HELP)
+@memory_option
 @click.option("--jobs", type=click.IntRange(min=1), default=None,
               help="Runs at once [default: the cores].")
-@click.option("--executor", type=click.Choice(["local", "dask"]), default="local",
-              show_default=True, help="Worker processes on this machine, or dask.distributed.")
-@click.option("--scheduler", metavar="ADDRESS", default=None,
-              help="Dask scheduler address [default: a LocalCluster of --jobs workers].")
+@executor_option
+@scheduler_option
 @click.option("--db", default="results.sqlite", show_default=True,
               type=click.Path(dir_okay=False),
               help="SQLite file of the results; running the same command again resumes.")

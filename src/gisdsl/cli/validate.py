@@ -12,9 +12,9 @@ from pathlib import Path
 
 import click
 
-from gisdsl.cli.output import (CLOCK_HELP, CLOCKS, MEMORY_HELP, check_writable, console, fail,
+from gisdsl.cli.output import (check_writable, clock_option, console, executor_option, fail,
                                guarded, int_list, invoked_program, json_option, load_site,
-                               print_json)
+                               memory_option, print_json, scheduler_option)
 
 EXIT_INTERRUPTED = 130
 
@@ -217,14 +217,10 @@ def run_resumably(run, stored, total: int, db: str, resume: str, as_json: bool):
 @click.option("--width", type=click.FloatRange(0, 1, min_open=True, max_open=True), default=0.05,
               show_default=True, help="Wanted full width of the 95 % interval of a sample "
                                       "(0.05 = ±2.5 %): how many runs it needs is printed.")
-@click.option("--executor", type=click.Choice(["local", "dask"]), default="local",
-              show_default=True, help="Worker processes on this machine, or dask.distributed.")
-@click.option("--scheduler", metavar="ADDRESS", default=None,
-              help="Dask scheduler address [default: a LocalCluster of --jobs workers].")
-@click.option("--memory", "memory_mb", type=click.IntRange(min=16), default=None,
-              help=MEMORY_HELP)
-@click.option("--clock", type=click.Choice(CLOCKS), default="wall", show_default=True,
-              help=CLOCK_HELP)
+@executor_option
+@scheduler_option
+@memory_option
+@clock_option
 @click.option("--report", "report_dir", type=click.Path(file_okay=False), default=None,
               help="Write the HTML and Markdown report and the figure into DIR.")
 @click.option("--target", type=click.FloatRange(0, 1), default=0.9, show_default=True,
