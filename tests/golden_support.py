@@ -141,9 +141,10 @@ def mutation_outcomes() -> dict[str, list]:
     variant, checked with the kinds of the parse tests."""
     from gisdsl.check import load_text
     from gisdsl.diagnostics import GisError
-    from gisdsl.model import DEFAULT_DURATIONS, FAMILIES, ActionKind
+    from gisdsl.model import ActionKind
+    from gisdsl.vocabulary import DEFAULT_DURATIONS, KIND_FAMILIES
 
-    kinds = {f: ActionKind(f, f, DEFAULT_DURATIONS[f]) for f in FAMILIES}
+    kinds = {f: ActionKind(f, f, DEFAULT_DURATIONS[f]) for f in KIND_FAMILIES}
     kinds["screw"] = ActionKind("screw", "manipulate", 3.0, source="test")
     out = {}
     for path in _MUTATED:

@@ -32,7 +32,7 @@ LONG_FUNCTIONS: dict[str, str] = {}
 # (the package's version, codes, diagnostics, the model every stage passes on, the hook
 # specifications and the plugin manager through which every registry collects), then the
 # stages. `format` reads the parse tree; `lsp` and `cli` are the two front ends.
-STAGES = ("gisdsl", "codes", "diagnostics", "model", "hooks", "actions", "plugins",
+STAGES = ("gisdsl", "codes", "diagnostics", "vocabulary", "model", "hooks", "actions", "plugins",
           "parse", "format", "check", "emit", "situations", "planners", "campaign",
           "simulate", "report", "lsp", "cli", "__main__")
 

@@ -14,31 +14,11 @@ from typing import Iterable, Iterator
 import attrs
 
 from gisdsl.diagnostics import SourcePosition, UNKNOWN_POSITION
+from gisdsl.vocabulary import DEFAULT_DURATIONS, KIND_FAMILIES
 
-# The five action families of the generic planning problem; every action kind is one of them
-# or derived from manipulate / collaborate.
-FAMILIES = ("connect", "fetch", "discard", "manipulate", "collaborate")
-DERIVABLE_FAMILIES = ("manipulate", "collaborate")
+# The action families, their durations and their generated names are the vocabulary's
+# (`gisdsl.vocabulary`).
 NOISE_DISTRIBUTIONS = ("lognormal", "normal")
-# The GPP actions an `execution` block's `fail` line may name (besides the action kinds);
-# the bookkeeping ones (update_typeK, join_typeK) are no work on the floor and never fail.
-FAILABLE_ACTIONS = ("navigate", "grasp", "release", "fetch", "discard", "connect",
-                    "manipulate", "collaborate")
-BOOKKEEPING_ACTIONS = ("update", "join")
-
-# Default durations of the generic actions (domain reference, section Durative actions).
-DEFAULT_DURATIONS: dict[str, float] = {
-    "navigate": 10.0,
-    "grasp": 1.0,
-    "release": 1.0,
-    "fetch": 1.0,
-    "discard": 1.0,
-    "connect": 1.0,
-    "manipulate": 1.0,
-    "collaborate": 1.0,
-    "update": 0.1,
-}
-GENERIC_ACTIONS = tuple(DEFAULT_DURATIONS)
 
 AGENT_KINDS = ("robot", "human")
 BENCH_KINDS = ("itemsbench", "toolbench", "workbench")
@@ -62,35 +42,6 @@ RESERVED_NAMES = frozenset(
 )
 
 
-@attrs.frozen
-class GeneratedName:
-    """A family of names the compiled PDDL makes from a count, `prefix` then the count's
-    digits (`update_type3`): one definition for the checker, which keeps a user's names off
-    them, and for the plan reader, which tells the activations from the agents' actions."""
-
-    prefix: str
-
-    def __call__(self, count: int) -> str:
-        return f"{self.prefix}{count}"
-
-    def count(self, name: str) -> str | None:
-        """The digits of `name` as written (a 400-digit count is still a name, not a
-        number) when it is one of these names; None otherwise (`update_typed` is not)."""
-        if not name.startswith(self.prefix):
-            return None
-        digits = name[len(self.prefix):]
-        return digits if digits.isascii() and digits.isdigit() else None
-
-    def matches(self, name: str) -> bool:
-        return self.count(name) is not None
-
-
-# docs/gpp-domain.md, "Generated names": the activation action of a step with K parents and
-# its rule, and (the --max-join form) the partial join of J inputs and its rule.
-UPDATE_ACTION = GeneratedName("update_type")
-JOIN_ACTION = GeneratedName("join_type")
-PRECEDENCE_RULE = GeneratedName("process_step_precedence_type")
-JOIN_RULE = GeneratedName("process_step_join_type")
 
 
 def _pos() -> SourcePosition:
@@ -245,7 +196,7 @@ class ActionKind:
     """
 
     name: str
-    family: str = attrs.field(validator=attrs.validators.in_(FAMILIES))
+    family: str = attrs.field(validator=attrs.validators.in_(KIND_FAMILIES))
     duration: float = 1.0
     doc: str = ""
     source: str = "builtin"
@@ -266,7 +217,7 @@ class ActionKind:
 
     @property
     def derived(self) -> bool:
-        return self.name not in FAMILIES
+        return self.name not in KIND_FAMILIES
 
 
 @attrs.frozen

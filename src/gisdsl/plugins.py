@@ -24,7 +24,8 @@ import pluggy
 
 from gisdsl.diagnostics import Collector, Diagnostic, GisError
 from gisdsl.hooks import PROJECT, SPEC_NAMES, Specs, hookimpl
-from gisdsl.model import DERIVABLE_FAMILIES, FAMILIES, ActionKind
+from gisdsl.model import ActionKind
+from gisdsl.vocabulary import DERIVABLE, KIND_FAMILIES
 
 
 class _PlannersOnDemand:
@@ -340,12 +341,12 @@ def collect(registration: Registration) -> Registry:
 def _admit_kind(source: str, name: str, family: str, duration: float = 1.0,
                 doc: str = "") -> tuple[str, ActionKind, str]:
     problems = Collector()
-    if family not in FAMILIES:
+    if family not in KIND_FAMILIES:
         problems.warning("plugin-family", f"plugin `{source}` registers action `{name}` "
-                       f"with unknown family `{family}`", hint=f"use one of {', '.join(FAMILIES)}")
-    elif name != family and family not in DERIVABLE_FAMILIES:
+                       f"with unknown family `{family}`", hint=f"use one of {', '.join(KIND_FAMILIES)}")
+    elif name != family and family not in DERIVABLE:
         problems.warning("plugin-family", f"plugin `{source}` derives `{name}` from "
-                       f"`{family}`; only {' and '.join(DERIVABLE_FAMILIES)} can be derived")
+                       f"`{family}`; only {' and '.join(DERIVABLE)} can be derived")
     if problems.diagnostics:
         raise Refused(problems.diagnostics[0])
     return name, ActionKind(name, family, float(duration), doc, source), source

@@ -8,7 +8,8 @@ from pathlib import Path
 
 from gisdsl.check import load
 from gisdsl.diagnostics import Diagnostic, GisError
-from gisdsl.model import DEFAULT_DURATIONS, FAMILIES, ActionKind
+from gisdsl.model import ActionKind
+from gisdsl.vocabulary import DEFAULT_DURATIONS, KIND_FAMILIES
 
 HERE = Path(__file__).resolve().parent
 FIXTURES = HERE / "fixtures"
@@ -19,7 +20,7 @@ EXAMPLES = HERE.parent.parent / "examples"
 
 # The built-in families plus the assembly plugin's kinds, registered here so the tests do
 # not depend on which plugins the environment has installed.
-KINDS: dict[str, ActionKind] = {f: ActionKind(f, f, DEFAULT_DURATIONS[f]) for f in FAMILIES}
+KINDS: dict[str, ActionKind] = {f: ActionKind(f, f, DEFAULT_DURATIONS[f]) for f in KIND_FAMILIES}
 KINDS.update({
     "screw": ActionKind("screw", "manipulate", 3.0, source="test"),
     "press_button": ActionKind("press_button", "manipulate", 1.0, source="test"),

@@ -7,8 +7,8 @@ from typing import Iterable
 
 from gisdsl.check.report import Report, article, listed, plural_word, pose_count_of
 from gisdsl.diagnostics import SourcePosition, did_you_mean, plural
-from gisdsl.model import (DERIVABLE_FAMILIES, NOTHING, ActionKind, PoseRef, ProcessStep,
-                          Scenario, Thing)
+from gisdsl.model import NOTHING, ActionKind, PoseRef, ProcessStep, Scenario, Thing
+from gisdsl.vocabulary import DERIVABLE
 
 class Context:
     """The state of one check of a site, and the lookups the families of checks use."""
@@ -101,7 +101,7 @@ class Context:
     def family_ok(kind: ActionKind) -> bool:
         """A kind a step may use: not one an `action` line derives from a wrong family."""
         return not (kind.source == "file" and kind.derived
-                    and kind.family not in DERIVABLE_FAMILIES)
+                    and kind.family not in DERIVABLE)
 
     def pose_ref(self, ref: PoseRef, want: tuple[str | None, ...], what: str,
                  need_index: bool = False, subject: str | None = None) -> bool:

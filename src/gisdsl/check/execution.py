@@ -11,8 +11,8 @@ from rapidfuzz.distance import OSA
 from gisdsl.check.context import Context
 from gisdsl.check.report import article, listed
 from gisdsl.diagnostics import SourcePosition
-from gisdsl.model import (AGENT_KINDS, BOOKKEEPING_ACTIONS, FAILABLE_ACTIONS, NOTHING,
-                          FailureRate, Noise)
+from gisdsl.model import AGENT_KINDS, NOTHING, FailureRate, Noise
+from gisdsl.vocabulary import BOOKKEEPING, FAILABLE, HANDLING, MOVES
 
 # The widest spread of each distribution, and why (said in the message).
 SPREAD_LIMITS = {
@@ -126,7 +126,7 @@ class ExecutionChecks(Context):
             return
         able = self.performers(action)
         if not rate.agents and not able:
-            why = (f"no step of the site uses `{action}`" if action not in _GENERIC_MOVES
+            why = (f"no step of the site uses `{action}`" if action not in MOVES
                    else "no agent of the site can do it")
             self.r.warning("never-applies", f"`fail {action}` never applies: {why}", action_pos,
                            hint="remove the line, or name an action the site performs")
@@ -141,20 +141,20 @@ class ExecutionChecks(Context):
 
     def failable_action(self, action: str, pos: SourcePosition) -> bool:
         """`action` is a GPP action or an action kind of the site; else a located error."""
-        if action in FAILABLE_ACTIONS or action in self.kinds:
+        if action in FAILABLE or action in self.kinds:
             return True
         if _BOOKKEEPING.fullmatch(action):
             self.r.error("cannot-fail", f"`{action}` cannot fail: it is bookkeeping of the "
                          "plan (a step becoming todo), not work on the floor", pos,
-                         hint="remove the line: " + " and ".join(BOOKKEEPING_ACTIONS)
+                         hint="remove the line: " + " and ".join(BOOKKEEPING)
                               + " are never noisy and never fail")
             return False
-        candidates = list(FAILABLE_ACTIONS) + sorted(self.kinds)
+        candidates = list(FAILABLE) + sorted(self.kinds)
         guess = self.guess(action, candidates, key="failable")
         meant = f"; did you mean `{guess}`?" if guess else ""
-        kinds = sorted(k for k in self.kinds if k not in FAILABLE_ACTIONS)
+        kinds = sorted(k for k in self.kinds if k not in FAILABLE)
         self.r.error("unknown-name", f"unknown action `{action}` in `fail`{meant}", pos,
-                     hint="`fail` names a GPP action (" + ", ".join(FAILABLE_ACTIONS) + ")"
+                     hint="`fail` names a GPP action (" + ", ".join(FAILABLE) + ")"
                           + (f" or an action kind of the site ({listed(kinds, 8)})" if kinds
                              else " or an action kind the site may use"))
         return False
@@ -166,7 +166,7 @@ class ExecutionChecks(Context):
         s = self.s
         if action == "navigate":
             return {a.name for a in s.agents}
-        if action in ("grasp", "release"):
+        if action in HANDLING:
             moveable = [t for t in s.things if not t.fixed]
             return {a for a in self.handy_names
                     if any(self.allowed(t.name) is None or a in self.allowed(t.name)
@@ -193,18 +193,17 @@ class ExecutionChecks(Context):
         a = self.s.agent[agent]
         if a.hands == 0 and action != "navigate":
             return "it has no hands"
-        if action in ("grasp", "release"):
+        if action in HANDLING:
             return "it may handle no moveable thing"
         if not any(st.action == action for st in self.s.steps):
             return f"no step of the site uses `{action}`"
         return f"no `{action}` step lets it (`by`, or what it must hold is not for it)"
 
 
-_GENERIC_MOVES = ("navigate", "grasp", "release")
 
 
 def _verb(action: str) -> str:
-    return action if action in FAILABLE_ACTIONS else f"do `{action}`"
+    return action if action in FAILABLE else f"do `{action}`"
 
 
 def _closer(name: str, kind: str, agent: str) -> bool:

@@ -8,8 +8,8 @@ import re
 from gisdsl.check.context import Context
 from gisdsl.check.report import article
 from gisdsl.diagnostics import SourcePosition
-from gisdsl.model import (JOIN_ACTION, JOIN_RULE, PRECEDENCE_RULE, RESERVED_NAMES, UPDATE_ACTION,
-                          ActionKind, ProcessStep)
+from gisdsl.model import RESERVED_NAMES, ActionKind, ProcessStep
+from gisdsl.vocabulary import JOIN_ACTION, JOIN_RULE, PRECEDENCE_RULE, UPDATE_ACTION
 
 # Predicates a derived action NAME creates (`process_step_NAME`) that the domain already has
 # (besides the generated ones below).

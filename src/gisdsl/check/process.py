@@ -11,7 +11,8 @@ from rapidfuzz.distance import OSA
 from gisdsl.check.context import Context
 from gisdsl.check.report import article, listed, ref_position
 from gisdsl.diagnostics import SourcePosition, did_you_mean
-from gisdsl.model import DEFAULT_DURATIONS, NOTHING, ProcessStep, Thing
+from gisdsl.model import NOTHING, ProcessStep, Thing
+from gisdsl.vocabulary import DEFAULT_DURATIONS
 
 CLAUSES = ("at", "with", "by", "after")
 # The clauses each family takes.

@@ -11,7 +11,8 @@ import networkx as nx
 from gisdsl.check.context import Context
 from gisdsl.check.report import listed, pose_count_of, ref_position
 from gisdsl.diagnostics import plural
-from gisdsl.model import DERIVABLE_FAMILIES, Thing
+from gisdsl.model import Thing
+from gisdsl.vocabulary import DERIVABLE
 
 
 class ThingChecks(Context):
@@ -19,7 +20,7 @@ class ThingChecks(Context):
 
     def actions(self) -> None:
         for a in self.s.actions:
-            if a.family not in DERIVABLE_FAMILIES:
+            if a.family not in DERIVABLE:
                 self.r.error("not-derivable", f"action `{a.name}` derives from `{a.family}`; only "
                              "manipulate and collaborate can be derived", a.pos,
                              hint=f"write `action {a.name} from manipulate`, or use `{a.family}` "

@@ -92,10 +92,12 @@ def _compile(file: str, capabilities, time_scale: int | None, as_json: bool):
 
 
 def _agent_and_args(action, families) -> tuple[str, list[str]]:
-    from gisdsl.planners.gantt import action_family, agents_of
+    from gisdsl.vocabulary import Role, family_of
 
-    agents = agents_of(action, action_family(action, families))
-    return ", ".join(agents), list(action.args[len(agents):])
+    family = family_of(action.name, families, len(action.args))
+    agent_at = family.positions(Role.AGENT)
+    return (", ".join(family.agents(action.args)),
+            [a for k, a in enumerate(action.args) if k not in agent_at])
 
 
 def timing(result) -> str:

@@ -23,7 +23,9 @@ from gisdsl.emit.reader import read_domain, read_problem
 from gisdsl.emit.scene import Scene, main_scene
 from gisdsl.emit.scale import smallest_scale
 from gisdsl.emit.transform import NotWhole, literal_durations, scale_outline, scale_problem
-from gisdsl.model import DEFAULT_DURATIONS, NOTHING, ActionKind, ProcessStep, Scenario
+from gisdsl.model import NOTHING, ActionKind, ProcessStep, Scenario
+from gisdsl import vocabulary
+from gisdsl.vocabulary import DEFAULT_DURATIONS, FAMILIES
 
 StepKey = tuple[str, str]
 
@@ -102,7 +104,7 @@ def requirements(scenario: Scenario) -> list[str]:
 def domain_actions(site: Site, max_join: int | None = None) -> list[str]:
     """The durative actions of the site's domain, in the order the domain declares them."""
     scenario = require_site(site, "domain_actions").scenario
-    generic = ["navigate", "grasp", "release", "fetch", "discard", "connect"]
+    generic = [f.name for f in FAMILIES if not f.derivable]
     return (generic + [k.name for k in used_kinds(site)]
             + [f"update_type{k}" for k in update_arities(scenario, max_join)]
             + [f"join_type{k}" for k in join_arities(scenario, max_join)])
@@ -139,7 +141,8 @@ def print_outline(outline: DomainOutline) -> str:
         time_scale=outline.time_scale, requirements=outline.requirements,
         manipulations=outline.manipulations, collaborations=outline.collaborations,
         update_arities=outline.update_arities, join_arities=outline.join_arities,
-        travel=outline.travel, durations={n: number(v) for n, v in outline.durations})
+        travel=outline.travel, durations={n: number(v) for n, v in outline.durations},
+        family=vocabulary.BY_NAME, activation=vocabulary.activation)
 
 
 @lru_cache(maxsize=16)

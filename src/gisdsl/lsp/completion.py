@@ -19,7 +19,7 @@ from lark.exceptions import LarkError
 from lsprotocol import types
 
 from gisdsl.lsp.index import NAME, SymbolIndex, Text
-from gisdsl.model import DERIVABLE_FAMILIES, FAILABLE_ACTIONS, GENERIC_ACTIONS
+from gisdsl.vocabulary import DERIVABLE, FAILABLE, GENERIC_ACTIONS
 
 _STEP_CLAUSES = frozenset(("at", "with", "by", "after"))
 K = types.CompletionItemKind
@@ -275,7 +275,7 @@ def _names(index: SymbolIndex, context: str, detail: dict, statement) -> list[ty
         return [types.CompletionItem(t.name, kind=K.Variable, detail="item") for t in s.items]
     if context == "family":
         return [types.CompletionItem(f, kind=K.Class, detail="action family")
-                for f in DERIVABLE_FAMILIES]
+                for f in DERIVABLE]
     if context in ("action_kind", "action", "failable"):
         out = [types.CompletionItem(k.name, kind=K.Function,
                                     detail=f"{k.family}, {k.duration:g}, {k.source}",
@@ -283,7 +283,7 @@ def _names(index: SymbolIndex, context: str, detail: dict, statement) -> list[ty
                for k in sorted(index.kinds.values(), key=lambda k: k.name)]
         if context != "action_kind":  # `durations` names any generic action, `fail` those that work
             names = {k.name for k in index.kinds.values()}
-            generic = GENERIC_ACTIONS if context == "action" else FAILABLE_ACTIONS
+            generic = GENERIC_ACTIONS if context == "action" else FAILABLE
             out += [types.CompletionItem(a, kind=K.Function, detail="generic action")
                     for a in generic if a not in names]
         return out

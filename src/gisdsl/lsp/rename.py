@@ -17,8 +17,8 @@ from __future__ import annotations
 import re
 
 from gisdsl.lsp.index import NAME, Key, Occurrence, SymbolIndex
-from gisdsl.model import (JOIN_ACTION, JOIN_RULE, PRECEDENCE_RULE, RESERVED_NAMES,
-                          UPDATE_ACTION)
+from gisdsl.model import RESERVED_NAMES
+from gisdsl.vocabulary import JOIN_ACTION, JOIN_RULE, PRECEDENCE_RULE, UPDATE_ACTION
 from gisdsl.parse.grammar import keywords
 
 _GENERATED = (UPDATE_ACTION, JOIN_ACTION, PRECEDENCE_RULE, JOIN_RULE)

@@ -20,20 +20,9 @@ import attrs
 from lark import Token
 
 from gisdsl.diagnostics import Collector, SourcePosition, did_you_mean
-from gisdsl.model import (
-    DEFAULT_DURATIONS,
-    FAMILIES,
-    ActionKind,
-    Agent,
-    Bench,
-    Execution,
-    PoseRef,
-    ProcessStep,
-    Room,
-    Scenario,
-    Thing,
-    Travel,
-)
+from gisdsl.model import (ActionKind, Agent, Bench, Execution, PoseRef, ProcessStep, Room,
+                          Scenario, Thing, Travel)
+from gisdsl.vocabulary import DEFAULT_DURATIONS, KIND_FAMILIES
 from gisdsl.parse.execution import ExecutionRules
 from gisdsl.parse.limits import MAX_NAMES
 from gisdsl.parse.process import ProcessRules
@@ -187,8 +176,8 @@ class SiteBuilder(ProcessRules, ExecutionRules, RecordReader):
     def action_line(self, meta, children) -> list[ActionKind]:
         name_tok, family_tok, duration_tok = children
         family = str(family_tok)
-        if family not in FAMILIES:
-            guess = did_you_mean(family, FAMILIES)
+        if family not in KIND_FAMILIES:
+            guess = did_you_mean(family, KIND_FAMILIES)
             meant = f"; did you mean `{guess}`?" if guess else ""
             self.problems.error("unknown-name", f"unknown action family `{family}`{meant}",
                                 self.pos(family_tok),

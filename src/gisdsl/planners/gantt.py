@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Mapping
 
 from gisdsl.planners.plans import Plan, PlanAction
+from gisdsl.vocabulary import BY_NAME, Role, family_of
 
 # Families of the domain reference; derived actions take the colour of their family.
 FAMILY_COLOURS = {
@@ -26,36 +27,15 @@ FAMILY_COLOURS = {
     "collaborate": "#d62728",
     "update": "#222222",
 }
-GENERIC = ("navigate", "grasp", "release", "fetch", "discard", "connect", "manipulate",
-           "collaborate")
 ACTIVATIONS_LANE = "activations"
 
 
 def action_family(action: PlanAction, families: Mapping[str, str] | None = None) -> str:
-    """navigate, grasp, ..., update. A derived action takes the family of its kind from
-    `families` (action name -> family: `Site.families`), which a plan of a site always has.
-
-    Only a bare plan of hand-written PDDL, with no site to ask (`gisdsl plan domain.pddl
-    problem.pddl`), falls back on the action's shape: a derived collaboration has
-    collaborate's 11 parameters (two agents first), anything else is taken for a
-    manipulation."""
-    if action.is_update:
-        return "update"
-    if families and action.name in families:
-        return families[action.name]
-    if action.name in GENERIC:
-        return action.name
-    return "collaborate" if len(action.args) == 11 else "manipulate"  # no site: the shape
-
-
-def agents_of(action: PlanAction, family: str) -> tuple[str, ...]:
-    """The agents performing an action: none for an activation, two for a collaboration,
-    else the first argument."""
-    if family == "update":
-        return ()
-    if family == "collaborate":
-        return tuple(action.args[:2])
-    return tuple(action.args[:1])
+    """navigate, grasp, ..., update (the partial joins too: both are activations). A derived
+    action takes the family of its kind from `families` (`Site.families`); a bare plan of
+    hand-written PDDL falls back on the vocabulary's guess by shape (`family_of`)."""
+    family = family_of(action.name, families, len(action.args))
+    return "update" if family.bookkeeping else family.name
 
 
 def _short_pose(pose: str) -> str:
@@ -64,19 +44,20 @@ def _short_pose(pose: str) -> str:
     return f"{head}/{k}" if sep and head else pose
 
 
-def _label(action: PlanAction, family: str) -> str:
-    a = action.args
-    if family == "navigate" and len(a) >= 3:
-        return f"to {_short_pose(a[2])}"
-    if family in ("grasp", "release") and len(a) >= 3:
-        return f"{action.name} {a[2]}"
-    if family in ("fetch", "discard", "connect") and len(a) >= 4:
-        return f"{action.name} {a[2]}.{a[3]}"
-    if family == "manipulate" and len(a) >= 5:
-        return f"{action.name} {a[2]}.{a[4]}"
-    if family == "collaborate" and len(a) >= 7:
-        return f"{action.name} {a[4]}.{a[6]}"
-    return action.name
+def _label(action: PlanAction, families: Mapping[str, str] | None) -> str:
+    """What a bar says: where a navigation goes, what a grasp or release moves, which step
+    a process step does (`connect base.step1`), read through the vocabulary's roles."""
+    family = family_of(action.name, families, len(action.args))
+    args = action.args
+    if len(args) != family.arity:
+        return action.name
+    if family.name == "navigate":
+        return f"to {_short_pose(family.arg(args, Role.DESTINATION))}"
+    if family.step:
+        item, step = family.step_key(args)
+        return f"{action.name} {item}.{step}"
+    thing = family.arg(args, Role.THING)
+    return f"{action.name} {thing}" if thing else action.name
 
 
 LABEL_LEVELS = 3
@@ -101,7 +82,7 @@ def _rows_and_lanes(plan: Plan, families: Mapping[str, str] | None):
     lanes: list[str] = []
     for action in plan.actions:
         family = action_family(action, families)
-        agents = agents_of(action, family)
+        agents = family_of(action.name, families, len(action.args)).agents(action.args)
         rows.append((action, family, agents))
         lanes += [agent for agent in agents if agent not in lanes]
     if any(f == "update" for _, f, _ in rows):
@@ -135,7 +116,7 @@ def draw_gantt(plan: Plan, path: str | os.PathLike, title: str | None = None,
                              char_width)
         else:
             for agent in agents:
-                _draw_bar(ax, action, family, y_of[agent], colour, makespan, char_width)
+                _draw_bar(ax, action, families, y_of[agent], colour, makespan, char_width)
     ax.set_yticks(range(len(all_lanes)))
     ax.set_yticklabels(list(reversed(all_lanes)))
     ax.set_ylim(-0.7, len(all_lanes) - 0.3)
@@ -167,14 +148,14 @@ def _draw_activation(ax, action: PlanAction, y: float, colour: str, label_rows, 
                         textcoords="offset points", fontsize=7)
 
 
-def _draw_bar(ax, action: PlanAction, family: str, y: float, colour: str, makespan: float,
+def _draw_bar(ax, action: PlanAction, families, y: float, colour: str, makespan: float,
               char_width: float) -> None:
     """One agent's bar of an action (hatched when derived), labelled when the label fits."""
     width = action.duration or 0.0
     ax.broken_barh([(action.start, max(width, makespan / 400))], (y - 0.35, 0.7),
                    facecolors=colour, edgecolor="white", linewidth=0.6,
-                   hatch="//" if action.name not in GENERIC else None)
-    label = _label(action, family)
+                   hatch="//" if action.name not in BY_NAME else None)
+    label = _label(action, families)
     if len(label) * char_width <= width:
         ax.text(action.start + width / 2, y, label, ha="center",
                 va="center", fontsize=7, color="white", clip_on=True)
@@ -190,9 +171,9 @@ def _legend(rows) -> list:
     if "update" in used:
         handles.append(Line2D([], [], marker="D", color=FAMILY_COLOURS["update"], linestyle="none",
                               label="activation (update)"))
-    if any(a.name not in GENERIC and f not in ("update",) for a, f, _ in rows):
+    if any(a.name not in BY_NAME and f != "update" for a, f, _ in rows):
         handles.append(Patch(facecolor="white", edgecolor="black", hatch="//", label="derived action"))
     return handles
 
 
-__all__ = ["draw_gantt", "action_family", "agents_of", "place_label", "FAMILY_COLOURS"]
+__all__ = ["draw_gantt", "action_family", "place_label", "FAMILY_COLOURS"]

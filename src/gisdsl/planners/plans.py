@@ -15,7 +15,7 @@ from typing import Iterable
 
 import attrs
 
-from gisdsl.model import JOIN_ACTION, UPDATE_ACTION
+from gisdsl.vocabulary import JOIN_ACTION, UPDATE_ACTION
 
 # Activation actions: they move the process forward, no agent performs them. `update_typeK`
 # are the published ones; `join_typeJ` are the partial joins of a domain compiled with

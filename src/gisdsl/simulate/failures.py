@@ -33,8 +33,7 @@ import attrs
 
 from gisdsl.model import Execution, Scenario
 from gisdsl.simulate.state import GroundAction, Literal
-
-BOOKKEEPING = ("update", "join")
+from gisdsl.vocabulary import BOOKKEEPING
 _MAX_REDRAWS = 1000  # a normal with spread <= 0.5 (the language's limit) needs ~1
 
 
@@ -104,4 +103,4 @@ def failed_form(action: GroundAction) -> GroundAction:
     return attrs.evolve(action, start_effects=start, end_effects=end)
 
 
-__all__ = ["Draw", "draw", "draws", "failed_form", "BOOKKEEPING"]
+__all__ = ["Draw", "draw", "draws", "failed_form"]

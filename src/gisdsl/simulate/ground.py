@@ -3,8 +3,9 @@
 The schemas come from the one PDDL reader (`emit.reader.read_domain`); an action of a plan
 is its schema with the plan's arguments (as `DurativeAction.ground` would bind them, from
 a template of each schema made once), as the simulator's `GroundAction`: literals as plain
-tuples (a state is a set of them), who does it (`planners.gantt.agents_of`: none for the
-bookkeeping `update_typeK` / `join_typeJ`), and its family (navigate, grasp, ..., manipulate or collaborate for derived kinds).
+tuples (a state is a set of them), who does it and its family (navigate, grasp, ...,
+manipulate or collaborate for derived kinds, update or join for the bookkeeping
+`update_typeK` / `join_typeJ`, which no agent does), both from the vocabulary.
 Grounding is cached per (name, args): a re-plan repeats most of its plan's actions.
 """
 
@@ -13,9 +14,9 @@ from __future__ import annotations
 from typing import Mapping
 
 from gisdsl.emit.document import END, OVER_ALL, START, Domain, Fact as PddlFact, Not
-from gisdsl.planners.gantt import action_family, agents_of
 from gisdsl.planners.plans import PlanAction
 from gisdsl.simulate.state import GroundAction, Literal
+from gisdsl.vocabulary import family_of
 
 
 class NotSimulable(ValueError):
@@ -83,12 +84,11 @@ class Grounder:
         if len(step.args) != arity:
             raise NotSimulable(f"`{step.name}` takes {arity} arguments, not {len(step.args)}: "
                                f"{step.to_text()}")
-        family = "join" if step.is_join else action_family(step, self.families)
+        family = family_of(step.name, self.families, arity)
         at_start, over_all, at_end, start_effects, end_effects = (
             _instantiate(t, step.args) for t in parts)
         return GroundAction(
-            name=step.name, args=step.args, family=family,
-            agents=agents_of(step, "update" if family == "join" else family),
+            name=step.name, args=step.args, family=family.name, agents=family.agents(step.args),
             at_start=at_start, over_all=over_all, at_end=at_end,
             start_effects=start_effects, end_effects=end_effects)
 
