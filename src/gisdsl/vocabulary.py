@@ -217,6 +217,11 @@ HANDLING = tuple(f.name for f in FAMILIES if f.positions(Role.THING))  # grasp, 
 STEP_FAMILIES = tuple(f.name for f in FAMILIES if f.step)         # connect, fetch, ...
 DERIVABLE = tuple(f.name for f in FAMILIES if f.derivable)        # manipulate, collaborate
 BOOKKEEPING = ("update", "join")
+# The two domains gisdsl writes (docs/gpp-domain.md): the floor-sound one, the default, and
+# the domain as published, kept for fidelity (`--gpp published`).
+FLOOR, PUBLISHED = "floor", "published"
+GPP_DOMAINS = (FLOOR, PUBLISHED)
+
 # The families an action kind (`screw`, a plugin's, the built-in `connect`) can be of, in the
 # order `gisdsl plugins` lists the built-in kinds.
 KIND_FAMILIES = ("connect", "fetch", "discard", "manipulate", "collaborate")
@@ -254,7 +259,7 @@ def families_of(kinds: Iterable) -> dict[str, str]:
     return {k.name: k.family for k in kinds}
 
 
-__all__ = ["GeneratedName", "UPDATE_ACTION", "JOIN_ACTION", "PRECEDENCE_RULE", "JOIN_RULE",
+__all__ = ["FLOOR", "PUBLISHED", "GPP_DOMAINS", "GeneratedName", "UPDATE_ACTION", "JOIN_ACTION", "PRECEDENCE_RULE", "JOIN_RULE",
            "KIND_FAMILIES", "FAILABLE", "DEFAULT_DURATIONS", "GENERIC_ACTIONS", "Role", "Parameter", "Family", "FAMILIES", "BY_NAME", "MOVES", "STEP_FAMILIES",
            "DERIVABLE", "BOOKKEEPING", "HANDLING", "activation", "family_of", "families_of", "NAVIGATE",
            "GRASP", "RELEASE", "FETCH", "DISCARD", "CONNECT", "MANIPULATE", "COLLABORATE"]

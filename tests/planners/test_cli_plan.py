@@ -9,7 +9,8 @@ import pytest
 from click.testing import CliRunner
 
 from gisdsl.cli import cli
-from gisdsl.planners.gantt import action_family, agents_of, draw_gantt
+from gisdsl.planners.gantt import action_family, draw_gantt
+from gisdsl.vocabulary import family_of
 from gisdsl.planners.plans import PlanAction, parse_plan
 from planner_testkit import FIXTURES, fake_command, read, toml_entry
 
@@ -86,13 +87,17 @@ def test_plan_compiles_the_product_a_example():
     assert json.loads(result.output)["result"]["val_ok"] is True
 
 
+def agents(action: PlanAction) -> tuple[str, ...]:
+    return family_of(action.name, arity=len(action.args)).agents(action.args)
+
+
 def test_gantt_lanes_are_agents_and_activations_have_none():
     collab = PlanAction(0, "lift_together", tuple(f"a{k}" for k in range(11)), 2)
-    assert action_family(collab) == "collaborate" and agents_of(collab, "collaborate") == ("a0", "a1")
+    assert action_family(collab) == "collaborate" and agents(collab) == ("a0", "a1")
     screw = PlanAction(0, "screw", ("human1", "p", "item", "pose", "step1", "tool", "hand"), 3)
-    assert action_family(screw) == "manipulate" and agents_of(screw, "manipulate") == ("human1",)
+    assert action_family(screw) == "manipulate" and agents(screw) == ("human1",)
     update = PlanAction(0, "update_type1", ("i", "s", "j", "t"), 0.1)
-    assert action_family(update) == "update" and agents_of(update, "update") == ()
+    assert action_family(update) == "update" and agents(update) == ()
 
 
 def test_a_plan_of_a_site_takes_each_action_s_family_from_the_site_not_from_its_shape():

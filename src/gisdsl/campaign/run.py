@@ -21,6 +21,7 @@ import attrs
 from gisdsl import __version__
 from gisdsl.campaign.executors import Reply
 from gisdsl.campaign.store import CampaignInfo, Run, Store
+from gisdsl.vocabulary import FLOOR, PUBLISHED
 
 PUBLISHED_NPS = (4, 6, 8, 10, 12)
 PUBLISHED_SCENES = 250
@@ -41,15 +42,24 @@ class CampaignConfig:
     sample: int | None = None
     memory_mb: int | None = None
     clock: str = "wall"  # what the timeout limits: the wall clock or the CPU time
+    gpp: str = FLOOR  # the domain: floor-sound, or as published (docs/gpp-domain.md)
+
+    @property
+    def published(self) -> bool:
+        return self.gpp == PUBLISHED
 
     def as_json(self) -> dict:
         """The configuration as stored and hashed. The clock is written only when it is not
-        the wall clock, so that every campaign id from before the clock existed holds."""
+        the wall clock, and the domain only when it is the floor-sound one, so that every
+        campaign id from before either existed holds (those campaigns ran on the domain as
+        published, whose PDDL, and so model hash, is unchanged)."""
         data = {"planners": list(self.planners), "nps": list(self.nps), "scenes": self.scenes,
                 "seed": self.seed, "timeout": self.timeout, "sample": self.sample,
                 "memory_mb": self.memory_mb}
         if self.clock != "wall":
             data["clock"] = self.clock
+        if not self.published:
+            data["gpp"] = self.gpp
         return data
 
     @classmethod
@@ -57,16 +67,16 @@ class CampaignConfig:
         return cls(planners=tuple(data["planners"]), nps=tuple(data["nps"]),
                    scenes=data["scenes"], seed=data["seed"], timeout=data["timeout"],
                    sample=data.get("sample"), memory_mb=data.get("memory_mb"),
-                   clock=data.get("clock", "wall"))
+                   clock=data.get("clock", "wall"), gpp=data.get("gpp", PUBLISHED))
 
     @classmethod
     def of(cls, planners: Sequence[str], nps: Iterable[int], scenes: int, seed: int,
            timeout: float, sample: int | None = None, memory_mb: int | None = None,
-           clock: str = "wall") -> "CampaignConfig":
+           clock: str = "wall", gpp: str = FLOOR) -> "CampaignConfig":
         """The configuration asked for, in its one written form (n_ps sorted, each once; the
         timeout a float), so that the same request always has the same campaign id."""
         return cls(tuple(planners), tuple(sorted(dict.fromkeys(nps))), scenes, seed,
-                   float(timeout), sample, memory_mb, clock)
+                   float(timeout), sample, memory_mb, clock, gpp)
 
     def argv(self) -> list[str]:
         """The options of `gisdsl validate` that ask for this configuration again (the
@@ -76,7 +86,9 @@ class CampaignConfig:
         missing = {f.name for f in attrs.fields(type(self))} - set(VALIDATE_OPTIONS)
         if missing:  # pragma: no cover - a field added without its option
             raise KeyError(f"no validate option for {', '.join(sorted(missing))}")
-        return command_arguments(self.as_json(), VALIDATE_OPTIONS)
+        data = self.as_json()
+        data["gpp"] = self.gpp  # as_json leaves the published domain out; the command may not
+        return command_arguments(data, VALIDATE_OPTIONS)
 
 
 # The option of `gisdsl validate` that sets each field of a CampaignConfig, and how a value
@@ -85,6 +97,7 @@ VALIDATE_OPTIONS: dict[str, tuple[str, Callable[[Any], str]]] = {
     "planners": ("--planners", ",".join), "nps": ("--nps", lambda v: ",".join(map(str, v))),
     "scenes": ("--scenes", str), "seed": ("--seed", str), "timeout": ("--timeout", repr),
     "sample": ("--sample", str), "memory_mb": ("--memory", str), "clock": ("--clock", str),
+    "gpp": ("--gpp", str),
 }
 
 

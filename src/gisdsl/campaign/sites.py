@@ -4,6 +4,7 @@ stage), its domain (the emitter) and the planner tasks (the planners stage), wir
 
 from __future__ import annotations
 
+import functools
 from typing import TYPE_CHECKING, Iterable, Sequence
 
 from gisdsl.campaign.run import DEFAULT_PORTFOLIO, Campaign, CampaignConfig
@@ -87,7 +88,7 @@ class SiteSource:
     sample of `sample` of them."""
 
     def __init__(self, site: Site, nps: Sequence[int], scenes: int, seed: int,
-                 sample: int | None = None):
+                 sample: int | None = None, published: bool = False):
         from gisdsl.situations.graph import process_graph
         from gisdsl.situations.problems import SituationSet
         from gisdsl.situations.scenes import draw_scenes
@@ -95,7 +96,7 @@ class SiteSource:
         self.site = site
         self.scene_set = draw_scenes(site, scenes, seed)
         self.set = SituationSet(process_graph(site.scenario), nps, len(self.scene_set))
-        self.sample, self.seed = sample, seed
+        self.sample, self.seed, self.published = sample, seed, published
         self._drawn = None
 
     @property
@@ -126,7 +127,8 @@ class SiteSource:
                 max_join: int | None = None) -> str:
         from gisdsl.situations.problems import situation_problem
 
-        return situation_problem(self.site, situation, self.scene_set, time_scale, max_join)
+        return situation_problem(self.site, situation, self.scene_set, time_scale, max_join,
+                                 self.published)
 
 
 def make_task(**fields):
@@ -145,8 +147,9 @@ def prepare(site: Site, config: CampaignConfig | None = None, *, path: str = "",
 
     config = config or CampaignConfig.of(**options)
     planners, scenes, seed, sample = config.planners, config.scenes, config.seed, config.sample
-    domain = compile_domain(site)
-    main = compile_problem(site)
+    published = config.published
+    domain = compile_domain(site, published=published)
+    main = compile_problem(site, published=published)
     scale = site_scale(site) if whole_number_planners(planners) else None
     forms = planner_forms(planners, scale)
     domains = {(None, None): domain}
@@ -155,7 +158,9 @@ def prepare(site: Site, config: CampaignConfig | None = None, *, path: str = "",
             key = (form.max_join, time_scale)
             if key not in domains:
                 domains[key] = compile_domain(site, time_scale=time_scale,
-                                              max_join=form.max_join)
-    source = SiteSource(site, config.nps, scenes, seed, sample)
-    return Campaign(source, domain, main, config, make_task, site=site.scenario.name, path=str(path),
+                                              max_join=form.max_join, published=published)
+    source = SiteSource(site, config.nps, scenes, seed, sample, published)
+    # every plan VAL accepts is replayed by the floor check, with the site's action kinds
+    tasks = functools.partial(make_task, families=tuple(sorted(site.families.items())))
+    return Campaign(source, domain, main, config, tasks, site=site.scenario.name, path=str(path),
                     domains=domains, variants=forms)

@@ -73,6 +73,11 @@ class Run:
     # last among the fields, so that positional rows of schema 1 still fit
     cpu_time: float | None = _column("REAL", 7, "CPU seconds of the planner's whole process "
                                      "tree", added=True, default=None)
+    floor_ok: bool | None = _column("INTEGER", 15, "1 the floor check accepted the plan, 0 it "
+                                    "rejected it (status impossible), NULL not checked",
+                                    added=True, default=None)
+    floor_reason: str | None = _column("TEXT", 16, "the first action that breaks the floor",
+                                       added=True, default=None)
 
     @property
     def key(self) -> tuple[str, str]:
@@ -84,8 +89,9 @@ class Run:
     @classmethod
     def from_row(cls, row: sqlite3.Row | tuple) -> "Run":
         values = dict(zip(RUN_COLUMNS, tuple(row)))
-        if values["val_ok"] is not None:
-            values["val_ok"] = bool(values["val_ok"])
+        for flag in ("val_ok", "floor_ok"):
+            if values.get(flag) is not None:
+                values[flag] = bool(values[flag])
         return cls(**values)
 
 

@@ -6,7 +6,8 @@ from pathlib import Path
 
 import click
 
-from gisdsl.cli.output import check_writable, console, guarded, json_option, load_site, print_json
+from gisdsl.cli.output import (check_writable, console, gpp_option, guarded, json_option,
+                               load_site, print_json)
 from gisdsl.emit.pddl import compile_scenario
 
 
@@ -20,16 +21,17 @@ from gisdsl.emit.pddl import compile_scenario
 @click.option("--max-join", type=click.IntRange(min=2), default=None,
               help="Split joins of more than N parents into partial joins over auxiliary steps "
                    "(LPG-td reads predicates of at most 8 arguments: use 3).")
+@gpp_option
 @click.option("--strict", is_flag=True, help="Treat warnings as errors.")
 @json_option
 @guarded
 def compile_command(file: str, out_dir: str | None, time_scale: int | None,
-                    max_join: int | None, strict: bool, as_json: bool) -> None:
+                    max_join: int | None, gpp: str, strict: bool, as_json: bool) -> None:
     """Compile FILE into a PDDL 2.1 temporal domain and its main problem."""
     if out_dir:
         check_writable(out_dir, as_json, folder=True)
     site = load_site(file, as_json, strict)
-    compiled = compile_scenario(site, time_scale, max_join)
+    compiled = compile_scenario(site, time_scale, max_join, published=gpp == "published")
     folder = Path(out_dir) if out_dir else Path("build") / compiled.scenario
     domain, problem = compiled.write(folder)
     if as_json:

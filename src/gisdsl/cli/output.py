@@ -16,6 +16,7 @@ import click
 from rich.console import Console
 
 from gisdsl.diagnostics import Diagnostic, GisError, render
+from gisdsl.vocabulary import FLOOR, GPP_DOMAINS
 
 EXIT_BAD_INPUT = 2
 # shared by `plan` and `validate`, so that the two say the same (one unit, one clock)
@@ -34,6 +35,10 @@ clock_option = click.option("--clock", type=click.Choice(CLOCKS), default="wall"
 executor_option = click.option("--executor", type=click.Choice(["local", "dask"]),
                                default="local", show_default=True,
                                help="Worker processes on this machine, or dask.distributed.")
+gpp_option = click.option(
+    "--gpp", type=click.Choice(GPP_DOMAINS), default=FLOOR, show_default=True,
+    help="The domain: floor-sound (no plan leaves a part under an assembly; "
+         "docs/gpp-domain.md), or as published, for fidelity to the study.")
 scheduler_option = click.option("--scheduler", metavar="ADDRESS", default=None,
                                 help="Dask scheduler address [default: a LocalCluster of "
                                      "--jobs workers].")

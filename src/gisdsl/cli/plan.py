@@ -15,8 +15,9 @@ import click
 from rich.table import Table
 
 from gisdsl.diagnostics import plural
-from gisdsl.cli.output import (check_writable, clock_option, console, fail, guarded, json_option,
-                               load_site, memory_option, print_diagnostics, print_json)
+from gisdsl.cli.output import (check_writable, clock_option, console, fail, gpp_option, guarded,
+                               json_option, load_site, memory_option, print_diagnostics,
+                               print_json)
 
 EXIT_NO_PLAN = 1
 # what matplotlib writes here (no .jpg: it needs Pillow; the same set as `gisdsl graph`
@@ -76,7 +77,8 @@ def _read(path: str, what: str, as_json: bool) -> str:
     raise AssertionError  # pragma: no cover - fail() exits
 
 
-def _compile(file: str, capabilities, time_scale: int | None, as_json: bool):
+def _compile(file: str, capabilities, time_scale: int | None, as_json: bool,
+             published: bool = False):
     """(the site compiled in the planner's form, the family of each action name (the Gantt
     chart and the table need no guess from a site's plan), the scenario's name and title)
     of a .gis file."""
@@ -86,7 +88,7 @@ def _compile(file: str, capabilities, time_scale: int | None, as_json: bool):
 
     site = load_site(file, as_json)
     scenario = site.scenario
-    compiled = compile_for(site, capabilities, time_scale)
+    compiled = compile_for(site, capabilities, time_scale, published)
     name = scenario.name + (f" - {scenario.title}" if scenario.title else "")
     return compiled, site.families, name
 
@@ -119,6 +121,7 @@ def print_result(result, families=None) -> None:
     head = f"{result.planner} {result.version}".strip()
     if result.status.is_solved:
         val = {True: f"valid ({result.validator})", None: "not validated"}.get(result.val_ok, "?")
+        val += ", floor check passed" if result.floor_ok else ""
         out.print(f"{head}: [bold green]solved[/] in {timing(result)}, makespan "
                   f"{result.makespan:.3f}, {plural(result.n_actions, 'action')} (of them "
                   f"{plural(result.n_updates, 'activation')}){_joins(result.plan)}; plan {val}"
@@ -171,6 +174,7 @@ def _check_inputs(file, domain_path, problem_path, as_json: bool) -> None:
               help="Let an anytime planner improve its plan until the timeout (default: first plan).")
 @memory_option
 @clock_option
+@gpp_option
 @click.option("--gantt", "gantt_path", type=click.Path(dir_okay=False),
               help="Draw the plan as a Gantt chart: a .png, .svg or .pdf file.")
 @click.option("--output", "-o", "plan_out", type=click.Path(dir_okay=False),
@@ -178,7 +182,7 @@ def _check_inputs(file, domain_path, problem_path, as_json: bool) -> None:
 @json_option
 @guarded
 def plan(file, domain_path, problem_path, planner, timeout, seed, time_scale, anytime,
-         memory_mb, clock, gantt_path, plan_out, as_json) -> None:
+         memory_mb, clock, gpp, gantt_path, plan_out, as_json) -> None:
     """Solve FILE.gis (or --domain D --problem P) with a planner and check the plan with VAL."""
     from gisdsl.planners import PlanTask, run_task
 
@@ -189,7 +193,8 @@ def plan(file, domain_path, problem_path, planner, timeout, seed, time_scale, an
     needs_whole = backend.capabilities.whole_durations
     families, scaled = None, None
     if file:
-        compiled, families, name = _compile(file, backend.capabilities, time_scale, as_json)
+        compiled, families, name = _compile(file, backend.capabilities, time_scale, as_json,
+                                            gpp == "published")
         domain, problem = compiled.domain, compiled.problem
         if compiled.form.time_scale is not None:
             scaled = (compiled.scaled_domain, compiled.scaled_problem)
@@ -204,7 +209,8 @@ def plan(file, domain_path, problem_path, planner, timeout, seed, time_scale, an
     task = PlanTask(planner, domain, problem, timeout=timeout, seed=seed, memory_mb=memory_mb,
                     anytime=anytime, clock=clock, scaled_domain=scaled[0] if scaled else None,
                     scaled_problem=scaled[1] if scaled else None,
-                    time_scale=time_scale if needs_whole else None)
+                    time_scale=time_scale if needs_whole else None,
+                    families=tuple(sorted(families.items())) if families is not None else None)
     result = run_task(task)
     if plan_out and result.plan is not None:
         _write_output(plan_out, lambda p: p.write_text(result.plan.to_text()), as_json)

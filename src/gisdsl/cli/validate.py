@@ -14,7 +14,7 @@ import click
 
 from gisdsl.cli.output import (check_writable, clock_option, console, executor_option, fail,
                                guarded, int_list, invoked_program, json_option, load_site,
-                               memory_option, print_json, scheduler_option)
+                               gpp_option, memory_option, print_json, scheduler_option)
 
 EXIT_INTERRUPTED = 130
 
@@ -29,12 +29,13 @@ def _names(value: str | None) -> tuple[str, ...] | None:
 
 
 def config_from_options(planners: tuple[str, ...], nps_text: str, scenes: int, seed: int,
-                        timeout: float, sample: int | None, memory_mb: int | None, clock: str):
+                        timeout: float, sample: int | None, memory_mb: int | None, clock: str,
+                        gpp: str = "floor"):
     """The campaign configuration the options of `validate` ask for (`planners` as chosen)."""
     from gisdsl.campaign.run import CampaignConfig
 
     return CampaignConfig.of(planners, int_list(nps_text, "--nps"), scenes, seed, timeout,
-                             sample, memory_mb, clock)
+                             sample, memory_mb, clock, gpp)
 
 
 def resume_command(file: str, config, db: str, executor: str, scheduler: str | None,
@@ -221,6 +222,7 @@ def run_resumably(run, stored, total: int, db: str, resume: str, as_json: bool):
 @scheduler_option
 @memory_option
 @clock_option
+@gpp_option
 @click.option("--report", "report_dir", type=click.Path(file_okay=False), default=None,
               help="Write the HTML and Markdown report and the figure into DIR.")
 @click.option("--target", type=click.FloatRange(0, 1), default=0.9, show_default=True,
@@ -233,7 +235,7 @@ def run_resumably(run, stored, total: int, db: str, resume: str, as_json: bool):
 def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: int,
              timeout: float, jobs: int | None, db: str, sample: int | None, width: float,
              executor: str, scheduler: str | None, memory_mb: int | None, clock: str,
-             report_dir: str | None, target: float, check_target: bool, quiet: bool,
+             gpp: str, report_dir: str | None, target: float, check_target: bool, quiet: bool,
              as_json: bool) -> None:
     """Plan every situation of FILE (or a sample) with each planner and report the share
     solved within the timeout, the makespans and the plan lengths."""
@@ -246,7 +248,8 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
     chosen, left_out = check_run_options(file, planners, executor, scheduler, report_dir,
                                          as_json)
     site = load_site(file, as_json)
-    config = config_from_options(chosen, nps_text, scenes, seed, timeout, sample, memory_mb, clock)
+    config = config_from_options(chosen, nps_text, scenes, seed, timeout, sample, memory_mb, clock,
+                                 gpp)
     campaign = prepare(site, config, path=file)
     _check_population(campaign, len(site.scenario.steps), file, as_json)
     runner = make_executor(executor, jobs, scheduler)

@@ -399,6 +399,7 @@ class DomainOutline:
     travel: bool = False
     durations: tuple[tuple[str, float], ...] = ()
     time_scale: int | None = None
+    published: bool = False  # the domain as published; by default the floor-sound one
 
     @property
     def numeric_fluents(self) -> bool:

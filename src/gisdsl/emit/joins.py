@@ -25,6 +25,7 @@ StepKey = tuple[str, str]
 PRECEDENCE = "process_step_precedence_type"
 JOIN = "process_step_join_type"
 DONE = "process_step_done"
+WAITING = "process_step_waiting"  # the floor-sound domain: a rule that has not fired yet
 
 
 def check_max_join(max_join: int | None) -> None:
@@ -120,20 +121,24 @@ def split_joins(problem: Problem, max_join: int | None) -> Problem:
 
 def _mark_done(problem: Problem, sections: tuple[Section, ...],
                joins: list[tuple[tuple[StepKey, ...], StepKey]]) -> tuple[Section, ...]:
-    """Each partial join whose inputs are all done is done, after the done steps."""
+    """Each partial join whose inputs are all done is done, after the done steps; under the
+    floor-sound domain (a problem with waiting steps) every other one is waiting, after the
+    waiting steps, so that it fires once."""
     joined = _done_keys(problem)
-    done = []
+    done, waiting = [], []
     for inputs, aux in joins:  # in order: a partial join's inputs come before it
         if all(k in joined for k in inputs):
             joined.add(aux)
             done.append((DONE, *aux))
-    if not done:
-        return sections
-    last = max(i for i, s in enumerate(sections)
-               if any(isinstance(f, tuple) and f[0] == DONE
-                      or type(f) is str and f.startswith("(" + DONE + " ") for f in s.facts))
+        else:
+            waiting.append((WAITING, *aux))
     out = list(sections)
-    out[last] = Section(out[last].title, (*out[last].facts, *done))
+    for predicate, facts in ((DONE, done), (WAITING, waiting)):
+        holding = [i for i, s in enumerate(out) if any(
+            isinstance(f, tuple) and f[0] == predicate
+            or type(f) is str and f.startswith("(" + predicate + " ") for f in s.facts)]
+        if facts and holding:
+            out[holding[-1]] = Section(out[holding[-1]].title, (*out[holding[-1]].facts, *facts))
     return tuple(out)
 
 

@@ -117,10 +117,12 @@ def init_facts(problem: str) -> list[str]:
     return [fact_text(f) for f in read_problem(problem).init_facts()]
 
 
-def domain_outline(site: Site, max_join: int | None = None) -> DomainOutline:
+def domain_outline(site: Site, max_join: int | None = None,
+                   published: bool = False) -> DomainOutline:
     """The site's domain: the eight generic actions, one copy per derived action, and
     `update_typeK` for exactly the arities the process uses (with `max_join`, also the
-    `join_typeJ` actions of the partial joins; see `Join`)."""
+    `join_typeJ` actions of the partial joins; see `Join`). Floor-sound unless `published`
+    (docs/gpp-domain.md, "Floor soundness")."""
     scenario = require_site(site, "compile_domain").scenario
     joins.check_max_join(max_join)
     all_kinds = used_kinds(site)
@@ -131,7 +133,7 @@ def domain_outline(site: Site, max_join: int | None = None) -> DomainOutline:
         collaborations=tuple(k for k in all_kinds if k.family == "collaborate"),
         update_arities=tuple(update_arities(scenario)),
         travel=scenario.travel is not None,
-        durations=tuple(durations(site).items())), max_join)
+        durations=tuple(durations(site).items()), published=published), max_join)
 
 
 def print_outline(outline: DomainOutline) -> str:
@@ -142,7 +144,8 @@ def print_outline(outline: DomainOutline) -> str:
         manipulations=outline.manipulations, collaborations=outline.collaborations,
         update_arities=outline.update_arities, join_arities=outline.join_arities,
         travel=outline.travel, durations={n: number(v) for n, v in outline.durations},
-        family=vocabulary.BY_NAME, activation=vocabulary.activation)
+        family=vocabulary.BY_NAME, activation=vocabulary.activation,
+        floor=not outline.published)
 
 
 @lru_cache(maxsize=16)
@@ -168,9 +171,11 @@ def site_time_scale(site: Site) -> int | None:
 
 
 def compile_domain(site: Site, time_scale: int | None = None,
-                   max_join: int | None = None) -> str:
-    """The domain of the site, in the form of `time_scale` and `max_join`."""
-    return print_outline(_scaled(scale_outline, domain_outline(site, max_join), time_scale))
+                   max_join: int | None = None, published: bool = False) -> str:
+    """The domain of the site, in the form of `time_scale` and `max_join`; the floor-sound
+    domain unless `published`."""
+    return print_outline(_scaled(scale_outline, domain_outline(site, max_join, published),
+                                 time_scale))
 
 
 def _scaled(transform, model, time_scale: int | None):
@@ -302,28 +307,32 @@ class Compiled:
 def compile_problem(site: Site, scene: Scene | None = None,
                     done: Iterable[StepKey] = (), goal: Iterable[StepKey] | None = None,
                     time_scale: int | None = None, name: str | None = None,
-                    description: str | None = None, max_join: int | None = None) -> str:
+                    description: str | None = None, max_join: int | None = None,
+                    published: bool = False) -> str:
     """A problem of the site: constants, a scene, the done steps, the todo frontier and a goal.
 
-    Defaults give the main problem: the main scene, nothing done, every step to finish.
+    Defaults give the main problem: the main scene, nothing done, every step to finish, for
+    the floor-sound domain (`published`: for the domain as published).
     """
     return problem_and_facts(site, scene, done, goal, time_scale, name, description,
-                             max_join)[0]
+                             max_join, published)[0]
 
 
 def problem_and_facts(site: Site, scene: Scene | None = None, done: Iterable[StepKey] = (),
                       goal: Iterable[StepKey] | None = None, time_scale: int | None = None,
                       name: str | None = None, description: str | None = None,
-                      max_join: int | None = None) -> tuple[str, int]:
+                      max_join: int | None = None,
+                      published: bool = False) -> tuple[str, int]:
     """`compile_problem` and the number of facts of its initial state, read from the model."""
-    problem = problem_model(site, scene, done, goal, name, description, max_join)
+    problem = problem_model(site, scene, done, goal, name, description, max_join, published)
     problem = _scaled(scale_problem, problem, time_scale)
     return print_problem(problem), problem.n_init_facts
 
 
 def problem_model(site: Site, scene: Scene | None = None, done: Iterable[StepKey] = (),
                   goal: Iterable[StepKey] | None = None, name: str | None = None,
-                  description: str | None = None, max_join: int | None = None) -> Problem:
+                  description: str | None = None, max_join: int | None = None,
+                  published: bool = False) -> Problem:
     """The problem as data (unscaled; see `transform.scale_problem`). Facts are plain tuples
     (which are `Fact`s) or, in the big constant sections, the text of the atom (a site of
     1000 items has 200,000 of them; see `document.Section`)."""
@@ -336,6 +345,8 @@ def problem_model(site: Site, scene: Scene | None = None, done: Iterable[StepKey
     scene = scene if scene is not None else main_scene(site)
     init = [*_constants(site, done), *_scene_facts(site, scene, done),
             *_status(scenario, done)]
+    if not published:
+        init += _floor_facts(site, scene, done)
     if scenario.travel is not None:
         init.append(Section("travel times", tuple(travel_facts(scenario))))
     reference = Problem(
@@ -410,6 +421,36 @@ def _status(scenario: Scenario, done: frozenset[StepKey]) -> list[Section]:
             Section("process-step status: todo (the enabled frontier)", tuple(todo))]
 
 
+def _floor_facts(site: Site, scene: Scene, done: frozenset[StepKey]) -> list[Section]:
+    """What the floor-sound domain's positive conditions read (docs/gpp-domain.md, "Floor
+    soundness"): the thing poses each thing may lie on (items on item poses, tools on tool
+    poses, at the benches where it may be put down), the thing poses where no loose thing
+    lies (empty, or holding only an assembly), and the steps whose activation rule has not
+    fired (neither done nor todo)."""
+    scenario = site.scenario
+    fits = [f"(thing_fits {t.name} {p})" for t in scenario.things
+            for p in thing_poses_for(scenario, t)]
+    connected = connected_items(site, done)
+    loose = {pose for thing, pose in scene.things if thing not in connected}
+    clear = [("no_loose_thing", p) for p in scenario.thingpose_names if p not in loose]
+    enabled = {s.key for s in frontier(scenario, done)}
+    waiting = [("process_step_waiting", s.item, s.name) for s in scenario.steps
+               if s.key not in done and s.key not in enabled]
+    return [Section("floor: the thing poses each thing may lie on", tuple(fits)),
+            Section("floor: thing poses where no loose thing lies", tuple(clear)),
+            Section("floor: steps whose activation has not fired", tuple(waiting))]
+
+
+def thing_poses_for(scenario: Scenario, thing) -> tuple[str, ...]:
+    """The thing poses a thing may lie on: poses of its kind (item poses for an item, tool
+    poses for a tool) at the benches where it may be put down (`placeable_agentposes`)."""
+    kind = thing.pose_kind
+    benches = list(thing.stored) + ([thing.at.bench] if thing.at is not None else [])
+    benches += [b.name for b in scenario.benches if b.kind == "workbench"]
+    return tuple(p for n in dict.fromkeys(benches) if n in scenario.bench
+                 for p in scenario.bench[n].poses(kind))
+
+
 def travel_facts(scenario: Scenario) -> list[NumericFact]:
     """`travel_time` of every ordered pair of distinct agent poses, from the room layout."""
     travel = scenario.travel
@@ -425,9 +466,11 @@ def travel_facts(scenario: Scenario) -> list[NumericFact]:
 
 
 def compile_scenario(site: Site, time_scale: int | None = None,
-                     max_join: int | None = None) -> Compiled:
-    """The domain and the main problem of a site."""
-    problem, n_facts = problem_and_facts(site, time_scale=time_scale, max_join=max_join)
-    return Compiled(compile_domain(site, time_scale, max_join), problem, n_facts,
+                     max_join: int | None = None, published: bool = False) -> Compiled:
+    """The domain and the main problem of a site (for the domain as published, or by
+    default the floor-sound one)."""
+    problem, n_facts = problem_and_facts(site, time_scale=time_scale, max_join=max_join,
+                                         published=published)
+    return Compiled(compile_domain(site, time_scale, max_join, published), problem, n_facts,
                     site.scenario.name, time_scale, tuple(domain_actions(site, max_join)),
                     tuple(site.warnings))

@@ -46,20 +46,22 @@ class PlannerPddl:
     scaled_problem: str | None = None
 
 
-def compile_for(site: Site, capabilities: Capabilities,
-                time_scale: int | None = None) -> PlannerPddl:
+def compile_for(site: Site, capabilities: Capabilities, time_scale: int | None = None,
+                published: bool = False) -> PlannerPddl:
     """The site's main problem in the form a planner of these capabilities reads;
-    `time_scale` overrides the smallest scale that makes every duration whole."""
+    `time_scale` overrides the smallest scale that makes every duration whole; the
+    floor-sound domain unless `published`."""
     from gisdsl.emit.pddl import compile_domain, compile_problem
 
     form = site_form(site, capabilities, time_scale)
-    domain = compile_domain(site, max_join=form.max_join)
-    problem = compile_problem(site, max_join=form.max_join)
+    domain = compile_domain(site, max_join=form.max_join, published=published)
+    problem = compile_problem(site, max_join=form.max_join, published=published)
     if form.time_scale is None:
         return PlannerPddl(form, domain, problem)
     return PlannerPddl(form, domain, problem,
-                       compile_domain(site, form.time_scale, form.max_join),
-                       compile_problem(site, time_scale=form.time_scale, max_join=form.max_join))
+                       compile_domain(site, form.time_scale, form.max_join, published),
+                       compile_problem(site, time_scale=form.time_scale, max_join=form.max_join,
+                                       published=published))
 
 
 def site_form(site: Site, capabilities: Capabilities, time_scale: int | None = None) -> Form:

@@ -26,6 +26,8 @@ class Status(enum.StrEnum):
                                  # PDDL, gave up, printed no readable plan
     CRASHED = "crashed"          # the planner (or the backend code) died: signal, traceback
     INVALID = "invalid"          # a plan that VAL rejects
+    IMPOSSIBLE = "impossible"    # a plan that VAL accepts and the floor check rejects: no
+                                 # floor can execute it (planners.floor)
     UNAVAILABLE = "unavailable"  # no such backend here, or its binary is missing
 
     @property
@@ -68,6 +70,8 @@ class SolveResult:
     time_scale: int | None = None  # the scale of the PDDL the planner saw; None: unscaled
     cpu_time: float | None = None
     clock: str = "wall"
+    floor_ok: bool | None = None  # the floor check's verdict on the plan (None: not checked)
+    floor_reason: str | None = None  # the first action that breaks the floor, and how
 
     @makespan.default
     def _makespan(self) -> float | None:

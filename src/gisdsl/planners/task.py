@@ -40,6 +40,10 @@ class PlanTask:
     time_scale: int | None = None
     label: str = ""  # the caller's key for this task (a situation, a run id); not used here
     clock: str = "wall"  # what the timeout limits: "wall" clock or "cpu" time of the tree
+    # the site's action kinds (name, family) when the PDDL is a site's GPP: then every plan
+    # VAL accepts is also replayed by the floor check (planners.floor); None: hand-written
+    # PDDL, not checked
+    families: tuple[tuple[str, str], ...] | None = None
 
 
 def run_task(task: PlanTask, backend: Backend | None = None,
@@ -136,7 +140,23 @@ def _run_in(task: PlanTask, backend: Backend, folder: Path) -> SolveResult:
                                   time_scale=scale)
     if result.plan is None or result.status is not Status.SOLVED:
         return result
-    return _validated(result, domain, problem, folder)
+    return judged(_validated(result, domain, problem, folder), task)
+
+
+def judged(result: SolveResult, task: PlanTask) -> SolveResult:
+    """A plan VAL accepted, replayed by the floor check when the task is a site's GPP: one
+    the floor rejects is `impossible`, with the first offending action, when and why."""
+    if task.families is None or result.status is not Status.SOLVED or result.plan is None:
+        return result
+    from gisdsl.emit.reader import read_problem
+    from gisdsl.planners.floor import check_plan
+
+    verdict = check_plan(read_problem(task.problem), result.plan, dict(task.families))
+    if verdict.ok:
+        return attrs.evolve(result, floor_ok=True)
+    return attrs.evolve(result, status=Status.IMPOSSIBLE, floor_ok=False,
+                        floor_reason=verdict.reason,
+                        message=f"the floor check rejects the plan: {verdict.reason}")
 
 
 def _solve(task: PlanTask, backend: Backend, domain: Path, problem: Path,
@@ -186,5 +206,5 @@ def scaled_texts(task: PlanTask) -> tuple[str, str, int] | None:
                              task.scaled_problem, task.time_scale)
 
 
-__all__ = ["PlanTask", "run_task", "uses_numeric_fluents", "numeric_fluents_refused",
+__all__ = ["PlanTask", "run_task", "judged", "uses_numeric_fluents", "numeric_fluents_refused",
            "scaled_texts"]

@@ -187,16 +187,18 @@ def problem_name(scenario: Scenario, situation: Situation) -> str:
 
 
 def situation_problem(site: Site, situation: Situation, scene_set: SceneSet,
-                      time_scale: int | None = None, max_join: int | None = None) -> str:
+                      time_scale: int | None = None, max_join: int | None = None,
+                      published: bool = False) -> str:
     """The PDDL problem of one situation, against the site's one domain (compiled with the
-    same `time_scale` and `max_join`)."""
+    same `time_scale`, `max_join` and `published`)."""
     from gisdsl.emit.pddl import compile_problem  # the emitter is floor 2, like this module
 
     scenario = require_site(site, "situation_problem").scenario
     scene = scene_set.scene(situation.scene, situation.done)
     return compile_problem(
         site, scene=scene, done=situation.done, goal=situation.todo,
-        time_scale=time_scale, max_join=max_join, name=problem_name(scenario, situation),
+        time_scale=time_scale, max_join=max_join, published=published,
+        name=problem_name(scenario, situation),
         description=(f"situation {situation.id} of site `{scenario.name}`: scene {situation.scene}, "
                      f"{len(situation.done)} steps done, {situation.nps} to do"))
 
