@@ -54,11 +54,15 @@ def forms_of(path: Path) -> dict[str, str]:
 
     site = load(path)
     out = {}
-    for form, (scale, join) in FORMS.items():
-        compiled = compile_scenario(site, scale, join)
-        out[f"{golden_name(path)}.{form}.domain.pddl"] = compiled.domain
-        out[f"{golden_name(path)}.{form}.problem.pddl"] = compiled.problem
-        out[f"{golden_name(path)}.{form}.facts.txt"] = f"{compiled.init_facts}\n"
+    # the domain as published keeps the golden files of before the floor-sound domain
+    # (byte for byte); the default, floor-sound domain has its own, prefixed `floor-`
+    for prefix, published in (("", True), ("floor-", False)):
+        for form, (scale, join) in FORMS.items():
+            compiled = compile_scenario(site, scale, join, published=published)
+            name = f"{golden_name(path)}.{prefix}{form}"
+            out[f"{name}.domain.pddl"] = compiled.domain
+            out[f"{name}.problem.pddl"] = compiled.problem
+            out[f"{name}.facts.txt"] = f"{compiled.init_facts}\n"
     return out
 
 
