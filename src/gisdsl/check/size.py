@@ -66,10 +66,34 @@ class SizeChecks(Context):
         add("agents", hands + 2 * len(s.agents) + agentposes + thingposes + hands,
             "facts of the agents, their hands and the scene", s.pos)
         add("todo", sum(not st.parents for st in s.steps), "start steps to do", s.pos)
+        self._floor_facts(add, thingposes)
         if s.travel is not None:
             add("travel", agentposes * (agentposes - 1),
                 f"travel times between every two of the {agentposes:,} agent poses", s.travel.pos)
         return {k: tuple(v) for k, v in groups.items()}
+
+    def _floor_facts(self, add, thingposes: int) -> None:
+        """The floor-sound domain's facts (`emit.pddl._floor_facts`): the thing poses each
+        thing may lie on, the thing poses no loose thing lies on in the main scene, the
+        steps whose activation has not fired."""
+        s = self.s
+        work = [b for b in s.benches if b.kind == "workbench"]
+        fetched = {st.item for st in s.steps if self.family(st) == "fetch"}
+        loose = 0
+        for t in s.things:
+            benches = [s.bench[n] for n in dict.fromkeys(
+                [*t.stored, *([t.at.bench] if t.at else [])]) if n in s.bench]
+            benches += [b for b in work if b not in benches]
+            add(("thing", t.pos), sum(len(b.poses(t.pose_kind)) for b in benches),
+                "facts of the things declared here (where each may be put down, who may "
+                "handle it)", t.pos)
+            in_scene = t.at is not None or (
+                not (t.kind == "item" and t.name in fetched)
+                and any(s.bench[n].poses(t.pose_kind) for n in t.stored if n in s.bench))
+            loose += in_scene and not t.fixed
+        add("agents", thingposes - loose, "facts of the agents, their hands and the scene", s.pos)
+        add("waiting", sum(bool(st.parents) for st in s.steps), "steps waiting for their parents",
+            s.pos)
 
     def configurations(self, st: ProcessStep) -> int:
         """How many configuration facts `emit.pddl.configuration` writes for a step, from

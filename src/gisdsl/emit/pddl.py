@@ -431,7 +431,8 @@ def _floor_facts(site: Site, scene: Scene, done: frozenset[StepKey]) -> list[Sec
     fits = [f"(thing_fits {t.name} {p})" for t in scenario.things
             for p in thing_poses_for(scenario, t)]
     connected = connected_items(site, done)
-    loose = {pose for thing, pose in scene.things if thing not in connected}
+    loose = {pose for thing, pose in scene.things  # a fixed thing is part of the assembly
+             if thing not in connected and not scenario.thing[thing].fixed}
     clear = [("no_loose_thing", p) for p in scenario.thingpose_names if p not in loose]
     enabled = {s.key for s in frontier(scenario, done)}
     waiting = [("process_step_waiting", s.item, s.name) for s in scenario.steps

@@ -107,6 +107,7 @@
     (thing_fits bolt2 workbench1_itempose1)
     (thing_fits bolt2 workbench1_itempose2)
     ; floor: thing poses where no loose thing lies
+    (no_loose_thing toolsbench_toolpose1)
     (no_loose_thing toolsbench_toolpose2)
     (no_loose_thing workbench1_itempose1)
     (no_loose_thing workbench1_itempose2)
