@@ -68,3 +68,29 @@ def test_a_connected_item_back_in_a_hand_is_inconsistent(grippers):
     found = inconsistencies(state, grippers.site)
     assert any("base is connected (base.step1) but not on its target" in line for line in found)
     assert any("base is connected (base.step1) but still moveable" in line for line in found)
+
+
+def test_a_state_with_a_part_left_under_the_assembly_breaks_the_floor(grippers):
+    """The re-plan states are checked with the floor check's invariants: base connected at
+    workbench2's item pose, and a profile still lying loose there."""
+    state = grippers.state()
+    state.facts -= {("at", "base", "pallet2_itempose1"), ("thing_moveable", "base"),
+                    ("at", "nothing", "workbench2_itempose1")}
+    state.facts |= {("at", "base", "workbench2_itempose1"),
+                    ("process_step_done", "base", "step1")}
+    profile = next(f for f in state.facts if f[0] == "at" and f[1] == "profile_big1")
+    state.facts -= {profile}
+    state.facts |= {("at", "profile_big1", "workbench2_itempose1"), ("at", "nothing", profile[2])}
+    found = inconsistencies(state, grippers.site)
+    assert any("profile_big1 lies loose on workbench2.itempose1, under or on the assembly "
+               "of base" in line and "nothing is taken from under an assembly" in line
+               for line in found), found
+
+
+def test_a_state_with_two_loose_things_on_one_pose_breaks_the_floor(grippers):
+    state = grippers.state()
+    moved = next(f for f in state.facts if f[0] == "at" and f[1] == "profile_big2")
+    state.facts -= {moved}
+    state.facts |= {("at", "profile_big2", "pallet2_itempose1"), ("at", "nothing", moved[2])}
+    assert any("lie loose on pallet2.itempose1" in line
+               for line in inconsistencies(state, grippers.site))

@@ -10,8 +10,8 @@ from typing import TYPE_CHECKING, Iterable
 
 import click
 
-from gisdsl.cli.output import (clock_option, console, executor_option, fail, guarded, int_list,
-                               json_option, load_site, memory_option, print_json,
+from gisdsl.cli.output import (clock_option, console, executor_option, fail, gpp_option, guarded,
+                               int_list, json_option, load_site, memory_option, print_json,
                                scheduler_option)
 from gisdsl.cli.validate import (check_run_options, open_store, print_grid, resume_command,
                                  run_resumably, save_report)
@@ -86,6 +86,7 @@ def print_simulation(report, out, paths=None, gantt=None) -> None:
               help="A re-plan's goal is the next N steps left, in process order, and the "
                    "run plans again when they are done [default: every step left].")
 @memory_option
+@gpp_option
 @click.option("--jobs", type=click.IntRange(min=1), default=None,
               help="Runs at once [default: the cores].")
 @executor_option
@@ -106,7 +107,8 @@ def print_simulation(report, out, paths=None, gantt=None) -> None:
 @guarded
 def simulate(file: str, planners: str | None, runs: int, seed: int, nps_text: str | None,
              scenes: int | None, sample: int | None, timeout: float, clock: str,
-             max_replans: int, horizon: int | None, memory_mb: int | None, jobs: int | None, executor: str,
+             max_replans: int, horizon: int | None, memory_mb: int | None, gpp: str,
+             jobs: int | None, executor: str,
              scheduler: str | None, db: str, report_dir: str | None, gantt_file: str | None,
              gantt_run: int | None, quiet: bool, as_json: bool) -> None:
     """Execute each planner's plans for FILE on a simulated floor, RUNS times from each start,
@@ -125,7 +127,8 @@ def simulate(file: str, planners: str | None, runs: int, seed: int, nps_text: st
     site = load_site(file, as_json)
     config = SimulationConfig(chosen, runs, seed, float(timeout), clock, max_replans, memory_mb,
                               tuple(sorted(nps)) if nps else None,
-                              (scenes or VALIDATE_SCENES) if nps else None, sample, horizon)
+                              (scenes or VALIDATE_SCENES) if nps else None, sample, horizon,
+                              gpp)
     simulation = prepare_simulation(site, config, path=file)
     _check_starts(simulation, site.scenario, nps, sample, as_json)
 

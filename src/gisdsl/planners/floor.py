@@ -97,17 +97,24 @@ def site_word(name: str) -> str:
 
 
 class Floor:
-    """The state of the floor, in its own terms, read from a problem's initial state."""
+    """The state of the floor, in its own terms, read from ground facts (a problem's initial
+    state, or a simulated state) and the objects' types. `broken` lists what of the state
+    itself already breaks an invariant (two loose things on one pose, say)."""
 
-    def __init__(self, problem: Problem):
-        types = problem.object_types()
+    @classmethod
+    def of_problem(cls, problem: Problem) -> "Floor":
+        return cls([f for f in problem.init_facts() if isinstance(f, tuple)],
+                   problem.object_types())
+
+    def __init__(self, facts: Iterable[tuple], types: Mapping[str, str]):
+        self.broken: list[tuple[str, str]] = []  # (invariant, what)
         self.agents = {o for o, t in types.items() if t in ("robot", "human", "agent")}
         self.items = {o for o, t in types.items() if t == "item"}
         self.tools = {o for o, t in types.items() if t == "tool"}
         self.nothing = {o for o, t in types.items() if t == "no_thing"} or {"nothing"}
         agentposes = {o for o, t in types.items() if t == "agentpose"}
         thingposes = {o for o, t in types.items() if t == "thingpose"}
-        facts = [f for f in problem.init_facts() if isinstance(f, tuple)]
+        facts = list(facts)
         self.hand_of: dict[str, str] = {}           # hand -> agent
         self.reach: dict[str, set[str]] = {}        # thing pose -> agent poses it is reached from
         self.agent_at: dict[str, str | None] = {}   # agent -> agent pose (None: on the way)
@@ -147,13 +154,36 @@ class Floor:
                 pairs = [(args[k], args[k + 1]) for k in range(0, len(args) - 1, 2)]
                 self.rules.setdefault(pairs[-1], []).append(tuple(pairs[:-1]))
         for thing, pose in placed:
-            if pose in self.hand_of:
-                self.holding[pose] = thing
-            elif thing in self.moveable:
-                self.loose[pose] = thing
-            else:
-                self.assembly.setdefault(pose, []).append(thing)
+            self._place(thing, pose)
         self.thing_at = {t: p for p, t in self.loose.items()}
+        for pose, thing in self.loose.items():
+            if self.assembly.get(pose):
+                self.broken.append(("nothing-from-under", f"{thing} lies loose on "
+                                    f"{site_word(pose)}, under or on the assembly of "
+                                    f"{', '.join(self.assembly[pose])}"))
+            try:
+                self._right_kind(thing, pose)
+            except Broken as broken:
+                self.broken.append((broken.invariant, broken.what))
+        standing: dict[str, list[str]] = {}
+        for agent, pose in self.agent_at.items():
+            standing.setdefault(pose, []).append(agent)
+        self.broken += [("one-pose-per-agent", f"{site_word(p)} holds {', '.join(sorted(a))}")
+                        for p, a in standing.items() if len(a) > 1]
+
+    def _place(self, thing: str, pose: str) -> None:
+        if pose in self.hand_of:
+            if pose in self.holding:
+                self.broken.append(("one-thing-per-hand", f"{site_word(pose)} holds "
+                                    f"{self.holding[pose]} and {thing}"))
+            self.holding[pose] = thing
+        elif thing in self.moveable:
+            if pose in self.loose:
+                self.broken.append(("one-loose-thing", f"{self.loose[pose]} and {thing} lie "
+                                    f"loose on {site_word(pose)}"))
+            self.loose[pose] = thing
+        else:
+            self.assembly.setdefault(pose, []).append(thing)
 
     # ---- what each family does ---------------------------------------------------------
     def start(self, action: PlanAction, family: Family) -> None:
@@ -337,7 +367,7 @@ class Floor:
 def check_plan(problem: Problem, plan: Plan,
                families: Mapping[str, str] | None = None) -> FloorVerdict:
     """Replay `plan` from `problem`'s initial state; the first broken invariant, or ok."""
-    floor = Floor(problem)
+    floor = Floor.of_problem(problem)
     for time, is_start, action in _events(plan.actions):
         family = family_of(action.name, families, len(action.args))
         if len(action.args) != family.arity:

@@ -26,6 +26,7 @@ from gisdsl.campaign.run import (NoProgress, Progress, RunStats, Tally, command_
                                  model_hash, run_seed)
 from gisdsl.check import Site
 from gisdsl.model import Scenario
+from gisdsl.vocabulary import FLOOR, PUBLISHED
 from gisdsl.simulate.store import SimRun, SimulationInfo, SimulationStore
 from gisdsl.simulate.trace import Trace
 
@@ -51,6 +52,7 @@ class SimulationConfig:
     scenes: int | None = None  # with nps: random scenes per step-set pair, as `validate`
     sample: int | None = None  # with nps: K situations drawn uniformly
     horizon: int | None = None  # a re-plan's goal: the next n_ps steps (None: every one left)
+    gpp: str = FLOOR  # the domain: floor-sound, or as published (docs/gpp-domain.md)
 
     def __attrs_post_init__(self) -> None:
         if self.nps is None and (self.scenes is not None or self.sample is not None):
@@ -67,7 +69,10 @@ class SimulationConfig:
                 "nps": None if self.nps is None else list(self.nps),
                 "scenes": self.scenes, "sample": self.sample,
                 # only when set: the ids of simulations without it stay what they were
-                **({} if self.horizon is None else {"horizon": self.horizon})}
+                **({} if self.horizon is None else {"horizon": self.horizon}),
+                # only for the floor-sound domain: the simulations of before ran on the
+                # domain as published, whose PDDL (and so model hash) is unchanged
+                **({} if self.gpp == PUBLISHED else {"gpp": self.gpp})}
 
     @classmethod
     def from_json(cls, data: dict) -> "SimulationConfig":
@@ -76,11 +81,11 @@ class SimulationConfig:
                    max_replans=data["max_replans"], memory_mb=data.get("memory_mb"),
                    nps=None if data.get("nps") is None else tuple(data["nps"]),
                    scenes=data.get("scenes"), sample=data.get("sample"),
-                   horizon=data.get("horizon"))
+                   horizon=data.get("horizon"), gpp=data.get("gpp", PUBLISHED))
 
     def argv(self) -> list[str]:
         """The options of `gisdsl simulate` that give this configuration again."""
-        return command_arguments(self.as_json(), OPTIONS)
+        return command_arguments({**self.as_json(), "gpp": self.gpp}, OPTIONS)
 
 
 def _list(values) -> str:
@@ -93,7 +98,7 @@ OPTIONS: dict[str, tuple[str, Callable[[Any], str]]] = {
     "timeout": ("--timeout", repr), "clock": ("--clock", str),
     "max_replans": ("--max-replans", str), "memory_mb": ("--memory", str),
     "nps": ("--nps", _list), "scenes": ("--scenes", str), "sample": ("--sample", str),
-    "horizon": ("--horizon", str),
+    "horizon": ("--horizon", str), "gpp": ("--gpp", str),
 }
 
 
@@ -162,6 +167,7 @@ class SimTask:
     memory_mb: int | None = None
     label: str = ""
     horizon: int | None = None
+    published: bool = False  # the domain as published, not the floor-sound one
 
 
 def simulate_task(task: SimTask) -> Trace:
@@ -171,7 +177,8 @@ def simulate_task(task: SimTask) -> Trace:
     return simulate_run(task.site, task.planner, scene=task.start.scene,
                         done=task.start.done, goal=task.start.goal, seed=task.seed,
                         timeout=task.timeout, clock=task.clock, max_replans=task.max_replans,
-                        memory_mb=task.memory_mb, horizon=task.horizon)
+                        memory_mb=task.memory_mb, horizon=task.horizon,
+                        published=task.published)
 
 
 def sim_run_from(key: SimKey, trace: Trace, agents: Sequence[str],
@@ -240,7 +247,8 @@ class Simulation:
                     key = SimKey(planner, start.id, start.n_ps, start.scene_index, index, seed)
                     yield key, SimTask(planner, self.site, start, seed,
                                        c.timeout, c.clock, c.max_replans, c.memory_mb,
-                                       label=f"{start.id}#{index}", horizon=c.horizon)
+                                       label=f"{start.id}#{index}", horizon=c.horizon,
+                                       published=c.gpp == PUBLISHED)
 
     def run(self, store: SimulationStore, executor,
             solve: Callable[[SimTask], Any] | None = None,
@@ -275,7 +283,9 @@ def starts_of(site: Site, config: SimulationConfig) -> tuple[tuple[Start, ...], 
 def prepare_simulation(site: Site, config: SimulationConfig, path: str = "") -> Simulation:
     from gisdsl.emit.pddl import compile_domain, compile_problem
 
-    model = simulation_hash(compile_domain(site), compile_problem(site), site.scenario)
+    published = config.gpp == PUBLISHED
+    model = simulation_hash(compile_domain(site, published=published),
+                            compile_problem(site, published=published), site.scenario)
     starts, population = starts_of(site, config)
     return Simulation(site, starts, config, model, path=str(path),
                       population=population)

@@ -77,24 +77,25 @@ _PREPARED_MAX = 16
 
 def prepare(site: Site, planner: str, time_scale: int | None = None, scene: Scene | None = None,
             done: Iterable[StepKey] = frozenset(),
-            goal: Iterable[StepKey] | None = None) -> Prepared:
+            goal: Iterable[StepKey] | None = None, published: bool = False) -> Prepared:
     """Compile and read once per problem and planner in a process; runs of other seeds
     reuse it. Keyed by value (the scenario and its kinds), not by the `Site` object: a
     worker unpickles a new `Site` for every task of one site."""
     done = frozenset(done)
     goal = None if goal is None else frozenset(goal)
     key = (site.scenario, tuple(sorted(site.kinds.items())), planner, time_scale, scene,
-           done, goal)
+           done, goal, published)
     hit = _PREPARED.get(key)
     if hit is None:
         if len(_PREPARED) >= _PREPARED_MAX:
             del _PREPARED[next(iter(_PREPARED))]  # the oldest
-        hit = _PREPARED[key] = _prepare(site, planner, time_scale, scene, done, goal)
+        hit = _PREPARED[key] = _prepare(site, planner, time_scale, scene, done, goal, published)
     return hit
 
 
 def _prepare(site: Site, planner: str, time_scale: int | None, scene: Scene | None,
-             done: frozenset[StepKey], goal: frozenset[StepKey] | None) -> Prepared:
+             done: frozenset[StepKey], goal: frozenset[StepKey] | None,
+             published: bool = False) -> Prepared:
     from gisdsl.emit.pddl import compile_problem
     from gisdsl.planners.forms import compile_for
     from gisdsl.planners.interface import Capabilities
@@ -105,11 +106,11 @@ def _prepare(site: Site, planner: str, time_scale: int | None, scene: Scene | No
         capabilities = get_backend(planner).capabilities
     except UnknownPlanner:
         capabilities = Capabilities()  # run_task says `unavailable`, the run ends there
-    compiled = compile_for(site, capabilities, time_scale)
+    compiled = compile_for(site, capabilities, time_scale, published)
     problem_text = compiled.problem
     if scene is not None or done or goal is not None:
         problem_text = compile_problem(site, scene=scene, done=done, goal=goal,
-                                       max_join=compiled.form.max_join)
+                                       max_join=compiled.form.max_join, published=published)
     first_problem = read_problem(problem_text)
     return Prepared(
         compiled.domain, problem_text, compiled.form.time_scale, first_problem,
@@ -125,7 +126,8 @@ def simulate_run(site: Site, planner: str = "kairos",
                  clock: str = "wall", max_replans: int = 10, memory_mb: int | None = None,
                  *, execution: Execution | None = None, horizon: int | None = None,
                  planner_seed: int = 1, time_scale: int | None = None,
-                 keep_problems: bool = False, first: SolveResult | None = None) -> Trace:
+                 keep_problems: bool = False, first: SolveResult | None = None,
+                 published: bool = False) -> Trace:
     """Simulate one run of a checked site (see the module docstring).
 
     `execution` defaults to the site's `execution` block (None: exact execution);
@@ -135,9 +137,9 @@ def simulate_run(site: Site, planner: str = "kairos",
     """
     scenario = require_site(site, "simulate_run").scenario
     execution = scenario.execution if execution is None else execution
-    prepared = prepare(site, planner, time_scale, scene, done, goal)
+    prepared = prepare(site, planner, time_scale, scene, done, goal, published)
     caller = _Caller(planner, prepared, seed, timeout, clock, memory_mb, planner_seed,
-                     keep_problems)
+                     keep_problems, tuple(sorted(site.families.items())))
     problem_text = prepared.problem_text
     state = State.from_problem(prepared.first_problem)
     rng = random.Random(seed)
@@ -179,6 +181,7 @@ class _Caller:
     memory_mb: int | None
     planner_seed: int
     keep_problems: bool
+    families: tuple[tuple[str, str], ...]  # the site's kinds: every plan is floor-checked
 
     def solve(self, problem_text: str, index: int) -> SolveResult:
         """Call the planner through `run_task` (looked up at call time, as bench/simulate.py
@@ -188,7 +191,7 @@ class _Caller:
         task = PlanTask(self.planner, self.prepared.domain_text, problem_text,
                         timeout=self.timeout, seed=self.planner_seed,
                         memory_mb=self.memory_mb, clock=self.clock,
-                        time_scale=self.prepared.time_scale,
+                        time_scale=self.prepared.time_scale, families=self.families,
                         label=f"seed {self.seed} call {index}")
         return run_task(task)
 

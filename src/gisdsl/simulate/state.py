@@ -19,6 +19,7 @@ import attrs
 
 from gisdsl.check.site import Site
 from gisdsl.model import NOTHING
+from gisdsl.planners.floor import INVARIANT, Floor
 
 if TYPE_CHECKING:
     from gisdsl.emit.document import Problem
@@ -108,7 +109,8 @@ def inconsistencies(state: State, site: Site) -> list[str]:
     unless it was never fetched or was discarded), each agent at exactly one agent pose and
     a pose free exactly when nobody stands on it, each hand holding exactly one thing or
     `nothing`, every done step's parents done, and no item connected twice: a connected
-    item sits on its target (and nowhere else: not back in a hand), no longer moveable."""
+    item sits on its target (and nowhere else: not back in a hand), no longer moveable;
+    and what of the floor check's invariants a state itself can break (`Floor.broken`)."""
     scenario = site.scenario
     out: list[str] = []
     places: dict[str, list[str]] = {}
@@ -155,7 +157,19 @@ def inconsistencies(state: State, site: Site) -> list[str]:
                 out.append(f"{step.item} is connected ({step}) but not on its target {target}")
             if ("thing_moveable", step.item) in state.facts:
                 out.append(f"{step.item} is connected ({step}) but still moveable")
+    out += [f"{what} (the floor: {INVARIANT[code].text})"
+            for code, what in Floor(state.facts, _object_types(scenario)).broken]
     return out
+
+
+def _object_types(scenario) -> dict[str, str]:
+    """The PDDL type of each object of the site, as the floor check reads them."""
+    types = {a.name: a.kind for a in scenario.agents}
+    types.update({p: "agentpose" for p in scenario.agentpose_names})
+    types.update({p: "thingpose" for p in (*scenario.thingpose_names, *scenario.hand_names)})
+    types.update({t.name: t.kind for t in scenario.things})
+    types[NOTHING] = "no_thing"
+    return types
 
 
 def _may_be_nowhere(site: Site, done: frozenset) -> set[str]:
