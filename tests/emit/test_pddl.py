@@ -24,7 +24,8 @@ BIN = Path(sys.executable).parent
 
 
 def test_the_product_a_pddl_matches_the_golden_files():
-    compiled = compile_scenario(checked(product_a()))
+    """The domain as published (the floor-sound one is in the golden forms)."""
+    compiled = compile_scenario(checked(product_a()), published=True)
     if os.environ.get("GISDSL_UPDATE_GOLDEN"):
         (GOLDEN / "product_a.domain.pddl").write_text(compiled.domain)
         (GOLDEN / "product_a.problem.pddl").write_text(compiled.problem)
