@@ -174,6 +174,22 @@ def test_every_package_of_the_source_is_shipped():
     assert packages - shipped == set()
 
 
+DISTRIBUTIONS = [ROOT / "pyproject.toml", *sorted(ROOT.glob("plugins/*/pyproject.toml"))]
+
+
+@pytest.mark.parametrize("pyproject", DISTRIBUTIONS, ids=lambda p: p.relative_to(ROOT).as_posix())
+def test_every_distribution_states_its_license_as_an_spdx_string_its_setuptools_reads(pyproject):
+    """A table (`{ text = ... }`) makes setuptools warn on every install, and stops building
+    in 2027; the string form needs setuptools 77 (PEP 639)."""
+    from packaging.requirements import Requirement
+
+    data = tomllib.loads(pyproject.read_text())
+    assert data["project"]["license"] == "Apache-2.0"
+    (setuptools,) = [Requirement(r) for r in data["build-system"]["requires"]
+                     if Requirement(r).name == "setuptools"]
+    assert not setuptools.specifier.contains("76.99") and setuptools.specifier.contains("77.0")
+
+
 @pytest.mark.parametrize("pattern", ['importorskip("gisdsl', "importorskip('gisdsl",
                                      "not written yet"])
 def test_no_test_turns_a_broken_gisdsl_module_into_a_skip(pattern):
