@@ -7,11 +7,13 @@ import json
 import math
 
 import attrs
+import pytest
 from hypothesis import given, strategies as st
 
 from gisdsl.report.qoi import wilson
 from gisdsl.report.simulation import (gantt_choice, percentile, summarise_planner,
                                       summarise_simulation)
+from gisdsl.report.simulation_figures import gantt_figure
 from gisdsl.report.simulation_page import simulation_report, write_simulation_report
 from gisdsl.simulate.store import SimRun, SimulationInfo, trace_from_json
 from gisdsl.simulate.trace import ExecutedAction, PlanCall, Trace
@@ -92,6 +94,52 @@ def _trace() -> Trace:
                 ExecutedAction("screw", ("human1", "b"), ("human1",), 1, 2.5, 1.0, 2.5, 0.9),
                 ExecutedAction("update_type2", ("b", "step1"), (), 1, 3.4, 0.1, 3.4, 0.1))
     return Trace(True, "completed", executed, calls, 1)
+
+
+def _replanned_trace(replans: int) -> Trace:
+    """A robot and a human, the human failing and re-planned `replans` times (a tall legend)."""
+    calls = tuple(PlanCall(k, 2.0 * k, "solved", 3.0, 3, 0.1, True) for k in range(replans + 1))
+    executed = tuple(ExecutedAction("screw", ("human1", "b"), ("human1",), k, 2.0 * k, 1.0,
+                                    2.0 * k, 1.5, k < replans) for k in range(replans + 1))
+    robot = ExecutedAction("grasp", ("robot1", "a", "h"), ("robot1",), 0, 0.0, 1.0, 0.0, 1.0)
+    return Trace(True, "completed", (robot, *executed), calls, 1)
+
+
+GANTT_TITLE = ("kairos from main, run 1 (seed 1234567890): completed, executed makespan "
+               "289.31, first plan 266.05, 2 failures, 2 re-plans")
+
+
+def _drawn(trace: Trace, agents, title: str = GANTT_TITLE):
+    """The Gantt figure drawn by Agg, with the renderer that measured it."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    fig = gantt_figure(trace, agents, title)
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    return fig, canvas.get_renderer()
+
+
+@pytest.mark.parametrize("trace", [_trace(), _replanned_trace(12)], ids=["one re-plan", "twelve"])
+def test_the_gantt_title_is_whole_inside_the_figure_and_clear_of_the_legend(trace):
+    """A long title (the run, its seed, both makespans, failures and re-plans) once ran into
+    the legend in the figure's corner and off its left edge."""
+    from matplotlib.legend import Legend
+    from matplotlib.text import Text
+
+    fig, renderer = _drawn(trace, AGENTS)
+    (title,) = [t for t in fig.findobj(Text) if t.get_text().replace("\n", " ") == GANTT_TITLE]
+    (legend,) = fig.findobj(Legend)
+    box, figure = title.get_window_extent(renderer), fig.bbox
+    assert not box.overlaps(legend.get_window_extent(renderer))
+    assert figure.x0 <= box.x0 and box.x1 <= figure.x1 and box.y1 <= figure.y1
+
+
+def test_every_agent_of_the_site_has_a_gantt_row_one_without_an_action_too():
+    """An idle robot is worth seeing: its empty row is the answer to `what did it do?`."""
+    fig, _ = _drawn(_trace(), ("robot1", "robot2", "human1"))
+    rows = [label.get_text() for label in fig.axes[0].get_yticklabels()]
+    assert rows == ["activations", "human1", "robot2", "robot1"]  # bottom to top: site order
+    assert [t.get_text() for t in fig.axes[0].texts if t.get_text() == "no action"] == ["no action"]
 
 
 def _report(tmp_path):

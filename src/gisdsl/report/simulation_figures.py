@@ -90,18 +90,21 @@ def gantt_figure(trace: Any, agents: Sequence[str], title: str = "") -> Figure:
     happened (filled, below; coloured by the plan it came from: the first plan, re-plan 1,
     ...). A failed action is red with a cross where it ended; each re-plan is a dashed line
     at the time it was called. Actions of no agent (activations) are diamonds on a lane of
-    their own."""
+    their own. Every agent of the site has a row, one with no action too (its row says so).
+    The title is the figure's, above the legend and the chart, wrapped to the figure's width."""
     executed = list(trace.executed)
-    lanes = [a for a in agents if any(a in x.agents for x in executed)]
-    lanes += sorted({a for x in executed for a in x.agents} - set(lanes))
-    has_free = any(not x.agents for x in executed)
-    all_lanes = lanes + ([ACTIVATIONS] if has_free else [])
+    lanes, all_lanes = _gantt_lanes(agents, executed)
     y_of = {lane: i for i, lane in enumerate(reversed(all_lanes))}
     end = max([x.start + x.duration for x in executed] +
               [x.planned_start + x.planned_duration for x in executed] + [1e-9])
-    fig = Figure(figsize=(max(8.0, min(24.0, 4 + 0.1 * len(executed))),
-                          1.6 + 0.8 * max(1, len(all_lanes))), dpi=100, layout="constrained")
+    width = max(8.0, min(24.0, 4 + 0.1 * len(executed)))
+    fig = Figure(figsize=(width, 1.6 + 0.8 * max(1, len(all_lanes))), dpi=100,
+                 layout="constrained")
     ax = fig.add_subplot(1, 1, 1)
+    busy = {a for x in executed for a in x.agents}
+    for idle in [a for a in lanes if a not in busy]:
+        ax.annotate("no action", (0, y_of[idle]), xytext=(4, 0), textcoords="offset points",
+                    va="center", fontsize=8, color=PLANNED, style="italic")
     plans = sorted({x.plan for x in executed})
     for x in executed:
         colour = FAILED if x.failed else PLAN_COLOURS[x.plan % len(PLAN_COLOURS)]
@@ -131,7 +134,24 @@ def gantt_figure(trace: Any, agents: Sequence[str], title: str = "") -> Figure:
     ax.set_xlim(0, end * 1.02)
     ax.set_xlabel("time (site time units)")
     ax.grid(axis="x", alpha=0.3)
-    ax.set_title("\n".join(textwrap.wrap(title, 110)), fontsize=9)
+    if title:  # about 11 characters of 9 pt text to the inch
+        fig.suptitle("\n".join(textwrap.wrap(title, int(11 * width))), fontsize=9)
+    # beside the chart's top, under the figure's title (a figure legend takes the corner)
+    ax.legend(handles=_gantt_handles(executed, plans, replanned=len(trace.calls) > 1),
+              loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0, fontsize=8,
+              frameon=False)
+    return fig
+
+
+def _gantt_lanes(agents: Sequence[str], executed: list) -> tuple[list[str], list[str]]:
+    """The agents' rows (every agent of the site in its order, then any other agent an
+    action names), and those with the activations' lane when an action has no agent."""
+    lanes = list(dict.fromkeys(agents))
+    lanes += sorted({a for x in executed for a in x.agents} - set(lanes))
+    return lanes, lanes + ([ACTIVATIONS] if any(not x.agents for x in executed) else [])
+
+
+def _gantt_handles(executed: list, plans: list[int], replanned: bool) -> list:
     handles = [Patch(facecolor="none", edgecolor=PLANNED, label="planned")]
     handles += [Patch(facecolor=PLAN_COLOURS[p % len(PLAN_COLOURS)],
                       label="executed, first plan" if p == 0 else f"executed, re-plan {p}")
@@ -139,10 +159,9 @@ def gantt_figure(trace: Any, agents: Sequence[str], title: str = "") -> Figure:
     if any(x.failed for x in executed):
         handles.append(Line2D([], [], marker="X", color=FAILED, markeredgecolor="black",
                               linestyle="none", markersize=8, label="failed action"))
-    if len(trace.calls) > 1:
+    if replanned:
         handles.append(Line2D([], [], color="#444444", linestyle="--", label="re-plan called"))
-    fig.legend(handles=handles, loc="outside right upper", fontsize=8, frameon=False)
-    return fig
+    return handles
 
 
 def write_rates_figure(summaries: Sequence[PlannerSummary], path: str | Path) -> Path:
