@@ -28,6 +28,7 @@ from gisdsl.campaign.store import Run, Store, write_csv
 from gisdsl.cli import output
 from gisdsl.campaign.run import VALIDATE_OPTIONS
 from gisdsl.cli.validate import resume_command
+from gisdsl.planners.install import recipe_names
 
 ROOT = Path(__file__).resolve().parents[2]
 SITE = ROOT / "examples" / "product_a.gis"
@@ -108,9 +109,10 @@ def test_planners_all_runs_every_available_planner_and_names_the_others(planners
         f.write('[planners.missing]\ncommand = ["/nonexistent/planner", "{domain}"]\n')
     planners.reset()
     chosen, left_out = choose_planners(("all",), with_left_out=True)
-    known = planners.backends()
-    assert chosen == tuple(n for n, b in known.items() if b.available()[0])
-    assert "escaper" in chosen and [n for n, _ in left_out] == ["missing"]
+    # a fresh machine (tests/conftest.py): the venv's planners, none of the study's installed
+    assert chosen == ("kairos", "lpg", "aries", "escaper")
+    assert [n for n, _ in left_out] == [*recipe_names(), "missing"]
+    assert all("not installed" in why for n, why in left_out if n != "missing")
     with pytest.raises(ValueError, match="stands alone"):
         choose_planners(("all", "kairos"))
 

@@ -1,5 +1,6 @@
-"""Fixtures of the planner tests: hand-written GPP PDDL, and fake planners declared in a
-throw-away gisdsl-planners.toml."""
+"""Fixtures of the planner tests: hand-written GPP PDDL. (Fake planners declared in a
+throw-away gisdsl-planners.toml, and the installed study planners, are fixtures of
+tests/conftest.py: `planners_toml`, `study_planner`.)"""
 
 from __future__ import annotations
 
@@ -7,7 +8,6 @@ from pathlib import Path
 
 import pytest
 
-from gisdsl import planners
 from planner_testkit import FIXTURES, read
 
 
@@ -19,38 +19,3 @@ def domain_text() -> str:
 @pytest.fixture
 def fixtures() -> Path:
     return FIXTURES
-
-
-
-
-REQUIRE_ENV = "GISDSL_REQUIRE_PLANNERS"
-
-
-def required_planners() -> set[str]:
-    """The planners that must be here (`GISDSL_REQUIRE_PLANNERS=popf,optic`, set by CI)."""
-    import os
-
-    return {n.strip() for n in os.environ.get(REQUIRE_ENV, "").split(",") if n.strip()}
-
-
-def need_planner(name: str):
-    """The backend `name`, when it is available; otherwise skip the test, or fail it when
-    `name` is in GISDSL_REQUIRE_PLANNERS (so CI cannot pass without the planner)."""
-    try:
-        backend = planners.get_backend(name)
-        ok, reason = backend.available()
-    except planners.UnknownPlanner as exc:
-        backend, ok, reason = None, False, str(exc)
-    if ok:
-        return backend
-    message = f"{name} is not available: {reason}"
-    if name in required_planners():
-        pytest.fail(f"{message} (and {REQUIRE_ENV} requires it)", pytrace=False)
-    pytest.skip(message)
-
-
-@pytest.fixture
-def require_planner():
-    """`require_planner("popf")` returns the available backend, or skips the test (fails it
-    when the name is in GISDSL_REQUIRE_PLANNERS)."""
-    return need_planner

@@ -50,8 +50,8 @@ def still_running(folder: Path) -> bool:
 
 
 @pytest.mark.parametrize("planner", INSTALLABLE)
-def test_the_planner_solves_product_a_and_val_accepts_the_plan(planner, require_planner):
-    require_planner(planner)
+def test_the_planner_solves_product_a_and_val_accepts_the_plan(planner, study_planner):
+    study_planner(planner)
     result = plan_site(ROOT / "examples" / "product_a.gis", planner, "--timeout", "60")
     assert result["status"] == "solved", result["message"]
     assert result["val_ok"] is True and result["validator"] == "VAL"
@@ -61,8 +61,8 @@ def test_the_planner_solves_product_a_and_val_accepts_the_plan(planner, require_
 
 
 @pytest.mark.parametrize("planner", INSTALLABLE)
-def test_the_planner_solves_a_site_with_a_join_of_three_parents(planner, require_planner):
-    require_planner(planner)
+def test_the_planner_solves_a_site_with_a_join_of_three_parents(planner, study_planner):
+    study_planner(planner)
     result = plan_site(FIXTURES / "join_site.gis", planner, "--timeout", "60")
     assert result["status"] == "solved", result["message"]
     assert result["val_ok"] is True
@@ -71,8 +71,8 @@ def test_the_planner_solves_a_site_with_a_join_of_three_parents(planner, require
 
 @pytest.mark.parametrize("planner", INSTALLABLE)
 def test_the_planner_plans_with_the_numeric_travel_fluent_as_its_capabilities_say(
-        planner, require_planner):
-    backend = require_planner(planner)
+        planner, study_planner):
+    backend = study_planner(planner)
     result = plan_site(FIXTURES / "travel_site.gis", planner, "--timeout", "60")
     if not backend.capabilities.numeric_fluents:
         assert result["status"] == "error" and "numeric fluents" in result["message"]
@@ -84,11 +84,11 @@ def test_the_planner_plans_with_the_numeric_travel_fluent_as_its_capabilities_sa
 
 
 @pytest.mark.parametrize("planner", INSTALLABLE)
-def test_a_planner_that_does_not_finish_is_ended_at_its_deadline(planner, require_planner,
+def test_a_planner_that_does_not_finish_is_ended_at_its_deadline(planner, study_planner,
                                                                  tmp_path):
     """The full extended grippers problem (25 steps) is far beyond a second of planning for
     each."""
-    require_planner(planner)
+    study_planner(planner)
     domain, problem = compiled(ROOT / "examples" / "grippers_extended.gis", tmp_path / "pddl")
     t0 = time.monotonic()
     result = run_task(PlanTask(planner, domain, problem, timeout=1.0), keep_dir=tmp_path / "run")

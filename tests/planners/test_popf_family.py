@@ -9,8 +9,8 @@ from gisdsl.planners import PlanTask, Status, run_task
 from planner_testkit import read
 
 
-def test_optic_anytime_is_an_explicit_setting_and_its_default_is_the_first_plan(require_planner):
-    backend = require_planner("optic")
+def test_optic_anytime_is_an_explicit_setting_and_its_default_is_the_first_plan(study_planner):
+    backend = study_planner("optic")
     assert backend.capabilities.anytime is True
     argv = backend.command(Path("d.pddl"), Path("p.pddl"), 10, 1, Path("."), False, None)
     assert argv[1:] == ["-N", "d.pddl", "p.pddl"]
@@ -25,8 +25,8 @@ def test_optic_anytime_is_an_explicit_setting_and_its_default_is_the_first_plan(
     assert anytime.makespan <= first.makespan + 1e-6  # it keeps the best plan it found
 
 
-def test_popf_is_not_anytime_so_an_anytime_request_runs_it_as_usual(require_planner):
-    backend = require_planner("popf")
+def test_popf_is_not_anytime_so_an_anytime_request_runs_it_as_usual(study_planner):
+    backend = study_planner("popf")
     assert backend.capabilities.anytime is False
     result = run_task(PlanTask("popf", read("gpp-domain.pddl"), read("gpp-small.pddl"),
                                timeout=20, anytime=True))

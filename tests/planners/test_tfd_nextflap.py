@@ -17,9 +17,9 @@ from test_installed_planners import ROOT, compiled
 
 @pytest.mark.slow  # each anytime run takes its whole timeout
 @pytest.mark.parametrize("planner", ["tfd", "nextflap"])
-def test_anytime_is_an_explicit_setting_and_still_gives_a_valid_plan(planner, require_planner,
+def test_anytime_is_an_explicit_setting_and_still_gives_a_valid_plan(planner, study_planner,
                                                                     tmp_path):
-    backend = require_planner(planner)
+    backend = study_planner(planner)
     assert backend.capabilities.anytime is True
     domain, problem = compiled(ROOT / "examples" / "product_a.gis", tmp_path)
     first = run_task(PlanTask(planner, domain, problem, timeout=3))
@@ -30,10 +30,10 @@ def test_anytime_is_an_explicit_setting_and_still_gives_a_valid_plan(planner, re
     assert anytime.makespan <= first.makespan + 1e-6  # it keeps the best plan it found
 
 
-def test_the_installed_tfd_translator_reads_a_domain_with_a_non_ascii_comment(require_planner,
+def test_the_installed_tfd_translator_reads_a_domain_with_a_non_ascii_comment(study_planner,
                                                                             tmp_path):
     """The Python 3 port crashed on it (tfd-01-utf8-pddl-files.patch)."""
-    require_planner("tfd")
+    study_planner("tfd")
     domain, problem = compiled(ROOT / "examples" / "product_a.gis", tmp_path)
     result = run_task(PlanTask("tfd", "; Zelle für Greifer – Prüfung\n" + domain, problem,
                                timeout=60))
@@ -42,8 +42,8 @@ def test_the_installed_tfd_translator_reads_a_domain_with_a_non_ascii_comment(re
     assert "tfd-01-utf8-pddl-files.patch" in installed("tfd").patches
 
 
-def test_nextflap_loads_the_libz3_inside_its_install(require_planner):
-    backend = require_planner("nextflap")
+def test_nextflap_loads_the_libz3_inside_its_install(study_planner):
+    backend = study_planner("nextflap")
     manifest = installed("nextflap")
     libz3 = Path(manifest.paths["libz3"])
     assert libz3.is_file() and manifest.folder in libz3.parents
@@ -53,11 +53,11 @@ def test_nextflap_loads_the_libz3_inside_its_install(require_planner):
 
 
 @pytest.mark.parametrize("planner", ["tfd", "nextflap"])
-def test_a_goal_that_relaxed_reachability_rules_out_is_unsolvable(planner, require_planner,
+def test_a_goal_that_relaxed_reachability_rules_out_is_unsolvable(planner, study_planner,
                                                                   tmp_path):
     """product_a with item1 nowhere: nothing can grasp it, so its steps can never be done
     (TFD's translator and NextFLAP's grounder both prove it before searching)."""
-    require_planner(planner)
+    study_planner(planner)
     domain, problem = compiled(ROOT / "examples" / "product_a.gis", tmp_path)
     lost = "\n".join(ln for ln in problem.splitlines() if not ln.strip().startswith("(at item1 "))
     assert lost != problem
