@@ -96,6 +96,8 @@ def main() -> int:
     parser.add_argument("--nps", default="4,6,8,10,12")
     parser.add_argument("--clock", choices=("wall", "cpu"), default="wall")
     parser.add_argument("--memory", type=int, default=None, help="MiB per planner run")
+    parser.add_argument("--gpp", choices=("floor", "published"), default="floor",
+                        help="the domain: floor-sound (default) or as published")
     parser.add_argument("--markdown", action="store_true", help="print the table as Markdown")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
@@ -123,7 +125,7 @@ def main() -> int:
     timeout = published.TIMEOUT if args.timeout is None else args.timeout
     campaign = prepare(load(args.site), planners=planners, nps=nps, scenes=published.SCENES,
                        seed=args.seed, timeout=timeout, sample=args.sample,
-                       memory_mb=args.memory, clock=args.clock, path=args.site)
+                       memory_mb=args.memory, clock=args.clock, gpp=args.gpp, path=args.site)
     Path(args.db).parent.mkdir(parents=True, exist_ok=True)
     t0 = time.monotonic()
     with Store(args.db) as store:
@@ -142,14 +144,16 @@ def main() -> int:
     head = [f"site {campaign.site} ({args.site}): {campaign.total // len(planners):,} situations "
             f"sampled uniformly (seed {args.seed}) of {campaign.population:,}, x "
             f"{len(planners)} planners = {campaign.total:,} runs; timeout {timeout:g} s "
-            f"({args.clock} clock), --jobs {args.jobs}",
+            f"({args.clock} clock), --jobs {args.jobs}, the {args.gpp} domain",
             f"machine: {machine()}; gisdsl {__version__}; "
             + ", ".join(f"{p} {v}" for p, v in versions.items()),
             f"campaign {campaign.id} in {args.db}: {stats.ran} runs planned now, "
             f"{stats.skipped} stored before, {elapsed:.0f} s"]
     head += [f"not installed: {name} ({reason})" for name, reason in left_out]
+    floor = floor_table(runs, planners)
     if args.json:
         print(json.dumps({"head": head, "campaign": campaign.id, "planners": list(planners),
+                          "gpp": args.gpp, "floor": floor,
                           "versions": versions, "sample": args.sample, "timeout": timeout,
                           "clock": args.clock, "machine": machine(),
                           "columns": list(grid.head), "rows": [list(r) for r in grid.rows],
@@ -169,7 +173,26 @@ def main() -> int:
         out = Console(width=None if sys.stdout.isatty() else 250, highlight=False)
         out.print(fitted_table(grid, out.width if sys.stdout.isatty() else None))
     print(near.text)
+    print()
+    for planner, row in floor.items():
+        print(f"{planner}: {row['val_valid']} plans VAL accepts, {row['impossible']} of them "
+              f"impossible on the floor; mean makespan of the solved {row['mean_makespan']}")
     return 0
+
+
+def floor_table(runs, planners) -> dict:
+    """Per planner: the plans VAL accepted, how many of them the floor check rejected
+    (status impossible), and the mean makespan of the solved runs."""
+    out = {}
+    for planner in planners:
+        mine = [r for r in runs if r.planner == planner]
+        solved = [r.makespan for r in mine if r.status == "solved" and r.makespan is not None]
+        out[planner] = {
+            "val_valid": sum(r.val_ok is True for r in mine),
+            "impossible": sum(r.status == "impossible" for r in mine),
+            "solved": len(solved),
+            "mean_makespan": round(sum(solved) / len(solved), 3) if solved else None}
+    return out
 
 
 if __name__ == "__main__":

@@ -38,6 +38,7 @@ RESERVED_NAMES = frozenset(
     process_step_todo process_step_done process_step_connect process_step_fetch_item
     process_step_discard process_step_manipulate process_step_collaboration travel_time
     navigate grasp release fetch discard connect manipulate collaborate update
+    release_tool no_loose_thing item_pose tool_pose process_step_waiting
     """.split()
 )
 

@@ -113,6 +113,9 @@ class Family:
     derivable: bool = False
     bookkeeping: bool = False
     kind_doc: str = ""  # what an action kind of the family does, as `gisdsl plugins` lists it
+    # the generic action it is a form of (`release_tool` of `release`): the name a `fail`
+    # line and the Gantt chart's colours know it by
+    form_of: str | None = None
     parameters: tuple[Parameter, ...] = attrs.field(init=False, eq=False, repr=False)
 
     def __attrs_post_init__(self):
@@ -125,6 +128,11 @@ class Family:
     @property
     def arity(self) -> int:
         return len(self.parameters)
+
+    @property
+    def generic(self) -> str:
+        """The generic action this family is, or is a form of (`release` for `release_tool`)."""
+        return self.form_of or self.name
 
     def positions(self, role: Role) -> tuple[int, ...]:
         return tuple(k for k, r in enumerate(self.roles) if r is role)
@@ -166,6 +174,14 @@ GRASP = Family(
 RELEASE = Family(
     "release", _HANDLING.format(pose="to"), _HANDLE,
     "puts the held thing down on an empty reachable thing pose where it may be placed", 1.0)
+# The floor-sound domain releases items and tools apart, each on a pose of its kind (with
+# one schema, `thing_fits ?thing ?pose` facts would grow as things x poses); `release`
+# takes `?thing - item` there.
+RELEASE_ITEM_SIGNATURE = RELEASE.signature.replace("?thing - thing", "?thing - item")
+RELEASE_TOOL = Family(
+    "release_tool", RELEASE.signature.replace("?thing - thing", "?thing - tool"), _HANDLE,
+    "puts the held tool down on an empty reachable tool pose where it may be placed", 1.0,
+    form_of="release")
 FETCH = Family(
     "fetch", _BY_HAND + " ?nothing - no_thing",
     (R.AGENT, R.AGENT_POSE, R.ITEM, R.STEP, R.HAND, R.NOTHING),
@@ -211,9 +227,12 @@ def activation(family: str, k: int) -> Family:
 # The agents' actions in the order the domain declares them; then the activations.
 FAMILIES: tuple[Family, ...] = (NAVIGATE, GRASP, RELEASE, FETCH, DISCARD, CONNECT, MANIPULATE,
                                 COLLABORATE)
-BY_NAME: Mapping[str, Family] = {f.name: f for f in FAMILIES}
+# the floor-sound domain's actions: the same, with `release_tool` after `release`
+FLOOR_FAMILIES: tuple[Family, ...] = (NAVIGATE, GRASP, RELEASE, RELEASE_TOOL, FETCH, DISCARD,
+                                      CONNECT, MANIPULATE, COLLABORATE)
+BY_NAME: Mapping[str, Family] = {f.name: f for f in FLOOR_FAMILIES}
 MOVES = tuple(f.name for f in FAMILIES if not f.step)             # navigate, grasp, release
-HANDLING = tuple(f.name for f in FAMILIES if f.positions(Role.THING))  # grasp, release
+HANDLING = tuple(f.name for f in FAMILIES if f.positions(Role.THING))  # grasp, release (by name)
 STEP_FAMILIES = tuple(f.name for f in FAMILIES if f.step)         # connect, fetch, ...
 DERIVABLE = tuple(f.name for f in FAMILIES if f.derivable)        # manipulate, collaborate
 BOOKKEEPING = ("update", "join")
@@ -262,4 +281,4 @@ def families_of(kinds: Iterable) -> dict[str, str]:
 __all__ = ["FLOOR", "PUBLISHED", "GPP_DOMAINS", "GeneratedName", "UPDATE_ACTION", "JOIN_ACTION", "PRECEDENCE_RULE", "JOIN_RULE",
            "KIND_FAMILIES", "FAILABLE", "DEFAULT_DURATIONS", "GENERIC_ACTIONS", "Role", "Parameter", "Family", "FAMILIES", "BY_NAME", "MOVES", "STEP_FAMILIES",
            "DERIVABLE", "BOOKKEEPING", "HANDLING", "activation", "family_of", "families_of", "NAVIGATE",
-           "GRASP", "RELEASE", "FETCH", "DISCARD", "CONNECT", "MANIPULATE", "COLLABORATE"]
+           "GRASP", "RELEASE", "RELEASE_TOOL", "RELEASE_ITEM_SIGNATURE", "FLOOR_FAMILIES", "FETCH", "DISCARD", "CONNECT", "MANIPULATE", "COLLABORATE"]

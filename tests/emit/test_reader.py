@@ -38,7 +38,7 @@ def test_a_golden_domain_reads_and_its_printed_copy_reads_the_same(path):
     assert {"navigate", "grasp", "release", "fetch", "discard", "connect"} <= {
         a.name for a in domain.actions}
     assert read_domain(print_domain(domain)) == domain
-    scale = ".scale10" in path.name
+    scale = "scale10" in path.name
     assert domain.time_scale == (10 if scale else None)
 
 

@@ -52,7 +52,7 @@ def _configurations(problem: str, step: ProcessStep) -> set[str]:
     for fact in init_facts(problem):
         words = fact.strip("()").split()
         if words[0].startswith("process_step_") and words[1:3] == [step.item, step.name] \
-                and not re.match(r"process_step_(done|todo|precedence_type|join_type)", words[0]):
+                and not re.match(r"process_step_(done|todo|waiting|precedence_type|join_type)", words[0]):
             found.add(words[0])
     return found
 

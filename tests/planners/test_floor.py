@@ -18,7 +18,6 @@ from gisdsl.planners import PlanTask, run_task
 from gisdsl.planners.floor import INVARIANTS, check_plan, site_word
 from gisdsl.planners.plans import parse_plan
 from gisdsl.planners.results import Status
-from planners.conftest import need_planner
 
 SITES = Path(__file__).resolve().parent / "floor_sites"
 ROOT = Path(__file__).resolve().parents[2]
@@ -47,7 +46,6 @@ process {
 
 
 def solve(site, planner: str, published: bool):
-    need_planner(planner)
     task = PlanTask(planner, compile_domain(site, published=published),
                     compile_problem(site, published=published), timeout=20, seed=1,
                     families=tuple(sorted(site.families.items())))
@@ -58,7 +56,8 @@ def solve(site, planner: str, published: bool):
 @pytest.mark.parametrize("name, invariant", [("part_on_the_seat", "clear-target"),
                                              ("item_on_a_tool_pose", "right-kind-of-pose")])
 def test_the_published_domain_lets_a_planner_break_the_floor_and_the_sound_one_does_not(
-        name, invariant, planner):
+        name, invariant, planner, study_planner):
+    study_planner(planner)
     site = load(SITES / f"{name}.gis")
     sound = solve(site, planner, published=False)
     assert sound.status is Status.SOLVED, sound.message

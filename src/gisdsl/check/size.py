@@ -73,25 +73,19 @@ class SizeChecks(Context):
         return {k: tuple(v) for k, v in groups.items()}
 
     def _floor_facts(self, add, thingposes: int) -> None:
-        """The floor-sound domain's facts (`emit.pddl._floor_facts`): the thing poses each
-        thing may lie on, the thing poses no loose thing lies on in the main scene, the
-        steps whose activation has not fired."""
+        """The floor-sound domain's facts (`emit.pddl._floor_facts`): the kind of each thing
+        pose, the thing poses no loose thing lies on in the main scene, the steps whose
+        activation has not fired."""
         s = self.s
-        work = [b for b in s.benches if b.kind == "workbench"]
         fetched = {st.item for st in s.steps if self.family(st) == "fetch"}
         loose = 0
         for t in s.things:
-            benches = [s.bench[n] for n in dict.fromkeys(
-                [*t.stored, *([t.at.bench] if t.at else [])]) if n in s.bench]
-            benches += [b for b in work if b not in benches]
-            add(("thing", t.pos), sum(len(b.poses(t.pose_kind)) for b in benches),
-                "facts of the things declared here (where each may be put down, who may "
-                "handle it)", t.pos)
             in_scene = t.at is not None or (
                 not (t.kind == "item" and t.name in fetched)
                 and any(s.bench[n].poses(t.pose_kind) for n in t.stored if n in s.bench))
             loose += in_scene and not t.fixed
-        add("agents", thingposes - loose, "facts of the agents, their hands and the scene", s.pos)
+        add("agents", 2 * thingposes - loose, "facts of the agents, their hands and the scene",
+            s.pos)
         add("waiting", sum(bool(st.parents) for st in s.steps), "steps waiting for their parents",
             s.pos)
 

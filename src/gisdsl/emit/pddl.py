@@ -25,7 +25,7 @@ from gisdsl.emit.scale import smallest_scale
 from gisdsl.emit.transform import NotWhole, literal_durations, scale_outline, scale_problem
 from gisdsl.model import NOTHING, ActionKind, ProcessStep, Scenario
 from gisdsl import vocabulary
-from gisdsl.vocabulary import DEFAULT_DURATIONS, FAMILIES
+from gisdsl.vocabulary import DEFAULT_DURATIONS
 
 StepKey = tuple[str, str]
 
@@ -101,10 +101,12 @@ def requirements(scenario: Scenario) -> list[str]:
     return req
 
 
-def domain_actions(site: Site, max_join: int | None = None) -> list[str]:
+def domain_actions(site: Site, max_join: int | None = None,
+                   published: bool = False) -> list[str]:
     """The durative actions of the site's domain, in the order the domain declares them."""
     scenario = require_site(site, "domain_actions").scenario
-    generic = [f.name for f in FAMILIES if not f.derivable]
+    families = vocabulary.FAMILIES if published else vocabulary.FLOOR_FAMILIES
+    generic = [f.name for f in families if not f.derivable]
     return (generic + [k.name for k in used_kinds(site)]
             + [f"update_type{k}" for k in update_arities(scenario, max_join)]
             + [f"join_type{k}" for k in join_arities(scenario, max_join)])
@@ -145,7 +147,16 @@ def print_outline(outline: DomainOutline) -> str:
         update_arities=outline.update_arities, join_arities=outline.join_arities,
         travel=outline.travel, durations={n: number(v) for n, v in outline.durations},
         family=vocabulary.BY_NAME, activation=vocabulary.activation,
-        floor=not outline.published)
+        floor=not outline.published, releases=_releases(outline.published))
+
+
+def _releases(published: bool) -> list[tuple]:
+    """The put-down actions: `release` of any thing as published; in the floor-sound domain
+    `release` of an item on an item pose and `release_tool` of a tool on a tool pose."""
+    if published:
+        return [(vocabulary.RELEASE, vocabulary.RELEASE.signature, None)]
+    return [(vocabulary.RELEASE, vocabulary.RELEASE_ITEM_SIGNATURE, "item_pose"),
+            (vocabulary.RELEASE_TOOL, vocabulary.RELEASE_TOOL.signature, "tool_pose")]
 
 
 @lru_cache(maxsize=16)
@@ -423,13 +434,13 @@ def _status(scenario: Scenario, done: frozenset[StepKey]) -> list[Section]:
 
 def _floor_facts(site: Site, scene: Scene, done: frozenset[StepKey]) -> list[Section]:
     """What the floor-sound domain's positive conditions read (docs/gpp-domain.md, "Floor
-    soundness"): the thing poses each thing may lie on (items on item poses, tools on tool
-    poses, at the benches where it may be put down), the thing poses where no loose thing
-    lies (empty, or holding only an assembly), and the steps whose activation rule has not
-    fired (neither done nor todo)."""
+    soundness"): the kind of each thing pose (items are put on item poses, tools on tool
+    poses), the thing poses where no loose thing lies (empty, or holding only an assembly
+    or a fixed thing), and the steps whose activation rule has not fired (neither done nor
+    todo)."""
     scenario = site.scenario
-    fits = [f"(thing_fits {t.name} {p})" for t in scenario.things
-            for p in thing_poses_for(scenario, t)]
+    kinds = [(f"{kind}_pose", p) for b in scenario.benches for kind in ("item", "tool")
+             for p in b.poses(f"{kind}pose")]
     connected = connected_items(site, done)
     loose = {pose for thing, pose in scene.things  # a fixed thing is part of the assembly
              if thing not in connected and not scenario.thing[thing].fixed}
@@ -437,19 +448,9 @@ def _floor_facts(site: Site, scene: Scene, done: frozenset[StepKey]) -> list[Sec
     enabled = {s.key for s in frontier(scenario, done)}
     waiting = [("process_step_waiting", s.item, s.name) for s in scenario.steps
                if s.key not in done and s.key not in enabled]
-    return [Section("floor: the thing poses each thing may lie on", tuple(fits)),
+    return [Section("floor: the kind of each thing pose", tuple(kinds)),
             Section("floor: thing poses where no loose thing lies", tuple(clear)),
             Section("floor: steps whose activation has not fired", tuple(waiting))]
-
-
-def thing_poses_for(scenario: Scenario, thing) -> tuple[str, ...]:
-    """The thing poses a thing may lie on: poses of its kind (item poses for an item, tool
-    poses for a tool) at the benches where it may be put down (`placeable_agentposes`)."""
-    kind = thing.pose_kind
-    benches = list(thing.stored) + ([thing.at.bench] if thing.at is not None else [])
-    benches += [b.name for b in scenario.benches if b.kind == "workbench"]
-    return tuple(p for n in dict.fromkeys(benches) if n in scenario.bench
-                 for p in scenario.bench[n].poses(kind))
 
 
 def travel_facts(scenario: Scenario) -> list[NumericFact]:
@@ -473,5 +474,6 @@ def compile_scenario(site: Site, time_scale: int | None = None,
     problem, n_facts = problem_and_facts(site, time_scale=time_scale, max_join=max_join,
                                          published=published)
     return Compiled(compile_domain(site, time_scale, max_join, published), problem, n_facts,
-                    site.scenario.name, time_scale, tuple(domain_actions(site, max_join)),
+                    site.scenario.name, time_scale,
+                    tuple(domain_actions(site, max_join, published)),
                     tuple(site.warnings))

@@ -112,9 +112,6 @@ class Floor:
         self.items = {o for o, t in types.items() if t == "item"}
         self.tools = {o for o, t in types.items() if t == "tool"}
         self.nothing = {o for o, t in types.items() if t == "no_thing"} or {"nothing"}
-        agentposes = {o for o, t in types.items() if t == "agentpose"}
-        thingposes = {o for o, t in types.items() if t == "thingpose"}
-        facts = list(facts)
         self.hand_of: dict[str, str] = {}           # hand -> agent
         self.reach: dict[str, set[str]] = {}        # thing pose -> agent poses it is reached from
         self.agent_at: dict[str, str | None] = {}   # agent -> agent pose (None: on the way)
@@ -123,12 +120,21 @@ class Floor:
         self.assembly: dict[str, list[str]] = {}    # thing pose -> connected items there
         self.holding: dict[str, str] = {}           # hand -> thing
         self.moveable: set[str] = set()
+        self.pose_kind: dict[str, str] = {}  # thing pose -> itempose / toolpose
         self.targets: set[str] = set()
         self.done: set[tuple[str, str]] = set()
         self.todo: set[tuple[str, str]] = set()
-        self.rules: dict[tuple[str, str], list[tuple[tuple[str, str], ...]]] = {}
         self.fired: set[tuple[str, str]] = set()
         self.busy: dict[str, PlanAction] = {}
+        for thing, pose in self._read(facts, types):
+            self._place(thing, pose)
+        self.thing_at = {t: p for p, t in self.loose.items()}
+        self._check_state()
+
+    def _read(self, facts: Iterable[tuple], types: Mapping[str, str]) -> list[tuple[str, str]]:
+        """Everything but the things' places, which it returns (thing, pose) in order."""
+        agentposes = {o for o, t in types.items() if t == "agentpose"}
+        thingposes = {o for o, t in types.items() if t == "thingpose"}
         placed: list[tuple[str, str]] = []
         for f in facts:
             name, args = f[0], f[1:]
@@ -144,18 +150,18 @@ class Floor:
                     placed.append((a, b))
             elif name == "thing_moveable" and args:
                 self.moveable.add(args[0])
+            elif name in ("item_pose", "tool_pose") and args:
+                self.pose_kind[args[0]] = name.replace("_", "")
             elif name == "process_step_connect" and len(args) == 3:
                 self.targets.add(args[2])
             elif name == "process_step_done" and len(args) == 2:
                 self.done.add(tuple(args))
             elif name == "process_step_todo" and len(args) == 2:
                 self.todo.add(tuple(args))
-            elif name.startswith(("process_step_precedence_type", "process_step_join_type")):
-                pairs = [(args[k], args[k + 1]) for k in range(0, len(args) - 1, 2)]
-                self.rules.setdefault(pairs[-1], []).append(tuple(pairs[:-1]))
-        for thing, pose in placed:
-            self._place(thing, pose)
-        self.thing_at = {t: p for p, t in self.loose.items()}
+        return placed
+
+    def _check_state(self) -> None:
+        """What the state itself breaks, into `broken`."""
         for pose, thing in self.loose.items():
             if self.assembly.get(pose):
                 self.broken.append(("nothing-from-under", f"{thing} lies loose on "
@@ -286,14 +292,19 @@ class Floor:
         self.loose[pose] = thing
         self.thing_at[thing] = pose
 
+    _start_release_tool = _start_release  # the floor-sound domain's release of a tool
+
     def _right_kind(self, thing: str, pose: str) -> None:
-        kind = _POSE.match(pose)
-        if kind is None:  # a hand-written problem's own pose names: no kind to tell
-            return
-        if thing in self.tools and kind[2] != "toolpose":
+        kind = self.pose_kind.get(pose)
+        if kind is None:
+            named = _POSE.match(pose)  # the published domain states no kinds: the names do
+            if named is None:  # a hand-written problem's own pose names: no kind to tell
+                return
+            kind = named[2]
+        if thing in self.tools and kind != "toolpose":
             raise Broken("right-kind-of-pose", f"the tool {thing} is put on "
                          f"{site_word(pose)}, which is not a tool pose")
-        if thing in self.items and kind[2] != "itempose" and pose not in self.targets:
+        if thing in self.items and kind != "itempose" and pose not in self.targets:
             raise Broken("right-kind-of-pose", f"the item {thing} is put on "
                          f"{site_word(pose)}, which is neither an item pose nor a target")
 

@@ -35,7 +35,7 @@ def action_family(action: PlanAction, families: Mapping[str, str] | None = None)
     action takes the family of its kind from `families` (`Site.families`); a bare plan of
     hand-written PDDL falls back on the vocabulary's guess by shape (`family_of`)."""
     family = family_of(action.name, families, len(action.args))
-    return "update" if family.bookkeeping else family.name
+    return "update" if family.bookkeeping else family.generic
 
 
 def _short_pose(pose: str) -> str:

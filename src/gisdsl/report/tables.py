@@ -13,10 +13,12 @@ from typing import Iterable
 import attrs
 from rich.table import Table
 
+from gisdsl.planners.results import Status
 from gisdsl.report.qoi import VIRTUAL_BEST, Cell, RunLike, Summary
 
-STATUSES = ("solved", "unsolvable", "timeout", "memory", "error", "crashed", "invalid",
-            "unavailable")
+# every way a run ends, as `planners.Status` lists them (impossible: VAL accepted the plan,
+# the floor check did not)
+STATUSES = tuple(s.value for s in Status)
 
 
 @attrs.frozen

@@ -33,7 +33,7 @@ import attrs
 
 from gisdsl.model import Execution, Scenario
 from gisdsl.simulate.state import GroundAction, Literal
-from gisdsl.vocabulary import BOOKKEEPING
+from gisdsl.vocabulary import BOOKKEEPING, BY_NAME
 _MAX_REDRAWS = 1000  # a normal with spread <= 0.5 (the language's limit) needs ~1
 
 
@@ -60,9 +60,11 @@ def draw(rng: random.Random, action: GroundAction, execution: Execution | None,
             lines[agent] = execution.noise_for(scenario.agent[agent])
         factors.append(_factor(lines[agent], z, rng))
         if action.family not in BOOKKEEPING:
-            key = (action.name, agent)
+            # a `fail` line names a generic action (`release` for `release_tool` too) or a kind
+            name = action.family if action.name in BY_NAME else action.name
+            key = (name, agent)
             if key not in lines:
-                lines[key] = execution.failure_probability(action.name, agent)
+                lines[key] = execution.failure_probability(name, agent)
             probability = max(probability, lines[key])
     u = rng.random()
     factor = max(factors) if factors else 1.0

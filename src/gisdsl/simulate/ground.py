@@ -88,7 +88,7 @@ class Grounder:
         at_start, over_all, at_end, start_effects, end_effects = (
             _instantiate(t, step.args) for t in parts)
         return GroundAction(
-            name=step.name, args=step.args, family=family.name, agents=family.agents(step.args),
+            name=step.name, args=step.args, family=family.generic, agents=family.agents(step.args),
             at_start=at_start, over_all=over_all, at_end=at_end,
             start_effects=start_effects, end_effects=end_effects)
 

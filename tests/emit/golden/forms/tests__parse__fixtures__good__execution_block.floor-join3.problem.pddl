@@ -54,10 +54,10 @@
     (at nothing human1_thingpose1)
     ; process-step status: todo (the enabled frontier)
     (process_step_todo plate step1)
-    ; floor: the thing poses each thing may lie on
-    (thing_fits screwdriver bench_toolpose1)
-    (thing_fits plate bench_itempose1)
-    (thing_fits plate bench_itempose2)
+    ; floor: the kind of each thing pose
+    (item_pose bench_itempose1)
+    (item_pose bench_itempose2)
+    (tool_pose bench_toolpose1)
     ; floor: thing poses where no loose thing lies
     (no_loose_thing bench_itempose2)
     ; floor: steps whose activation has not fired

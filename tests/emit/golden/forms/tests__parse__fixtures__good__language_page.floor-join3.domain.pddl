@@ -28,7 +28,8 @@
     (process_step_join_type3 ?i1 - item ?s1 - step ?i2 - item ?s2 - step ?i3 - item ?s3 - step ?i - item ?s - step)
     ; floor soundness (docs/gpp-domain.md): kept by the actions, so every condition is positive
     (no_loose_thing ?p - thingpose)
-    (thing_fits ?t - thing ?p - thingpose)
+    (item_pose ?p - thingpose)
+    (tool_pose ?p - thingpose)
     (process_step_waiting ?i - item ?s - step)
   )
   (:functions
@@ -77,7 +78,7 @@
 
   ; puts the held thing down on an empty reachable thing pose where it may be placed
   (:durative-action release
-    :parameters (?agent - agent ?agentpose - agentpose ?thing - thing ?to - thingpose ?hand - thingpose ?nothing - no_thing)
+    :parameters (?agent - agent ?agentpose - agentpose ?thing - item ?to - thingpose ?hand - thingpose ?nothing - no_thing)
     :duration (= ?duration 1)
     :condition (and
       (at start (not_acting ?agent))
@@ -87,7 +88,30 @@
       (at start (thing_placeable ?thing ?agentpose))
       (at start (at ?hand ?agent))
       (at start (at ?thing ?hand))
-      (at start (thing_fits ?thing ?to)))
+      (at start (item_pose ?to)))
+    :effect (and
+      (at start (not (not_acting ?agent)))
+      (at end (not_acting ?agent))
+      (at end (navigate_allowed ?agent))
+      (at start (not (at ?thing ?hand)))
+      (at start (not (at ?nothing ?to)))
+      (at start (not (no_loose_thing ?to)))
+      (at end (at ?thing ?to))
+      (at end (at ?nothing ?hand))))
+
+  ; puts the held tool down on an empty reachable tool pose where it may be placed
+  (:durative-action release_tool
+    :parameters (?agent - agent ?agentpose - agentpose ?thing - tool ?to - thingpose ?hand - thingpose ?nothing - no_thing)
+    :duration (= ?duration 1)
+    :condition (and
+      (at start (not_acting ?agent))
+      (at start (at ?agent ?agentpose))
+      (at start (at ?to ?agentpose))
+      (at start (at ?nothing ?to))
+      (at start (thing_placeable ?thing ?agentpose))
+      (at start (at ?hand ?agent))
+      (at start (at ?thing ?hand))
+      (at start (tool_pose ?to)))
     :effect (and
       (at start (not (not_acting ?agent)))
       (at end (not_acting ?agent))
