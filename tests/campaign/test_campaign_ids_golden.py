@@ -1,5 +1,6 @@
 """Campaign ids are the keys of every stored study: a refactoring of the planners or the
-campaign must not change them. The ids below were computed before issue 10's redesign."""
+campaign must not change them. The ids below were computed before issue 10's redesign, when
+every campaign ran on the domain as published: with `gpp="published"` they hold."""
 
 import hashlib
 from pathlib import Path
@@ -29,13 +30,17 @@ FORMS = ({"lpg": (3, None), "aries": (None, 10)},
 def test_a_campaign_keeps_the_id_it_had_before_the_redesign(case):
     name, planners, nps, scenes, seed, timeout, sample, memory_mb, clock = case
     campaign = prepare(load(EXAMPLES / name), planners=planners, nps=nps, scenes=scenes, seed=seed,
-                       timeout=timeout, sample=sample, memory_mb=memory_mb, clock=clock)
+                       timeout=timeout, sample=sample, memory_mb=memory_mb, clock=clock,
+                       gpp="published")
     assert campaign.id == GOLDEN[case]
+    floor = prepare(load(EXAMPLES / name), planners=planners, nps=nps, scenes=scenes, seed=seed,
+                    timeout=timeout, sample=sample, memory_mb=memory_mb, clock=clock)
+    assert floor.id != campaign.id  # the floor-sound domain's campaign is another one
 
 
 def test_each_planner_reads_the_form_of_the_pddl_it_read_before_the_redesign():
     campaign = prepare(load(EXAMPLES / "product_a.gis"), planners=("kairos", "lpg", "aries"), nps=(4,),
-                       scenes=2, seed=1, timeout=10.0)
+                       scenes=2, seed=1, timeout=10.0, gpp="published")
     forms = {p: (v.max_join, v.time_scale) for p, v in campaign.variants.items()}
     digests = {k: hashlib.sha256(v.encode()).hexdigest()[:12]
                for k, v in sorted(campaign.domains.items(), key=repr)}

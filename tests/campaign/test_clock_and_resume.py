@@ -49,7 +49,7 @@ PRAGMA user_version=1;
 
 
 def test_a_wall_clock_campaign_keeps_the_id_it_had_before_the_clock_existed():
-    config = CampaignConfig(("kairos", "lpg"), (4, 6), 250, 1, 10.0, 60, None)
+    config = CampaignConfig(("kairos", "lpg"), (4, 6), 250, 1, 10.0, 60, None, gpp="published")
     before = json.dumps({"model": "m", "config": {
         "planners": ["kairos", "lpg"], "nps": [4, 6], "scenes": 250, "seed": 1, "timeout": 10.0,
         "sample": 60, "memory_mb": None}, "gisdsl": __version__}, sort_keys=True)

@@ -86,8 +86,10 @@ class CampaignConfig:
         missing = {f.name for f in attrs.fields(type(self))} - set(VALIDATE_OPTIONS)
         if missing:  # pragma: no cover - a field added without its option
             raise KeyError(f"no validate option for {', '.join(sorted(missing))}")
-        data = self.as_json()
-        data["gpp"] = self.gpp  # as_json leaves the published domain out; the command may not
+        data = self.as_json()  # the domain: only when it is not the command's default
+        data.pop("gpp", None)
+        if self.published:
+            data["gpp"] = PUBLISHED
         return command_arguments(data, VALIDATE_OPTIONS)
 
 

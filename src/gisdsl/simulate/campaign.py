@@ -85,7 +85,11 @@ class SimulationConfig:
 
     def argv(self) -> list[str]:
         """The options of `gisdsl simulate` that give this configuration again."""
-        return command_arguments({**self.as_json(), "gpp": self.gpp}, OPTIONS)
+        data = self.as_json()  # the domain: only when it is not the command's default
+        data.pop("gpp", None)
+        if self.gpp == PUBLISHED:
+            data["gpp"] = PUBLISHED
+        return command_arguments(data, OPTIONS)
 
 
 def _list(values) -> str:
