@@ -33,21 +33,4 @@ class Specs:
 
 SPEC_NAMES = tuple(n for n in vars(Specs) if n.startswith("gisdsl_"))
 
-# What this module offered before the plugin manager moved to gisdsl.plugins: forwarded on
-# first use, so that importing the hook specifications still loads nothing else.
-_MOVED = ("plugin_manager", "action_kinds", "plugins", "call_hook", "load_problems",
-          "broken_plugins", "reset", "GisError")
-
-
-def __getattr__(name: str):
-    if name in _MOVED:
-        import importlib
-        import warnings
-
-        _plugins = importlib.import_module("gisdsl.plugins")
-        warnings.warn(f"gisdsl.hooks.{name} moved to gisdsl.plugins.{name}", DeprecationWarning,
-                      stacklevel=2)
-        return getattr(_plugins, name)
-    raise AttributeError(f"module 'gisdsl.hooks' has no attribute {name!r}")
-
 __all__ = ["PROJECT", "hookspec", "hookimpl", "Specs", "SPEC_NAMES"]

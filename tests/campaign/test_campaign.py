@@ -148,11 +148,11 @@ def test_a_result_that_cannot_be_read_is_a_crashed_run_and_the_campaign_goes_on(
 
 
 def test_a_planner_with_its_own_form_of_the_pddl_gets_that_form_for_every_situation():
-    from gisdsl.campaign.run import Variant
+    from gisdsl.planners.forms import Form
 
     c = Campaign(FakeSource(), "domain", "main", CampaignConfig(("p", "q"), nps=(1, 2), scenes=3),
                  make_task, domains={(3, None): "joined domain", (3, 10): "joined scaled"},
-                 variants={"q": Variant(max_join=3, time_scale=10)})
+                 forms={"q": Form(max_join=3, time_scale=10)})
     tasks = {key.planner: task for key, task in c.tasks() if key.situation == "n1-s0"}
     assert tasks["p"].domain == "domain" and tasks["p"].scaled_domain is None
     assert tasks["q"].domain == "joined domain" and tasks["q"].scaled_domain == "joined scaled"

@@ -36,7 +36,7 @@ def test_a_campaign_keeps_the_id_it_had_before_the_redesign(case):
 def test_each_planner_reads_the_form_of_the_pddl_it_read_before_the_redesign():
     campaign = prepare(load(EXAMPLES / "product_a.gis"), planners=("kairos", "lpg", "aries"), nps=(4,),
                        scenes=2, seed=1, timeout=10.0)
-    forms = {p: (v.max_join, v.time_scale) for p, v in campaign.variants.items()}
+    forms = {p: (v.max_join, v.time_scale) for p, v in campaign.forms.items()}
     digests = {k: hashlib.sha256(v.encode()).hexdigest()[:12]
                for k, v in sorted(campaign.domains.items(), key=repr)}
     assert (forms, digests) == FORMS

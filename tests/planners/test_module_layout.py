@@ -35,10 +35,7 @@ def test_the_planner_modules_import_one_another_without_a_cycle():
 def test_hooks_holds_the_hook_specifications_and_nothing_that_loads_plugins():
     tree = ast.parse((PACKAGE / "hooks.py").read_text())
     functions = [n.name for n in tree.body if isinstance(n, ast.FunctionDef)]
-    imported = {a.name for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom))
-                for a in n.names}
-    # only the forwarder of the names that moved to gisdsl.plugins, which imports on use
-    assert functions == ["__getattr__"] and "importlib" not in imported
+    assert functions == []
     assert _imports(PACKAGE / "hooks.py", "gisdsl") == set()
     loaded = subprocess.run(
         [sys.executable, "-c", "import sys, gisdsl.hooks; print(sorted(m for m in sys.modules "

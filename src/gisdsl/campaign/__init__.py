@@ -18,9 +18,7 @@ from gisdsl.campaign.run import (DEFAULT_PORTFOLIO, Campaign, CampaignConfig, Ru
 from gisdsl.campaign.sites import SiteSource, choose_planners, prepare
 from gisdsl.campaign.store import CampaignInfo, Run, Store, write_csv
 
-Outcome = Reply  # its name before the planners' Outcome became Reading
-
-__all__ = ["Outcome", "Campaign", "CampaignConfig", "CampaignInfo", "DaskExecutor", "DEFAULT_PORTFOLIO",
+__all__ = ["Campaign", "CampaignConfig", "CampaignInfo", "DaskExecutor", "DEFAULT_PORTFOLIO",
            "ExecutorUnavailable", "LocalExecutor", "Reply", "Run", "RunKey", "RunStats",
            "SiteSource", "Store", "WorkersFailing", "campaign_id", "choose_planners",
            "make_executor", "model_hash", "prepare", "run_seed", "write_csv"]

@@ -225,30 +225,21 @@ class RunStats:
         return self.wall_time / (self.task_time / self.jobs)
 
 
-def __getattr__(name: str):
-    """`Variant`, the form of the PDDL a planner reads (`planners.forms.Form`, chosen by
-    `form_for`), imported on use: `gisdsl results` reads campaigns without the planners."""
-    if name == "Variant":
-        from gisdsl.planners.forms import Form
-
-        return Form
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
 class Campaign:
     """One site, one configuration: its id, its runs, and how to plan the ones not stored.
 
-    `variants` says which planners read another form of the PDDL than the reference one
-    (partial joins for LPG-td, whole-number durations for Aries); `domains` holds each
-    form's domain, keyed by (max_join, time_scale), the reference form at (None, None).
-    A planner's plan is validated against its own unscaled form. `make_task` builds the
-    picklable task a worker hands to the solve function.
+    `forms` says which planners read another form of the PDDL than the reference one
+    (`planners.forms.Form`: partial joins for LPG-td, whole-number durations for Aries);
+    `domains` holds each form's domain, keyed by the form, a pair (max_join, time_scale),
+    the reference form at (None, None). A planner's plan is validated against its own
+    unscaled form. `make_task` builds the picklable task a worker hands to the solve
+    function.
     """
 
     def __init__(self, source: Source, domain: str, main_problem: str, config: CampaignConfig,
                  make_task: Callable[..., Any], site: str = "", path: str = "",
                  domains: Mapping[tuple[int | None, int | None], str] | None = None,
-                 variants: Mapping[str, "Variant"] | None = None):
+                 forms: Mapping[str, Any] | None = None):
         self.source = source
         self.domain = domain
         self.config = config
@@ -256,7 +247,7 @@ class Campaign:
         self.site = site
         self.path = path
         self.domains = {(None, None): domain, **(domains or {})}
-        self.variants = dict(variants or {})
+        self.forms = dict(forms or {})
         self.model_hash = model_hash(domain, main_problem)
         self.id = campaign_id(self.model_hash, config)
         self._total: int | None = None
@@ -281,31 +272,32 @@ class Campaign:
                             population_by_nps=by_nps() if by_nps else None)
 
     def tasks(self, skip: set[tuple[str, str]] = frozenset()) -> Iterator[tuple[RunKey, Any]]:
-        """A task per (situation, planner) not in `skip`; each form of a problem is written
-        once, and only when a planner still needs it."""
+        """A task per (situation, planner) not in `skip`, with the texts of the planner's
+        form (`planners.forms.texts_for`); each form of a problem is written once, and only
+        when a planner still needs it."""
+        from gisdsl.planners.forms import Form, texts_for
+
         for situation in self.source.situations():
             planners = [p for p in self.config.planners if (situation.id, p) not in skip]
             if not planners:
                 continue
-            problems: dict[tuple[int | None, int | None], str] = {}
+            problems: dict[Form, str] = {}
 
-            def problem(max_join: int | None, time_scale: int | None) -> str:
-                if (max_join, time_scale) not in problems:
-                    problems[(max_join, time_scale)] = self.source.problem(
-                        situation, time_scale, max_join)
-                return problems[(max_join, time_scale)]
+            def problem(form: Form) -> str:
+                if form not in problems:
+                    problems[form] = self.source.problem(situation, form.time_scale,
+                                                         form.max_join)
+                return problems[form]
 
             seed = run_seed(self.config.seed, situation.id)
             for planner in planners:
-                form = self.variants.get(planner)  # None: the reference form
-                join, scale = (form.max_join, form.time_scale) if form else (None, None)
+                pddl = texts_for(self.forms.get(planner, Form()),
+                                 self.domains.__getitem__, problem)
                 key = RunKey(situation.id, situation.n_ps, situation.scene, planner, seed)
                 yield key, self.make_task(
-                    planner=planner, domain=self.domains[(join, None)],
-                    problem=problem(join, None),
-                    scaled_domain=self.domains[(join, scale)] if scale else None,
-                    scaled_problem=problem(join, scale) if scale else None,
-                    time_scale=scale, timeout=self.config.timeout, seed=seed,
+                    planner=planner, domain=pddl.domain, problem=pddl.problem,
+                    scaled_domain=pddl.scaled_domain, scaled_problem=pddl.scaled_problem,
+                    time_scale=pddl.form.time_scale, timeout=self.config.timeout, seed=seed,
                     memory_mb=self.config.memory_mb, clock=self.config.clock,
                     label=situation.id)
 
@@ -422,8 +414,6 @@ def run_from_reply(key: RunKey, reply: Reply) -> Run:
                plan=plan if plan is None or isinstance(plan, str) else plan.to_text(),
                message=message)
 
-
-run_from_outcome = run_from_reply  # its name before Outcome became Reply
 
 
 # what a run takes from a SolveResult as it is: every field of Run but the key and these

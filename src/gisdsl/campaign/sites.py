@@ -4,7 +4,7 @@ stage), its domain (the emitter) and the planner tasks (the planners stage), wir
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Iterable, Sequence
+from typing import TYPE_CHECKING, Sequence
 
 from gisdsl.campaign.run import DEFAULT_PORTFOLIO, Campaign, CampaignConfig
 
@@ -52,33 +52,6 @@ def choose_planners(names: Sequence[str] | None, with_left_out: bool = False):
                 raise ValueError(f"planner {name!r} is not available here: {reason}")
         chosen = tuple(names)
     return (chosen, tuple(left_out)) if with_left_out else chosen
-
-
-def planner_forms(planners: Iterable[str], scale: int | None) -> dict:
-    """The form of the PDDL each planner reads, where it is not the reference one: partial
-    joins for a planner that reads narrow predicates only, and the time scale for one that
-    takes whole-number durations only."""
-    from gisdsl.planners import backends
-
-    from gisdsl.planners.forms import Form, form_for
-
-    known = backends()
-    forms = {}
-    for p in planners:
-        if p not in known:
-            continue
-        form = form_for(known[p].capabilities, scale)
-        if form != Form():
-            forms[p] = form
-    return forms
-
-
-def whole_number_planners(planners: Iterable[str]) -> tuple[str, ...]:
-    from gisdsl.planners import backends
-
-    known = backends()
-    return tuple(p for p in planners
-                 if p in known and getattr(known[p].capabilities, "whole_durations", False))
 
 
 class SiteSource:
@@ -137,25 +110,17 @@ def make_task(**fields):
 
 def prepare(site: Site, config: CampaignConfig | None = None, *, path: str = "",
             **options) -> Campaign:
-    """The campaign of a site for `config` (or the `CampaignConfig.of(**options)`): each
-    form of the domain compiled once (the reference one, and the forms some planners
-    need), the situations, and the task builder."""
-    from gisdsl.emit.pddl import compile_domain, compile_problem
-    from gisdsl.planners.forms import site_scale
+    """The campaign of a site for `config` (or the `CampaignConfig.of(**options)`): the form
+    of each planner's PDDL (`planners.forms`), each form of the domain compiled once, the
+    situations, and the task builder."""
+    from gisdsl.emit.pddl import compile_problem
+    from gisdsl.planners import backends
+    from gisdsl.planners.forms import domains_for, planner_forms
 
     config = config or CampaignConfig.of(**options)
-    planners, scenes, seed, sample = config.planners, config.scenes, config.seed, config.sample
-    domain = compile_domain(site)
-    main = compile_problem(site)
-    scale = site_scale(site) if whole_number_planners(planners) else None
-    forms = planner_forms(planners, scale)
-    domains = {(None, None): domain}
-    for form in forms.values():
-        for time_scale in {None, form.time_scale}:
-            key = (form.max_join, time_scale)
-            if key not in domains:
-                domains[key] = compile_domain(site, time_scale=time_scale,
-                                              max_join=form.max_join)
-    source = SiteSource(site, config.nps, scenes, seed, sample)
-    return Campaign(source, domain, main, config, make_task, site=site.scenario.name, path=str(path),
-                    domains=domains, variants=forms)
+    known = backends()
+    forms = planner_forms(site, {p: known[p].capabilities for p in config.planners if p in known})
+    domains = domains_for(site, forms.values())
+    source = SiteSource(site, config.nps, config.scenes, config.seed, config.sample)
+    return Campaign(source, domains[(None, None)], compile_problem(site), config, make_task,
+                    site=site.scenario.name, path=str(path), domains=domains, forms=forms)

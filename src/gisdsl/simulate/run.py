@@ -95,7 +95,6 @@ def prepare(site: Site, planner: str, time_scale: int | None = None, scene: Scen
 
 def _prepare(site: Site, planner: str, time_scale: int | None, scene: Scene | None,
              done: frozenset[StepKey], goal: frozenset[StepKey] | None) -> Prepared:
-    from gisdsl.emit.pddl import compile_problem
     from gisdsl.planners.forms import compile_for
     from gisdsl.planners.interface import Capabilities
     from gisdsl.planners.registry import UnknownPlanner, get_backend
@@ -105,11 +104,8 @@ def _prepare(site: Site, planner: str, time_scale: int | None, scene: Scene | No
         capabilities = get_backend(planner).capabilities
     except UnknownPlanner:
         capabilities = Capabilities()  # run_task says `unavailable`, the run ends there
-    compiled = compile_for(site, capabilities, time_scale)
+    compiled = compile_for(site, capabilities, time_scale, scene=scene, done=done, goal=goal)
     problem_text = compiled.problem
-    if scene is not None or done or goal is not None:
-        problem_text = compile_problem(site, scene=scene, done=done, goal=goal,
-                                       max_join=compiled.form.max_join)
     first_problem = read_problem(problem_text)
     return Prepared(
         compiled.domain, problem_text, compiled.form.time_scale, first_problem,
