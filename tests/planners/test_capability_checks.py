@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from gisdsl.planners import PlanTask, Status, get_backend, run_task
 from gisdsl.planners.task import uses_numeric_fluents
-from gisdsl.planners.builtin import _aries_hint, count_objects, lpg_segfault_cause, max_action_parameters
+from gisdsl.planners.aries import _aries_hint
+from gisdsl.planners.lpg import count_objects, lpg_segfault_cause, max_action_parameters
 from planner_testkit import fake_command, read, toml_entry
 
 NUMERIC = read("gpp-domain.pddl").replace(":durative-actions)", ":durative-actions :numeric-fluents)")

@@ -123,7 +123,7 @@ def test_a_toml_planner_named_like_a_builtin_clashes_and_the_builtin_wins(planne
 
 
 def test_a_builtin_backend_whose_binary_is_missing_is_unavailable_with_the_reason(tiny, monkeypatch):
-    from gisdsl.planners.builtin import LpgBackend
+    from gisdsl.planners.lpg import LpgBackend
 
     lpg = LpgBackend()
     monkeypatch.setattr(lpg, "locate", lambda: None)

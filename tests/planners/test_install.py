@@ -81,18 +81,16 @@ def fake(tmp_path, monkeypatch):
     pin = Pin(name=FAKE, repository="example/fakeplan", ref="main", commit="0123" * 10,
               archive=archive.name, archive_sha256=file_sha256(archive),
               tree_sha256=tree_digest_of_archive(archive), license="MIT")
-    module = types.ModuleType("fake_recipe_module")
-    module.RECIPE = Recipe(pin=pin, description="fake", prerequisites=(), build=build, version=1)
+    recipe = Recipe(pin=pin, description="fake", prerequisites=(), build=build, version=1)
 
     def set_recipe(**changes):
         import attrs
 
-        module.RECIPE = attrs.evolve(module.RECIPE, **changes)
+        registry.RECIPES[FAKE] = attrs.evolve(registry.RECIPES[FAKE], **changes)
 
     state.set = set_recipe
     state.pin = pin
-    monkeypatch.setitem(sys.modules, "fake_recipe_module", module)
-    monkeypatch.setitem(registry.RECIPES, FAKE, "fake_recipe_module")
+    monkeypatch.setitem(registry.RECIPES, FAKE, recipe)
     return state
 
 
@@ -356,12 +354,9 @@ def test_an_install_under_prefix_is_found_through_its_pointer_and_removed(home, 
     assert not (prefix / FAKE).exists() and installed(FAKE) is None
 
 
-def test_an_unknown_planner_or_an_unwritten_recipe_is_bad_input(home, monkeypatch):
+def test_an_unknown_planner_is_bad_input(home):
     result = gisdsl("planners", "install", "popff")
     assert result.exit_code == 2 and "did you mean `popf`" in result.stderr
-    monkeypatch.setitem(registry.RECIPES, "later", "gisdsl.planners.install.no_such_recipe")
-    result = gisdsl("planners", "install", "later")
-    assert result.exit_code == 2 and "recipe not written yet" in result.stderr
 
 
 def test_a_missing_source_path_is_bad_input(home, fake, tmp_path):
@@ -405,10 +400,7 @@ def test_a_bad_source_of_one_planner_stops_all_before_any_is_built(home, fake, m
 
     other = attrs.evolve(fake.pin, name="fakeplan2", archive="fakeplan2-0123.tar.gz",
                          archive_sha256="0" * 64, tree_sha256="1" * 64)
-    module = type(sys)("fake_recipe_module2")
-    module.RECIPE = attrs.evolve(sys.modules["fake_recipe_module"].RECIPE, pin=other)
-    monkeypatch.setitem(sys.modules, "fake_recipe_module2", module)
-    monkeypatch.setitem(registry.RECIPES, "fakeplan2", "fake_recipe_module2")
+    monkeypatch.setitem(registry.RECIPES, "fakeplan2", attrs.evolve(registry.RECIPES[FAKE], pin=other))
     make_archive(fake.tmp / "fakeplan2-0123.tar.gz", SOURCE_FILES)
     result = gisdsl("planners", "install", FAKE, "fakeplan2", "--source", fake.tmp)
     assert result.exit_code == 2 and "checksum mismatch for fakeplan2" in result.stderr

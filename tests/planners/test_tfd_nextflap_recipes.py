@@ -16,8 +16,8 @@ import pytest
 from click.testing import CliRunner
 
 from gisdsl.cli import cli
-from gisdsl.planners.install import nextflap as nextflap_recipe
-from gisdsl.planners.install import tfd as tfd_recipe
+from gisdsl.planners.install.recipes import nextflap as nextflap_recipe
+from gisdsl.planners.install.recipes import tfd as tfd_recipe
 from gisdsl.planners.install.recipe import patches_for
 from gisdsl.planners.install.source import unpack
 

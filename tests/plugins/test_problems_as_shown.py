@@ -89,8 +89,11 @@ def test_a_planner_that_lost_a_name_clash_is_listed_with_the_plugin_that_won(plu
 @pytest.fixture
 def broken_builtin(monkeypatch):
     """One more built-in planner module, which does not exist: as a broken install has it."""
-    monkeypatch.setattr(builtin, "INSTALLABLE",
-                        (*builtin.INSTALLABLE, ("gisdsl.planners.no_such_module", ("Ghost",))))
+    def ghost():
+        import gisdsl.planners.no_such_module  # noqa: F401 - it does not exist
+
+    monkeypatch.setattr(builtin, "INSTALLABLE", (*builtin.INSTALLABLE, builtin.Installable(
+        "gisdsl.planners.no_such_module", ("Ghost",), ghost)))
     planners.reset()
     yield
     monkeypatch.undo()

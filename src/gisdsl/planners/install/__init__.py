@@ -6,7 +6,8 @@ per-user folder, and find them again (`installed(name)`).
     manifest = installed("popf")          # None when not installed
     manifest.paths["planner"]             # absolute path of the binary
 
-Recipes: one module per planner exporting RECIPE (see recipe.py); the registry lists them.
+Recipes: one module per planner in recipes/, exporting RECIPE (see recipe.py); recipes/__init__.py
+lists them.
 """
 
 from gisdsl.planners.install.manifest import (HOME_ENV, Manifest, install_folder, installed,

@@ -1,0 +1,108 @@
+"""The `kairos` backend, gisdsl's default planner: the native binary of kairos-planner,
+`kairos DOMAIN PROBLEM --timeout S --no-anytime --threads 1 --seed N` (measured on GPP
+problems, see docs/planners.md)."""
+
+from __future__ import annotations
+
+import importlib.metadata
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+from gisdsl.planners.interface import Capabilities, ProcessBackend, read_plan
+from gisdsl.planners.isolate import Finished
+from gisdsl.planners.packaged import CachedLookup, dist_version, executable_file, first_line
+from gisdsl.planners.plans import Plan
+from gisdsl.planners.results import Reading, Status
+
+KAIROS_EXIT = {
+    10: (Status.UNSOLVABLE, "kairos proved that no plan exists"),
+    11: (Status.TIMEOUT, "kairos ran out of time"),
+    12: (Status.MEMORY, "kairos ran out of memory"),
+    13: (Status.ERROR, "kairos does not support a feature of this PDDL"),
+    14: (Status.ERROR, "kairos gave up: no plan found, and none of its engines could prove "
+                       "that there is none"),
+    2: (Status.ERROR, "kairos rejects the input"),
+    1: (Status.CRASHED, "kairos had an internal error"),
+}
+
+
+class KairosBackend(CachedLookup, ProcessBackend):
+    """`kairos DOMAIN PROBLEM --timeout S --no-anytime --threads 1 --seed N`."""
+
+    name = "kairos"
+    capabilities = Capabilities(whole_durations=False, anytime=True, numeric_fluents=True)
+    description = "Kairos temporal/numeric planner (kairos-planner), native binary"
+
+    def __init__(self, threads: int = 1):
+        self.threads = threads
+
+    def locate(self) -> str | None:
+        beside = executable_file(Path(sys.executable).parent / "kairos")
+        if beside:
+            return beside
+        on_path = shutil.which("kairos")
+        if on_path:
+            return on_path
+        try:  # the script the wheel installed, wherever its scripts folder is
+            dist = importlib.metadata.distribution("kairos-planner")
+            for file in dist.files or ():
+                if file.name == "kairos" and "bin" in file.parts:
+                    found = executable_file(dist.locate_file(file))
+                    if found:
+                        return found
+        except importlib.metadata.PackageNotFoundError:
+            pass
+        return None
+
+    def missing_reason(self) -> str:
+        if dist_version("kairos-planner") is None:
+            return "kairos-planner is not installed (pip install kairos-planner)"
+        return "the kairos binary is neither beside the Python interpreter nor on PATH"
+
+    def ask_version(self) -> str:
+        try:
+            done = subprocess.run([self.executable(), "--version"], capture_output=True,
+                                  text=True, timeout=10)
+            m = re.search(r"(\d+\.\d+[\w.]*)", done.stdout)
+            if m:
+                return m.group(1)
+        except (OSError, subprocess.SubprocessError):
+            pass
+        return dist_version("kairos-planner") or "?"
+
+    def command(self, domain, problem, timeout, seed, workdir, anytime, memory_mb):
+        argv = [self.executable(), str(domain), str(problem), "--timeout", f"{timeout:g}",
+                "--anytime" if anytime else "--no-anytime", "--threads", str(self.threads),
+                "--seed", str(seed)]
+        if memory_mb:
+            argv += ["--memory", str(int(memory_mb))]
+        return argv
+
+    def interpret(self, run: Finished, workdir, timeout, anytime) -> Reading:
+        if run.returncode == 0:
+            plan = read_plan(run.stdout)
+            if plan is None and not re.search(r"^;\s*makespan\s*=\s*0", run.stdout, re.MULTILINE):
+                return Reading(Status.ERROR, None, "kairos exited 0 without a plan")
+            return Reading(Status.SOLVED, plan if plan is not None else Plan(()))
+        status, message = KAIROS_EXIT.get(run.returncode, (Status.CRASHED, "kairos failed"))
+        detail = _kairos_reason(run.stderr)
+        message = f"{message} (exit {run.returncode})" + (f": {detail}" if detail else "")
+        if status is Status.TIMEOUT and anytime:  # anytime: the best plan so far still counts
+            plan = read_plan(run.stdout)
+            if plan is not None:
+                return Reading(Status.SOLVED, plan, "the best plan when the time ran out")
+        return Reading(status, None, message)
+
+
+def _kairos_reason(stderr: str) -> str:
+    for line in stderr.splitlines():
+        line = line.strip()
+        if line.startswith(("error:", "note:")):
+            return line[:300]
+    return first_line(stderr)[:300]
+
+
+__all__ = ["KairosBackend", "KAIROS_EXIT"]
