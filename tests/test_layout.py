@@ -3,7 +3,9 @@
 - Size: no module over 500 lines and no function over 60 lines, except the ones listed below
   with the reason they may be (issue 10: "except where the note says why").
 - Stages: each stage imports only the stages before it, in the order of the pipeline; lazy
-  imports inside functions count. The exceptions are listed with their reasons.
+  imports inside functions count, and so do `importlib.import_module("...")` and
+  `__import__("...")` calls (a module named by a value computed at run time is refused:
+  the scan could not see it). The exceptions are listed with their reasons.
 - Packaging: every package of the source is shipped in the wheel.
 - Tests that cannot fail: no test skips on a gisdsl module that fails to import.
 """
@@ -110,11 +112,34 @@ def imported_modules(path: Path) -> set[str]:
     return imports_of(path.read_text(), name, package=path.name == "__init__.py")
 
 
+def _is_import_call(func: ast.expr) -> bool:
+    """`importlib.import_module(...)`, `import_module(...)`, `__import__(...)`."""
+    if isinstance(func, ast.Attribute):
+        return func.attr in ("import_module", "__import__")
+    return isinstance(func, ast.Name) and func.id in ("import_module", "__import__")
+
+
+def _called_imports(tree: ast.AST, package_name: str) -> tuple[set[str], list[int]]:
+    """The modules named by import calls (a relative name resolved against the package), and
+    the lines of the calls whose name is computed at run time."""
+    named, computed = set(), []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call) and _is_import_call(node.func):
+            arg = node.args[0] if node.args else None
+            if isinstance(arg, ast.Constant) and isinstance(arg.value, str):
+                value = arg.value
+                named.add(package_name + value if value.startswith(".") else value)
+            else:
+                computed.append(node.lineno)
+    return named, computed
+
+
 def imports_of(text: str, name: str, package: bool = False) -> set[str]:
     """The gisdsl modules that the source `text` of module `name` imports."""
     package_name = name if package else name.rsplit(".", 1)[0]
-    found = set()
-    for node in ast.walk(ast.parse(text)):
+    tree = ast.parse(text)
+    found = _called_imports(tree, package_name)[0]
+    for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             found |= {a.name for a in node.names}
         elif isinstance(node, ast.ImportFrom):
@@ -165,6 +190,22 @@ def test_the_stage_scan_sees_lazy_relative_and_package_imports():
         "gisdsl.report", "gisdsl.campaign", "gisdsl", "gisdsl.plugins"}
 
 
+def test_the_stage_scan_sees_imports_by_name_and_refuses_a_computed_name():
+    text = ("import importlib\nfrom importlib import import_module\n"
+            "def f(name):\n    importlib.import_module('gisdsl.report.page')\n"
+            "    import_module('gisdsl.cli')\n    __import__('gisdsl.lsp.server')\n"
+            "    return importlib.import_module(name)\n")
+    assert imports_of(text, "gisdsl.planners.probe") == {
+        "gisdsl.report.page", "gisdsl.cli", "gisdsl.lsp.server"}
+    assert _called_imports(ast.parse(text), "gisdsl.planners")[1] == [7]
+
+
+def test_no_module_imports_a_module_named_at_run_time():
+    computed = {name: lines for path, name in _modules()
+                if (lines := _called_imports(ast.parse(path.read_text()), "")[1])}
+    assert computed == {}
+
+
 # ---- packaging and tests -------------------------------------------------------------------
 
 def test_every_package_of_the_source_is_shipped():
@@ -180,5 +221,4 @@ def test_no_test_turns_a_broken_gisdsl_module_into_a_skip(pattern):
     this = Path(__file__).resolve()
     found = [p.relative_to(ROOT).as_posix() for p in (ROOT / "tests").rglob("*.py")
              if p != this and pattern in p.read_text() and "skip" in p.read_text()]
-    allowed = {"tests/planners/test_install.py"}  # it asserts the message "recipe not written yet"
-    assert set(found) - allowed == set()
+    assert found == []

@@ -1,17 +1,19 @@
 """The plugins: loading them, the registries their hooks fill, and `gisdsl plugins`.
 
-Built-in kinds and backends register through the same hooks (`gisdsl.hooks`) as any
-plugin; third-party plugins come from the `gisdsl` entry-point group, each distribution
-loaded on its own so that a broken one hides nothing else. Every hook is called one plugin
-at a time (`call_hook`), so one that raises cannot stop the others; `GISDSL_TRACE_HOOKS=1`
-prints each call and each registration to stderr. The built-in planners are a plugin whose
-module is imported only when backends are asked for: checking a `.gis` file imports no
-planner.
+Every plugin is an entry point, gisdsl's own ones too: its distribution declares the
+built-in action kinds (`gisdsl.actions`) in the `gisdsl` group and the built-in planners
+(`gisdsl.planners.builtin`) in the `gisdsl.planners` group (pyproject.toml), loaded like any
+plugin's, gisdsl's first (as miniwdl's default plugins are entry points of its own, of the
+group that needs them). The `gisdsl` group is loaded when the manager is first asked for;
+another group when a registry that needs it collects (`Registration.group`): checking a
+`.gis` file imports no planner, and this module imports no stage above it. Each
+distribution is loaded on its own, so that a broken one hides nothing else. Every hook is
+called one plugin at a time (`call_hook`), so one that raises cannot stop the others;
+`GISDSL_TRACE_HOOKS=1` prints each call and each registration to stderr.
 """
 
 from __future__ import annotations
 
-import importlib
 import importlib.metadata
 import os
 import re
@@ -27,25 +29,7 @@ from gisdsl.hooks import PROJECT, SPEC_NAMES, Specs, hookimpl
 from gisdsl.model import DERIVABLE_FAMILIES, FAMILIES, ActionKind
 
 
-class _PlannersOnDemand:
-    """A plugin named by its module, as an entry point names one, whose module is imported
-    when its hook is first called: the built-in planners, so that checking a `.gis` file
-    imports no planner. This module never imports a stage above it: the planners stage
-    registers through the manager like any plugin."""
-
-    def __init__(self, module: str):
-        self.module = module
-
-    @hookimpl
-    def gisdsl_planner_backends(self, register: Callable[..., None]) -> None:
-        importlib.import_module(self.module).gisdsl_planner_backends(register)
-
-
-# Registered before the entry points, as ordinary plugins: name -> the plugin object.
-BUILTIN_PLUGINS: dict[str, Callable[[], object]] = {
-    "gisdsl.actions": lambda: importlib.import_module("gisdsl.actions"),
-    "gisdsl.planners.builtin": lambda: _PlannersOnDemand("gisdsl.planners.builtin"),
-}
+GISDSL = "gisdsl"  # gisdsl's own distribution, whose plugins are the built-in ones
 
 
 @attrs.frozen
@@ -82,15 +66,17 @@ class PluginInfo:
                 "lost_planners": [lost.as_json() for lost in self.lost_backends]}
 
 
-@attrs.frozen
+@attrs.define
 class _Loaded:
-    """What loading found: the manager, the distribution of each entry-point plugin (by
-    plugin name), the distributions that failed, and the problems to report."""
+    """What loading found so far: the manager, the distribution of each entry-point plugin
+    (by plugin name), the distributions that failed, the problems to report, and the
+    entry-point groups loaded."""
 
     pm: pluggy.PluginManager
-    dists: dict[str, tuple[str, str]]
-    failed: tuple[PluginInfo, ...]
-    problems: tuple[Diagnostic, ...]
+    dists: dict[str, tuple[str, str]] = attrs.field(factory=dict)
+    failed: list[PluginInfo] = attrs.field(factory=list)
+    problems: list[Diagnostic] = attrs.field(factory=list)
+    groups: set[str] = attrs.field(factory=set)
 
 
 def tracing() -> bool:
@@ -103,56 +89,72 @@ def _trace(message: str) -> None:
 
 @lru_cache(maxsize=1)
 def _load() -> _Loaded:
-    """Built-ins first, then each distribution of the `gisdsl` entry-point group on its own
-    (not pluggy's all-or-nothing `load_setuptools_entrypoints`): a distribution that fails to
-    import is reported by name and version, and every other one is kept."""
+    """The manager with the hook specifications and the plugins of the `gisdsl` group."""
     pm = pluggy.PluginManager(PROJECT)
     pm.add_hookspecs(Specs)
     if tracing():
         pm.add_hookcall_monitoring(_trace_before, _trace_after)
-    dists: dict[str, tuple[str, str]] = {}
-    failed: list[PluginInfo] = []
-    problems: list[Diagnostic] = []
-    for module_name, plugin in BUILTIN_PLUGINS.items():
-        try:
-            pm.register(plugin(), name=module_name)
-        except ImportError as exc:  # a stage under construction must not hide the others
-            problems.append(Diagnostic("warning", "plugin-broken", f"built-in plugin {module_name} "
-                                       f"failed to load: {type(exc).__name__}: {exc}"))
-    for dist, entry_points in _plugin_distributions():
-        _load_distribution(pm, dist, entry_points, dists, failed, problems)
-    return _Loaded(pm, dists, tuple(failed), tuple(problems))
+    loaded = _Loaded(pm)
+    _load_group(loaded, PROJECT)
+    return loaded
 
 
-def _plugin_distributions() -> list[tuple[importlib.metadata.Distribution, list]]:
-    """Each installed distribution with entry points in the `gisdsl` group, once: a copy
-    later on sys.path (an editable install seen twice) is shadowed, as for imports."""
+def load_group(group: str) -> None:
+    """Load the plugins of an entry-point group into the manager, once (a registry that
+    needs them asks: the planners' `gisdsl.planners`)."""
+    loaded = _load()
+    if group not in loaded.groups:
+        _load_group(loaded, group)
+
+
+def _load_group(loaded: _Loaded, group: str) -> None:
+    """Each distribution with entry points in `group` on its own, gisdsl's first (not
+    pluggy's all-or-nothing `load_setuptools_entrypoints`): a distribution that fails to
+    import is reported by name and version, and every other one is kept."""
+    loaded.groups.add(group)
+    found = _plugin_distributions(group)
+    if group == PROJECT and not any(_key(_dist_name(d)) == GISDSL for d, _ in found):
+        loaded.problems.append(Diagnostic(
+            "warning", "plugin-broken", "gisdsl's own plugins (its action kinds and planners) "
+            "were not found: gisdsl runs without being installed as a distribution",
+            hint="install it: pip install -e . (or make install)"))
+    for dist, entry_points in found:
+        _load_distribution(loaded, dist, entry_points)
+
+
+def _key(name: str) -> str:
+    return re.sub(r"[-_.]+", "-", name).lower()
+
+
+def _plugin_distributions(group: str) -> list[tuple[importlib.metadata.Distribution, list]]:
+    """Each installed distribution with entry points in `group`, once (a copy later on
+    sys.path, an editable install seen twice, is shadowed, as for imports), gisdsl's own
+    first: its plugins are the built-in ones, which win a clash of names."""
     seen: set[str] = set()
     out = []
     for dist in importlib.metadata.distributions():
-        entry_points = [ep for ep in dist.entry_points if ep.group == PROJECT]
-        name = _dist_name(dist)
-        key = re.sub(r"[-_.]+", "-", name).lower()
+        entry_points = [ep for ep in dist.entry_points if ep.group == group]
+        key = _key(_dist_name(dist))
         if entry_points and key not in seen:
             seen.add(key)
             out.append((dist, entry_points))
-    return out
+    return sorted(out, key=lambda found: _key(_dist_name(found[0])) != GISDSL)
 
 
 def _dist_name(dist: importlib.metadata.Distribution) -> str:
     return dist.metadata["Name"] or "(a distribution without a name)"
 
 
-def _load_distribution(pm: pluggy.PluginManager, dist, entry_points: list,
-                       dists: dict, failed: list, problems: list) -> None:
+def _load_distribution(loaded: _Loaded, dist, entry_points: list) -> None:
     """Register every entry point of one distribution, or none of them: a half-loaded
     distribution would add some of its kinds and planners without the rest."""
+    pm, dists = loaded.pm, loaded.dists
     name, version = _dist_name(dist), dist.version or "?"
     label = f"{name} {version}"
-    loaded: list[str] = []
+    done: list[str] = []
     for ep in entry_points:
         if pm.get_plugin(ep.name) is not None:
-            problems.append(Diagnostic(
+            loaded.problems.append(Diagnostic(
                 "warning", "plugin-clash", f"plugin `{label}` has entry point `{ep.name}`, a name "
                 f"`{plugin_label(pm, pm.get_plugin(ep.name), dists)}` already uses; it is not "
                 f"loaded", hint="rename the entry point in one of them, or uninstall one"))
@@ -162,20 +164,20 @@ def _load_distribution(pm: pluggy.PluginManager, dist, entry_points: list,
         except (Exception, SystemExit) as exc:  # a plugin's import must not take gisdsl down
             if pm.get_plugin(ep.name) is not None:  # pluggy registers before it validates
                 pm.unregister(name=ep.name)
-            for done in loaded:
-                pm.unregister(name=done)
-                del dists[done]
+            for registered in done:
+                pm.unregister(name=registered)
+                del dists[registered]
             error = f"{type(exc).__name__}: {exc}"
-            failed.append(PluginInfo(name, version, builtin=False, hooks=(), error=error))
-            problems.append(Diagnostic(
+            loaded.failed.append(PluginInfo(name, version, builtin=False, hooks=(), error=error))
+            loaded.problems.append(Diagnostic(
                 "warning", "plugin-broken", f"plugin `{label}` failed to load (entry point "
                 f"`{ep.name} = {ep.value}`): {error}; its action kinds and planners are missing",
                 hint=f"fix the plugin, or uninstall it: pip uninstall {name}"))
             return
-        loaded.append(ep.name)
+        done.append(ep.name)
         dists[ep.name] = (name, version)
-    for plugin_name_ in loaded:
-        problems.extend(_unknown_hooks(pm, plugin_name_, label))
+    for plugin_name_ in done:
+        loaded.problems.extend(_unknown_hooks(pm, plugin_name_, label))
 
 
 def _unknown_hooks(pm: pluggy.PluginManager, plugin_name_: str, label: str) -> list[Diagnostic]:
@@ -210,11 +212,17 @@ def plugin_name(pm: pluggy.PluginManager, plugin: object) -> str:
     return pm.get_name(plugin) or getattr(plugin, "__name__", None) or type(plugin).__name__
 
 
+def _builtin(name: str, dists: dict | None = None) -> bool:
+    """Whether the plugin registered as `name` is an entry point of gisdsl itself."""
+    dist = (_load().dists if dists is None else dists).get(name)
+    return dist is not None and _key(dist[0]) == GISDSL
+
+
 def plugin_label(pm: pluggy.PluginManager, plugin: object, dists: dict | None = None) -> str:
     """A plugin in messages and traces: `gisdsl.actions (built-in)`, `gisdsl-assembly 0.1.0`
     (its distribution), or the name it was registered under; never a module's repr."""
     name = plugin_name(pm, plugin)
-    if name in BUILTIN_PLUGINS:
+    if _builtin(name, dists):
         return f"{name} (built-in)"
     dist = (_load().dists if dists is None else dists).get(name)
     return f"{dist[0]} {dist[1]}" if dist else name
@@ -223,7 +231,7 @@ def plugin_label(pm: pluggy.PluginManager, plugin: object, dists: dict | None = 
 def plugin_source(pm: pluggy.PluginManager, plugin: object) -> str:
     """Who a plugin is in an action kind's `source`: `builtin`, or its distribution's name."""
     name = plugin_name(pm, plugin)
-    if name in BUILTIN_PLUGINS:
+    if _builtin(name):
         return "builtin"
     dist = _load().dists.get(name)
     return dist[0] if dist else name
@@ -279,12 +287,14 @@ class Registration:
     """How one hook's registrations become a registry. `admit(source, *args, **kwargs)`
     returns (name, item, source) or raises `Refused`; `clash(name, old, old_source, item,
     source)` is the error for a second registration of a name, or None when it is the same
-    thing again; `broken(label, exc)` reports a plugin whose hook raised."""
+    thing again; `broken(label, exc)` reports a plugin whose hook raised; `group` names the
+    entry-point group of the plugins that register only this (loaded on first use)."""
 
     hook: str
     admit: Callable[..., tuple[str, Any, str]]
     clash: Callable[[str, Any, str, Any, str], Diagnostic | None]
     broken: Callable[[str, Exception], Diagnostic]
+    group: str | None = None  # an entry-point group loaded before collecting (load_group)
 
 
 @attrs.frozen
@@ -301,14 +311,19 @@ class Registry:
 
 def collect(registration: Registration) -> Registry:
     """Call every plugin's implementation of `registration.hook`, one at a time, and keep
-    what it registers: the one register-and-collect loop for every kind of thing."""
+    what it registers: the one register-and-collect loop for every kind of thing. The
+    built-in plugins are called first (their registrations win a clash), then the others
+    in the order they were registered."""
+    if registration.group is not None:
+        load_group(registration.group)
     pm = plugin_manager()
     items: dict[str, Any] = {}
     source_of: dict[str, str] = {}
     by_plugin: dict[str, list[str]] = {}
     lost: dict[str, list[Lost]] = {}
     problems: list[Diagnostic] = []
-    for impl in getattr(pm.hook, registration.hook).get_hookimpls():  # registration order
+    impls = getattr(pm.hook, registration.hook).get_hookimpls()  # registration order
+    for impl in sorted(impls, key=lambda impl: not _builtin(impl.plugin_name)):
         added = by_plugin.setdefault(impl.plugin_name, [])
         lost_here = lost.setdefault(impl.plugin_name, [])
 
@@ -368,41 +383,6 @@ ACTION_KINDS = Registration(
         hint="fix the plugin, or uninstall it"))
 
 
-def _admit_backend(source: str, backend: Any) -> tuple[str, Any, str]:
-    source = getattr(backend, "source", None) or source
-    name = getattr(backend, "name", None)
-    if not isinstance(name, str) or not name:
-        raise Refused(Diagnostic("error", "planner-broken", f"plugin `{source}` registers a "
-                                 f"planner without a name: {backend!r}"))
-    missing = [a for a in ("solve", "available", "capabilities") if not hasattr(backend, a)]
-    if missing:
-        raise Refused(Diagnostic("error", "planner-broken", f"plugin `{source}` registers "
-                                 f"planner `{name}` without {', '.join(missing)}",
-                                 hint="subclass gisdsl.planners.Backend"))
-    return name, backend, source
-
-
-def _backend_clash(name: str, old: Any, old_source: str, backend: Any, source: str) -> Diagnostic:
-    return Diagnostic("error", "planner-clash", f"plugins `{old_source}` and `{source}` both "
-                      f"register planner `{name}`; keeping the one from `{old_source}`",
-                      hint="uninstall one of them, or rename the planner in one")
-
-
-def _backends_broken(label: str, exc: Exception) -> Diagnostic:
-    if label.endswith("(built-in)"):  # gisdsl's own planners: a bug or a broken install
-        return Diagnostic("error", "planner-broken", f"the built-in planners of gisdsl did not "
-                          f"all load: {type(exc).__name__}: {exc}; the planners named there are "
-                          "missing", hint="reinstall gisdsl (pip install --force-reinstall "
-                          "gisdsl); if that does not help, it is a bug in gisdsl: report it")
-    return Diagnostic("error", "planner-broken", f"plugin `{label}` failed in "
-                      f"gisdsl_planner_backends: {type(exc).__name__}: {exc}",
-                      hint="fix or uninstall the plugin")
-
-
-PLANNER_BACKENDS = Registration("gisdsl_planner_backends", _admit_backend, _backend_clash,
-                                _backends_broken)
-
-
 @lru_cache(maxsize=1)
 def _action_kinds() -> Registry:
     return collect(ACTION_KINDS)
@@ -433,7 +413,7 @@ def plugins(planners: Registry | None = None) -> list[PluginInfo]:
     out = list(broken_plugins())
     for plugin in pm.get_plugins():
         name = plugin_name(pm, plugin)
-        builtin = name in BUILTIN_PLUGINS
+        builtin = _builtin(name)
         dist, version = _load().dists.get(name, (name, None))
         out.append(PluginInfo(
             name=name if builtin else dist,
@@ -468,5 +448,5 @@ def reset_registries() -> None:
 
 
 __all__ = ["plugin_manager", "action_kinds", "plugins", "plugin_problems", "call_hook",
-           "collect", "Registration", "Registry", "Refused", "load_problems",
+           "collect", "load_group", "Registration", "Registry", "Refused", "load_problems",
            "broken_plugins", "reset", "reset_registries", "PluginInfo", "Lost", "GisError"]

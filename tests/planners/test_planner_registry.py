@@ -119,3 +119,47 @@ def test_lpg_reads_at_most_eight_arguments_and_so_gets_partial_joins():
     caps = get_backend("lpg").capabilities
     assert caps.max_arguments == 8 and caps.max_join == 3
     assert get_backend("kairos").capabilities.max_join is None
+
+
+class _Incomplete:
+    """Has a name and a solve, and nothing else of the interface."""
+
+    name = "incomplete"
+
+    def solve(self, *args, **kwargs):
+        raise AssertionError("never called: it is not admitted")
+
+
+class _OddCapabilities(Backend):
+    name = "odd-capabilities"
+    capabilities = {"anytime": True}
+
+    def solve(self, *args, **kwargs):
+        raise AssertionError("never called: it is not admitted")
+
+
+def test_a_backend_without_every_member_of_the_interface_is_refused_by_name(plugin):
+    plugin(_Plugin(_Incomplete(), _OddCapabilities()), "half-plugin")
+    found = planners.backends()
+    assert "incomplete" not in found and "odd-capabilities" not in found
+    messages = [d.message for d in planners.planner_problems() if d.code == "planner-broken"]
+    assert any("`incomplete` without capabilities, description, cpu_clock, version, "
+               "available, describe" in m for m in messages)
+    assert any("`odd-capabilities` whose capabilities are a dict" in m for m in messages)
+
+
+def test_a_plugin_planner_named_like_a_built_in_one_loses_to_it(plugin):
+    plugin(_Plugin(CommandBackend("kairos", ["not-kairos"])), "impostor")
+    assert type(planners.backends()["kairos"]).__name__ == "KairosBackend"
+    [clash] = [d for d in planners.planner_problems() if d.code == "planner-clash"]
+    assert "impostor" in clash.message and "keeping the one from `builtin`" in clash.message
+
+
+def test_admitting_a_backend_asks_no_program_for_its_version(plugin):
+    class Slow(CommandBackend):
+        @property
+        def version(self):
+            raise AssertionError("the version was asked for at registration")
+
+    plugin(_Plugin(Slow("slow", ["x"])), "slow-plugin")
+    assert "slow" in planners.backends()

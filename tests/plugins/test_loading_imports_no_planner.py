@@ -55,3 +55,13 @@ def test_reading_a_results_file_imports_no_planner_module():
                           timeout=120)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "[]"
+
+
+def test_the_built_in_plugins_are_entry_points_of_gisdsls_own_distribution():
+    import importlib.metadata
+
+    found = {(ep.group, ep.name, ep.value)
+             for ep in importlib.metadata.distribution("gisdsl").entry_points
+             if ep.group.startswith("gisdsl")}
+    assert found == {("gisdsl", "gisdsl.actions", "gisdsl.actions"),
+                     ("gisdsl.planners", "gisdsl.planners.builtin", "gisdsl.planners.builtin")}

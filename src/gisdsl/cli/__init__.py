@@ -6,30 +6,67 @@ Each sub-command lives in its own module; this group only gathers them.
 from __future__ import annotations
 
 import errno
-import importlib
 import os
 import sys
+from typing import Callable
 
 import click
 
 from gisdsl import __version__
 
+
+def _check():
+    from gisdsl.cli import check
+    return check.COMMANDS
+
+
+def _fmt():
+    from gisdsl.cli import fmt
+    return fmt.COMMANDS
+
+
+def _lsp():
+    from gisdsl.cli import lsp
+    return lsp.COMMANDS
+
+
+def _compile():
+    from gisdsl.cli import compile
+    return compile.COMMANDS
+
+
+def _plugins():
+    from gisdsl.cli import plugins
+    return plugins.COMMANDS
+
+
+def _situations():
+    from gisdsl.cli import situations
+    return situations.COMMANDS
+
+
+def _plan():
+    from gisdsl.cli import plan
+    return plan.COMMANDS
+
+
+def _validate():
+    from gisdsl.cli import validate
+    return validate.COMMANDS
+
+
+def _simulate():
+    from gisdsl.cli import simulate
+    return simulate.COMMANDS
+
+
 # Each command, in the order of the pipeline, and the module that defines it. A module is
 # imported only when its command runs (or for --help), so `gisdsl --version` or `gisdsl
 # results` does not pay for networkx, the emitter or the planners.
-COMMANDS = {
-    "check": "gisdsl.cli.check",
-    "fmt": "gisdsl.cli.fmt",
-    "lsp": "gisdsl.cli.lsp",
-    "compile": "gisdsl.cli.compile",
-    "plugins": "gisdsl.cli.plugins",
-    "graph": "gisdsl.cli.situations",
-    "situations": "gisdsl.cli.situations",
-    "plan": "gisdsl.cli.plan",
-    "planners": "gisdsl.cli.plan",
-    "validate": "gisdsl.cli.validate",
-    "results": "gisdsl.cli.validate",
-    "simulate": "gisdsl.cli.simulate",
+COMMANDS: dict[str, Callable[[], list[click.Command]]] = {
+    "check": _check, "fmt": _fmt, "lsp": _lsp, "compile": _compile, "plugins": _plugins,
+    "graph": _situations, "situations": _situations, "plan": _plan, "planners": _plan,
+    "validate": _validate, "results": _validate, "simulate": _simulate,
 }
 
 
@@ -85,10 +122,10 @@ class _Commands(click.Group):
         return list(COMMANDS)
 
     def get_command(self, ctx: click.Context, name: str) -> click.Command | None:
-        module = COMMANDS.get(name)
-        if module is None:
+        commands = COMMANDS.get(name)
+        if commands is None:
             return None
-        return next(c for c in importlib.import_module(module).COMMANDS if c.name == name)
+        return next(c for c in commands() if c.name == name)
 
 
 @click.group(cls=_Commands, context_settings={"help_option_names": ["-h", "--help"]},

@@ -8,6 +8,7 @@ missing prerequisite, a source that cannot be found or does not match its pin).
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 
@@ -102,7 +103,7 @@ def install(names, source, jobs, force, prefix, as_json):
             recipes.append(get_recipe(name))
         except RecipeMissing as exc:
             fail(str(exc), as_json=as_json)
-    if source is not None and not __import__("os").path.exists(source):
+    if source is not None and not os.path.exists(source):
         fail(f"--source {source}: no such file or folder",
              hint="give a source archive or a folder of archives (e.g. ../shared/planner-src)",
              as_json=as_json)

@@ -242,7 +242,7 @@ def _backend(planner: str, clock: str, anytime: bool, as_json: bool):
         fail("--anytime and --clock cpu do not go together: an anytime planner stops itself by "
              "its own clock to print its best plan", hint="use --clock wall with --anytime",
              as_json=as_json)
-    if clock == "cpu" and not getattr(backend, "cpu_clock", False):
+    if clock == "cpu" and not backend.cpu_clock:
         fail(f"the {planner} backend cannot limit the CPU time of its processes",
              hint="use --clock wall", as_json=as_json)
     return backend

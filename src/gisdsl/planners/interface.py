@@ -1,10 +1,11 @@
 """The planner interface: what a backend is and can do, and the base of the ones that run
 a program.
 
-A backend is anything with a name, a version, `available()`, capabilities and
-`solve(domain_path, problem_path, timeout, seed, workdir)`; the built-in ones (kairos, lpg,
-aries, external commands) register through the `gisdsl_planner_backends` hook like any
-plugin (see `gisdsl.plugins`).
+A backend is what `PlannerBackend` says: a name, capabilities, a version, `available()`
+and `solve(domain_path, problem_path, timeout, seed, workdir)`; a registered object that
+lacks a member is refused when it registers (`registry`), so callers never guard. The
+built-in ones (kairos, lpg, aries, ..., external commands) register through the
+`gisdsl_planner_backends` hook like any plugin (see `gisdsl.plugins`).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import contextvars
 import os
 import time
 from pathlib import Path
-from typing import Iterator
+from typing import Iterator, Protocol, runtime_checkable
 
 import attrs
 
@@ -49,6 +50,35 @@ class Capabilities:
 
 
 
+@runtime_checkable
+class PlannerBackend(Protocol):
+    """What gisdsl asks of a planner backend (`Backend` has all of it)."""
+
+    name: str
+    capabilities: Capabilities
+    description: str
+    cpu_clock: bool  # can limit the CPU time of its process tree (--clock cpu)
+
+    @property
+    def version(self) -> str: ...
+
+    def available(self) -> tuple[bool, str]: ...
+
+    def solve(self, domain_path: str | os.PathLike, problem_path: str | os.PathLike,
+              timeout: float, seed: int, workdir: str | os.PathLike, *,
+              anytime: bool = False, memory_mb: int | None = None) -> SolveResult: ...
+
+    def describe(self) -> dict: ...
+
+
+def protocol_members(protocol: type) -> tuple[str, ...]:
+    """The attributes and methods a protocol class declares (what an object must have)."""
+    declared = [*protocol.__annotations__,
+                *(n for n, v in vars(protocol).items()
+                  if not n.startswith("_") and (callable(v) or isinstance(v, property)))]
+    return tuple(dict.fromkeys(declared))
+
+
 class Backend(abc.ABC):
     """A planner gisdsl can run. Subclass it (or `ProcessBackend` for a program) and
     register an instance from a plugin's `gisdsl_planner_backends(register)` hook."""
@@ -74,11 +104,6 @@ class Backend(abc.ABC):
         the units of the files given (run_task scales it back and validates it). A backend
         with `cpu_clock = True` reads `current_clock()`: under "cpu" the timeout is CPU
         time of its process tree (see ProcessBackend.solve)."""
-
-    @property
-    def whole_numbers(self) -> bool:
-        """Shorthand for `capabilities.whole_durations` (the campaign asks for it)."""
-        return bool(self.capabilities.whole_durations)
 
     def describe(self) -> dict:
         ok, reason = self.available()
@@ -239,5 +264,5 @@ class _PrepareError(Exception):
 PrepareError = _PrepareError
 
 
-__all__ = ["Backend", "ProcessBackend", "Capabilities", "PrepareError", "common_reading",
+__all__ = ["PlannerBackend", "protocol_members", "Backend", "ProcessBackend", "Capabilities", "PrepareError", "common_reading",
            "read_plan", "current_clock", "solving_under", "limit_message", "MEMORY_PATTERNS"]

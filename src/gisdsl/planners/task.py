@@ -15,7 +15,7 @@ from pathlib import Path
 import attrs
 
 from gisdsl.planners.forms import whole_number_copy
-from gisdsl.planners.interface import Backend, solving_under
+from gisdsl.planners.interface import PlannerBackend, solving_under
 from gisdsl.planners.isolate import CLOCKS, tail
 from gisdsl.planners.registry import UnknownPlanner, backends, get_backend
 from gisdsl.planners.results import SolveResult, Status
@@ -42,7 +42,7 @@ class PlanTask:
     clock: str = "wall"  # what the timeout limits: "wall" clock or "cpu" time of the tree
 
 
-def run_task(task: PlanTask, backend: Backend | None = None,
+def run_task(task: PlanTask, backend: PlannerBackend | None = None,
              keep_dir: str | os.PathLike | None = None) -> SolveResult:
     """Solve `task` with isolation, turn a time-scaled plan back, validate it with VAL.
 
@@ -87,15 +87,15 @@ def uses_numeric_fluents(domain_text: str) -> bool:
         return False
 
 
-def numeric_fluents_refused(task: PlanTask, backend: Backend) -> SolveResult | None:
+def numeric_fluents_refused(task: PlanTask, backend: PlannerBackend) -> SolveResult | None:
     """An `error` result, without running the planner, when the domain uses numeric fluents
     and the backend does not plan with them; None otherwise."""
-    if getattr(backend.capabilities, "numeric_fluents", False) or not uses_numeric_fluents(task.domain):
+    if backend.capabilities.numeric_fluents or not uses_numeric_fluents(task.domain):
         return None
-    name = getattr(backend, "name", task.planner)
+    name = backend.name
     try:
         capable = sorted(n for n, b in backends().items()
-                         if getattr(b.capabilities, "numeric_fluents", False) and n != name)
+                         if b.capabilities.numeric_fluents and n != name)
     except Exception:  # a broken registry must not hide the real message
         capable = []
     advice = f"; use {' or '.join(capable)}" if capable else ""
@@ -103,10 +103,10 @@ def numeric_fluents_refused(task: PlanTask, backend: Backend) -> SolveResult | N
                        message=f"{name} does not plan with numeric fluents (:numeric-fluents, "
                                f"the site's travel block){advice}",
                        seed=task.seed, timeout=task.timeout, anytime=task.anytime,
-                       version=str(getattr(backend, "version", "") or ""))
+                       version=backend.version)
 
 
-def _run_in(task: PlanTask, backend: Backend, folder: Path) -> SolveResult:
+def _run_in(task: PlanTask, backend: PlannerBackend, folder: Path) -> SolveResult:
     refused = numeric_fluents_refused(task, backend)
     if refused is not None:
         return refused
@@ -115,7 +115,7 @@ def _run_in(task: PlanTask, backend: Backend, folder: Path) -> SolveResult:
     domain.write_text(task.domain)
     problem.write_text(task.problem)
     solve_domain, solve_problem, scale = domain, problem, None
-    if getattr(backend.capabilities, "whole_durations", False):
+    if backend.capabilities.whole_durations:
         try:
             scaled = scaled_texts(task)
         except ValueError as exc:
@@ -139,12 +139,12 @@ def _run_in(task: PlanTask, backend: Backend, folder: Path) -> SolveResult:
     return _validated(result, domain, problem, folder)
 
 
-def _solve(task: PlanTask, backend: Backend, domain: Path, problem: Path,
+def _solve(task: PlanTask, backend: PlannerBackend, domain: Path, problem: Path,
            workdir: Path) -> tuple[SolveResult, bool]:
     """The backend's result under the task's clock, and whether the backend gave it: what
     it raises or returns wrongly is a crashed result, a clock it cannot keep an error."""
     workdir.mkdir(exist_ok=True)
-    if task.clock == "cpu" and not getattr(backend, "cpu_clock", False):
+    if task.clock == "cpu" and not backend.cpu_clock:
         return SolveResult(planner=task.planner, status=Status.ERROR, clock=task.clock,
                            message=f"the {task.planner} backend cannot limit CPU time: "
                                    "use --clock wall", seed=task.seed, timeout=task.timeout), False
