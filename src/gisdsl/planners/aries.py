@@ -7,10 +7,11 @@ from __future__ import annotations
 import platform
 import re
 
-from gisdsl.planners.interface import Capabilities, PrepareError, ProcessBackend, read_plan
+from gisdsl.planners.interface import Capabilities, PrepareError, ProcessBackend
 from gisdsl.planners.isolate import Finished
-from gisdsl.planners.packaged import CachedLookup, dist_version, executable_file, first_line, package_dir
-from gisdsl.planners.results import Reading, SolveResult, Status
+from gisdsl.planners.packaged import (CachedLookup, dist_version, executable_file, first_line,
+                                      package_dir)
+from gisdsl.planners.results import Reading, Status
 from gisdsl.planners.validate import pddl_reader, up_lock
 
 _ARIES_BINARIES = {
@@ -75,22 +76,12 @@ class AriesBackend(CachedLookup, ProcessBackend):
         return out, problem
 
     def warm_up(self) -> None:
+        """The one-off import of unified-planning does not count in the wall time; the
+        conversion to protobuf, part of running Aries on PDDL, does (in `prepare`)."""
         with up_lock:
             import unified_planning.grpc.proto_writer  # noqa: F401
 
             pddl_reader()
-
-    def solve(self, domain_path, problem_path, timeout, seed, workdir, *, anytime=False,
-              memory_mb=None) -> SolveResult:
-        # The conversion to protobuf is part of running Aries on PDDL: it counts in the wall
-        # time (the one-off import of unified-planning does not).
-        if self.available()[0]:
-            try:
-                self.warm_up()
-            except Exception:  # a broken unified-planning shows up in prepare()
-                pass
-        return super().solve(domain_path, problem_path, timeout, seed, workdir,
-                             anytime=anytime, memory_mb=memory_mb)
 
     def command(self, domain, problem, timeout, seed, workdir, anytime, memory_mb):
         return [self.executable(), "-l", "error", "solve", "--timeout", f"{timeout:g}",
@@ -102,21 +93,21 @@ class AriesBackend(CachedLookup, ProcessBackend):
         if verdict is None:
             error = first_line(run.stderr)
             if "panicked" in run.stderr:
-                return Reading(Status.CRASHED, None, f"Aries panicked: {error[:300]}")
+                return Reading(Status.CRASHED, message=f"Aries panicked: {error[:300]}")
             if error.startswith("Error"):
                 causes = _aries_causes(run.stderr)
                 detail = error + (f" ({'; '.join(c[:200] for c in causes)})" if causes else "")
                 hint = _aries_hint(run.stderr)
-                return Reading(Status.ERROR, None, detail + (f"; {hint}" if hint else ""))
-            return Reading(Status.CRASHED, None, f"Aries exited with code {run.returncode}"
+                return Reading(Status.ERROR, message=detail + (f"; {hint}" if hint else ""))
+            return Reading(Status.CRASHED, message=f"Aries exited with code {run.returncode}"
                            + (f": {error[:300]}" if error else ""))
         status, message = _ARIES_STATUS[verdict]
         if status is Status.SOLVED:
-            plan = read_plan(run.stdout)
-            if plan is None:
-                return Reading(Status.ERROR, None, "Aries reports a plan but printed none")
-            return Reading(Status.SOLVED, plan, message)
-        return Reading(status, None, message)
+            plans = self.plans(run, workdir, anytime)
+            if not plans:
+                return Reading(Status.ERROR, message="Aries reports a plan but printed none")
+            return Reading(Status.SOLVED, plans, message)
+        return Reading(status, message=message)
 
 
 def _aries_causes(stderr: str) -> list[str]:

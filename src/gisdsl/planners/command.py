@@ -31,7 +31,8 @@ from pathlib import Path
 from typing import Mapping, Sequence
 
 from gisdsl.diagnostics import Diagnostic
-from gisdsl.planners.interface import Capabilities, PrepareError, ProcessBackend, read_plan
+from gisdsl.planners.interface import (STDOUT, Capabilities, PlanFiles, PrepareError,
+                                       ProcessBackend)
 from gisdsl.planners.results import Reading, Status
 from gisdsl.planners.isolate import Finished, last_line
 
@@ -132,35 +133,37 @@ class CommandBackend(ProcessBackend):
         template = self.anytime_template if anytime and self.anytime_template else self.template
         return any("{plan}" in arg for arg in template)
 
-    def _plan_text(self, run: Finished, workdir: Path, anytime: bool) -> str:
-        if not self._uses_plan_file(anytime):
-            return run.stdout
+    def plan_source(self, workdir: Path, anytime: bool) -> PlanFiles:
+        return PlanFiles(self._plan_files) if self._uses_plan_file(anytime) else STDOUT
+
+    def _plan_files(self, workdir: Path) -> list[Path]:
+        """The files the `{plan}` placeholder names: the ones whose name starts with it, in
+        the order written, then the file itself when it holds something (its final word)."""
         exact = workdir / PLAN_FILE
-        if exact.is_file() and exact.stat().st_size:
-            return exact.read_text(errors="replace")
-        others = sorted((p for p in workdir.glob(PLAN_FILE + "*") if p.is_file()),
+        others = sorted((p for p in workdir.glob(PLAN_FILE + "*") if p.is_file() and p != exact),
                         key=lambda p: (p.stat().st_mtime_ns, p.name))
-        return others[-1].read_text(errors="replace") if others else ""
+        return others + ([exact] if exact.is_file() and exact.stat().st_size else [])
 
     def interpret(self, run: Finished, workdir: Path, timeout: float, anytime: bool) -> Reading:
         code = run.returncode
         mapped = self.exit_codes.get(code)
         if mapped is not None and mapped is not Status.SOLVED:
-            return Reading(mapped, None, f"exit code {code} means {mapped.value}")
-        plan = read_plan(self._plan_text(run, workdir, anytime))
-        if plan is not None:
-            return Reading(Status.SOLVED, plan, "" if code == 0 else f"a plan, and exit code {code}")
+            return Reading(mapped, message=f"exit code {code} means {mapped.value}")
+        plans = self.plans(run, workdir, anytime)
+        if plans:
+            return Reading(Status.SOLVED, plans,
+                           "" if code == 0 else f"a plan, and exit code {code}")
         text = run.stdout + "\n" + run.stderr
         for status, pattern in self.patterns.items():
             if status is not Status.SOLVED and pattern.search(text):
-                return Reading(status, None, f"the output matches /{pattern.pattern}/")
+                return Reading(status, message=f"the output matches /{pattern.pattern}/")
         if run.wall_time >= 0.98 * timeout:
-            return Reading(Status.TIMEOUT, None, f"no plan after {run.wall_time:.1f} s")
+            return Reading(Status.TIMEOUT, message=f"no plan after {run.wall_time:.1f} s")
         last = last_line(run.stderr) or last_line(run.stdout)
         if code == 0:
-            return Reading(Status.ERROR, None, "exited 0 without printing a plan"
+            return Reading(Status.ERROR, message="exited 0 without printing a plan"
                            + (f"; last line: {last}" if last else ""))
-        return Reading(Status.CRASHED, None, f"exited with code {code}"
+        return Reading(Status.CRASHED, message=f"exited with code {code}"
                        + (f": {last}" if last else ""))
 
 

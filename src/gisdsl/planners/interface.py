@@ -21,8 +21,9 @@ from typing import Iterator, Protocol, runtime_checkable
 import attrs
 
 from gisdsl.planners.isolate import Finished, cpu_backstop, grace_for, run_isolated
-from gisdsl.planners.plans import Plan, PlanParseError, parse_plan
+from gisdsl.planners.plans import FoundPlan
 from gisdsl.planners.results import Reading, SolveResult, Status
+from gisdsl.planners.stream import STDOUT, PlanFiles, PlanStream, Stdout
 
 
 @attrs.frozen
@@ -138,9 +139,9 @@ def common_reading(run: Finished, timeout: float) -> Reading | None:
     """What any process-based backend says the same way: the hard limit, signals, memory."""
     text = run.stdout[-20000:] + run.stderr[-20000:]
     if run.killed_at_limit:
-        return Reading(Status.TIMEOUT, None, limit_message(run, timeout))
+        return Reading(Status.TIMEOUT, message=limit_message(run, timeout))
     if any(p in text for p in MEMORY_PATTERNS):
-        return Reading(Status.MEMORY, None, "ran out of memory")
+        return Reading(Status.MEMORY, message="ran out of memory")
     if run.signal is not None:
         import signal as _signal
 
@@ -148,17 +149,28 @@ def common_reading(run: Finished, timeout: float) -> Reading | None:
             name = _signal.Signals(run.signal).name
         except ValueError:
             name = str(run.signal)
-        return Reading(Status.CRASHED, None, f"killed by signal {name}"
+        return Reading(Status.CRASHED, message=f"killed by signal {name}"
                        + (" (the out-of-memory killer?)" if name == "SIGKILL" else ""))
     return None
 
 
-def read_plan(text: str, partial: bool = False) -> Plan | None:
-    """The last plan in a planner's output; `partial`: the output may end mid-line (the
-    process was killed), so a broken last line is dropped."""
-    if partial and text and not text.endswith("\n"):
-        text = text[: text.rfind("\n") + 1]
-    return parse_plan(text)
+# what ended a run that still keeps the best plan it had fully printed by then: a limit
+_KEEPS_ITS_PLAN = {Status.TIMEOUT: "the deadline came", Status.MEMORY: "it ran out of memory"}
+
+
+def kept_plans(reading: Reading, run: Finished, anytime: bool) -> Reading:
+    """The one anytime rule: a run ended by the deadline (its own limit or gisdsl's kill) or
+    by running out of memory keeps the best plan its stream had fully read by then; in
+    first-plan mode that is its first plan, printed within the deadline. A reading without
+    plans whose planner printed a plan line that cannot be read says so."""
+    plans = run.plans or ()
+    if reading.status in _KEEPS_ITS_PLAN and plans:
+        what = "the best plan" if anytime else "the plan it printed"
+        return Reading(Status.SOLVED, plans, f"{what} when {_KEEPS_ITS_PLAN[reading.status]}")
+    if not reading.plans and reading.status in (Status.ERROR, Status.CRASHED) \
+            and run.unreadable and not plans:
+        return Reading(Status.ERROR, message=f"unreadable plan: {run.unreadable}")
+    return reading
 
 
 _clock: contextvars.ContextVar[str] = contextvars.ContextVar("gisdsl_clock", default="wall")
@@ -180,8 +192,11 @@ def current_clock() -> str:
 
 
 class ProcessBackend(Backend):
-    """A backend that runs one program: `command()` builds the argument list, `interpret()`
-    reads the finished process. Isolation, the hard limit and the result come from here.
+    """A backend that runs one program: `command()` builds the argument list,
+    `plan_source()` says where its plans appear, `interpret()` reads the finished process.
+    Isolation, the hard limit, the plan stream and the result come from here, the same for
+    every backend (none overrides `solve`): `warm_up`, `limit_message` and `explain` are the
+    hooks for what is particular to one.
 
     Under the CPU clock the planner's own timeout flag gets the wall-clock backstop
     (`cpu_backstop(timeout)`), so that gisdsl's limit on the CPU time of the process tree
@@ -207,7 +222,25 @@ class ProcessBackend(Backend):
 
     @abc.abstractmethod
     def interpret(self, run: Finished, workdir: Path, timeout: float, anytime: bool) -> Reading:
-        ...
+        """How the run ended, in this planner's words; a solved reading carries
+        `self.plans(run, workdir, anytime)`."""
+
+    def plan_source(self, workdir: Path, anytime: bool) -> Stdout | PlanFiles:
+        """Where the planner's plans appear: its standard output, or files it writes."""
+        return STDOUT
+
+    def plans(self, run: Finished, workdir: Path, anytime: bool) -> tuple[FoundPlan, ...]:
+        """The improving plans of a finished run, as its stream read them while it ran
+        (or read now from what it left, for a run made without a stream)."""
+        if run.plans is None:
+            run = self.plans_read(run, workdir, anytime)
+        return run.plans
+
+    def plans_read(self, run: Finished, workdir: Path, anytime: bool) -> Finished:
+        """`run` with the plans of its stream read after it ended."""
+        stream = PlanStream(self.plan_source(Path(workdir), anytime), Path(workdir),
+                            first_only=not anytime)
+        return stream.finish(run, live=False)
 
     def hard_limit(self, timeout: float) -> float:
         return timeout + grace_for(timeout)
@@ -216,14 +249,42 @@ class ProcessBackend(Backend):
         """Hook for backends that convert the input first (aries: to protobuf)."""
         return domain, problem
 
+    def warm_up(self) -> None:
+        """Hook: one-off work before the clock starts (imports that a conversion needs)."""
+
+    def limit_message(self, run: Finished, timeout: float) -> str:
+        """Hook: why the hard limit stopped a run without a plan."""
+        return limit_message(run, timeout)
+
+    def explain(self, reading: Reading, domain: Path, problem: Path) -> Reading:
+        """Hook: a reading told better with the files the planner was given."""
+        return reading
+
+    def reading(self, run: Finished, workdir: Path, timeout: float, anytime: bool) -> Reading:
+        """How a finished run ended, by one rule for every backend: the limits, signals
+        and memory first, then the planner's own words, then `kept_plans`."""
+        reading = common_reading(run, timeout)
+        if reading is not None and run.killed_at_limit:
+            reading = attrs.evolve(reading, message=self.limit_message(run, timeout))
+        if reading is None:
+            reading = self.interpret(run, workdir, timeout, anytime)
+        if not anytime:
+            reading = attrs.evolve(reading, plans=reading.plans[:1])
+        return kept_plans(reading, run, anytime)
+
     def solve(self, domain_path, problem_path, timeout, seed, workdir, *, anytime=False,
               memory_mb=None) -> SolveResult:
         anytime = bool(anytime and self.capabilities.anytime)
         clock = current_clock()
-        base = dict(planner=self.name, anytime=anytime, seed=seed, timeout=timeout, clock=clock)
+        base = dict(planner=self.name, anytime=anytime, seed=seed, timeout=timeout, clock=clock,
+                    memory_mb=memory_mb)
         ok, reason = self.available()
         if not ok:
             return SolveResult(status=Status.UNAVAILABLE, message=reason, **base)
+        try:
+            self.warm_up()
+        except Exception:  # noqa: BLE001 - a broken conversion shows up in prepare()
+            pass
         workdir = Path(workdir)
         t0, c0 = time.monotonic(), time.thread_time()
         # under the CPU clock the planner's own flag is only the backstop (see the class)
@@ -236,23 +297,22 @@ class ProcessBackend(Backend):
                                wall_time=time.monotonic() - t0,
                                cpu_time=time.thread_time() - c0, version=self.version, **base)
         run_started, prepared_cpu = time.monotonic(), time.thread_time() - c0
+        stream = PlanStream(self.plan_source(workdir, anytime), workdir, first_only=not anytime)
         try:
             run = run_isolated(argv, workdir, self.hard_limit(flag), memory_mb,
-                               cpu_limit=timeout if clock == "cpu" else None)
+                               cpu_limit=timeout if clock == "cpu" else None,
+                               on_poll=stream.poll)
         except (FileNotFoundError, PermissionError) as exc:
             return SolveResult(status=Status.UNAVAILABLE, message=f"cannot start {argv[0]}: {exc}",
                                **base)
-        reading = common_reading(run, timeout)
-        if reading is None:
-            try:
-                reading = self.interpret(run, workdir, timeout, anytime)
-            except PlanParseError as exc:
-                reading = Reading(Status.ERROR, None, f"unreadable plan: {exc}")
+        run = stream.finish(run)
+        reading = self.explain(self.reading(run, workdir, timeout, anytime),
+                               Path(domain_path), Path(problem_path))
         prepared = run_started - t0  # converting the input counts as planning time
         cpu = None if run.cpu_time is None else prepared_cpu + run.cpu_time
-        return SolveResult(status=reading.status, plan=reading.plan, message=reading.message,
-                           wall_time=prepared + run.wall_time, cpu_time=cpu,
-                           stdout_tail=run.stdout_tail,
+        return SolveResult(status=reading.status, plan=reading.plan, plans=reading.plans,
+                           message=reading.message, wall_time=prepared + run.wall_time,
+                           cpu_time=cpu, stdout_tail=run.stdout_tail,
                            stderr_tail=run.stderr_tail, returncode=run.returncode,
                            version=self.version, **base)
 
@@ -264,5 +324,6 @@ class _PrepareError(Exception):
 PrepareError = _PrepareError
 
 
-__all__ = ["PlannerBackend", "protocol_members", "Backend", "ProcessBackend", "Capabilities", "PrepareError", "common_reading",
-           "read_plan", "current_clock", "solving_under", "limit_message", "MEMORY_PATTERNS"]
+__all__ = ["PlannerBackend", "protocol_members", "Backend", "ProcessBackend", "Capabilities",
+           "PrepareError", "common_reading", "kept_plans", "current_clock", "solving_under",
+           "limit_message", "MEMORY_PATTERNS", "STDOUT", "PlanFiles"]

@@ -3,7 +3,9 @@
 Every run has its own process group and session (`start_new_session=True`) and working
 directory, argument lists and no shell, output into files (no pipe can fill up), a hard
 limit after which the whole group gets SIGTERM and, a moment later, SIGKILL, and an
-optional address-space limit.
+address-space limit. Of the output, gisdsl keeps the last OUTPUT_KEPT bytes of each
+stream (a planner printing without end costs it no more); the plans in it are read while
+the planner runs, by the caller's `on_poll` (the plan stream, planners/stream.py).
 
 On Linux the isolating process makes itself a child subreaper (`PR_SET_CHILD_SUBREAPER`),
 so a planner process that leaves its group and session (setsid, double fork) is re-parented
@@ -34,11 +36,12 @@ import sys
 import threading
 import time
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
 import attrs
 
 TAIL_CHARS = 2000
+OUTPUT_KEPT = 8 << 20  # bytes of each output stream a finished run keeps (its end)
 TERM_GRACE = 1.0  # seconds between SIGTERM and SIGKILL
 POLL = 0.1  # seconds between two readings of the known processes under a CPU limit
 DISCOVER = 1.0  # seconds between two readings of the whole of /proc under a CPU limit
@@ -61,10 +64,12 @@ def cpu_backstop(timeout: float) -> float:
 
 @attrs.frozen
 class Finished:
-    """How a process ended: exit code (negative: killed by that signal), its output, the
-    wall-clock time, whether the hard limit killed it, the CPU time of its whole process
-    tree (None where it cannot be measured), and which limit stopped it ("wall", "cpu",
-    "backstop", or None)."""
+    """How a process ended: exit code (negative: killed by that signal), its output (the
+    last OUTPUT_KEPT bytes of each stream), the wall-clock time, whether the hard limit
+    killed it, the CPU time of its whole process tree (None where it cannot be measured),
+    and which limit stopped it ("wall", "cpu", "backstop", or None). `plans` are the plans
+    its plan stream read (`planners.plans.FoundPlan`, improving; None: no stream read
+    them), `unreadable` why a plan line could not be read, if one could not."""
 
     argv: tuple[str, ...]
     returncode: int
@@ -74,6 +79,8 @@ class Finished:
     killed_at_limit: bool
     cpu_time: float | None = None
     stopped_by: str | None = None
+    plans: tuple | None = None
+    unreadable: str | None = None
 
     @property
     def signal(self) -> int | None:
@@ -338,18 +345,27 @@ def _wait_leader(tree: _Tree, seconds: float, fd: int | None) -> bool:
     return tree._reap(tree.leader) or tree.returncode is not None
 
 
-def _read(path: Path) -> str:
+def _read(path: Path, kept: int = OUTPUT_KEPT) -> str:
+    """The last `kept` bytes of an output file (from the start of a line when cut)."""
     try:
-        return path.read_bytes().decode("utf-8", errors="replace")
+        with open(path, "rb") as f:
+            size = f.seek(0, os.SEEK_END)
+            f.seek(max(0, size - kept))
+            data = f.read(kept)
     except OSError:
         return ""
+    if size > kept:
+        data = b"..." + data[data.find(b"\n") + 1:]
+    return data.decode("utf-8", errors="replace")
 
 
 def run_isolated(argv: Sequence[str], cwd: str | os.PathLike, limit: float,
                  memory_mb: int | None = None, env: Mapping[str, str] | None = None,
-                 stdin_text: str | None = None, cpu_limit: float | None = None) -> Finished:
+                 stdin_text: str | None = None, cpu_limit: float | None = None,
+                 on_poll: Callable[[float], None] | None = None) -> Finished:
     """Run `argv` in `cwd` for at most `limit` seconds of wall-clock time, and, with
     `cpu_limit`, at most that many seconds of CPU time of its whole process tree.
+    `on_poll(elapsed)` is called every POLL seconds while it runs (to read its output).
 
     Raises only OSError when the program cannot be started at all (missing, not
     executable); the caller turns that into a result.
@@ -376,7 +392,7 @@ def run_isolated(argv: Sequence[str], cwd: str | os.PathLike, limit: float,
         try:
             fd = _pidfd(proc.pid)
             _after_start(proc, late_limit, stdin_text)
-            stopped_by = _watch(tree, fd, t0 + max(0.0, limit), cpu_limit)
+            stopped_by = _watch(tree, fd, t0, t0 + max(0.0, limit), cpu_limit, on_poll)
         finally:
             _end(proc, tree, fd, stopped_by)
         wall = time.monotonic() - t0
@@ -420,15 +436,19 @@ def _after_start(proc: subprocess.Popen, late_limit: int | None, stdin_text: str
             pass
 
 
-def _watch(tree: "_Tree", fd: int | None, deadline: float, cpu_limit: float | None) -> str | None:
+def _watch(tree: "_Tree", fd: int | None, t0: float, deadline: float, cpu_limit: float | None,
+           on_poll: Callable[[float], None] | None) -> str | None:
     """Wait for the leader to end, or a limit: None, or which limit stopped it."""
     discovered = time.monotonic() - DISCOVER  # the first look reads all of /proc
+    polled = cpu_limit is not None or on_poll is not None
     while True:
         left = deadline - time.monotonic()
         if left <= 0:
             return "backstop" if cpu_limit is not None else "wall"
-        if _wait_leader(tree, left if cpu_limit is None else min(left, POLL), fd):
+        if _wait_leader(tree, min(left, POLL) if polled else left, fd):
             return None
+        if on_poll is not None:
+            on_poll(time.monotonic() - t0)
         if cpu_limit is None:  # the wall clock needs no look until the end
             continue
         everything = time.monotonic() - discovered >= DISCOVER
@@ -460,4 +480,4 @@ def _end(proc: subprocess.Popen, tree: "_Tree", fd: int | None, stopped_by: str 
 
 
 __all__ = ["Finished", "run_isolated", "grace_for", "cpu_backstop", "tail", "become_subreaper",
-           "CLOCKS"]
+           "CLOCKS", "OUTPUT_KEPT"]

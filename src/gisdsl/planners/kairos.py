@@ -11,10 +11,10 @@ import subprocess
 import sys
 from pathlib import Path
 
-from gisdsl.planners.interface import Capabilities, ProcessBackend, read_plan
+from gisdsl.planners.interface import Capabilities, ProcessBackend
 from gisdsl.planners.isolate import Finished
 from gisdsl.planners.packaged import CachedLookup, dist_version, executable_file, first_line
-from gisdsl.planners.plans import Plan
+from gisdsl.planners.plans import FoundPlan, Plan
 from gisdsl.planners.results import Reading, Status
 
 KAIROS_EXIT = {
@@ -82,19 +82,18 @@ class KairosBackend(CachedLookup, ProcessBackend):
         return argv
 
     def interpret(self, run: Finished, workdir, timeout, anytime) -> Reading:
+        plans = self.plans(run, workdir, anytime)
         if run.returncode == 0:
-            plan = read_plan(run.stdout)
-            if plan is None and not re.search(r"^;\s*makespan\s*=\s*0", run.stdout, re.MULTILINE):
-                return Reading(Status.ERROR, None, "kairos exited 0 without a plan")
-            return Reading(Status.SOLVED, plan if plan is not None else Plan(()))
+            if plans:
+                return Reading(Status.SOLVED, plans)
+            if re.search(r"^;\s*makespan\s*=\s*0", run.stdout, re.MULTILINE):  # nothing to do
+                return Reading(Status.SOLVED, (FoundPlan(Plan(()), run.wall_time),))
+            return Reading(Status.ERROR, message="kairos exited 0 without a plan")
         status, message = KAIROS_EXIT.get(run.returncode, (Status.CRASHED, "kairos failed"))
         detail = _kairos_reason(run.stderr)
-        message = f"{message} (exit {run.returncode})" + (f": {detail}" if detail else "")
-        if status is Status.TIMEOUT and anytime:  # anytime: the best plan so far still counts
-            plan = read_plan(run.stdout)
-            if plan is not None:
-                return Reading(Status.SOLVED, plan, "the best plan when the time ran out")
-        return Reading(status, None, message)
+        # at its own timeout (anytime) the best plan so far still counts: `kept_plans`
+        return Reading(status, message=f"{message} (exit {run.returncode})"
+                       + (f": {detail}" if detail else ""))
 
 
 def _kairos_reason(stderr: str) -> str:

@@ -9,10 +9,12 @@ import shutil
 import subprocess
 from pathlib import Path
 
-from gisdsl.planners.interface import Capabilities, ProcessBackend, read_plan
+import attrs
+
+from gisdsl.planners.interface import Capabilities, PlanFiles, ProcessBackend
 from gisdsl.planners.isolate import Finished, last_line
 from gisdsl.planners.packaged import CachedLookup, dist_version, executable_file, package_dir
-from gisdsl.planners.results import Reading, SolveResult, Status
+from gisdsl.planners.results import Reading, Status
 
 # Measured (LPG-td 1.4, up-lpg 0.1.3): with predicates of more than 8 arguments (the
 # activation rules of joins of 4 or 5 parents) it segfaulted on examples/grippers_extended.gis,
@@ -119,52 +121,50 @@ class LpgBackend(CachedLookup, ProcessBackend):
                 "-n", "1000" if anytime else "1", "-seed", str(seed),
                 "-cputime", f"{timeout:g}", "-out", self.plan_file]
 
-    def solve(self, domain_path, problem_path, timeout, seed, workdir, *, anytime=False,
-              memory_mb=None) -> SolveResult:
-        result = super().solve(domain_path, problem_path, timeout, seed, workdir,
-                               anytime=anytime, memory_mb=memory_mb)
-        if result.status is Status.CRASHED and "SIGSEGV" in result.message:
-            result = result.with_plan(None, message=result.message + "; " + lpg_segfault_cause(
-                Path(domain_path).read_text(errors="replace"),
-                Path(problem_path).read_text(errors="replace")))
-        return result
+    def explain(self, reading: Reading, domain: Path, problem: Path) -> Reading:
+        if reading.status is Status.CRASHED and "SIGSEGV" in reading.message:
+            return attrs.evolve(reading, message=reading.message + "; " + lpg_segfault_cause(
+                domain.read_text(errors="replace"), problem.read_text(errors="replace")))
+        return reading
 
-    def _best_plan_text(self, workdir: Path) -> str:
-        # -out FILE: FILE holds the last plan, FILE_K.SOL the K-th (each better than the last)
+    def plan_source(self, workdir: Path, anytime: bool) -> PlanFiles:
+        return PlanFiles(self._plan_files, refuse="no solution")
+
+    def _plan_files(self, workdir: Path) -> list[Path]:
+        """-out FILE: FILE_K.SOL is the K-th plan (each better than the last), FILE the
+        last one again (read only when there is no numbered one)."""
         numbered = []
         for p in workdir.glob(self.plan_file + "_*.SOL"):
             m = re.search(r"_(\d+)\.SOL$", p.name)
             if m:
                 numbered.append((int(m.group(1)), p))
         if numbered:
-            return max(numbered)[1].read_text(errors="replace")
+            return [p for _, p in sorted(numbered)]
         exact = workdir / self.plan_file
-        return exact.read_text(errors="replace") if exact.is_file() else ""
+        return [exact] if exact.is_file() else []
 
     def interpret(self, run: Finished, workdir, timeout, anytime) -> Reading:
         out = run.stdout + "\n" + run.stderr
-        text = self._best_plan_text(Path(workdir))
-        if "no solution" not in text:
-            plan = read_plan(text)
-            if plan is not None:
-                return Reading(Status.SOLVED, plan)
+        plans = self.plans(run, workdir, anytime)
+        if plans:
+            return Reading(Status.SOLVED, plans)
         if "Goals of the planning problem can not be reached" in out:
-            return Reading(Status.UNSOLVABLE, None,
-                           "LPG: the goals cannot be reached (relaxed reachability)")
+            return Reading(Status.UNSOLVABLE,
+                           message="LPG: the goals cannot be reached (relaxed reachability)")
         if "Max time exceeded" in out:
-            return Reading(Status.TIMEOUT, None, "LPG: max time exceeded (-cputime)")
+            return Reading(Status.TIMEOUT, message="LPG: max time exceeded (-cputime)")
         if "Problem size too large" in out:
-            return Reading(Status.ERROR, None, "LPG: problem size too large for its compiled-in "
+            return Reading(Status.ERROR, message="LPG: problem size too large for its compiled-in "
                            "limits (MAX_PLAN_LENGTH)")
         if re.search(r"syntax error|parse error|undeclared|unknown", out, re.IGNORECASE):
             line = next(ln for ln in out.splitlines()
                         if re.search(r"syntax error|parse error|undeclared|unknown", ln, re.I))
-            return Reading(Status.ERROR, None, f"LPG rejects the input: {line.strip()[:200]}")
+            return Reading(Status.ERROR, message=f"LPG rejects the input: {line.strip()[:200]}")
         if "search limit exceeded" in out:
-            return Reading(Status.ERROR, None, "LPG gave up after its restarts without a plan")
+            return Reading(Status.ERROR, message="LPG gave up after its restarts without a plan")
         if run.returncode == 0:
-            return Reading(Status.ERROR, None, "LPG exited 0 without a plan")
-        return Reading(Status.CRASHED, None, f"LPG exited with code {run.returncode}: "
+            return Reading(Status.ERROR, message="LPG exited 0 without a plan")
+        return Reading(Status.CRASHED, message=f"LPG exited with code {run.returncode}: "
                        f"{last_line(out)}")
 
 

@@ -13,7 +13,7 @@ Measured on GPP problems, see docs/planners.md.
 
 from __future__ import annotations
 
-from gisdsl.planners.interface import Capabilities, ProcessBackend, read_plan
+from gisdsl.planners.interface import Capabilities, ProcessBackend
 from gisdsl.planners.results import Reading, Status
 from gisdsl.planners.installed import InstalledProgram
 from gisdsl.planners.isolate import Finished, last_line
@@ -47,24 +47,25 @@ class NextflapBackend(InstalledProgram, ProcessBackend):
 
     def interpret(self, run: Finished, workdir, timeout, anytime) -> Reading:
         if run.returncode == EXIT_PLAN:
-            plan = read_plan(run.stdout)
-            if plan is None:
-                return Reading(Status.ERROR, None, "NextFLAP exited 0 without a plan")
-            return Reading(Status.SOLVED, plan)
+            plans = self.plans(run, workdir, anytime)
+            if not plans:
+                return Reading(Status.ERROR, message="NextFLAP exited 0 without a plan")
+            return Reading(Status.SOLVED, plans)
         reason = last_line(run.stderr)
         if run.returncode == EXIT_TIMEOUT:
-            return Reading(Status.TIMEOUT, None, reason or "NextFLAP ran out of time")
+            return Reading(Status.TIMEOUT, message=reason or "NextFLAP ran out of time")
         if run.returncode == EXIT_NO_PLAN:
-            return Reading(Status.ERROR, None, "NextFLAP's search ended without a plan (not a "
+            return Reading(Status.ERROR, message="NextFLAP's search ended without a plan (not a "
                            "proof that none exists)")
         if run.returncode == EXIT_ERROR and GOALS_UNREACHABLE in run.stderr:
-            return Reading(Status.UNSOLVABLE, None, "NextFLAP's grounding reached no goal "
+            return Reading(Status.UNSOLVABLE, message="NextFLAP's grounding reached no goal "
                            "(relaxed reachability: a goal cannot be reached)")
         if run.returncode == EXIT_ERROR:
-            return Reading(Status.ERROR, None, reason or "NextFLAP reported an error")
+            return Reading(Status.ERROR, message=reason or "NextFLAP reported an error")
         if run.returncode == EXIT_USAGE:
-            return Reading(Status.CRASHED, None, f"gisdsl-nextflap refused its arguments: {reason}")
-        return Reading(Status.CRASHED, None, f"NextFLAP exited with code {run.returncode}"
+            return Reading(Status.CRASHED,
+                           message=f"gisdsl-nextflap refused its arguments: {reason}")
+        return Reading(Status.CRASHED, message=f"NextFLAP exited with code {run.returncode}"
                        + (f": {reason}" if reason else ""))
 
 

@@ -165,6 +165,79 @@ def parse_action_line(line: str, line_no: int | None = None) -> PlanAction | Non
     return PlanAction(start, words[0], tuple(words[1:]), duration)
 
 
+@attrs.frozen
+class FoundPlan:
+    """A plan of a planner's plan stream: the plan, when it was found (seconds after the
+    planner started; None where the backend cannot tell) and, once `run_task` has judged
+    it, whether it is valid (None: not judged, or no validator to judge it)."""
+
+    plan: Plan
+    time: float | None = None
+    valid: bool | None = None
+
+    @property
+    def makespan(self) -> float:
+        return self.plan.makespan
+
+    @property
+    def n_actions(self) -> int:
+        return self.plan.n_actions
+
+    def scaled(self, factor: float) -> FoundPlan:
+        return attrs.evolve(self, plan=self.plan.scaled(factor))
+
+    def as_json(self) -> dict:
+        return {"time": self.time, "makespan": self.makespan, "n_actions": self.n_actions,
+                "valid": self.valid, "plan": self.plan.as_json()}
+
+    @classmethod
+    def from_json(cls, data: dict) -> FoundPlan:
+        return cls(Plan.from_json(data["plan"]), data.get("time"), data.get("valid"))
+
+
+# a plan of more lines than this is no plan a floor executes: a planner's output gone wild
+MAX_PLAN_ACTIONS = 100_000
+
+
+class PlanBlocks:
+    """Plan lines grouped into plans as they are read, one line at a time (a plan stream's
+    parser: it never raises): a plan is a run of plan lines, ended by any other non-blank
+    line; a broken plan line spoils its run, and `error` keeps the first one's reason."""
+
+    def __init__(self) -> None:
+        self._actions: list[PlanAction] = []
+        self._spoiled = False
+        self.line_no = 0
+        self.error: str | None = None
+
+    def feed(self, line: str) -> Plan | None:
+        """Read one line; the plan it ends, if it ends one."""
+        self.line_no += 1
+        try:
+            action = parse_action_line(line, self.line_no)
+        except PlanParseError as exc:
+            self._spoil(str(exc))
+            return None
+        if action is not None:
+            if len(self._actions) >= MAX_PLAN_ACTIONS:
+                self._spoil(f"a plan of more than {MAX_PLAN_ACTIONS:,} actions")
+            else:
+                self._actions.append(action)
+            return None
+        return self.end() if line.strip() else None
+
+    def _spoil(self, reason: str) -> None:
+        self._spoiled = True  # the run goes on, unread, until another line ends it
+        self.error = self.error or reason
+
+    def end(self) -> Plan | None:
+        """The run of plan lines read so far as a plan (None when there is none, or it is
+        spoiled); the next line starts afresh."""
+        actions, spoiled = self._actions, self._spoiled
+        self._actions, self._spoiled = [], False
+        return Plan(tuple(actions)) if actions and not spoiled else None
+
+
 def parse_plans(text: str) -> list[Plan]:
     """Every plan in a planner's output, in order (an anytime planner prints several; the
     last is its best). A plan is a run of plan lines; any other non-blank line ends it."""
@@ -188,5 +261,5 @@ def parse_plan(text: str) -> Plan | None:
     return plans[-1] if plans else None
 
 
-__all__ = ["Plan", "PlanAction", "PlanParseError", "parse_plan", "parse_plans",
-           "parse_action_line", "UPDATE_PREFIX"]
+__all__ = ["Plan", "PlanAction", "FoundPlan", "PlanBlocks", "PlanParseError", "parse_plan",
+           "parse_plans", "parse_action_line", "UPDATE_PREFIX", "MAX_PLAN_ACTIONS"]

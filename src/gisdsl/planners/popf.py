@@ -5,7 +5,8 @@ unsolvable!` (exit 1) when the search space is exhausted.
 
 Neither has a time limit of its own: the deadline is the hard kill of the isolation, at
 exactly the timeout (no grace: a plan counts only when it is printed within the deadline,
-the "first plan within the deadline" of the published study). OPTIC is anytime: without
+the "first plan within the deadline" of the published study; the plan stream keeps it
+through the kill). OPTIC is anytime: without
 `-N` it prints each better plan (`; Plan found with metric ...`) until it has proved the
 last one optimal or the deadline kills it; gisdsl's default runs it with `-N` (first plan),
 `--anytime` without. POPF prints one plan and stops.
@@ -18,13 +19,11 @@ fluents.
 from __future__ import annotations
 
 import re
-from pathlib import Path
 
-from gisdsl.planners.interface import Capabilities, ProcessBackend, read_plan
-from gisdsl.planners.results import Reading, SolveResult, Status
+from gisdsl.planners.interface import Capabilities, ProcessBackend, limit_message
+from gisdsl.planners.results import Reading, Status
 from gisdsl.planners.installed import InstalledProgram
 from gisdsl.planners.isolate import Finished, last_line
-from gisdsl.planners.plans import PlanParseError
 
 # not at the start of a line: the search's progress (`b (13.000 | 11.001)...`) precedes it
 _SOLVED = re.compile(r";;;; Solution Found")
@@ -53,51 +52,37 @@ class PopfFamilyBackend(InstalledProgram, ProcessBackend):
         flags = self.anytime_flags if anytime and self.anytime_flags is not None else self.flags
         return [self.executable(), *flags, str(domain), str(problem)]
 
-    def solve(self, domain_path, problem_path, timeout, seed, workdir, *, anytime=False,
-              memory_mb=None) -> SolveResult:
-        result = super().solve(domain_path, problem_path, timeout, seed, workdir,
-                               anytime=anytime, memory_mb=memory_mb)
-        if result.status is Status.TIMEOUT and "killed at the hard limit" in result.message:
-            result = result.with_plan(None, message=f"no plan within the deadline of {timeout:g} s"
-                                      f" (killed at it: {self.name} has no time limit of its "
-                                      f"own; wall {result.wall_time:.1f} s)")
-        if result.status is Status.TIMEOUT and result.anytime:
-            # killed at the deadline while improving: the best plan printed so far counts
-            try:
-                text = (Path(workdir) / ".stdout").read_text(errors="replace")
-                plan = read_plan(text, partial=True)
-            except (OSError, PlanParseError):
-                plan = None
-            if plan is not None:
-                return result.with_plan(plan, status=Status.SOLVED,
-                                        message="the best plan when the deadline came")
-        return result
+    def limit_message(self, run: Finished, timeout: float) -> str:
+        if run.stopped_by != "wall":
+            return limit_message(run, timeout)
+        return (f"no plan within the deadline of {timeout:g} s (killed at it: {self.name} has "
+                f"no time limit of its own; wall {run.wall_time:.1f} s)")
 
     def interpret(self, run: Finished, workdir, timeout, anytime) -> Reading:
         out = run.stdout
+        plans = self.plans(run, workdir, anytime)
+        if plans:
+            return Reading(Status.SOLVED, plans)
         if _SOLVED.search(out) or (anytime and "; Plan found" in out):
-            plan = read_plan(out)
-            if plan is not None:
-                return Reading(Status.SOLVED, plan)
-            return Reading(Status.ERROR, None, f"{self.name} reported a plan but printed none")
+            return Reading(Status.ERROR, message=f"{self.name} reported a plan but printed none")
         if _UNSOLVABLE in out:
-            return Reading(Status.UNSOLVABLE, None,
-                           f"{self.name} exhausted its search space (;; Problem unsolvable!)")
+            return Reading(Status.UNSOLVABLE, message=f"{self.name} exhausted its search "
+                           "space (;; Problem unsolvable!)")
         text = out + "\n" + run.stderr
         errors = _PARSE_ERRORS.search(text)
         if errors and int(errors.group(1)) > 0:
             first = next((ln.strip() for ln in text.splitlines() if _LOCATED_ERROR.search(ln)), "")
-            return Reading(Status.ERROR, None,
-                           f"{self.name} rejects the PDDL ({errors.group(1)} parse errors)"
+            return Reading(Status.ERROR, message=f"{self.name} rejects the PDDL "
+                           f"({errors.group(1)} parse errors)"
                            + (f": {first[:200]}" if first else ""))
         unsupported = _UNSUPPORTED.search(text)
         if unsupported:
-            return Reading(Status.ERROR, None,
-                           f"{self.name} does not support this PDDL: {unsupported.group(0)[:200]}")
+            return Reading(Status.ERROR, message=f"{self.name} does not support this PDDL: "
+                           f"{unsupported.group(0)[:200]}")
         if run.returncode == 0:
-            return Reading(Status.ERROR, None, f"{self.name} exited 0 without a plan"
+            return Reading(Status.ERROR, message=f"{self.name} exited 0 without a plan"
                            + (f": {last_line(text)}" if last_line(text) else ""))
-        return Reading(Status.CRASHED, None, f"{self.name} failed with exit code {run.returncode}"
+        return Reading(Status.CRASHED, message=f"{self.name} failed with exit code {run.returncode}"
                        + (f": {last_line(text)}" if last_line(text) else ""))
 
 

@@ -1,6 +1,6 @@
 """What a solve produced: its status and its result, as stores, reports and `--json` read it.
 
-`Reading` is a backend's reading of a finished process (status, plan, why); the backend
+`Reading` is a backend's reading of a finished process (status, plans, why); the backend
 turns it into the `SolveResult` that `run_task` returns.
 """
 
@@ -11,7 +11,7 @@ from typing import Any
 
 import attrs
 
-from gisdsl.planners.plans import Plan
+from gisdsl.planners.plans import FoundPlan, Plan
 
 
 class Status(enum.StrEnum):
@@ -44,7 +44,10 @@ class SolveResult:
     the planner actually ran with. `message` says in one line why the status is what it is.
     `wall_time` and `cpu_time` are seconds: the wall clock, and the CPU time (user + system)
     of the planner's whole process tree (None when the backend cannot measure it); `clock`
-    says which of the two the timeout limited ("wall" or "cpu").
+    says which of the two the timeout limited ("wall" or "cpu"). `plans` is the plan
+    stream: every plan that improved on the ones before it, in the order found, each with
+    the time it was found and (after `run_task`) VAL's verdict; `plan` is the one that
+    counts, the best valid one. `memory_mb` is the address-space limit the run had (MiB).
     """
 
     planner: str
@@ -68,6 +71,8 @@ class SolveResult:
     time_scale: int | None = None  # the scale of the PDDL the planner saw; None: unscaled
     cpu_time: float | None = None
     clock: str = "wall"
+    plans: tuple[FoundPlan, ...] = attrs.field(default=(), converter=tuple)
+    memory_mb: int | None = None
 
     @makespan.default
     def _makespan(self) -> float | None:
@@ -97,12 +102,14 @@ class SolveResult:
         data = {f.name: getattr(self, f.name) for f in attrs.fields(SolveResult)}
         data["status"] = self.status.value
         data["plan"] = self.plan.as_json() if self.plan is not None else None
+        data["plans"] = [found.as_json() for found in self.plans]
         return data
 
     @classmethod
     def from_json(cls, data: dict) -> SolveResult:
         values = dict(data)
         plan = values.pop("plan", None)
+        values["plans"] = tuple(FoundPlan.from_json(f) for f in values.get("plans", ()))
         for derived in ("makespan", "n_actions", "n_updates"):
             values.pop(derived, None)
         return cls(plan=Plan.from_json(plan) if plan is not None else None, **values)
@@ -111,11 +118,17 @@ class SolveResult:
 
 @attrs.frozen
 class Reading:
-    """A backend's reading of a finished process: status, plan, and why."""
+    """A backend's reading of a finished process: status, the plans that count (its plan
+    stream's; the last is the best), and why."""
 
     status: Status
-    plan: Plan | None = None
+    plans: tuple[FoundPlan, ...] = attrs.field(default=(), converter=tuple)
     message: str = ""
+
+    @property
+    def plan(self) -> Plan | None:
+        """The best plan of the reading: the last of its plans."""
+        return self.plans[-1].plan if self.plans else None
 
 
 __all__ = ["Status", "SolveResult", "Reading"]

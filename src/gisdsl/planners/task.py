@@ -1,7 +1,9 @@
 """The unit of work a campaign ships to its workers, and the pipeline that runs it.
 
 `run_task(PlanTask)` is the one call a campaign needs: files in a temporary folder, the
-solve isolated, a time-scaled plan turned back, VAL's verdict, and never an exception.
+solve isolated under an address-space limit (the task's, or `default_memory_mb()`), the
+time-scaled plans turned back, each improving plan of the stream judged (`judge_plan`: VAL)
+and the best valid one kept, and never an exception.
 """
 
 from __future__ import annotations
@@ -11,14 +13,34 @@ import shutil
 import tempfile
 import traceback
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import attrs
 
+from gisdsl.diagnostics import plural
 from gisdsl.planners.forms import whole_number_copy
 from gisdsl.planners.interface import PlannerBackend, solving_under
 from gisdsl.planners.isolate import CLOCKS, tail
+from gisdsl.planners.plans import FoundPlan, Plan
 from gisdsl.planners.registry import UnknownPlanner, backends, get_backend
 from gisdsl.planners.results import SolveResult, Status
+
+if TYPE_CHECKING:
+    from gisdsl.planners.validate import Verdict
+
+# The address-space limit of a run that asks for none: a planner that hogs memory (one was
+# measured at 2.6 GB before its 3 s kill, LPG and Aries at 4.6-4.8 GB on a grounding bomb)
+# stops there with the status `memory`, and the machine keeps the rest.
+DEFAULT_MEMORY_MB = 4096
+
+
+def default_memory_mb() -> int:
+    """4096 MiB, or half of the machine's memory when that is less (docs/planners.md)."""
+    try:
+        total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") // (1 << 20)
+    except (ValueError, OSError, AttributeError):  # pragma: no cover - not POSIX
+        return DEFAULT_MEMORY_MB
+    return max(16, min(DEFAULT_MEMORY_MB, total // 2))
 
 
 @attrs.frozen
@@ -33,7 +55,7 @@ class PlanTask:
     problem: str
     timeout: float = 10.0
     seed: int = 1
-    memory_mb: int | None = None
+    memory_mb: int | None = None  # MiB; None: default_memory_mb()
     anytime: bool = False
     scaled_domain: str | None = None
     scaled_problem: str | None = None
@@ -50,8 +72,10 @@ def run_task(task: PlanTask, backend: PlannerBackend | None = None,
     `backend` overrides the lookup by name; `keep_dir` keeps the files there instead of a
     temporary folder that is removed afterwards.
     """
+    if task.memory_mb is None:
+        task = attrs.evolve(task, memory_mb=default_memory_mb())
     base = dict(planner=task.planner, seed=task.seed, timeout=task.timeout,
-                anytime=task.anytime, clock=task.clock)
+                anytime=task.anytime, clock=task.clock, memory_mb=task.memory_mb)
     try:
         if task.clock not in CLOCKS:
             return SolveResult(status=Status.ERROR, message=f"unknown clock {task.clock!r}: "
@@ -61,16 +85,31 @@ def run_task(task: PlanTask, backend: PlannerBackend | None = None,
                 backend = get_backend(task.planner)
             except UnknownPlanner as exc:
                 return SolveResult(status=Status.UNAVAILABLE, message=str(exc), **base)
+        refused = settings_refused(task, backend)
+        if refused is not None:
+            return SolveResult(status=Status.ERROR, message=refused, **base)
         folder = Path(keep_dir) if keep_dir else Path(tempfile.mkdtemp(prefix="gisdsl-plan-"))
         folder.mkdir(parents=True, exist_ok=True)
         try:
-            return _run_in(task, backend, folder)
+            return attrs.evolve(_run_in(task, backend, folder), memory_mb=task.memory_mb)
         finally:
             if not keep_dir:
                 shutil.rmtree(folder, ignore_errors=True)
     except Exception as exc:  # the promise: a task never raises
         return SolveResult(status=Status.CRASHED, message=f"{type(exc).__name__}: {exc}",
                            stderr_tail=tail(traceback.format_exc()), **base)
+
+
+def settings_refused(task: PlanTask, backend: PlannerBackend) -> str | None:
+    """Why the task's settings cannot run on this backend, or None: the one statement of
+    these rules (`gisdsl plan` asks it before planning, and refuses as bad input)."""
+    if task.clock == "cpu" and task.anytime:
+        return ("--anytime and --clock cpu do not go together: an anytime planner stops itself "
+                "by its own clock to print its best plan; use --clock wall with --anytime")
+    if task.clock == "cpu" and not backend.cpu_clock:
+        return (f"the {task.planner} backend cannot limit the CPU time of its processes: use "
+                "--clock wall")
+    return None
 
 
 def uses_numeric_fluents(domain_text: str) -> bool:
@@ -133,6 +172,7 @@ def _run_in(task: PlanTask, backend: PlannerBackend, folder: Path) -> SolveResul
         return result
     if scale is not None:
         result = result.with_plan(result.plan.scaled(1 / scale) if result.plan else None,
+                                  plans=tuple(f.scaled(1 / scale) for f in result.plans),
                                   time_scale=scale)
     if result.plan is None or result.status is not Status.SOLVED:
         return result
@@ -142,12 +182,8 @@ def _run_in(task: PlanTask, backend: PlannerBackend, folder: Path) -> SolveResul
 def _solve(task: PlanTask, backend: PlannerBackend, domain: Path, problem: Path,
            workdir: Path) -> tuple[SolveResult, bool]:
     """The backend's result under the task's clock, and whether the backend gave it: what
-    it raises or returns wrongly is a crashed result, a clock it cannot keep an error."""
+    it raises or returns wrongly is a crashed result."""
     workdir.mkdir(exist_ok=True)
-    if task.clock == "cpu" and not backend.cpu_clock:
-        return SolveResult(planner=task.planner, status=Status.ERROR, clock=task.clock,
-                           message=f"the {task.planner} backend cannot limit CPU time: "
-                                   "use --clock wall", seed=task.seed, timeout=task.timeout), False
     try:
         with solving_under(task.clock):
             result = backend.solve(domain, problem, task.timeout, task.seed, workdir,
@@ -164,19 +200,38 @@ def _solve(task: PlanTask, backend: PlannerBackend, domain: Path, problem: Path,
     return result, True
 
 
-def _validated(result: SolveResult, domain: Path, problem: Path, folder: Path) -> SolveResult:
-    """A solved result with VAL's verdict on its plan, against the unscaled files."""
+def judge_plan(plan: Plan, domain: Path, problem: Path, folder: Path) -> Verdict:
+    """The one place a plan is judged: VAL's verdict on it, against the unscaled files it
+    was planned for. Every check of a plan (a floor's, next) belongs here, so that each
+    improving plan of a stream is judged the same way."""
     from gisdsl.planners.validate import validate_plan
 
-    verdict = validate_plan(domain, problem, result.plan, folder)
-    status = Status.SOLVED if verdict.ok is not False else Status.INVALID
+    return validate_plan(domain, problem, plan, folder)
+
+
+def _validated(result: SolveResult, domain: Path, problem: Path, folder: Path) -> SolveResult:
+    """A solved result with its plan stream judged plan by plan (`judge_plan`): the best
+    plan judged valid counts, whatever the better ones after it; none valid, the best one
+    counts, rejected (`invalid`)."""
+    stream = result.plans or (FoundPlan(result.plan),)
+    verdicts = [judge_plan(found.plan, domain, problem, folder) for found in stream]
+    judged = tuple(attrs.evolve(f, valid=v.ok) for f, v in zip(stream, verdicts))
+    valid = [n for n, v in enumerate(verdicts) if v.ok is not False]
+    chosen = valid[-1] if valid else len(judged) - 1
+    verdict = verdicts[chosen]
     message = result.message
     if verdict.ok is False:
         message = f"{verdict.validator} rejects the plan: {verdict.reason}"
     elif verdict.ok is None:
         message = (message + "; " if message else "") + f"not validated: {verdict.reason}"
-    return attrs.evolve(result, status=status, val_ok=verdict.ok, val_reason=verdict.reason,
-                        validator=verdict.validator, message=message)
+    later = len(judged) - 1 - chosen
+    if valid and later:
+        message = (message + "; " if message else "") + (
+            f"{verdict.validator} rejects {plural(later, 'better plan')} found after it")
+    return result.with_plan(judged[chosen].plan, plans=judged,
+                            status=Status.SOLVED if valid else Status.INVALID,
+                            val_ok=verdict.ok, val_reason=verdict.reason,
+                            validator=verdict.validator, message=message)
 
 
 def scaled_texts(task: PlanTask) -> tuple[str, str, int] | None:
@@ -186,5 +241,5 @@ def scaled_texts(task: PlanTask) -> tuple[str, str, int] | None:
                              task.scaled_problem, task.time_scale)
 
 
-__all__ = ["PlanTask", "run_task", "uses_numeric_fluents", "numeric_fluents_refused",
-           "scaled_texts"]
+__all__ = ["PlanTask", "run_task", "settings_refused", "judge_plan", "uses_numeric_fluents",
+           "numeric_fluents_refused", "scaled_texts", "default_memory_mb", "DEFAULT_MEMORY_MB"]

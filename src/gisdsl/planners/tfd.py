@@ -14,11 +14,12 @@ import re
 import sys
 from pathlib import Path
 
-from gisdsl.planners.interface import Capabilities, PrepareError, ProcessBackend
+from gisdsl.planners.interface import Capabilities, PlanFiles, PrepareError, ProcessBackend
 from gisdsl.planners.results import Reading, Status
 from gisdsl.planners.installed import InstalledProgram
 from gisdsl.planners.isolate import Finished, last_line
-from gisdsl.planners.plans import PlanParseError, parse_plan
+from gisdsl.planners.plans import Plan
+from gisdsl.planners.stream import PlanStream
 from gisdsl.planners import tfd_driver
 
 DRIVER = Path(tfd_driver.__file__)
@@ -27,17 +28,15 @@ DRIVER = Path(tfd_driver.__file__)
 _UNREACHABLE = re.compile(r"No relaxed solution|False atom in goal")
 
 
-def best_plan(workdir: Path):
-    """The best plan TFD wrote (the last file; a file cut short by the deadline is
-    skipped for the one before it), or None."""
-    for path in reversed(tfd_driver.plan_files(workdir)):
-        try:
-            plan = parse_plan(path.read_text(errors="replace"))
-        except PlanParseError:
-            continue
-        if plan is not None:
-            return plan
-    return None
+PLAN_FILES = PlanFiles(tfd_driver.plan_files)
+
+
+def best_plan(workdir: Path) -> Plan | None:
+    """The best plan TFD wrote into `workdir` (its plan stream read at once: a file cut
+    short by the deadline is passed over for the one before it), or None."""
+    stream = PlanStream(PLAN_FILES, workdir)
+    stream.read_files(final=True, clean=True)
+    return stream.found[-1].plan if stream.found else None
 
 
 def _driver_reason(stderr: str) -> str:
@@ -90,30 +89,35 @@ class TfdBackend(InstalledProgram, ProcessBackend):
             argv += [f"--option={o}" for o in self.options]
         return argv + [str(domain), str(problem)]
 
+    def plan_source(self, workdir: Path, anytime: bool) -> PlanFiles:
+        return PLAN_FILES
+
     def interpret(self, run: Finished, workdir, timeout, anytime) -> Reading:
         reason = _driver_reason(run.stderr)
         if run.returncode == tfd_driver.EXIT_PLAN:
-            plan = best_plan(Path(workdir))
-            if plan is None:
-                return Reading(Status.ERROR, None, "TFD wrote a plan file without a readable plan")
+            plans = self.plans(run, workdir, anytime)
+            if not plans:
+                return Reading(Status.ERROR,
+                               message="TFD wrote a plan file without a readable plan")
             note = reason if reason.startswith("deadline") else ""
-            return Reading(Status.SOLVED, plan, note)
+            return Reading(Status.SOLVED, plans, note)
         if run.returncode == tfd_driver.EXIT_NO_PLAN:
             if _UNREACHABLE.search(run.stdout):
-                return Reading(Status.UNSOLVABLE, None,
-                               "TFD's translator proved the goal unreachable (relaxed reachability)")
-            return Reading(Status.ERROR, None, "TFD's search ended without a plan (it is "
+                return Reading(Status.UNSOLVABLE, message="TFD's translator proved the goal "
+                               "unreachable (relaxed reachability)")
+            return Reading(Status.ERROR, message="TFD's search ended without a plan (it is "
                            "incomplete for temporal problems: not a proof that none exists)")
         if run.returncode == tfd_driver.EXIT_DEADLINE:
-            return Reading(Status.TIMEOUT, None, f"TFD: {reason}" if reason else "TFD ran out of time")
+            return Reading(Status.TIMEOUT,
+                           message=f"TFD: {reason}" if reason else "TFD ran out of time")
         if run.returncode == tfd_driver.EXIT_STAGE_FAILED:
             detail = _traceback_line(run.stderr)
             message = f"TFD: {reason}" if reason else "a TFD stage failed"
-            return Reading(Status.ERROR, None, message + (f": {detail}" if detail else ""))
+            return Reading(Status.ERROR, message=message + (f": {detail}" if detail else ""))
         if run.returncode == tfd_driver.EXIT_USAGE:
-            return Reading(Status.CRASHED, None, f"the TFD driver refused its arguments: "
+            return Reading(Status.CRASHED, message=f"the TFD driver refused its arguments: "
                            f"{last_line(run.stderr)}")
-        return Reading(Status.CRASHED, None, f"TFD exited with code {run.returncode}: "
+        return Reading(Status.CRASHED, message=f"TFD exited with code {run.returncode}: "
                        f"{reason or last_line(run.stderr + run.stdout)}")
 
 

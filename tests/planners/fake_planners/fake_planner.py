@@ -6,7 +6,10 @@ plan-file PATH (the same plan, written to PATH), memory, exit CODE,
 escape PIDFILE [SECONDS] (a grandchild that calls setsid after a double fork and burns CPU
 for SECONDS, default forever; the planner prints the good plan and exits at once, or,
 with SECONDS, once the grandchild has burnt them and ended),
-burn SECONDS (uses SECONDS of CPU time in the planner and in a child, then prints the plan).
+burn SECONDS (uses SECONDS of CPU time in the planner and in a child, then prints the plan),
+chatty MEGABYTES (prints that much search progress, then the plan), long-line MEGABYTES (a
+line of that many megabytes, then the plan), better-invalid (the plan, then a better plan
+that VAL rejects), plan-then-hang (the plan, a line after it, then sleeps until killed).
 """
 
 import os
@@ -85,6 +88,21 @@ def main(mode: str, *args: str) -> None:
             pass
         child.wait()
         print(TINY_PLAN, end="")
+    elif mode == "chatty":
+        line = "b (13.000 | 11.001) states evaluated 1000 of the search so far\n" * 16_000
+        for _ in range(int(float(args[0]) * 1_000_000) // len(line) + 1):
+            sys.stdout.write(line)
+        print(TINY_PLAN, end="")
+    elif mode == "long-line":
+        for _ in range(int(args[0])):
+            sys.stdout.write("x" * 1_000_000)
+        print("\n" + TINY_PLAN, end="")
+    elif mode == "better-invalid":
+        print(TINY_PLAN + "; a better plan\n" + BAD_PLAN, end="")
+    elif mode == "plan-then-hang":
+        print(TINY_PLAN + "; searching on", flush=True)
+        while True:
+            time.sleep(1000)
     elif mode == "exit":
         sys.exit(int(args[0]))
     else:
