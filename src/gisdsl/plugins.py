@@ -25,7 +25,7 @@ import attrs
 import pluggy
 
 from gisdsl.diagnostics import Collector, Diagnostic, GisError
-from gisdsl.hooks import PROJECT, SPEC_NAMES, Specs, hookimpl
+from gisdsl.hooks import PROJECT, SPEC_NAMES, Specs
 from gisdsl.model import DERIVABLE_FAMILIES, FAMILIES, ActionKind
 
 

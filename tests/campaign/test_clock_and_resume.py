@@ -27,7 +27,7 @@ from gisdsl.campaign.sites import choose_planners
 from gisdsl.campaign.store import Run, Store, write_csv
 from gisdsl.cli import output
 from gisdsl.campaign.run import VALIDATE_OPTIONS
-from gisdsl.cli.validate import resume_command
+from gisdsl.cli.runs import resume_command
 
 ROOT = Path(__file__).resolve().parents[2]
 SITE = ROOT / "examples" / "product_a.gis"
@@ -153,11 +153,12 @@ CONFIGS = st.builds(
 @given(CONFIGS)
 @settings(max_examples=200, deadline=None)
 def test_the_options_of_a_configuration_parsed_by_validate_give_the_configuration_again(config):
-    from gisdsl.cli.validate import _names, config_from_options, validate
+    from gisdsl.cli.runs import planner_names
+    from gisdsl.cli.validate import config_from_options, validate
 
     params = validate.make_context("validate", ["site.gis", *config.argv()]).params
-    again = config_from_options(_names(params["planners"]), params["nps_text"], params["scenes"],
-                                params["seed"], params["timeout"], params["sample"],
+    again = config_from_options(planner_names(params["planners"]), params["nps_text"],
+                                params["scenes"], params["seed"], params["timeout"], params["sample"],
                                 params["memory_mb"], params["clock"])
     assert again == config
     assert campaign_id("model", again) == campaign_id("model", config)

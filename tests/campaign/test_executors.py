@@ -68,7 +68,7 @@ def test_a_last_run_that_kills_its_worker_before_any_answer_is_recorded_not_drop
 
 def test_the_resume_command_repeats_the_timeout_exactly():
     from gisdsl.campaign.run import CampaignConfig
-    from gisdsl.cli.validate import resume_command
+    from gisdsl.cli.runs import resume_command
 
     config = CampaignConfig(("kairos",), (4,), 2, 1, 12.345678, None, None)
     assert "--timeout 12.345678 " in resume_command("site.gis", config, "r.sqlite", "local", None) + " "

@@ -217,3 +217,14 @@ def test_anytime_needs_the_wall_clock_and_memory_is_mib_in_plan_and_validate():
     for command in ("plan", "validate"):
         help_text = " ".join(invoke(command, "--help").output.split())
         assert "in MiB (1 MiB = 1,048,576 bytes)" in help_text and "--clock [wall|cpu]" in help_text
+
+
+def test_a_planner_stopped_at_its_memory_limit_says_the_limit_and_json_gives_it(planners_toml):
+    planners_toml(toml_entry("hog", fake_command("memory")))
+    args = ("plan", "--domain", DOMAIN, "--problem", str(FIXTURES / "gpp-tiny.pddl"),
+            "--planner", "hog", "--memory", "200")
+    text = invoke(*args)
+    assert text.exit_code == 1 and "memory after" in text.output
+    assert "(limit 200 MiB)" in text.output
+    data = json.loads(invoke(*args, "--json").output)["result"]
+    assert data["status"] == "memory" and data["memory_mb"] == 200

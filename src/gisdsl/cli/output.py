@@ -15,18 +15,37 @@ from typing import Any, Callable
 import click
 from rich.console import Console
 
+from gisdsl.cli import EXIT_INTERRUPTED
 from gisdsl.diagnostics import Diagnostic, GisError, render
 
 EXIT_BAD_INPUT = 2
 # shared by `plan` and `validate`, so that the two say the same (one unit, one clock)
 CLOCKS = ("wall", "cpu")  # gisdsl.planners.isolate.CLOCKS, without importing the planners
 MEMORY_HELP = ("Address-space limit of each planner run, in MiB (1 MiB = 1,048,576 bytes); "
-               "at least 16.")
+               "at least 16 [default: 4096, or half the machine's memory if that is less].")
 CLOCK_HELP = ("What the timeout limits: wall-clock time (as published), or the CPU time of the "
               "planner's whole process tree, which a loaded machine does not change (with a "
               "wall-clock backstop of 5 x timeout + grace).")
 
-# the options `plan`, `validate` and `simulate` share, declared once so they read the same
+# the options the commands share, each declared once so that it reads the same everywhere
+timeout_option = click.option("--timeout", type=click.FloatRange(min=0.1), default=10.0,
+                              show_default=True, help="Seconds each planner gets for each problem.")
+seed_option = click.option("--seed", type=int, default=1, show_default=True,
+                           help="Seed of everything drawn at random (scenes, samples, noise, "
+                                "failures) and of every planner run.")
+sample_option = click.option("--sample", type=click.IntRange(min=1), default=None,
+                             help="Only K situations, drawn uniformly from all scene x pair "
+                                  "combinations.")
+db_option = click.option("--db", default="results.sqlite", show_default=True,
+                         type=click.Path(dir_okay=False),
+                         help="SQLite file of the results; running the same command again "
+                              "resumes.")
+report_option = click.option("--report", "report_dir", type=click.Path(file_okay=False),
+                             default=None, help="Write the report (HTML and Markdown, with its "
+                                                "figures) into DIR.")
+planners_option = click.option("--planners", help="Comma-separated planners, or `all` for every "
+                                                  "available one [default: the available ones "
+                                                  "among kairos, lpg, aries].")
 memory_option = click.option("--memory", "memory_mb", type=click.IntRange(min=16), default=None,
                              help=MEMORY_HELP)
 clock_option = click.option("--clock", type=click.Choice(CLOCKS), default="wall",
@@ -119,7 +138,7 @@ def guarded(func: Callable) -> Callable:
             sys.exit(EXIT_BAD_INPUT)
         except KeyboardInterrupt:
             click.echo("interrupted", err=True)
-            sys.exit(130)
+            sys.exit(EXIT_INTERRUPTED)
         except OSError as exc:  # a path the user gave cannot be read or written
             if not getattr(exc, "filename", None):
                 raise

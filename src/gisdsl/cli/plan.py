@@ -16,7 +16,8 @@ from rich.table import Table
 
 from gisdsl.diagnostics import plural
 from gisdsl.cli.output import (check_writable, clock_option, console, fail, guarded, json_option,
-                               load_site, memory_option, print_diagnostics, print_json)
+                               load_site, memory_option, print_diagnostics, print_json,
+                               seed_option, timeout_option)
 
 EXIT_NO_PLAN = 1
 # what matplotlib writes here (no .jpg: it needs Pillow; the same set as `gisdsl graph`
@@ -113,6 +114,8 @@ def _joins(plan) -> str:
 
 
 def print_result(result, families=None) -> None:
+    from gisdsl.planners.results import Status
+
     out = console()
     head = f"{result.planner} {result.version}".strip()
     if result.status.is_solved:
@@ -122,8 +125,10 @@ def print_result(result, families=None) -> None:
                   f"{plural(result.n_updates, 'activation')}){_joins(result.plan)}; plan {val}"
                   + (f"; time scale {result.time_scale}" if result.time_scale else ""))
     else:
+        limit = (f" (limit {result.memory_mb} MiB)" if result.status is Status.MEMORY
+                 and result.memory_mb else "")
         out.print(f"{head}: [bold red]{result.status.value}[/] after {timing(result)}"
-                  + (f": {result.message}" if result.message else ""))
+                  + (f": {result.message}" if result.message else "") + limit)
     if result.plan is None or not result.plan.actions:
         return
     table = Table(show_header=True, header_style="bold", box=None)
@@ -159,9 +164,8 @@ def _check_inputs(file, domain_path, problem_path, as_json: bool) -> None:
 @click.option("--domain", "domain_path", type=click.Path(), help="A hand-written PDDL domain.")
 @click.option("--problem", "problem_path", type=click.Path(), help="A hand-written PDDL problem.")
 @click.option("--planner", default="kairos", show_default=True, help="A backend of `gisdsl planners`.")
-@click.option("--timeout", type=click.FloatRange(min=0.1), default=10.0, show_default=True,
-              help="Seconds for the planner (a hard kill follows shortly after).")
-@click.option("--seed", type=int, default=1, show_default=True, help="Random seed for the planner.")
+@timeout_option
+@seed_option
 @click.option("--time-scale", type=click.IntRange(min=1), default=None,
               help="Scale for planners that take whole-number durations only (default: the "
                    "smallest power of ten that makes every duration whole).")
@@ -226,7 +230,8 @@ def plan(file, domain_path, problem_path, planner, timeout, seed, time_scale, an
 
 
 def _backend(planner: str, clock: str, anytime: bool, as_json: bool):
-    """The backend named, once it is known to exist and to take the clock asked for."""
+    """The backend named, once it is known to exist and to take the settings asked for (the
+    rules are run_task's: `planners.task.settings_refused`)."""
     from gisdsl.planners import UnknownPlanner, get_backend
 
     try:
@@ -238,13 +243,11 @@ def _backend(planner: str, clock: str, anytime: bool, as_json: bool):
         fail(str(exc), hint="`gisdsl planners` lists them" + (
             f"; plugins that failed to load may have brought it: {broken} (`gisdsl plugins` "
             f"says why)" if broken else ""), as_json=as_json)
-    if clock == "cpu" and anytime:
-        fail("--anytime and --clock cpu do not go together: an anytime planner stops itself by "
-             "its own clock to print its best plan", hint="use --clock wall with --anytime",
-             as_json=as_json)
-    if clock == "cpu" and not backend.cpu_clock:
-        fail(f"the {planner} backend cannot limit the CPU time of its processes",
-             hint="use --clock wall", as_json=as_json)
+    from gisdsl.planners.task import PlanTask, settings_refused
+
+    refused = settings_refused(PlanTask(planner, "", "", anytime=anytime, clock=clock), backend)
+    if refused is not None:  # what run_task would refuse is bad input here, told at once
+        fail(refused, as_json=as_json)
     return backend
 
 

@@ -10,11 +10,12 @@ from typing import TYPE_CHECKING, Iterable
 
 import click
 
-from gisdsl.cli.output import (clock_option, console, executor_option, fail, guarded, int_list,
-                               json_option, load_site, memory_option, print_json,
-                               scheduler_option)
-from gisdsl.cli.validate import (check_run_options, open_store, print_grid, resume_command,
-                                 run_resumably, save_report)
+from gisdsl.cli.output import (clock_option, console, db_option, executor_option, fail, guarded,
+                               int_list, json_option, load_site, memory_option, planners_option,
+                               print_json, report_option, sample_option, scheduler_option,
+                               seed_option, timeout_option)
+from gisdsl.cli.runs import (check_run_options, open_store, print_grid, resume_command,
+                             run_resumably, save_report)
 
 if TYPE_CHECKING:
     from pathlib import Path
@@ -63,22 +64,17 @@ def print_simulation(report, out, paths=None, gantt=None) -> None:
 
 @click.command("simulate")
 @click.argument("file", type=click.Path(dir_okay=False))
-@click.option("--planners", help="Comma-separated planners, or `all` for every available one "
-                                 "[default: the available ones among kairos, lpg, aries].")
+@planners_option
 @click.option("--runs", type=click.IntRange(min=1), default=10, show_default=True,
               help="Runs per planner and start situation, each with its own seed.")
-@click.option("--seed", type=int, default=1, show_default=True,
-              help="Seed of the simulation: every run's seed (noise, failures, planner) is "
-                   "drawn from it, the start situation and the run's number.")
+@seed_option
 @click.option("--nps", "nps_text", default=None,
               help="Start from the situations with these numbers of steps to do, drawn as "
                    "`validate` draws them [default: the main problem].")
 @click.option("--scenes", type=click.IntRange(min=1), default=None,
               help=f"With --nps: random scenes per step-set pair [default: {VALIDATE_SCENES}].")
-@click.option("--sample", type=click.IntRange(min=1), default=None,
-              help="With --nps: start from K situations drawn uniformly.")
-@click.option("--timeout", type=click.FloatRange(min=0.1), default=10.0, show_default=True,
-              help="Seconds each planner call gets (the first plan and each re-plan).")
+@sample_option
+@timeout_option
 @clock_option
 @click.option("--max-replans", type=click.IntRange(min=0), default=20, show_default=True,
               help="A run that needs more re-plans ends with the reason max-replans.")
@@ -90,11 +86,8 @@ def print_simulation(report, out, paths=None, gantt=None) -> None:
               help="Runs at once [default: the cores].")
 @executor_option
 @scheduler_option
-@click.option("--db", default="results.sqlite", show_default=True,
-              type=click.Path(dir_okay=False),
-              help="SQLite file of the results; running the same command again resumes.")
-@click.option("--report", "report_dir", type=click.Path(file_okay=False), default=None,
-              help="Write the HTML and Markdown report, its figures and a Gantt chart into DIR.")
+@db_option
+@report_option
 @click.option("--gantt", "gantt_file", type=click.Path(dir_okay=False), default=None,
               help="Write the Gantt chart of one run (planned and executed bars per agent, "
                    "failures marked) into FILE (.png, .svg or .pdf).")

@@ -15,7 +15,7 @@ import click
 
 from gisdsl.diagnostics import plural
 from gisdsl.cli.output import (check_writable, console, fail, guarded, int_list, json_option,
-                               load_site, print_json)
+                               load_site, print_json, sample_option, seed_option)
 
 
 # docs/gpp-domain.md (the precedence predicate): the two meanings of the same fact
@@ -74,11 +74,10 @@ def _steps(keys, order) -> str:
               help="The numbers of steps to do (n_ps), comma-separated.")
 @click.option("--scenes", type=click.IntRange(min=1), default=250, show_default=True,
               help="Random scenes per step-set pair.")
-@click.option("--seed", type=int, default=1, show_default=True, help="Seed of the scenes and of --sample.")
+@seed_option
 @click.option("--method", type=click.Choice(["exact", "paper"]), default="exact", show_default=True,
               help="exact: every pair of parent-closed sets; paper: the published Algorithms 1 and 2 as written.")
-@click.option("--sample", type=click.IntRange(min=1), default=None,
-              help="Only K situations, drawn uniformly from all scene x pair combinations.")
+@sample_option
 @click.option("-o", "--output", "out_dir", type=click.Path(file_okay=False), default=None,
               help="Write domain.pddl, problems/<id>.pddl and manifest.csv / manifest.json into DIR.")
 @click.option("--count-only", is_flag=True,
