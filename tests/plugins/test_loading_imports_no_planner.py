@@ -65,3 +65,17 @@ def test_the_built_in_plugins_are_entry_points_of_gisdsls_own_distribution():
              if ep.group.startswith("gisdsl")}
     assert found == {("gisdsl", "gisdsl.actions", "gisdsl.actions"),
                      ("gisdsl.planners", "gisdsl.planners.builtin", "gisdsl.planners.builtin")}
+
+
+def test_gisdsl_run_without_being_installed_says_that_its_own_plugins_are_missing(monkeypatch):
+    from gisdsl import plugins
+
+    monkeypatch.setattr(plugins, "_plugin_distributions", lambda group: [])
+    plugins.reset()
+    try:
+        [problem] = plugins.load_problems()
+        assert problem.code == "plugin-broken" and "gisdsl's own plugins" in problem.message
+        assert "pip install -e ." in problem.hint and plugins.action_kinds() == {}
+    finally:
+        monkeypatch.undo()
+        plugins.reset()
