@@ -33,6 +33,8 @@ _ACTION_LINE = re.compile(
          \s*(?:;.*)?$""",
     re.VERBOSE,
 )
+# What a plan line starts with (after blanks): a number.
+_NUMBER_STARTS = frozenset("0123456789+-.")
 # A line that starts like a plan line: a number, a colon, an opening parenthesis.
 _LOOKS_LIKE_ACTION = re.compile(rf"^\s*{_NUMBER}\s*:\s*\(")
 
@@ -213,6 +215,9 @@ class PlanBlocks:
     def feed(self, line: str) -> Plan | None:
         """Read one line; the plan it ends, if it ends one."""
         self.line_no += 1
+        start = line.lstrip()[:1]
+        if start and start not in _NUMBER_STARTS:  # no plan line: the quick way past
+            return self.end()
         try:
             action = parse_action_line(line, self.line_no)
         except PlanParseError as exc:

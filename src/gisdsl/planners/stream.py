@@ -29,6 +29,7 @@ from gisdsl.planners.isolate import Finished
 from gisdsl.planners.plans import FoundPlan, Plan, PlanBlocks
 
 CHUNK = 1 << 16  # bytes read at a time
+POLL_BUDGET = 4 << 20  # bytes of output one poll reads at most: the watch goes on meanwhile
 MAX_LINE = 1 << 16  # a longer line is no plan line (a progress line without end): skipped
 OVERLONG = "; (a line too long to read)"  # what stands for it: it ends a plan like any line
 
@@ -60,12 +61,15 @@ class _Lines:
         self.partial = b""
         self.skipping = False  # inside a line longer than MAX_LINE
 
-    def read(self) -> Iterator[str]:
+    def read(self, budget: int | None = None) -> Iterator[str]:
+        """The lines written since the last read; at most about `budget` bytes of them (the
+        rest is read the next time), so that a poll never keeps the watch from the limit."""
         try:
             with open(self.path, "rb") as f:
                 f.seek(self.offset)
-                while chunk := f.read(CHUNK):
+                while (budget is None or budget > 0) and (chunk := f.read(CHUNK)):
                     self.offset += len(chunk)
+                    budget = None if budget is None else budget - len(chunk)
                     yield from self._split(chunk)
         except OSError:
             return
@@ -130,7 +134,7 @@ class PlanStream:
         if isinstance(self.source, PlanFiles):
             self.read_files(final=False, clean=True)
         else:
-            for line in self._stdout.read():
+            for line in self._stdout.read(POLL_BUDGET):
                 self.offer(self._blocks.feed(line), elapsed)
                 if self.stopped:
                     return
