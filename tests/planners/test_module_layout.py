@@ -42,3 +42,11 @@ def test_hooks_holds_the_hook_specifications_and_nothing_that_loads_plugins():
                                "if m.startswith('gisdsl')))"],
         capture_output=True, text=True, check=True).stdout
     assert loaded.strip() == "['gisdsl', 'gisdsl.hooks']"
+
+
+def test_the_plugin_manager_imports_no_plugin_the_built_ins_come_as_entry_points():
+    """The circle actions -> hooks -> plugins -> actions is gone: the manager knows no plugin
+    by name, gisdsl's own ones included (pyproject.toml declares them)."""
+    imported = _imports(PACKAGE / "plugins.py", "gisdsl")
+    assert imported == {"gisdsl", "gisdsl.diagnostics", "gisdsl.hooks", "gisdsl.model"}
+    assert "importlib.import_module" not in (PACKAGE / "plugins.py").read_text()
