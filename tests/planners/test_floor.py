@@ -9,6 +9,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+
+from emit.test_properties import sites as generated_sites
 
 from gisdsl.check import load, load_text
 from gisdsl.emit.pddl import compile_domain, compile_problem
@@ -203,3 +206,20 @@ def test_hand_written_pddl_is_not_floor_checked():
                     compile_problem(site, published=True), timeout=20, seed=1)
     result = run_task(task)
     assert result.status is Status.SOLVED and result.floor_ok is None
+
+
+@given(site=generated_sites())
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+def test_every_plan_kairos_finds_for_a_generated_site_under_the_sound_domain_passes_the_floor(site):
+    """kairos ships in the venv: on random valid sites, whatever it plans under the floor-sound
+    domain VAL accepts and the floor check accepts; under the published domain the floor
+    check either accepts the plan or names one of its invariants."""
+    sound = solve(site, "kairos", published=False)
+    assert sound.status in (Status.SOLVED, Status.UNSOLVABLE, Status.TIMEOUT), sound.message
+    if sound.status is Status.SOLVED:
+        assert sound.val_ok is True and sound.floor_ok is True
+    loose = solve(site, "kairos", published=True)
+    if loose.plan is not None and loose.val_ok:
+        assert loose.floor_ok is True or loose.status is Status.IMPOSSIBLE
+        assert loose.floor_ok or any(f"the floor: {i.text})" in loose.floor_reason
+                                     for i in INVARIANTS)
