@@ -48,5 +48,6 @@ def test_the_plugin_manager_imports_no_plugin_the_built_ins_come_as_entry_points
     """The circle actions -> hooks -> plugins -> actions is gone: the manager knows no plugin
     by name, gisdsl's own ones included (pyproject.toml declares them)."""
     imported = _imports(PACKAGE / "plugins.py", "gisdsl")
-    assert imported == {"gisdsl", "gisdsl.diagnostics", "gisdsl.hooks", "gisdsl.model"}
+    assert imported == {"gisdsl", "gisdsl.diagnostics", "gisdsl.hooks", "gisdsl.model",
+                        "gisdsl.vocabulary"}
     assert "importlib.import_module" not in (PACKAGE / "plugins.py").read_text()

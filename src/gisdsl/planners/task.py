@@ -256,11 +256,13 @@ def _validated(result: SolveResult, domain: Path, problem: Path, folder: Path,
         message = f"the floor check rejects the plan: {on_floor.reason}"
     elif verdict.ok is None:
         message = (message + "; " if message else "") + f"not validated: {verdict.reason}"
-    later = len(judged) - 1 - chosen
-    if valid and later:
-        message = (message + "; " if message else "") + (
-            f"{verdict.validator} or the floor check rejects {plural(later, 'better plan')} "
-            "found after it")
+    if valid:
+        after = judgements[chosen + 1:]
+        for count, who in ((sum(v.ok is False for v, _ in after), verdict.validator),
+                           (sum(f is not None and not f.ok for _, f in after), "the floor check")):
+            if count:
+                message = (message + "; " if message else "") + (
+                    f"{who} rejects {plural(count, 'better plan')} found after it")
     status = Status.SOLVED if valid else Status.IMPOSSIBLE if accepted else Status.INVALID
     return result.with_plan(judged[chosen].plan, plans=judged, status=status,
                             val_ok=verdict.ok, val_reason=verdict.reason,
