@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from gisdsl.lsp.convert import Positions
 from gisdsl.lsp.symbols import document_symbols
 from gisdsl.parse import parse_text
 
@@ -17,7 +18,7 @@ execution {
 
 
 def test_the_outline_shows_the_execution_block_with_its_noise_and_fail_lines():
-    symbols = document_symbols(parse_text(SITE))
+    symbols = document_symbols(parse_text(SITE), Positions(SITE))
     block = symbols[-1]
     assert block.name == "execution"
     assert block.detail == "1 noise, 2 fail"
@@ -30,5 +31,6 @@ def test_the_outline_shows_the_execution_block_with_its_noise_and_fail_lines():
 
 
 def test_a_site_without_an_execution_block_has_no_execution_symbol():
-    symbols = document_symbols(parse_text("scenario s\nrobot robot1\n"))
+    text = "scenario s\nrobot robot1\n"
+    symbols = document_symbols(parse_text(text), Positions(text))
     assert [s.name for s in symbols] == ["robot1"]

@@ -14,7 +14,7 @@ from lsprotocol import types
 from gisdsl.check import load_text
 from gisdsl.codes import CODES
 from gisdsl.diagnostics import GisError
-from gisdsl.lsp.convert import lsp_range
+from gisdsl.lsp.convert import Positions
 from lsp_support import FIXTURES, change_text, client, open_text  # noqa: F401
 
 sys.path.insert(0, str(FIXTURES.parent))
@@ -30,7 +30,8 @@ def gisdsl_says(text: str, path) -> list[tuple[str, str, types.Range]]:
         found = load_text(text, str(path)).warnings
     except GisError as exc:
         found = exc.diagnostics
-    return sorted((d.severity, d.code, _key(lsp_range(d.pos))) for d in found)
+    positions = Positions(text)
+    return sorted((d.severity, d.code, _key(positions.source_range(d.pos))) for d in found)
 
 
 def _key(r: types.Range) -> tuple:

@@ -205,6 +205,8 @@ def typed(line: int, before: str, insert: str) -> tuple[str, int, int]:
     lines = list(LINES)
     at = len(lines[line - 1]) if before is None else lines[line - 1].index(before)
     lines[line - 1] = lines[line - 1][:at] + insert + lines[line - 1][at:]
+    if "\n" in insert:  # the cursor is on the last line typed
+        return "\n".join(lines), line - 1 + insert.count("\n"), len(insert.rpartition("\n")[2])
     return "\n".join(lines), line - 1, at + len(insert)
 
 

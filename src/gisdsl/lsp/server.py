@@ -6,6 +6,10 @@ its syntax error, and the outline, hover, definitions, references and completion
 last version that parsed; nothing a user types can end the server (an unexpected failure is
 logged to the client and the request answered empty). Only rename waits for a text that
 parses, since it must see every reference.
+
+Every position that comes from the editor or goes to it is converted by `lsp.convert`, with
+the text it is about and the encoding negotiated at `initialize` (`positions`); the server
+itself counts offsets in code points. `lsp.protocol` answers the messages that do not read.
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ import logging
 import re
 from collections import OrderedDict
 from pathlib import Path
+from urllib.parse import unquote
 
 import attrs
 
@@ -26,10 +31,11 @@ from pygls.uris import from_fs_path, to_fs_path
 
 from gisdsl import __version__
 from gisdsl.diagnostics import GisError
-from gisdsl.lsp.convert import lsp_diagnostic
+from gisdsl.lsp.convert import UTF16, Positions, lsp_diagnostic, positions_of
 from gisdsl.lsp.completion import completions
 from gisdsl.lsp.hover import hover_text
-from gisdsl.lsp.index import Moved, SymbolIndex, Text
+from gisdsl.lsp.index import Moved, SymbolIndex
+from gisdsl.lsp.protocol import GisProtocol, strict_converter
 from gisdsl.lsp.rename import RenameRefused, rename_edits, renameable
 from gisdsl.lsp.reparse import StatementParser
 from gisdsl.lsp.symbols import document_symbols
@@ -41,10 +47,15 @@ REQUEST_FAILED = -32803  # LSP's ErrorCodes.RequestFailed
 INDEX_WHEN_IDLE = 0.5  # seconds without a change before the symbol index is built
 
 
+class NotOpen(Exception):
+    """A request about a document the client has not opened (or has closed): answered empty."""
+
+
 class GisLanguageServer(LanguageServer):
     def __init__(self) -> None:
         super().__init__("gisdsl", __version__,
-                         text_document_sync_kind=types.TextDocumentSyncKind.Full)
+                         text_document_sync_kind=types.TextDocumentSyncKind.Incremental,
+                         protocol_cls=GisProtocol, converter_factory=strict_converter)
         self.last_parsed: dict[str, Parsed] = {}  # uri -> its last version that parsed
         self.indexes: dict[str, SymbolIndex] = {}  # uri -> the index of its last parsed text
         self.parsers: dict[str, StatementParser] = {}  # uri -> its parser (the last trees)
@@ -54,6 +65,25 @@ class GisLanguageServer(LanguageServer):
 
     def path_of(self, uri: str) -> str:
         return to_fs_path(uri) or uri
+
+    def positions(self, text: str) -> Positions:
+        """The converter between the offsets of `text` and the editor's positions."""
+        return positions_of(text, self.workspace.position_encoding or UTF16)
+
+    def document(self, uri: str):
+        """The open document (pygls would read a file that is not open from the disk)."""
+        document = self.workspace.text_documents.get(unquote(uri))
+        if document is None:
+            raise NotOpen(uri)
+        return document
+
+    def report_server_error(self, error: Exception, source) -> None:
+        """pygls's reading loop hands over a body that `json.loads` could not read: it is
+        answered with a parse error (every other error is reported as pygls does)."""
+        if source is JsonRpcException and isinstance(error, (ValueError, RecursionError)):
+            self.protocol.unreadable(error)
+            return
+        super().report_server_error(error, source)
 
     def uri_of(self, document_uri: str):
         """gisdsl names a file by its path; positions in the open document map back to it."""
@@ -67,7 +97,10 @@ class GisLanguageServer(LanguageServer):
 
     def check_document(self, uri: str) -> None:
         """Parse and check the text as `gisdsl check` does, and publish what it says."""
-        document = self.workspace.get_text_document(uri)
+        document = self.workspace.text_documents.get(unquote(uri))
+        if document is None:
+            log.warning("%s is not open: not checked", uri)
+            return
         text = document.source
         try:
             cached = self.checked.get((uri, text))
@@ -95,26 +128,40 @@ class GisLanguageServer(LanguageServer):
         the text with its site when it parses, checked or not."""
         from gisdsl.check import action_kinds_for, checked
 
-        convert = self.uri_of(uri)
+        convert, positions = self.uri_of(uri), self.positions(text)
         try:
             scenario = self.parsers.setdefault(uri, StatementParser()).parse(
                 text, self.path_of(uri))
         except GisError as exc:
-            return None, [lsp_diagnostic(d, convert) for d in exc.diagnostics]
+            return None, [lsp_diagnostic(d, convert, positions) for d in exc.diagnostics]
         try:
             site = checked(scenario)
             found, kinds = list(site.warnings), dict(site.kinds)
         except GisError as exc:
             found, kinds = exc.diagnostics, action_kinds_for(scenario)[0]
-        return Parsed(scenario, text, kinds), [lsp_diagnostic(d, convert) for d in found]
+        return Parsed(scenario, text, kinds), [lsp_diagnostic(d, convert, positions)
+                                               for d in found]
+
+    def parsed_now(self, uri: str) -> Parsed | None:
+        """The text in the editor now with its site, or None when it does not parse. A
+        request sent right behind an edit may come before the edit's check: the text is
+        checked (and its diagnostics published) first, and never parsed twice."""
+        text = self.document(uri).source
+        if (uri, text) not in self.checked:
+            self.check_document(uri)
+        cached = self.checked.get((uri, text))
+        return cached[0] if cached is not None else None
 
     def newest_parsed(self, uri: str) -> Parsed | None:
         """The newest text that parsed, with its site: this one, or the last one that did."""
         return self.last_parsed.get(uri)
 
-    def outline_site(self, uri: str) -> Scenario | None:
+    def outline(self, uri: str) -> list[types.DocumentSymbol]:
+        self.document(uri)
         parsed = self.newest_parsed(uri)
-        return parsed.site if parsed is not None else None
+        if parsed is None:
+            return []
+        return document_symbols(parsed.site, self.positions(parsed.text))
 
     def index_of(self, uri: str) -> tuple[SymbolIndex | None, bool]:
         """The symbol index of the newest text that parsed, and whether it is the index of
@@ -125,7 +172,7 @@ class GisLanguageServer(LanguageServer):
         index = self.indexes.get(uri)
         if index is None or index.source != parsed.text:
             index = self.indexes[uri] = SymbolIndex(parsed.site, parsed.text, parsed.kinds)
-        return index, index.source == self.workspace.get_text_document(uri).source
+        return index, index.source == self.document(uri).source
 
     def name_at(self, uri: str, position: types.Position):
         """(index, occurrence, moved, range) of the name at the cursor, or None. `moved` is
@@ -136,13 +183,13 @@ class GisLanguageServer(LanguageServer):
         if index is None:
             return None
         if fresh:
-            occurrence = index.at(index.text.offset(position.line + 1, position.character + 1))
+            occurrence = index.at(self.positions(index.source).offset(position))
             if occurrence is None:
                 return None
             return index, occurrence, None, self.range_of(index, occurrence.start, occurrence.end)
-        moved = Moved(index.source, self.workspace.get_text_document(uri).source)
-        offset = moved.text.offset(position.line + 1, position.character + 1)
+        moved = Moved(index.source, self.document(uri).source)
         text = moved.new
+        offset = self.positions(text).offset(position)
         start = offset - len(re.search(r"[a-z0-9_]*\Z", text[:offset]).group())
         word = re.match(r"[a-z0-9_]*", text[start:]).group()
         old = moved.to_old(start) if word else None
@@ -153,13 +200,10 @@ class GisLanguageServer(LanguageServer):
             occurrence = next((o for o in index.occurrences if o.text == word), None)
             if occurrence is None:
                 return None
-        rng = types.Range(types.Position(*moved.text.line_col(start)),
-                          types.Position(*moved.text.line_col(start + len(word))))
-        return index, occurrence, moved, rng
+        return index, occurrence, moved, self.positions(text).range(start, start + len(word))
 
     def range_of(self, index: SymbolIndex, start: int, end: int) -> types.Range:
-        return types.Range(types.Position(*index.text.line_col(start)),
-                           types.Position(*index.text.line_col(end)))
+        return self.positions(index.source).range(start, end)
 
     def places(self, params, pick) -> list[types.Location]:
         """The places `pick(index, occurrence)` gives for the name at the cursor; from the
@@ -176,17 +220,17 @@ class GisLanguageServer(LanguageServer):
                 continue
             start = moved.to_new(o.start, len(o.text))
             if start is not None and moved.new[start:start + len(o.text)] == o.text:
-                out.append(types.Location(uri, types.Range(
-                    types.Position(*moved.text.line_col(start)),
-                    types.Position(*moved.text.line_col(start + len(o.text))))))
+                out.append(types.Location(uri, self.positions(moved.new).range(
+                    start, start + len(o.text))))
         return out
 
     def renaming(self, uri: str, position: types.Position):
+        self.document(uri)
         index, fresh = self.index_of(uri)
         if index is None or not fresh:
             raise RenameRefused("the file does not parse: fix its syntax errors first (a "
                                 "rename needs every reference)")
-        occurrence = index.at(index.text.offset(position.line + 1, position.character + 1))
+        occurrence = index.at(self.positions(index.source).offset(position))
         if occurrence is None:
             raise RenameRefused("no name of the site here")
         return index, occurrence
@@ -220,6 +264,10 @@ def answering(default, refusals: bool = False):
                 if refusals:
                     raise JsonRpcException(str(exc), code=REQUEST_FAILED) from None
                 return default
+            except NotOpen as exc:
+                log.warning("%s of %s, which is not open: answered %r", handler.__name__,
+                            exc, default)
+                return default
             except Exception as exc:
                 log.exception("%s failed", handler.__name__)
                 ls.window_log_message(types.LogMessageParams(
@@ -251,13 +299,13 @@ def register_documents(server: GisLanguageServer) -> None:
     async def did_change(ls: GisLanguageServer, params: types.DidChangeTextDocumentParams) -> None:
         await asyncio.sleep(0)  # let the changes that are already queued land first
         uri = params.text_document.uri
-        if ls.workspace.get_text_document(uri).version != params.text_document.version:
-            return  # typing went on: the handler of the newest change checks it
+        if version_of(ls, uri) != params.text_document.version:
+            return  # typing went on (or the file was closed): the newest change checks it
         ls.check_document(uri)
         # when typing pauses, the symbol index of the new text is built, so that the next
         # hover or definition is answered at once
         await asyncio.sleep(INDEX_WHEN_IDLE)
-        if ls.workspace.get_text_document(uri).version == params.text_document.version:
+        if version_of(ls, uri) == params.text_document.version:
             try:
                 ls.index_of(uri)
             except Exception:  # answered (and reported) by the request that needs it
@@ -274,17 +322,18 @@ def register_documents(server: GisLanguageServer) -> None:
         ls.text_document_publish_diagnostics(types.PublishDiagnosticsParams(uri=uri, diagnostics=[]))
 
 
+def version_of(ls: GisLanguageServer, uri: str) -> int | None:
+    document = ls.workspace.text_documents.get(unquote(uri))
+    return document.version if document is not None else None
+
+
 def register_navigation(server: GisLanguageServer) -> None:
     """The outline, hover, definition and references: read from the newest text that parsed."""
 
     @server.feature(types.TEXT_DOCUMENT_DOCUMENT_SYMBOL)
-    def symbols(ls: GisLanguageServer, params: types.DocumentSymbolParams):
-        try:
-            site = ls.outline_site(params.text_document.uri)
-            return document_symbols(site) if site is not None else []
-        except Exception:
-            log.exception("the outline of %s failed", params.text_document.uri)
-            return []
+    @answering([])
+    def outline(ls: GisLanguageServer, params: types.DocumentSymbolParams):
+        return ls.outline(params.text_document.uri)
 
     @server.feature(types.TEXT_DOCUMENT_HOVER)
     @answering(None)
@@ -314,36 +363,31 @@ def register_editing(server: GisLanguageServer) -> None:
     """Formatting, completion and rename: the features that change the text."""
 
     @server.feature(types.TEXT_DOCUMENT_FORMATTING)
+    @answering(None)
     def formatting(ls: GisLanguageServer, params: types.DocumentFormattingParams):
         """The whole text in the layout of `gisdsl fmt`; nothing for a file that does not
         parse (its diagnostics say why)."""
         from gisdsl.format import format_text
 
-        document = ls.workspace.get_text_document(params.text_document.uri)
+        uri = params.text_document.uri
+        text = ls.document(uri).source
         try:
-            formatted = format_text(document.source, ls.path_of(document.uri))
+            formatted = format_text(text, ls.path_of(uri))
         except GisError:
             return None
-        except Exception:
-            log.exception("formatting %s failed", document.uri)
-            return None
-        if formatted == document.source:
+        if formatted == text:
             return []
-        lines = document.source.split("\n")
-        end = types.Position(len(lines) - 1, len(lines[-1]))
-        return [types.TextEdit(types.Range(types.Position(0, 0), end), formatted)]
+        return [types.TextEdit(ls.positions(text).range(0, len(text)), formatted)]
 
     @server.feature(types.TEXT_DOCUMENT_COMPLETION,
                     types.CompletionOptions(trigger_characters=["."]))
     @answering([])
     def completion(ls: GisLanguageServer, params: types.CompletionParams):
         uri = params.text_document.uri
-        document = ls.workspace.get_text_document(uri)
+        text = ls.document(uri).source
         index, _ = ls.index_of(uri)
-        offset = Text(document.source).offset(params.position.line + 1,
-                                              params.position.character + 1)
-        return types.CompletionList(is_incomplete=False,
-                                    items=completions(index, document.source, offset))
+        offset = ls.positions(text).offset(params.position)
+        return types.CompletionList(is_incomplete=False, items=completions(index, text, offset))
 
     @server.feature(types.TEXT_DOCUMENT_PREPARE_RENAME)
     @answering(None, refusals=True)

@@ -1,19 +1,22 @@
 """The outline of a site: agents, rooms with their benches, things, action kinds defined by
 the file, the process with each item's steps, and the execution block, as LSP document
-symbols."""
+symbols. Every range is converted by the `Positions` of the text the site was parsed from."""
 
 from __future__ import annotations
 
+import functools
+
 from lsprotocol import types
 
-from gisdsl.lsp.convert import lsp_range
+from gisdsl.lsp.convert import Positions
 from gisdsl.model import Scenario
 
 K = types.SymbolKind
 
 
-def _symbol(name: str, detail: str, kind: K, pos, children=None) -> types.DocumentSymbol:
-    rng = lsp_range(pos)
+def _symbol(positions: Positions, name: str, detail: str, kind: K, pos,
+            children=None) -> types.DocumentSymbol:
+    rng = positions.source_range(pos)
     children = children or []
     whole = rng
     for child in children:  # a parent's range holds its children (VS Code's outline wants it)
@@ -27,34 +30,35 @@ def _key(p: types.Position) -> tuple[int, int]:
     return (p.line, p.character)
 
 
-def document_symbols(site: Scenario) -> list[types.DocumentSymbol]:
+def document_symbols(site: Scenario, positions: Positions) -> list[types.DocumentSymbol]:
     out = []
+    symbol = functools.partial(_symbol, positions)
     for a in site.agents:
-        out.append(_symbol(a.name, f"{a.kind}, {a.hands} hand{'s' * (a.hands != 1)}",
+        out.append(symbol(a.name, f"{a.kind}, {a.hands} hand{'s' * (a.hands != 1)}",
                            K.Object, a.pos))
     benches = {b.name: b for b in site.benches}
     for room in site.rooms:
-        children = [_symbol(b.name, f"{b.kind}: {b.agentposes} agent, {b.itemposes} item, "
+        children = [symbol(b.name, f"{b.kind}: {b.agentposes} agent, {b.itemposes} item, "
                             f"{b.toolposes} tool poses", K.Struct, b.pos)
                     for b in (benches[n] for n in room.benches if n in benches)]
-        out.append(_symbol(room.name, "room", K.Namespace, room.pos, children))
+        out.append(symbol(room.name, "room", K.Namespace, room.pos, children))
     for t in site.things:
         where = f" at {t.at}" if t.at else (f", stored {', '.join(t.stored)}" if t.stored else "")
-        out.append(_symbol(t.name, t.kind + where, K.Variable if t.kind == "item" else K.Property,
+        out.append(symbol(t.name, t.kind + where, K.Variable if t.kind == "item" else K.Property,
                            t.pos))
     for action in site.actions:
-        out.append(_symbol(action.name, f"action from {action.family}, {action.duration:g}",
+        out.append(symbol(action.name, f"action from {action.family}, {action.duration:g}",
                            K.Function, action.pos))
     items: dict[str, list] = {}
     for step in site.steps:
         items.setdefault(step.item, []).append(step)
     process = []
     for item, steps in items.items():
-        children = [_symbol(s.name, s.action + (f" after {', '.join(map(str, s.parents))}"
+        children = [symbol(s.name, s.action + (f" after {', '.join(map(str, s.parents))}"
                                                 if s.parents else ""), K.Event, s.pos)
                     for s in steps]
         item_pos = next((p for clause, _, p in steps[0].ref_pos if clause == "item"), steps[0].pos)
-        process.append(_symbol(item, f"{len(steps)} step{'s' * (len(steps) != 1)}", K.Module,
+        process.append(symbol(item, f"{len(steps)} step{'s' * (len(steps) != 1)}", K.Module,
                                item_pos, children))
     if process:
         first = process[0]
@@ -65,10 +69,10 @@ def document_symbols(site: Scenario) -> list[types.DocumentSymbol]:
             selection_range=first.selection_range, children=process))
     if site.execution is not None:  # the execution model: one child per line
         ex = site.execution
-        lines = [_symbol(n.who, f"noise {n.distribution} {n.spread:g}", K.Event, n.pos)
+        lines = [symbol(n.who, f"noise {n.distribution} {n.spread:g}", K.Event, n.pos)
                  for n in ex.noise]
-        lines += [_symbol(f.action, "fail" + (f" by {', '.join(f.agents)}" if f.agents else "")
+        lines += [symbol(f.action, "fail" + (f" by {', '.join(f.agents)}" if f.agents else "")
                           + f" {f.probability:g}", K.Event, f.pos) for f in ex.failures]
-        out.append(_symbol("execution", f"{len(ex.noise)} noise, {len(ex.failures)} fail",
+        out.append(symbol("execution", f"{len(ex.noise)} noise, {len(ex.failures)} fail",
                            K.Namespace, ex.pos, lines))
     return out
