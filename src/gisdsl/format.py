@@ -90,6 +90,12 @@ def format_text(text: str | bytes, uri: str = "<string>") -> str:
     located `GisError` as `gisdsl.parse.parse_text` (so `gisdsl fmt` reports what `gisdsl
     check` reports, and never rewrites a file it cannot read)."""
     parse_text(text, uri)  # decoding, size and syntax errors, said exactly as the parser says them
+    return format_parsed_text(text, uri)
+
+
+def format_parsed_text(text: str | bytes, uri: str = "<string>") -> str:
+    """The layout of a text known to parse (the language server formats the text it has
+    just parsed and checked, so it is not parsed again to find its errors)."""
     if isinstance(text, (bytes, bytearray)):
         text = bytes(text).decode("utf-8-sig")
     if text.startswith("\ufeff"):

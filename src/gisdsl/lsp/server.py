@@ -365,16 +365,16 @@ def register_editing(server: GisLanguageServer) -> None:
     @server.feature(types.TEXT_DOCUMENT_FORMATTING)
     @answering(None)
     def formatting(ls: GisLanguageServer, params: types.DocumentFormattingParams):
-        """The whole text in the layout of `gisdsl fmt`; nothing for a file that does not
-        parse (its diagnostics say why)."""
-        from gisdsl.format import format_text
+        """The whole text in the layout of `gisdsl fmt`, from the text the check parsed;
+        nothing for a file that does not parse (its diagnostics say why)."""
+        from gisdsl.format import format_parsed_text
 
         uri = params.text_document.uri
-        text = ls.document(uri).source
-        try:
-            formatted = format_text(text, ls.path_of(uri))
-        except GisError:
+        parsed = ls.parsed_now(uri)
+        if parsed is None:
             return None
+        text = parsed.text
+        formatted = format_parsed_text(text, ls.path_of(uri))
         if formatted == text:
             return []
         return [types.TextEdit(ls.positions(text).range(0, len(text)), formatted)]
