@@ -151,8 +151,10 @@ def test_what_is_no_request_of_json_rpc_is_answered_with_invalid_request(server)
     server.send({"jsonrpc": "2.0", "id": [1], "method": "textDocument/hover", "params": at(0, 0)})
     server.send({"jsonrpc": "2.0", "id": 3, "method": 17})
     server.send(request(4, "gisdsl/noSuchMethod"))
+    server.send({"jsonrpc": "2.0", "method": "gisdsl/noSuchNotification"})  # no answer
     assert "result" in hover_of_robot1(server, 5)
     assert server.errors() == {None: [-32600, -32600, -32600], 3: [-32600], 4: [-32601]}
+    assert server.logged(2) == []  # an unknown notification is no one's mistake
 
 
 def test_a_request_about_a_document_never_opened_gets_an_empty_answer(server):

@@ -60,7 +60,8 @@ class Text:
         return min(self.starts[line - 1] + max(column - 1, 0), len(self.text))
 
     def line_col(self, offset: int) -> tuple[int, int]:
-        """0-based line and character, as LSP counts."""
+        """0-based line and column in code points (an editor's position is made from an
+        offset by lsp.convert, in the encoding the session uses)."""
         line = bisect.bisect_right(self.starts, offset) - 1
         return line, offset - self.starts[line]
 
@@ -274,7 +275,6 @@ class Moved:
 
     def __init__(self, old: str, new: str):
         self.old, self.new = old, new
-        self.text = Text(new)
         self.prefix = _shared(lambda k: old[:k] == new[:k], min(len(old), len(new)))
         room = min(len(old), len(new)) - self.prefix
         self.suffix = _shared(lambda k: old[len(old) - k:] == new[len(new) - k:], room)

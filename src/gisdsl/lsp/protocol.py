@@ -110,12 +110,13 @@ class GisProtocol(LanguageServerProtocol):
         except Refused as refused:
             self._refuse(refused, message)
             return
+        if structured is None:
+            return
         try:
             super().handle_message(structured)
         except Exception as exc:  # pygls answers what its handlers raise: this is a bug
             log.exception("handling a message failed")
-            if isinstance(structured, (types.RequestMessage,)) or hasattr(structured, "id") \
-                    and hasattr(structured, "method"):
+            if hasattr(structured, "id") and hasattr(structured, "method"):
                 self._refuse(Refused(INTERNAL_ERROR, f"{type(exc).__name__}: {exc}",
                                      structured.id), message)
 
@@ -142,9 +143,11 @@ class GisProtocol(LanguageServerProtocol):
             raise Refused(NOT_INITIALIZED, f"{method} before initialize", msg_id, is_request)
         if is_request and self._shutdown:
             raise Refused(INVALID_REQUEST, f"{method} after shutdown", msg_id)
-        if is_request and self.get_message_type(method) is None \
-                and not self._known(method):
-            raise Refused(METHOD_NOT_FOUND, f"no method {method!r}", msg_id)
+        if self.get_message_type(method) is None and not self._known(method):
+            if is_request:
+                raise Refused(METHOD_NOT_FOUND, f"no method {method!r}", msg_id)
+            log.info("ignored the notification %r (no such method)", method)
+            return None
         if "params" in message and not isinstance(message["params"], (dict, list)) \
                 and message["params"] is not None:
             raise Refused(INVALID_PARAMS, f"the params of {method} must be an object", msg_id,
