@@ -225,7 +225,9 @@ class GisLanguageServer(LanguageServer):
         return out
 
     def renaming(self, uri: str, position: types.Position):
-        self.document(uri)
+        """The index of the text in the editor and the name to rename; a rename sent right
+        behind an edit has the edit checked first (it is no text that stopped parsing)."""
+        self.parsed_now(uri)
         index, fresh = self.index_of(uri)
         if index is None or not fresh:
             raise RenameRefused("the file does not parse: fix its syntax errors first (a "

@@ -1,6 +1,7 @@
-"""Formatting in the editor reads the text the check has just parsed: gisdsl's parser is not
-run again to find the text's errors (issue 21: formatting parsed twice, 1.2 s at 2,000
-lines). In-process, with the server's own handlers, counting the calls of each parser."""
+"""The server's handlers in-process, where the work they do can be counted: formatting reads
+the text the check has just parsed, so gisdsl's parser is not run again to find the text's
+errors (issue 21: formatting parsed twice, 1.2 s at 2,000 lines); a request that comes right
+behind an edit, before the edit's own check, has the edit checked first."""
 
 from __future__ import annotations
 
@@ -101,3 +102,20 @@ def test_a_document_that_does_not_parse_is_not_formatted_nor_parsed_again(server
     gisdsl_parses = counted(monkeypatch, parser())
     assert format_request(server) is None
     assert gisdsl_parses == []
+
+
+def test_a_rename_right_behind_an_edit_renames_in_the_edited_text(server):
+    text = generated_site(60, 4, 10)
+    server.protocol.workspace.put_text_document(types.TextDocumentItem(URI, "gis", 1, text))
+    server.check_document(URI)
+    edited = "# a comment above everything\n" + text
+    server.protocol.workspace.update_text_document(
+        types.VersionedTextDocumentIdentifier(version=2, uri=URI),
+        types.TextDocumentContentChangeWholeDocument(edited))
+    line = edited.split("\n").index("robot agent1")
+    rename = server.protocol.fm.features[types.TEXT_DOCUMENT_RENAME]
+    found = rename(types.RenameParams(types.TextDocumentIdentifier(URI),
+                                      types.Position(line, 7), "arm1"))
+    assert found is not None  # not "the file does not parse"
+    assert {e.range.start.line for e in found.changes[URI]} == {
+        k for k, row in enumerate(edited.split("\n")) if "agent1 " in row + " "}
