@@ -5,7 +5,7 @@ behind an edit, before the edit's own check, has the edit checked first."""
 
 from __future__ import annotations
 
-import sys
+import re
 from pathlib import Path
 
 import pytest
@@ -16,10 +16,8 @@ from gisdsl.lsp.server import build_server
 from gisdsl.parse import parser
 
 ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "bench"))
-from sites import generated_site  # noqa: E402
-
-URI = "file:///site/generated.gis"
+SITE = (ROOT / "examples" / "custom_grippers.gis").read_text()
+URI = "file:///site/custom_grippers.gis"
 
 
 class Sink:
@@ -65,7 +63,7 @@ def format_request(server) -> list[types.TextEdit] | None:
 
 
 def test_formatting_a_checked_document_runs_only_the_layout_s_own_parse(server, monkeypatch):
-    text = generated_site(60, 4, 10).replace("robot agent1", "robot   agent1")
+    text = SITE.replace("robot robot1", "robot   robot1")
     server.protocol.workspace.put_text_document(types.TextDocumentItem(URI, "gis", 1, text))
     server.check_document(URI)
     formatted = format_text(text)
@@ -80,10 +78,10 @@ def test_formatting_a_checked_document_runs_only_the_layout_s_own_parse(server, 
 def test_a_document_formatted_before_its_edit_was_checked_is_checked_once(server, monkeypatch):
     """A format on save comes right behind the edit: the edit is checked (and published)
     first, then formatted from what that check parsed."""
-    text = generated_site(60, 4, 10)
+    text = SITE
     server.protocol.workspace.put_text_document(types.TextDocumentItem(URI, "gis", 1, text))
     server.check_document(URI)
-    edited = text.replace("robot agent1", "robot   agent1")
+    edited = text.replace("robot robot1", "robot   robot1")
     server.protocol.workspace.update_text_document(
         types.VersionedTextDocumentIdentifier(version=2, uri=URI),
         types.TextDocumentContentChangeWholeDocument(edited))
@@ -105,17 +103,18 @@ def test_a_document_that_does_not_parse_is_not_formatted_nor_parsed_again(server
 
 
 def test_a_rename_right_behind_an_edit_renames_in_the_edited_text(server):
-    text = generated_site(60, 4, 10)
+    text = SITE
     server.protocol.workspace.put_text_document(types.TextDocumentItem(URI, "gis", 1, text))
     server.check_document(URI)
     edited = "# a comment above everything\n" + text
     server.protocol.workspace.update_text_document(
         types.VersionedTextDocumentIdentifier(version=2, uri=URI),
         types.TextDocumentContentChangeWholeDocument(edited))
-    line = edited.split("\n").index("robot agent1")
+    line = next(k for k, row in enumerate(edited.split("\n")) if row.startswith("robot robot1"))
     rename = server.protocol.fm.features[types.TEXT_DOCUMENT_RENAME]
     found = rename(types.RenameParams(types.TextDocumentIdentifier(URI),
                                       types.Position(line, 7), "arm1"))
     assert found is not None  # not "the file does not parse"
     assert {e.range.start.line for e in found.changes[URI]} == {
-        k for k, row in enumerate(edited.split("\n")) if "agent1 " in row + " "}
+        k for k, row in enumerate(edited.split("\n"))
+        if re.search(r"\brobot1\b", row.partition("#")[0])}
