@@ -141,9 +141,12 @@ class SituationSet:
     def __iter__(self) -> Iterator[Situation]:
         """Every situation: for each n_ps, each pair, each scene."""
         for nps in self.nps:
-            for pair in self.pairs(nps):
-                for scene in range(self.scenes):
-                    yield Situation.of(scene, pair)
+            yield from self._stratum(nps)
+
+    def _stratum(self, nps: int) -> Iterator[Situation]:
+        for pair in self.pairs(nps):
+            for scene in range(self.scenes):
+                yield Situation.of(scene, pair)
 
     def sample(self, k: int, seed: int | str = 0) -> list[Situation]:
         """k distinct situations drawn uniformly over every (scene, pair) of every n_ps.
@@ -152,18 +155,35 @@ class SituationSet:
         unranked into (n_ps, pair, scene) from the counts: no situation is listed to draw them.
         With k at least the size, every situation is returned.
         """
-        total = self.size
+        return self._draw(self.nps, k, f"gisdsl-situations:{seed}")
+
+    def sample_per_nps(self, k: int, seed: int | str = 0) -> list[Situation]:
+        """k distinct situations of each n_ps, drawn like `sample` over the (scene, pair) of
+        that n_ps alone (every one of a stratum that has k or fewer), n_ps after n_ps.
+
+        The published Table 1 reports per n_ps, and a uniform sample draws the rare n_ps
+        seldom (500 of the grippers' 47,500 situations have n_ps = 12). Each n_ps draws from
+        its own stream of the seed, so adding an n_ps leaves the others' draws as they were.
+        """
+        out: list[Situation] = []
+        for nps in self.nps:
+            out += self._draw((nps,), k, f"gisdsl-situations:{seed}:n_ps={nps}")
+        return out
+
+    def _draw(self, nps: Sequence[int], k: int, stream: str) -> list[Situation]:
+        """k distinct situations, uniform over the (scene, pair) of these n_ps: ranks drawn
+        from `random.Random(stream)` and unranked, so memory grows with k, not the size."""
+        blocks = [(n, self.pair_count(n) * self.scenes) for n in nps]
+        total = sum(size for _, size in blocks)
         if k >= total:
-            return list(self)
-        rng = random.Random(f"gisdsl-situations:{seed}")
-        blocks = [(n, self.pair_count(n)) for n in self.nps]
+            return [s for n in nps for s in self._stratum(n)]
+        rng = random.Random(stream)
         out = []
         for rank in sorted(rng.sample(range(total), k)):
-            for nps, count in blocks:
-                block = count * self.scenes
+            for n, block in blocks:
                 if rank < block:
                     pair_rank, scene = divmod(rank, self.scenes)
-                    out.append(Situation.of(scene, self._pair_at(nps, pair_rank)))
+                    out.append(Situation.of(scene, self._pair_at(n, pair_rank)))
                     break
                 rank -= block
         return out
