@@ -1,4 +1,4 @@
-"""A campaign: every situation of a site (or a uniform sample of them) planned by every
+"""A campaign: every situation of a site (or a sample of them) planned by every
 planner of a portfolio, each run stored as soon as it is done.
 
 The domain is compiled once; each situation's problem is written once and shipped, as text,
@@ -41,15 +41,25 @@ class CampaignConfig:
     sample: int | None = None
     memory_mb: int | None = None
     clock: str = "wall"  # what the timeout limits: the wall clock or the CPU time
+    sample_per_nps: int | None = attrs.field(default=None)  # K situations at each n_ps
+
+    @sample_per_nps.validator
+    def _one_way_of_sampling(self, _attribute, value) -> None:
+        if value is not None and self.sample is not None:
+            raise ValueError("a campaign samples all n_ps together (sample) or each n_ps "
+                             "on its own (sample_per_nps), not both")
 
     def as_json(self) -> dict:
         """The configuration as stored and hashed. The clock is written only when it is not
-        the wall clock, so that every campaign id from before the clock existed holds."""
+        the wall clock, and the stratified sample only when there is one, so that every
+        campaign id from before either existed holds."""
         data = {"planners": list(self.planners), "nps": list(self.nps), "scenes": self.scenes,
                 "seed": self.seed, "timeout": self.timeout, "sample": self.sample,
                 "memory_mb": self.memory_mb}
         if self.clock != "wall":
             data["clock"] = self.clock
+        if self.sample_per_nps is not None:
+            data["sample_per_nps"] = self.sample_per_nps
         return data
 
     @classmethod
@@ -57,16 +67,16 @@ class CampaignConfig:
         return cls(planners=tuple(data["planners"]), nps=tuple(data["nps"]),
                    scenes=data["scenes"], seed=data["seed"], timeout=data["timeout"],
                    sample=data.get("sample"), memory_mb=data.get("memory_mb"),
-                   clock=data.get("clock", "wall"))
+                   clock=data.get("clock", "wall"), sample_per_nps=data.get("sample_per_nps"))
 
     @classmethod
     def of(cls, planners: Sequence[str], nps: Iterable[int], scenes: int, seed: int,
            timeout: float, sample: int | None = None, memory_mb: int | None = None,
-           clock: str = "wall") -> "CampaignConfig":
+           clock: str = "wall", sample_per_nps: int | None = None) -> "CampaignConfig":
         """The configuration asked for, in its one written form (n_ps sorted, each once; the
         timeout a float), so that the same request always has the same campaign id."""
         return cls(tuple(planners), tuple(sorted(dict.fromkeys(nps))), scenes, seed,
-                   float(timeout), sample, memory_mb, clock)
+                   float(timeout), sample, memory_mb, clock, sample_per_nps)
 
     def argv(self) -> list[str]:
         """The options of `gisdsl validate` that ask for this configuration again (the
@@ -85,6 +95,7 @@ VALIDATE_OPTIONS: dict[str, tuple[str, Callable[[Any], str]]] = {
     "planners": ("--planners", ",".join), "nps": ("--nps", lambda v: ",".join(map(str, v))),
     "scenes": ("--scenes", str), "seed": ("--seed", str), "timeout": ("--timeout", repr),
     "sample": ("--sample", str), "memory_mb": ("--memory", str), "clock": ("--clock", str),
+    "sample_per_nps": ("--sample-per-nps", str),
 }
 
 

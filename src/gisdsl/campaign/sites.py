@@ -84,10 +84,10 @@ def whole_number_planners(planners: Iterable[str]) -> tuple[str, ...]:
 class SiteSource:
     """The situations of a site for one configuration: `scenes` random scenes (fewer when
     the site has fewer distinct ones) times the step-set pairs of each n_ps, or a uniform
-    sample of `sample` of them."""
+    sample of `sample` of them, or `per_nps` of each n_ps (a stratified sample)."""
 
     def __init__(self, site: Site, nps: Sequence[int], scenes: int, seed: int,
-                 sample: int | None = None):
+                 sample: int | None = None, per_nps: int | None = None):
         from gisdsl.situations.graph import process_graph
         from gisdsl.situations.problems import SituationSet
         from gisdsl.situations.scenes import draw_scenes
@@ -95,7 +95,7 @@ class SiteSource:
         self.site = site
         self.scene_set = draw_scenes(site, scenes, seed)
         self.set = SituationSet(process_graph(site.scenario), nps, len(self.scene_set))
-        self.sample, self.seed = sample, seed
+        self.sample, self.per_nps, self.seed = sample, per_nps, seed
         self._drawn = None
 
     @property
@@ -103,15 +103,32 @@ class SiteSource:
         return self.scene_set.short
 
     def situations(self):
-        if self.sample is None:
+        if self.sample is None and self.per_nps is None:
             return iter(self.set)
         if self._drawn is None:
-            self._drawn = self.set.sample(self.sample, self.seed)
+            self._drawn = (self.set.sample(self.sample, self.seed) if self.sample is not None
+                           else self.set.sample_per_nps(self.per_nps, self.seed))
         return iter(self._drawn)
 
     def count(self) -> int:
+        if self.per_nps is not None:
+            return sum(self.drawn_by_nps().values())
         size = self.set.size
         return size if self.sample is None else min(self.sample, size)
+
+    def drawn_by_nps(self) -> dict[int, int]:
+        """The situations a stratified sample plans at each n_ps: `per_nps`, or all of a
+        stratum that has fewer (nothing for another campaign)."""
+        if self.per_nps is None:
+            return {}
+        return {n: min(self.per_nps, size) for n, size in self.population_by_nps().items()}
+
+    def short_strata(self) -> dict[int, int]:
+        """The n_ps (and their sizes) with fewer situations than the stratified sample asks
+        for: all of them are planned."""
+        if self.per_nps is None:
+            return {}
+        return {n: size for n, size in self.population_by_nps().items() if size < self.per_nps}
 
     def population(self) -> int:
         return self.set.size
@@ -156,6 +173,6 @@ def prepare(site: Site, config: CampaignConfig | None = None, *, path: str = "",
             if key not in domains:
                 domains[key] = compile_domain(site, time_scale=time_scale,
                                               max_join=form.max_join)
-    source = SiteSource(site, config.nps, scenes, seed, sample)
+    source = SiteSource(site, config.nps, scenes, seed, sample, config.sample_per_nps)
     return Campaign(source, domain, main, config, make_task, site=site.scenario.name, path=str(path),
                     domains=domains, variants=forms)
