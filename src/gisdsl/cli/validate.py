@@ -29,12 +29,22 @@ def _names(value: str | None) -> tuple[str, ...] | None:
 
 
 def config_from_options(planners: tuple[str, ...], nps_text: str, scenes: int, seed: int,
-                        timeout: float, sample: int | None, memory_mb: int | None, clock: str):
+                        timeout: float, sample: int | None, memory_mb: int | None, clock: str,
+                        sample_per_nps: int | None = None):
     """The campaign configuration the options of `validate` ask for (`planners` as chosen)."""
     from gisdsl.campaign.run import CampaignConfig
 
     return CampaignConfig.of(planners, int_list(nps_text, "--nps"), scenes, seed, timeout,
-                             sample, memory_mb, clock)
+                             sample, memory_mb, clock, sample_per_nps=sample_per_nps)
+
+
+def one_way_of_sampling(sample: int | None, sample_per_nps: int | None, as_json: bool) -> None:
+    """--sample and --sample-per-nps are two samples of one campaign: exit 2 for both."""
+    if sample is not None and sample_per_nps is not None:
+        fail("--sample and --sample-per-nps are two ways of sampling: give one of them",
+             hint=f"--sample {sample} draws {sample} situations over every n_ps together; "
+                  f"--sample-per-nps {sample_per_nps} draws {sample_per_nps} at each n_ps",
+             as_json=as_json)
 
 
 def resume_command(file: str, config, db: str, executor: str, scheduler: str | None,
@@ -214,6 +224,9 @@ def run_resumably(run, stored, total: int, db: str, resume: str, as_json: bool):
               help="SQLite file of the results; running the same command again resumes.")
 @click.option("--sample", type=click.IntRange(min=1), default=None,
               help="Plan K situations drawn uniformly from all scene x pair combinations.")
+@click.option("--sample-per-nps", type=click.IntRange(min=1), default=None, metavar="K",
+              help="Plan K situations of each n_ps, drawn uniformly from its scene x pair "
+                   "combinations (all of an n_ps that has fewer); not with --sample.")
 @click.option("--width", type=click.FloatRange(0, 1, min_open=True, max_open=True), default=0.05,
               show_default=True, help="Wanted full width of the 95 % interval of a sample "
                                       "(0.05 = ±2.5 %): how many runs it needs is printed.")
@@ -231,8 +244,9 @@ def run_resumably(run, stored, total: int, db: str, resume: str, as_json: bool):
 @json_option
 @guarded
 def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: int,
-             timeout: float, jobs: int | None, db: str, sample: int | None, width: float,
-             executor: str, scheduler: str | None, memory_mb: int | None, clock: str,
+             timeout: float, jobs: int | None, db: str, sample: int | None,
+             sample_per_nps: int | None, width: float, executor: str, scheduler: str | None,
+             memory_mb: int | None, clock: str,
              report_dir: str | None, target: float, check_target: bool, quiet: bool,
              as_json: bool) -> None:
     """Plan every situation of FILE (or a sample) with each planner and report the share
@@ -243,10 +257,12 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
     from gisdsl.report.page import report_for
 
     int_list(nps_text, "--nps")  # a bad --nps is told before anything is loaded
+    one_way_of_sampling(sample, sample_per_nps, as_json)
     chosen, left_out = check_run_options(file, planners, executor, scheduler, report_dir,
                                          as_json)
     site = load_site(file, as_json)
-    config = config_from_options(chosen, nps_text, scenes, seed, timeout, sample, memory_mb, clock)
+    config = config_from_options(chosen, nps_text, scenes, seed, timeout, sample, memory_mb, clock,
+                                 sample_per_nps)
     campaign = prepare(site, config, path=file)
     _check_population(campaign, len(site.scenario.steps), file, as_json)
     runner = make_executor(executor, jobs, scheduler)
@@ -293,13 +309,19 @@ def _announce(campaign, store, runner, db: str, left_out) -> None:
     err = console(stderr=True)
     config = campaign.config
     already = store.count(campaign.id) if store.campaign(campaign.id) else 0
-    of = f" (sampled from {campaign.population:,})" if config.sample else ""
+    of = f" (sampled from {campaign.population:,})" if config.sample else (
+        f" ({config.sample_per_nps:,} per n_ps, sampled from {campaign.population:,})"
+        if config.sample_per_nps else "")
     planners = len(config.planners)
     err.print(f"campaign {campaign.id}: {campaign.source.count():,} situations{of} x "
               f"{planners} planner{'s' * (planners != 1)} = {campaign.total:,} runs "
               f"({already:,} stored), {runner.describe()}, results in {db}")
     for name, reason in left_out:
         err.print(f"note: --planners all leaves out {name}: {reason}")
+    for n, size in getattr(campaign.source, "short_strata", dict)().items():
+        err.print(f"note: n_ps = {n} has {f'only {size:,}' if size else 'no'} "
+                  f"situation{'s' * (size != 1)}, fewer than --sample-per-nps "
+                  f"{config.sample_per_nps}" + (": every one of them is planned" if size else ""))
     if getattr(campaign.source, "scenes_short", False):
         err.print(f"note: the site has only {len(campaign.source.scene_set)} distinct "
                   f"scenes, fewer than --scenes {config.scenes}: every one of them is used")
@@ -390,6 +412,13 @@ def _export_csv(store, campaigns, csv_file: str, as_json: bool) -> None:
         click.echo(f"{written} runs written to {csv_file}", err=True)
 
 
+def sample_text(config: dict) -> str:
+    """What a campaign samples: `60`, `20 per n_ps`, or `all`."""
+    if config.get("sample_per_nps"):
+        return f"{config['sample_per_nps']} per n_ps"
+    return str(config.get("sample") or "all")
+
+
 def campaigns_grid(db: str, campaigns):
     """The campaigns of a results file, each with its full id (what --campaign takes)."""
     from gisdsl.report.tables import Grid
@@ -399,7 +428,7 @@ def campaigns_grid(db: str, campaigns):
         cfg = c.config
         rows.append((c.id, c.site, c.source, f"{c.stored}/{c.total}", ",".join(cfg["planners"]),
                      ",".join(map(str, cfg["nps"])), str(cfg["scenes"]),
-                     str(cfg.get("sample") or "all"),
+                     sample_text(cfg),
                      f"{cfg['timeout']:g}" + (" cpu" if cfg.get("clock") == "cpu" else "")))
     return Grid(f"campaigns in {db}", ("id", "site", "source", "runs", "planners", "n_ps",
                                        "scenes", "sample", "timeout"), tuple(rows),

@@ -73,6 +73,64 @@ def sample_note(summary: Summary, sampled: int, population: int | None,
                       tuple(needed))
 
 
+@attrs.frozen
+class StrataNote:
+    """What a stratified campaign planned: `per_nps` situations at each n_ps, drawn uniformly
+    within it (all of an n_ps that has fewer), and what its columns then estimate."""
+
+    per_nps: int
+    strata: tuple[tuple[int, int, int | None], ...]  # (n_ps, situations drawn, the site's)
+    population: int | None  # situations of the whole campaign
+    width: float
+    needed_worst: int  # situations per n_ps for that width whatever the share
+
+    @property
+    def sampled(self) -> int:
+        return sum(drawn for _, drawn, _ in self.strata)
+
+    @property
+    def fewer(self) -> tuple[int, ...]:
+        """The n_ps that have fewer situations than asked for: all of them are planned."""
+        return tuple(n for n, drawn, _ in self.strata if drawn < self.per_nps)
+
+    @property
+    def lines(self) -> list[str]:
+        of = f" from {self.population:,}" if self.population else ""
+        out = [f"{self.sampled:,} situations sampled{of}, {self.per_nps:,} at each n_ps, "
+               "uniformly within it (stratified):"]
+        for n, drawn, size in self.strata:
+            of_n = f" of {size:,}" if size is not None else ""
+            every = f" (every one: fewer than {self.per_nps:,})" if drawn < self.per_nps else ""
+            out.append(f"  n_ps = {n}: {drawn:,}{of_n}{every}")
+        out.append("Each n_ps column estimates the share solved at that n_ps (Wilson 95 %); "
+                   "the \"all\" column pools the n_ps by their runs, not in the site's "
+                   "proportions, so it does not estimate the share of all situations.")
+        out.append(f"For ±{100 * self.width / 2:g} % at one n_ps you need "
+                   f"{self.needed_worst:,} runs per planner and n_ps in the worst case "
+                   "(a share of 50 %).")
+        return out
+
+    def as_json(self) -> dict:
+        return {"stratified": True, "per_nps": self.per_nps, "sampled": self.sampled,
+                "population": self.population, "width": self.width,
+                "strata": [{"n_ps": n, "drawn": drawn, "population": size,
+                            "every_one": size is not None and drawn >= size}
+                           for n, drawn, size in self.strata],
+                "fewer_than_asked": list(self.fewer),
+                "runs_needed_worst_case": self.needed_worst}
+
+
+def strata_note(runs: Sequence[RunLike], config: dict, population: int | None,
+                population_by_nps: dict[int, int] | None, width: float = 0.05) -> StrataNote:
+    """The stratified sample's note: what each n_ps drew (`min(K, its situations)` when the
+    results file knows them, else the situations of its stored runs)."""
+    per_nps, known = config["sample_per_nps"], population_by_nps or {}
+    seen = Counter(n for _, n in {(r.situation, r.n_ps) for r in runs})
+    strata = tuple((n, min(per_nps, known[n]) if n in known else seen[n], known.get(n))
+                   for n in config["nps"])
+    return StrataNote(per_nps, strata, population, width, runs_for_width(width))
+
+
 NEAR = 0.1  # a run that ends within this share of the limit ended near it
 
 
@@ -205,7 +263,7 @@ class Report:
     summary: Summary
     verdict: Verdict
     grids: tuple[Grid, ...]
-    sample: SampleNote | None = None
+    sample: SampleNote | StrataNote | None = None
     empty_nps: tuple[int, ...] = ()  # n_ps asked for that no run has
     unsolved: tuple[Unsolved, ...] = ()  # planners that solved none of their runs
     limit: LimitNote | None = None
@@ -248,6 +306,19 @@ class Report:
     def complete(self) -> bool:
         return self.stored >= self.total
 
+    @property
+    def plan(self) -> str:
+        """What a stratified campaign planned, for the head of the pages ("" otherwise)."""
+        if not isinstance(self.sample, StrataNote):
+            return ""
+        note, fewer = self.sample, self.sample.fewer
+        short = {n: drawn for n, drawn, _ in note.strata if n in fewer}
+        text = f"a stratified sample, {note.per_nps:,} situations at each n_ps"
+        if short:
+            text += " (" + "; ".join(f"n_ps = {n} has {drawn:,}: every one"
+                                     for n, drawn in short.items()) + ")"
+        return text
+
     def as_json(self) -> dict:
         return {"site": self.site, "source": self.source, "campaign": self.campaign,
                 "model_hash": self.model_hash, "config": self.config, "total": self.total,
@@ -272,6 +343,8 @@ def build_report(runs: Sequence[RunLike], planners: Sequence[str], nps: Sequence
     note = None
     if config.get("sample"):
         note = sample_note(summary, len({r.situation for r in runs}), population, width)
+    elif config.get("sample_per_nps"):
+        note = strata_note(runs, config, population, population_by_nps, width)
     empty = tuple(n for n in summary.nps if not summary.cell(VIRTUAL_BEST, n).runs)
     limit = limit_note(runs, planners, float(config.get("timeout") or 0),
                        config.get("clock", "wall")) if config.get("timeout") else None
@@ -300,10 +373,19 @@ def _templates() -> jinja2.Environment:
         undefined=jinja2.StrictUndefined)
 
 
+def _setting(key: str, value, config: dict) -> str:
+    """A setting of the configuration as the pages show it (`sample`: 60, 20 per n_ps, all)."""
+    if key == "sample" and value is None:
+        return f"{config['sample_per_nps']} per n_ps" if config.get("sample_per_nps") else "all"
+    if isinstance(value, (list, tuple)):
+        return ", ".join(map(str, value))
+    return "–" if value is None else str(value)
+
+
 def _context(report: Report) -> dict[str, Any]:
-    config = [(k, ", ".join(map(str, v)) if isinstance(v, (list, tuple)) else
-               ("all" if v is None and k == "sample" else "–" if v is None else str(v)))
-              for k, v in {**report.config, "clock": report.config.get("clock", "wall")}.items()]
+    shown = {**report.config, "clock": report.config.get("clock", "wall")}
+    shown.pop("sample_per_nps", None)  # shown in the row of `sample`
+    config = [(k, _setting(k, v, report.config)) for k, v in shown.items()]
     return {"r": report, "config": config, "figure": FIGURE, "virtual_best": VIRTUAL_BEST,
             "markdown_table": markdown_table, "grids": report.grids}
 
