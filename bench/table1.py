@@ -1,14 +1,17 @@
 """gisdsl's Table 1 beside the published one: a sampled grippers campaign with every
 installed planner at the published 10 s timeout, n_ps 4-12.
 
-    .venv/bin/python bench/table1.py [--sample 60] [--planners all|a,b,...] [--db FILE]
-                                     [--jobs 2] [--seed 1] [--clock wall|cpu] [--markdown] [--json]
+    .venv/bin/python bench/table1.py [--sample 60 | --sample-per-nps K] [--planners all|a,b,...]
+                                     [--db FILE] [--jobs 2] [--seed 1] [--clock wall|cpu]
+                                     [--markdown] [--json]
 
 Prints, per planner and n_ps, the percent solved with its Wilson 95 % interval and the number
 of runs, gisdsl's measurement (`gisdsl`) beside the published value (`paper`, Table 1 of the
-study, with the interval its number of situations gives). The published planners map to the
-gisdsl backends popf, optic, tfd and nextflap (TFLAP's successor); a planner that is not
-installed has only its published row. The results file (default build/table1/results.sqlite)
+study, with the interval its number of situations gives). `--sample K` draws K situations
+uniformly over every n_ps (default 60); `--sample-per-nps K` draws K at each n_ps, as Table 1
+reports per n_ps (a uniform sample seldom draws n_ps = 12: 500 of the 47,500 situations have
+it). The published planners map to the gisdsl backends popf, optic, tfd and nextflap (TFLAP's
+successor); a planner that is not installed has only its published row. The results file (default build/table1/results.sqlite)
 keeps every run: the same command again resumes, and prints the table at once when done.
 `--markdown` prints the table as Markdown (for the README), `--json` everything as JSON.
 """
@@ -52,7 +55,7 @@ def cell_text(solved: int, runs: int) -> str:
     return f"{pct(solved / runs)} [{pct(low)}–{pct(high)}] n={runs:,}"
 
 
-def side_by_side(summary, nps, planners):
+def side_by_side(summary, nps, planners, per_nps: int | None = None):
     """A Grid: for each planner, the published row (when the study had it) and gisdsl's."""
     from gisdsl.report import published
     from gisdsl.report.tables import Grid
@@ -79,14 +82,20 @@ def side_by_side(summary, nps, planners):
     return Grid("Table 1: % solved within the timeout [Wilson 95 %], n = runs",
                 ("planner", "source", *(f"n_ps={n}" for n in nps), "all"), tuple(rows),
                 f"paper: {published.SOURCE}; its intervals come from its numbers of situations "
-                "(250 scenes x 141, 101, 55, 27, 14 pairs). gisdsl: a uniform sample",
+                "(250 scenes x 141, 101, 55, 27, 14 pairs). gisdsl: "
+                + (f"{per_nps} situations at each n_ps, drawn uniformly within it (its \"all\" "
+                   "pools them, not in the site's proportions)" if per_nps else "a uniform sample"),
                 "% solved [95 %] n", "n_ps")
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--site", default=str(SITE))
-    parser.add_argument("--sample", type=int, default=60, help="situations drawn uniformly")
+    sampling = parser.add_mutually_exclusive_group()
+    sampling.add_argument("--sample", type=int, default=None,
+                          help="situations drawn uniformly over every n_ps [default: 60]")
+    sampling.add_argument("--sample-per-nps", type=int, default=None, metavar="K",
+                          help="K situations drawn uniformly at each n_ps (stratified)")
     parser.add_argument("--planners", default="all", help="`all` (the installed ones) or a list")
     parser.add_argument("--db", default=str(DB), help="results file (resumable)")
     parser.add_argument("--jobs", type=int, default=2)
@@ -99,6 +108,11 @@ def main() -> int:
     parser.add_argument("--markdown", action="store_true", help="print the table as Markdown")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
+    if args.sample is None and args.sample_per_nps is None:
+        args.sample = 60
+    for option, value in (("--sample", args.sample), ("--sample-per-nps", args.sample_per_nps)):
+        if value is not None and value < 1:
+            parser.error(f"{option} takes a number of situations of at least 1, not {value}")
 
     from rich.console import Console
 
@@ -123,7 +137,8 @@ def main() -> int:
     timeout = published.TIMEOUT if args.timeout is None else args.timeout
     campaign = prepare(load(args.site), planners=planners, nps=nps, scenes=published.SCENES,
                        seed=args.seed, timeout=timeout, sample=args.sample,
-                       memory_mb=args.memory, clock=args.clock, path=args.site)
+                       sample_per_nps=args.sample_per_nps, memory_mb=args.memory,
+                       clock=args.clock, path=args.site)
     Path(args.db).parent.mkdir(parents=True, exist_ok=True)
     t0 = time.monotonic()
     with Store(args.db) as store:
@@ -136,11 +151,13 @@ def main() -> int:
         runs = store.runs(campaign.id, plans=False)
     elapsed = time.monotonic() - t0
     summary = summarise(runs, planners, nps)
-    grid = side_by_side(summary, nps, planners)
+    grid = side_by_side(summary, nps, planners, args.sample_per_nps)
     near = limit_note(runs, planners, timeout, args.clock)
     versions = {p: backends()[p].version for p in planners}
+    how = (f"sampled {args.sample_per_nps:,} at each n_ps, uniformly within it"
+           if args.sample_per_nps else "sampled uniformly")
     head = [f"site {campaign.site} ({args.site}): {campaign.total // len(planners):,} situations "
-            f"sampled uniformly (seed {args.seed}) of {campaign.population:,}, x "
+            f"{how} (seed {args.seed}) of {campaign.population:,}, x "
             f"{len(planners)} planners = {campaign.total:,} runs; timeout {timeout:g} s "
             f"({args.clock} clock), --jobs {args.jobs}",
             f"machine: {machine()}; gisdsl {__version__}; "
@@ -148,9 +165,16 @@ def main() -> int:
             f"campaign {campaign.id} in {args.db}: {stats.ran} runs planned now, "
             f"{stats.skipped} stored before, {elapsed:.0f} s"]
     head += [f"not installed: {name} ({reason})" for name, reason in left_out]
+    head += [f"n_ps = {n} has {size:,} situations, fewer than --sample-per-nps "
+             f"{args.sample_per_nps}: every one is planned"
+             for n, size in campaign.source.short_strata().items()]
     if args.json:
         print(json.dumps({"head": head, "campaign": campaign.id, "planners": list(planners),
-                          "versions": versions, "sample": args.sample, "timeout": timeout,
+                          "versions": versions, "sample": args.sample,
+                          "sample_per_nps": args.sample_per_nps,
+                          "drawn_by_nps": {str(n): k for n, k in
+                                           campaign.source.drawn_by_nps().items()} or None,
+                          "timeout": timeout,
                           "clock": args.clock, "machine": machine(),
                           "columns": list(grid.head), "rows": [list(r) for r in grid.rows],
                           "cells": summary.as_json(), "near_limit": near.as_json(),
