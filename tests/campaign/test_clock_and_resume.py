@@ -89,6 +89,9 @@ def test_the_resume_command_is_built_from_every_field_of_the_configuration(monke
         "--planners", "kairos,lpg", "--nps", "4,6", "--scenes", "3", "--seed", "5",
         "--timeout", "2.5", "--sample", "10", "--memory", "512", "--clock", "cpu"]
     assert "--clock" not in attrs.evolve(config, clock="wall").argv()
+    strata = attrs.evolve(config, sample=None, sample_per_nps=20)
+    assert strata.argv()[-4:] == ["--clock", "cpu", "--sample-per-nps", "20"]
+    assert "--sample" not in strata.argv() and "--sample-per-nps" not in config.argv()
     monkeypatch.setattr(sys, "argv", [".venv/bin/gisdsl", "validate"])
     assert resume_command("s.gis", config, "r.sqlite", "local", None).startswith(
         ".venv/bin/gisdsl validate s.gis --planners kairos,lpg")
@@ -140,13 +143,17 @@ def test_a_planner_that_escapes_its_session_leaves_nothing_behind(command, plann
 
 
 _NAMES = st.from_regex(r"[a-z][a-z0-9_-]{0,8}", fullmatch=True)
+_COUNTS = st.integers(1, 10**6)
+# every situation, a uniform sample, or a stratified one (the two samples exclude each other)
+_SAMPLES = st.sampled_from([(None, None)]) | st.tuples(_COUNTS, st.none()) | st.tuples(st.none(), _COUNTS)
 CONFIGS = st.builds(
-    CampaignConfig.of,
+    lambda sampling, **fields: CampaignConfig.of(**fields, sample=sampling[0],
+                                                 sample_per_nps=sampling[1]),
     planners=st.lists(_NAMES, min_size=1, max_size=4, unique=True),
     nps=st.lists(st.integers(1, 40), min_size=1, max_size=6),
     scenes=st.integers(1, 10_000), seed=st.integers(-2**40, 2**40),
     timeout=st.floats(0.1, 1e6, allow_nan=False, allow_infinity=False),
-    sample=st.none() | st.integers(1, 10**6), memory_mb=st.none() | st.integers(16, 10**6),
+    sampling=_SAMPLES, memory_mb=st.none() | st.integers(16, 10**6),
     clock=st.sampled_from(output.CLOCKS))
 
 
@@ -158,6 +165,6 @@ def test_the_options_of_a_configuration_parsed_by_validate_give_the_configuratio
     params = validate.make_context("validate", ["site.gis", *config.argv()]).params
     again = config_from_options(_names(params["planners"]), params["nps_text"], params["scenes"],
                                 params["seed"], params["timeout"], params["sample"],
-                                params["memory_mb"], params["clock"])
+                                params["memory_mb"], params["clock"], params["sample_per_nps"])
     assert again == config
     assert campaign_id("model", again) == campaign_id("model", config)

@@ -4,6 +4,7 @@ the parser. (Named apart from tests/emit/sites.py: test folders share one import
 from __future__ import annotations
 
 import networkx as nx
+from hypothesis import strategies as st
 
 from gisdsl.model import Agent, Bench, PoseRef, ProcessStep, Room, Scenario, StepRef, Thing
 
@@ -11,6 +12,23 @@ from gisdsl.model import Agent, Bench, PoseRef, ProcessStep, Room, Scenario, Ste
 def chain_graph(edges) -> nx.DiGraph:
     graph = nx.DiGraph()
     graph.add_edges_from(edges)
+    return graph
+
+
+@st.composite
+def dags(draw, max_vertices: int = 12, forest: bool = False):
+    """Random DAGs: vertices 0..n-1, edges only from lower to higher numbers."""
+    n = draw(st.integers(1, max_vertices))
+    graph = nx.DiGraph()
+    graph.add_nodes_from((f"i{v}", "s") for v in range(n))
+    for child in range(1, n):
+        if forest:
+            parent = draw(st.integers(-1, child - 1))
+            if parent >= 0:
+                graph.add_edge((f"i{parent}", "s"), (f"i{child}", "s"))
+        else:
+            for parent in draw(st.sets(st.integers(0, child - 1), max_size=3)):
+                graph.add_edge((f"i{parent}", "s"), (f"i{child}", "s"))
     return graph
 
 

@@ -15,24 +15,7 @@ from gisdsl.situations.stepsets import (VIRTUAL_ROOT, PairTable, StepPair, TooMa
                                         count_pairs, exact_pairs, ideals, pair_counts, paper_pairs,
                                         paper_subgraphs, published_start, sample_pairs)
 
-from situation_sites import chain_graph, grippers, simple_process
-
-
-@st.composite
-def dags(draw, max_vertices: int = 12, forest: bool = False):
-    """Random DAGs: vertices 0..n-1, edges only from lower to higher numbers."""
-    n = draw(st.integers(1, max_vertices))
-    graph = nx.DiGraph()
-    graph.add_nodes_from((f"i{v}", "s") for v in range(n))
-    for child in range(1, n):
-        if forest:
-            parent = draw(st.integers(-1, child - 1))
-            if parent >= 0:
-                graph.add_edge((f"i{parent}", "s"), (f"i{child}", "s"))
-        else:
-            for parent in draw(st.sets(st.integers(0, child - 1), max_size=3)):
-                graph.add_edge((f"i{parent}", "s"), (f"i{child}", "s"))
-    return graph
+from situation_sites import chain_graph, dags, grippers, simple_process
 
 
 def brute_force_pairs(graph: nx.DiGraph, nps: int) -> set[StepPair]:
