@@ -74,3 +74,35 @@ def test_table1_runs_a_tiny_sample_with_kairos_and_prints_both_tables(tmp_path):
     labels = [(r[0], r[1]) for r in data["rows"]]
     assert ("kairos", "gisdsl") in labels and ("popf", "paper") in labels
     assert data["published"]["table_1"]["tfd"]["4"] == 98.8
+
+
+def test_the_side_by_side_table_says_when_gisdsl_sampled_k_at_each_n_ps():
+    rows = [Row(f"s{k}", "kairos", n, "solved") for k in range(3) for n in (4, 6)]
+    summary = summarise(rows, ("kairos",), (4, 6))
+    grid = _bench().side_by_side(summary, (4, 6), ("kairos",), per_nps=3)
+    assert "gisdsl: 3 situations at each n_ps, drawn uniformly within it" in grid.note
+    assert "a uniform sample" in _bench().side_by_side(summary, (4, 6), ("kairos",)).note
+
+
+@pytest.mark.parametrize("args, said", [
+    (["--sample", "3", "--sample-per-nps", "2"], "not allowed with argument --sample"),
+    (["--sample-per-nps", "0"], "--sample-per-nps takes a number of situations of at least 1"),
+])
+def test_table1_refuses_two_samples_or_an_empty_one_with_exit_2(args, said, tmp_path):
+    done = subprocess.run([sys.executable, str(BENCH), *args, "--db", str(tmp_path / "t.sqlite")],
+                          capture_output=True, text=True, timeout=120, cwd=ROOT)
+    assert done.returncode == 2 and said in done.stderr and "Traceback" not in done.stderr
+    assert not (tmp_path / "t.sqlite").exists()
+
+
+@pytest.mark.slow
+def test_table1_samples_k_situations_at_each_n_ps_with_kairos(tmp_path):
+    done = subprocess.run([sys.executable, str(BENCH), "--sample-per-nps", "1", "--planners",
+                           "kairos", "--db", str(tmp_path / "t.sqlite"), "--json"],
+                          capture_output=True, text=True, timeout=600, cwd=ROOT)
+    assert done.returncode == 0, done.stderr
+    data = json.loads(done.stdout)
+    assert data["sample"] is None and data["sample_per_nps"] == 1
+    assert data["drawn_by_nps"] == {"4": 1, "6": 1, "8": 1, "10": 1, "12": 1}
+    runs = {c["n_ps"]: c["runs"] for c in data["cells"] if c["planner"] == "kairos"}
+    assert runs == {4: 1, 6: 1, 8: 1, 10: 1, 12: 1, None: 5}
