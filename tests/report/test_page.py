@@ -233,3 +233,20 @@ def test_under_the_cpu_clock_the_cpu_time_decides_what_is_near_the_limit():
     assert "CPU-time limit" in note.text and "not on the machine's load" in note.text
     # the timeout with 6.1 s of CPU time was ended by the backstop: load-dependent after all
     assert note.starved == 1 and "ended by the wall-clock backstop" in note.text
+
+
+def test_a_stratified_campaign_says_what_each_n_ps_drew_and_what_its_columns_estimate(tmp_path):
+    r = build_report(ROWS, ["p", "q"], [4, 6, 14], site="tiny", source="tiny.gis", campaign="c",
+                     model_hash="0" * 64, config={**CONFIG, "nps": [4, 6, 14], "sample_per_nps": 2},
+                     total=8, population=50, population_by_nps={4: 40, 6: 10, 14: 0})
+    text = "\n".join(r.sample.lines)
+    assert "situations sampled from 50, 2 at each n_ps, uniformly within it (stratified)" in text
+    assert "n_ps = 4: 2 of 40\n  n_ps = 6: 2 of 10\n  n_ps = 14: 0 of 0 (the site has none)" in text
+    assert "does not estimate the share of all situations" in text
+    assert r.plan == "a stratified sample, 2 situations at each n_ps (n_ps = 14 has none)"
+    data = r.as_json()["sample"]
+    assert data["per_nps"] == 2 and data["fewer_than_asked"] == [14]
+    md = write_report(r, tmp_path)["markdown"].read_text()
+    assert "| sample | 2 per n_ps |" in md and "- planned: a stratified sample" in md
+    plain = write_report(report(), tmp_path / "plain")["markdown"].read_text()
+    assert "planned:" not in plain and "| sample | all |" in plain

@@ -100,7 +100,8 @@ class StrataNote:
                "uniformly within it (stratified):"]
         for n, drawn, size in self.strata:
             of_n = f" of {size:,}" if size is not None else ""
-            every = f" (every one: fewer than {self.per_nps:,})" if drawn < self.per_nps else ""
+            every = (" (the site has none)" if size == 0 else
+                     f" (every one: fewer than {self.per_nps:,})" if drawn < self.per_nps else "")
             out.append(f"  n_ps = {n}: {drawn:,}{of_n}{every}")
         out.append("Each n_ps column estimates the share solved at that n_ps (Wilson 95 %); "
                    "the \"all\" column pools the n_ps by their runs, not in the site's "
@@ -315,8 +316,8 @@ class Report:
         short = {n: drawn for n, drawn, _ in note.strata if n in fewer}
         text = f"a stratified sample, {note.per_nps:,} situations at each n_ps"
         if short:
-            text += " (" + "; ".join(f"n_ps = {n} has {drawn:,}: every one"
-                                     for n, drawn in short.items()) + ")"
+            text += " (" + "; ".join(f"n_ps = {n} has {drawn:,}: every one" if drawn else
+                                     f"n_ps = {n} has none" for n, drawn in short.items()) + ")"
         return text
 
     def as_json(self) -> dict:
