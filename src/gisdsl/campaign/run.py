@@ -1,4 +1,4 @@
-"""A campaign: every situation of a site (or a uniform sample of them) planned by every
+"""A campaign: every situation of a site (or a sample of them) planned by every
 planner of a portfolio, each run stored as soon as it is done.
 
 The domain is compiled once; each situation's problem is written once and shipped, as text,
@@ -42,7 +42,14 @@ class CampaignConfig:
     sample: int | None = None
     memory_mb: int | None = None
     clock: str = "wall"  # what the timeout limits: the wall clock or the CPU time
+    sample_per_nps: int | None = attrs.field(default=None)  # K situations at each n_ps
     gpp: str = FLOOR  # the domain: floor-sound, or as published (docs/gpp-domain.md)
+
+    @sample_per_nps.validator
+    def _one_way_of_sampling(self, _attribute, value) -> None:
+        if value is not None and self.sample is not None:
+            raise ValueError("a campaign samples all n_ps together (sample) or each n_ps "
+                             "on its own (sample_per_nps), not both")
 
     @property
     def published(self) -> bool:
@@ -50,14 +57,17 @@ class CampaignConfig:
 
     def as_json(self) -> dict:
         """The configuration as stored and hashed. The clock is written only when it is not
-        the wall clock, and the domain only when it is the floor-sound one, so that every
-        campaign id from before either existed holds (those campaigns ran on the domain as
-        published, whose PDDL, and so model hash, is unchanged)."""
+        the wall clock, the stratified sample only when there is one, and the domain only
+        when it is the floor-sound one, so that every campaign id from before any of them
+        existed holds (those campaigns ran on the domain as published, whose PDDL, and so
+        model hash, is unchanged)."""
         data = {"planners": list(self.planners), "nps": list(self.nps), "scenes": self.scenes,
                 "seed": self.seed, "timeout": self.timeout, "sample": self.sample,
                 "memory_mb": self.memory_mb}
         if self.clock != "wall":
             data["clock"] = self.clock
+        if self.sample_per_nps is not None:
+            data["sample_per_nps"] = self.sample_per_nps
         if not self.published:
             data["gpp"] = self.gpp
         return data
@@ -67,16 +77,18 @@ class CampaignConfig:
         return cls(planners=tuple(data["planners"]), nps=tuple(data["nps"]),
                    scenes=data["scenes"], seed=data["seed"], timeout=data["timeout"],
                    sample=data.get("sample"), memory_mb=data.get("memory_mb"),
-                   clock=data.get("clock", "wall"), gpp=data.get("gpp", PUBLISHED))
+                   clock=data.get("clock", "wall"), sample_per_nps=data.get("sample_per_nps"),
+                   gpp=data.get("gpp", PUBLISHED))
 
     @classmethod
     def of(cls, planners: Sequence[str], nps: Iterable[int], scenes: int, seed: int,
            timeout: float, sample: int | None = None, memory_mb: int | None = None,
-           clock: str = "wall", gpp: str = FLOOR) -> "CampaignConfig":
+           clock: str = "wall", sample_per_nps: int | None = None,
+           gpp: str = FLOOR) -> "CampaignConfig":
         """The configuration asked for, in its one written form (n_ps sorted, each once; the
         timeout a float), so that the same request always has the same campaign id."""
         return cls(tuple(planners), tuple(sorted(dict.fromkeys(nps))), scenes, seed,
-                   float(timeout), sample, memory_mb, clock, gpp)
+                   float(timeout), sample, memory_mb, clock, sample_per_nps, gpp)
 
     def argv(self) -> list[str]:
         """The options of `gisdsl validate` that ask for this configuration again (the
@@ -99,7 +111,7 @@ VALIDATE_OPTIONS: dict[str, tuple[str, Callable[[Any], str]]] = {
     "planners": ("--planners", ",".join), "nps": ("--nps", lambda v: ",".join(map(str, v))),
     "scenes": ("--scenes", str), "seed": ("--seed", str), "timeout": ("--timeout", repr),
     "sample": ("--sample", str), "memory_mb": ("--memory", str), "clock": ("--clock", str),
-    "gpp": ("--gpp", str),
+    "sample_per_nps": ("--sample-per-nps", str), "gpp": ("--gpp", str),
 }
 
 

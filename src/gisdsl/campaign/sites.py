@@ -58,10 +58,11 @@ def choose_planners(names: Sequence[str] | None, with_left_out: bool = False):
 class SiteSource:
     """The situations of a site for one configuration: `scenes` random scenes (fewer when
     the site has fewer distinct ones) times the step-set pairs of each n_ps, or a uniform
-    sample of `sample` of them."""
+    sample of `sample` of them, or `per_nps` of each n_ps (a stratified sample)."""
 
     def __init__(self, site: Site, nps: Sequence[int], scenes: int, seed: int,
-                 sample: int | None = None, published: bool = False):
+                 sample: int | None = None, per_nps: int | None = None,
+                 published: bool = False):
         from gisdsl.situations.graph import process_graph
         from gisdsl.situations.problems import SituationSet
         from gisdsl.situations.scenes import draw_scenes
@@ -69,7 +70,8 @@ class SiteSource:
         self.site = site
         self.scene_set = draw_scenes(site, scenes, seed)
         self.set = SituationSet(process_graph(site.scenario), nps, len(self.scene_set))
-        self.sample, self.seed, self.published = sample, seed, published
+        self.sample, self.per_nps, self.seed = sample, per_nps, seed
+        self.published = published
         self._drawn = None
 
     @property
@@ -77,15 +79,32 @@ class SiteSource:
         return self.scene_set.short
 
     def situations(self):
-        if self.sample is None:
+        if self.sample is None and self.per_nps is None:
             return iter(self.set)
         if self._drawn is None:
-            self._drawn = self.set.sample(self.sample, self.seed)
+            self._drawn = (self.set.sample(self.sample, self.seed) if self.sample is not None
+                           else self.set.sample_per_nps(self.per_nps, self.seed))
         return iter(self._drawn)
 
     def count(self) -> int:
+        if self.per_nps is not None:
+            return sum(self.drawn_by_nps().values())
         size = self.set.size
         return size if self.sample is None else min(self.sample, size)
+
+    def drawn_by_nps(self) -> dict[int, int]:
+        """The situations a stratified sample plans at each n_ps: `per_nps`, or all of a
+        stratum that has fewer (nothing for another campaign)."""
+        if self.per_nps is None:
+            return {}
+        return {n: min(self.per_nps, size) for n, size in self.population_by_nps().items()}
+
+    def short_strata(self) -> dict[int, int]:
+        """The n_ps (and their sizes) with fewer situations than the stratified sample asks
+        for: all of them are planned."""
+        if self.per_nps is None:
+            return {}
+        return {n: size for n, size in self.population_by_nps().items() if size < self.per_nps}
 
     def population(self) -> int:
         return self.set.size
@@ -124,7 +143,7 @@ def prepare(site: Site, config: CampaignConfig | None = None, *, path: str = "",
     forms = planner_forms(site, {p: known[p].capabilities for p in config.planners if p in known})
     domains = domains_for(site, forms.values(), config.published)
     source = SiteSource(site, config.nps, config.scenes, config.seed, config.sample,
-                        config.published)
+                        config.sample_per_nps, config.published)
     # every plan VAL accepts is replayed by the floor check, with the site's action kinds
     tasks = functools.partial(make_task, families=tuple(sorted(site.families.items())))
     return Campaign(source, domains[(None, None)], compile_problem(site, published=config.published),
