@@ -26,13 +26,14 @@ STRATA = ("--planners", "kairos", "--nps", "1,2,3,4", "--scenes", "3", "--sample
 
 
 def test_a_configuration_without_a_stratified_sample_hashes_as_before_it_existed():
-    config = CampaignConfig.of(("kairos",), (4, 6), 250, 1, 10.0)
+    config = CampaignConfig.of(("kairos",), (4, 6), 250, 1, 10.0, gpp="published")  # as before
     before = json.dumps({"model": "m", "config": {
         "planners": ["kairos"], "nps": [4, 6], "scenes": 250, "seed": 1, "timeout": 10.0,
         "sample": None, "memory_mb": None}, "gisdsl": __version__}, sort_keys=True)
     assert "sample_per_nps" not in config.as_json()
     assert campaign_id("m", config) == hashlib.sha256(before.encode()).hexdigest()[:16]
-    strata = CampaignConfig.of(("kairos",), (4, 6), 250, 1, 10.0, sample_per_nps=20)
+    strata = CampaignConfig.of(("kairos",), (4, 6), 250, 1, 10.0, sample_per_nps=20,
+                               gpp="published")
     assert campaign_id("m", strata) != campaign_id("m", config)
     assert CampaignConfig.from_json(strata.as_json()) == strata
 
