@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import attrs
 import pytest
 
 from gisdsl.planners import PlanTask, Status, run_task
@@ -53,6 +54,17 @@ def test_the_last_plan_of_a_killed_planner_counts_only_when_a_line_follows_it(tm
     assert makespans(killed) == [11.001]  # the second may be cut short: it does not count
     exited = PlanStream(STDOUT, tmp_path).finish(ended(11))
     assert makespans(exited) == [11.001, 5.0]  # its own exit: the output is whole
+
+
+def test_a_planner_stopped_at_a_limit_that_exits_with_a_code_of_its_own_loses_its_cut_line(
+        tmp_path):
+    """Seen with POPF under --clock cpu: killed at the limit mid-line, it exited 0, and the
+    cut line `112.023: (navigate human1 itembench2_agentpose1 workbench2_agentpose` was read
+    as a plan step (an unreadable plan, or a plan VAL rejects for a cut duration)."""
+    printed(tmp_path, FIRST + "; better plan 2\n" + BETTER + "12.0: (navigate r1 p1 p")
+    stopped = attrs.evolve(ended(0), killed_at_limit=True, stopped_by="cpu")
+    run = PlanStream(STDOUT, tmp_path).finish(stopped)
+    assert makespans(run) == [11.001] and run.unreadable is None
 
 
 def test_first_plan_mode_is_the_same_stream_stopped_at_the_first_plan(tmp_path):

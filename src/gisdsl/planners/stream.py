@@ -142,7 +142,9 @@ class PlanStream:
     def finish(self, run: Finished, live: bool = True) -> Finished:
         """Read the rest once the run has ended; the run with its plans. `live=False` reads a
         run whose output the stream has not followed (from its kept `stdout`)."""
-        clean = run.returncode >= 0  # it exited by itself: its last plan is whole
+        # it exited by itself, not at a limit (a planner that traps the kill's SIGTERM exits
+        # with a code of its own): its last plan is whole
+        clean = run.returncode >= 0 and not run.killed_at_limit
         if isinstance(self.source, PlanFiles):
             self.read_files(final=True, clean=clean)
         elif live:
