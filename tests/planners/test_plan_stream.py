@@ -67,6 +67,23 @@ def test_a_planner_stopped_at_a_limit_that_exits_with_a_code_of_its_own_loses_it
     assert makespans(run) == [11.001] and run.unreadable is None
 
 
+def test_a_line_cut_at_the_last_poll_is_read_whole_once_the_planner_has_ended(tmp_path):
+    """Seen with POPF in campaigns: a poll read its buffered output up to a block cut in a
+    plan line, POPF printed the rest and exited, and `finish` fed the cut half it had kept
+    from that poll after the whole line (an unreadable plan, or one VAL rejects)."""
+    line = FIRST.splitlines(keepends=True)[-1]
+    for cut in range(1, len(line)):
+        folder = tmp_path / f"cut{cut}"
+        folder.mkdir()
+        stream = PlanStream(STDOUT, folder, first_only=True)
+        printed(folder, "; Plan found\n" + FIRST[:-len(line)] + line[:cut])
+        stream.poll(0.5)
+        printed(folder, line[cut:])
+        run = stream.finish(ended(0))
+        assert [found.plan for found in run.plans] == [parse_plan(FIRST)], line[:cut]
+        assert run.unreadable is None
+
+
 def test_first_plan_mode_is_the_same_stream_stopped_at_the_first_plan(tmp_path):
     printed(tmp_path, FIRST + "; better\n" + BETTER + "; done\n")
     assert makespans(PlanStream(STDOUT, tmp_path, first_only=True).finish(ended())) == [11.001]

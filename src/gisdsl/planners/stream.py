@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
-from typing import Callable, Iterator
+from typing import Callable, Iterable, Iterator
 
 import attrs
 
@@ -148,20 +148,25 @@ class PlanStream:
         if isinstance(self.source, PlanFiles):
             self.read_files(final=True, clean=clean)
         elif live:
-            self._end_stdout(self._stdout.read(), self._stdout.rest(), clean, run.wall_time)
+            self._end_stdout(self._stdout.read(), self._stdout.rest, clean, run.wall_time)
         else:
             *lines, rest = run.stdout.split("\n")
-            self._end_stdout((ln.rstrip("\r") for ln in lines), rest or None, clean,
+            self._end_stdout((ln.rstrip("\r") for ln in lines), lambda: rest or None, clean,
                              run.wall_time)
         return attrs.evolve(run, plans=tuple(self.found), unreadable=self.error)
 
-    def _end_stdout(self, lines, rest: str | None, clean: bool, elapsed: float) -> None:
+    def _end_stdout(self, lines: Iterable[str], rest: Callable[[], str | None], clean: bool,
+                    elapsed: float) -> None:
+        """The remaining `lines`, then the last line without its newline: `rest()`, asked
+        only once every line is read (before, it is the half of a line that a poll found
+        cut, which the lines read since have completed)."""
         for line in lines:
             if self.stopped:
                 break
             self.offer(self._blocks.feed(line), elapsed)
-        if clean and rest is not None and not self.stopped:
-            self.offer(self._blocks.feed(rest), elapsed)
+        last = rest() if clean and not self.stopped else None
+        if last is not None:
+            self.offer(self._blocks.feed(last), elapsed)
         if clean:
             self.offer(self._blocks.end(), elapsed)
         self.error = self._blocks.error
