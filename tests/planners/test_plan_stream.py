@@ -14,7 +14,7 @@ from gisdsl.planners import PlanTask, Status, run_task
 from gisdsl.planners import task as task_module
 from gisdsl.planners.isolate import OUTPUT_KEPT, TAIL_CHARS, Finished
 from gisdsl.planners.plans import parse_plan
-from gisdsl.planners.stream import MAX_LINE, STDOUT, PlanFiles, PlanStream
+from gisdsl.planners.stream import MAX_LINE, STDOUT, PlanFiles, PlanStream, _Lines
 from planner_testkit import fake_command, read, toml_entry
 
 FIRST = ("0.000: (grasp robot1 a item1 p1 h1 nothing) [1.000]\n"
@@ -82,6 +82,18 @@ def test_a_line_cut_at_the_last_poll_is_read_whole_once_the_planner_has_ended(tm
         run = stream.finish(ended(0))
         assert [found.plan for found in run.plans] == [parse_plan(FIRST)], line[:cut]
         assert run.unreadable is None
+
+
+def test_a_reader_that_stops_between_two_lines_loses_none_of_the_next_ones(tmp_path):
+    """A consumer that leaves the lines of one read (first-plan mode stops at its plan)
+    finds the rest at the next read, each line once and whole."""
+    lines = _Lines(tmp_path / ".stdout")
+    printed(tmp_path, "one\ntwo\nthr")
+    assert next(lines.read()) == "one"  # left there: "two" and "thr" are still to read
+    assert list(lines.read()) == ["two"] and lines.rest() == "thr"
+    printed(tmp_path, "ee\nfour\n")
+    assert next(lines.read()) == "three"  # left at the line that completed a cut one
+    assert list(lines.read()) == ["four"] and lines.rest() is None
 
 
 def test_first_plan_mode_is_the_same_stream_stopped_at_the_first_plan(tmp_path):

@@ -53,11 +53,13 @@ class PlanFiles:
 
 
 class _Lines:
-    """The complete lines of a growing file, from where the last read ended."""
+    """The complete lines of a growing file, from where the last read ended. A reader may
+    leave a read between two lines (first-plan mode stops at its plan): its place is kept
+    at each line yielded, so the next read goes on from the line after, losing none."""
 
     def __init__(self, path: Path):
         self.path = path
-        self.offset = 0
+        self.offset = 0  # the bytes before it are read: yielded as lines, or in `partial`
         self.partial = b""
         self.skipping = False  # inside a line longer than MAX_LINE
 
@@ -68,29 +70,29 @@ class _Lines:
             with open(self.path, "rb") as f:
                 f.seek(self.offset)
                 while (budget is None or budget > 0) and (chunk := f.read(CHUNK)):
-                    self.offset += len(chunk)
                     budget = None if budget is None else budget - len(chunk)
                     yield from self._split(chunk)
         except OSError:
             return
 
     def _split(self, chunk: bytes) -> Iterator[str]:
-        *lines, rest = chunk.split(b"\n")
-        for line in lines:
-            if self.skipping:
-                self.skipping = False
-                yield OVERLONG
-            else:
-                yield _text(self.partial + line)
-            self.partial = b""
+        """The lines `chunk` completes; before each is yielded, the state says it is read."""
+        start, pos = self.offset, 0
+        while (newline := chunk.find(b"\n", pos)) >= 0:
+            line = OVERLONG if self.skipping else _text(self.partial + chunk[pos:newline])
+            pos = newline + 1
+            self.offset, self.partial, self.skipping = start + pos, b"", False
+            yield line
+        self.offset = start + len(chunk)
         if self.skipping:
             return
-        self.partial += rest
+        self.partial += chunk[pos:]
         if len(self.partial) > MAX_LINE:
             self.partial, self.skipping = b"", True
 
     def rest(self) -> str | None:
-        """The last line, without its newline (the file has ended), if there is one."""
+        """The last line, without its newline (the file has ended), if there is one: asked
+        once every line is read (before, it may be a line cut short, completed since)."""
         if self.skipping:
             return OVERLONG
         return _text(self.partial) if self.partial else None
