@@ -22,7 +22,7 @@ from gisdsl.planners.floor import INVARIANTS, check_plan, site_word
 from gisdsl.planners.plans import parse_plan
 from gisdsl.planners.results import Status
 
-SITES = Path(__file__).resolve().parent / "floor_sites"
+SITES = Path(__file__).resolve().parents[2] / "examples" / "floor"
 ROOT = Path(__file__).resolve().parents[2]
 # kairos ships in the venv; the others are checked when installed (CI has them all)
 PLANNERS = ("kairos", "popf", "optic", "tfd", "nextflap", "lpg")
