@@ -354,10 +354,11 @@ def problem_model(site: Site, scene: Scene | None = None, done: Iterable[StepKey
     order = {s.key: n for n, s in enumerate(scenario.steps)}
     goal_keys = sorted(set(goal_keys), key=lambda k: order.get(k, len(order)))
     scene = scene if scene is not None else main_scene(site)
-    init = [*_constants(site, done), *_scene_facts(site, scene, done),
+    connected = connected_items(site, done)  # read by the constants, the scene and the floor
+    init = [*_constants(site, connected), *_scene_facts(site, scene, connected),
             *_status(scenario, done)]
     if not published:
-        init += _floor_facts(site, scene, done)
+        init += _floor_facts(site, scene, done, connected)
     if scenario.travel is not None:
         init.append(Section("travel times", tuple(travel_facts(scenario))))
     reference = Problem(
@@ -382,9 +383,8 @@ def _objects(scenario: Scenario) -> tuple:
     return tuple((tuple(names), kind) for names, kind in objects if names)
 
 
-def _constants(site: Site, done: frozenset[StepKey]) -> list[Section]:
+def _constants(site: Site, connected: dict[str, str]) -> list[Section]:
     scenario = site.scenario
-    connected = connected_items(site, done)
     # the big sections as the text of their atoms (tuples cost twice the time to print)
     reach = [f"(at {tp} {ap})" for b in scenario.benches for tp in b.thingpose_names
              for ap in b.agentpose_names]
@@ -410,13 +410,13 @@ def _constants(site: Site, done: frozenset[StepKey]) -> list[Section]:
     ]
 
 
-def _scene_facts(site: Site, scene: Scene, done: frozenset[StepKey]) -> list[Section]:
+def _scene_facts(site: Site, scene: Scene, connected: dict[str, str]) -> list[Section]:
     scenario = site.scenario
     agents_at = [("at", a, p) for a, p in scene.agents]
     taken = set(scene.agent_pose.values())
     free = [("free", p) for p in scenario.agentpose_names if p not in taken]
     holding = dict(scene.things)
-    holding.update(connected_items(site, done))
+    holding.update(connected)
     filled = set(holding.values())
     things_at = [("at", t.name, holding[t.name]) for t in scenario.things if t.name in holding]
     empty = [("at", NOTHING, p) for p in (*scenario.thingpose_names, *scenario.hand_names)
@@ -432,7 +432,8 @@ def _status(scenario: Scenario, done: frozenset[StepKey]) -> list[Section]:
             Section("process-step status: todo (the enabled frontier)", tuple(todo))]
 
 
-def _floor_facts(site: Site, scene: Scene, done: frozenset[StepKey]) -> list[Section]:
+def _floor_facts(site: Site, scene: Scene, done: frozenset[StepKey],
+                 connected: dict[str, str]) -> list[Section]:
     """What the floor-sound domain's positive conditions read (docs/gpp-domain.md, "Floor
     soundness"): the kind of each thing pose (items are put on item poses, tools on tool
     poses), the thing poses where no loose thing lies (empty, or holding only an assembly
@@ -441,7 +442,6 @@ def _floor_facts(site: Site, scene: Scene, done: frozenset[StepKey]) -> list[Sec
     scenario = site.scenario
     kinds = [(f"{kind}_pose", p) for b in scenario.benches for kind in ("item", "tool")
              for p in b.poses(f"{kind}pose")]
-    connected = connected_items(site, done)
     loose = {pose for thing, pose in scene.things  # a fixed thing is part of the assembly
              if thing not in connected and not scenario.thing[thing].fixed}
     clear = [("no_loose_thing", p) for p in scenario.thingpose_names if p not in loose]
