@@ -46,13 +46,27 @@ THING_KINDS = ("item", "tool")
 POSE_KINDS = ("agentpose", "itempose", "toolpose")
 NOTHING = "nothing"
 
-# Names a user may not give: PDDL keywords, the domain's types, predicates and actions.
-RESERVED_NAMES = frozenset(
+# Words that VAL or a planner reads as a PDDL keyword wherever it stands, so that a name
+# spelt like one breaks the compiled PDDL (docs/language.md, "Reserved names"): every bare
+# word (no `:`, no `-`: a `.gis` name has neither) of the lexers of VAL (pddl+.l, and the
+# copies in POPF and OPTIC), FF and LPG-td (lex-ops_pddl.l, lex-fct_pddl.l), and NextFLAP
+# (syntaxAnalyzer.h), and the section and requirement words of PDDL 2.1 and 3 that they
+# read after a `:` (NextFLAP reads the `:` as a token of its own). `time` is a keyword of
+# VAL at the start of a line only; reserved all the same. tests/emit/test_reserved_names.py
+# runs VAL and every installed planner over these words and their near misses.
+PDDL_KEYWORDS = frozenset(
     """
-    and or not imply exists forall when at over all start end either object define domain
-    problem requirements types constants predicates functions action durative_action
-    duration condition effect parameters objects init goal metric minimize maximize total_time
-    increase decrease assign scale_up scale_down
+    action after all always and assign at condition constants constraints control decrease define
+    derived domain duration durative_action effect either end exists forall functions goal
+    imply increase init integer length maximize metric minimize name not number object
+    objects or over parameters precondition predicates preference problem requirements
+    scale_down scale_up situation sometime start time total_time types when within
+    """.split()
+)
+# The names of the GPP domain (docs/gpp-domain.md): its types, predicates, functions and
+# actions, and the generic action kinds (an `action` line or a plugin may not take them).
+DOMAIN_NAMES = frozenset(
+    """
     agent thing location step robot human tool item no_thing agentpose thingpose nothing
     free not_acting navigate_allowed thing_moveable thing_placeable thing_for_agent
     process_step_todo process_step_done process_step_connect process_step_fetch_item
@@ -60,6 +74,8 @@ RESERVED_NAMES = frozenset(
     navigate grasp release fetch discard connect manipulate collaborate update
     """.split()
 )
+# Names a user may not give: the PDDL keywords and the domain's names.
+RESERVED_NAMES = PDDL_KEYWORDS | DOMAIN_NAMES
 
 
 @attrs.frozen

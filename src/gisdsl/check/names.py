@@ -8,8 +8,8 @@ import re
 from gisdsl.check.context import Context
 from gisdsl.check.report import article
 from gisdsl.diagnostics import SourcePosition
-from gisdsl.model import (JOIN_ACTION, JOIN_RULE, PRECEDENCE_RULE, RESERVED_NAMES, UPDATE_ACTION,
-                          ActionKind, ProcessStep)
+from gisdsl.model import (JOIN_ACTION, JOIN_RULE, PDDL_KEYWORDS, PRECEDENCE_RULE, RESERVED_NAMES,
+                          UPDATE_ACTION, ActionKind, ProcessStep)
 
 # Predicates a derived action NAME creates (`process_step_NAME`) that the domain already has
 # (besides the generated ones below).
@@ -76,8 +76,10 @@ class NameChecks(Context):
                 named.append(("step", st.name, st.pos))
         for kind_word, name, pos in named:
             if name in RESERVED_NAMES:
-                self.r.error("reserved-name", f"`{name}` is a reserved name: PDDL or the domain "
-                             f"already uses it, so it cannot name {article(kind_word)}", pos,
+                why = ("VAL and the planners read it as a PDDL keyword"
+                       if name in PDDL_KEYWORDS else "PDDL or the domain already uses it")
+                self.r.error("reserved-name", f"`{name}` is a reserved name: {why}, so it cannot "
+                             f"name {article(kind_word)}", pos,
                              hint=f"rename it, e.g. `{name}1` or `my_{name}`")
             elif name.startswith("_"):
                 self.r.warning("pddl-name", f"`{name}` starts with `_`, which many PDDL planners "
@@ -194,6 +196,8 @@ def _taken_kind_name(name: str) -> bool:
 
 
 def _why_taken(name: str) -> str:
+    if name in PDDL_KEYWORDS:
+        return "VAL and the planners read it as a PDDL keyword"
     meaning = _generated_meaning(name)
     if meaning is not None and name.startswith("process_step_"):
         return f"the compiled PDDL uses `{name}` for {meaning}"
