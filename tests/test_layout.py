@@ -29,10 +29,10 @@ LONG_FUNCTIONS: dict[str, str] = {}
 
 # The pipeline, first to last: a module may import the ones before it (and its own stage).
 # The top-level modules sit where their imports put them: the shared vocabulary first
-# (the package's version, codes, diagnostics, the model every stage passes on, the hook
-# specifications and the plugin manager through which every registry collects), then the
-# stages. `format` reads the parse tree; `lsp` and `cli` are the two front ends.
-STAGES = ("gisdsl", "codes", "diagnostics", "model", "hooks", "actions", "plugins",
+# (the package's version, the one writer of a user's files, codes, diagnostics, the model
+# every stage passes on, the hook specifications and the plugin manager through which every
+# registry collects), then the stages. `format` reads the parse tree; `lsp` and `cli` are the two front ends.
+STAGES = ("gisdsl", "files", "codes", "diagnostics", "model", "hooks", "actions", "plugins",
           "parse", "format", "check", "emit", "situations", "planners", "campaign",
           "simulate", "report", "lsp", "cli", "__main__")
 

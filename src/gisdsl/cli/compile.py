@@ -8,6 +8,7 @@ import click
 
 from gisdsl.cli.output import check_writable, console, guarded, json_option, load_site, print_json
 from gisdsl.emit.pddl import compile_scenario
+from gisdsl.files import write_files
 
 
 @click.command("compile")
@@ -31,7 +32,10 @@ def compile_command(file: str, out_dir: str | None, time_scale: int | None,
     site = load_site(file, as_json, strict)
     compiled = compile_scenario(site, time_scale, max_join)
     folder = Path(out_dir) if out_dir else Path("build") / compiled.scenario
-    domain, problem = compiled.write(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    domain, problem = folder / "domain.pddl", folder / "problem.pddl"
+    # both whole, or neither replaced: never a truncated problem beside its new domain
+    write_files({domain: compiled.domain, problem: compiled.problem})
     if as_json:
         print_json(compiled.as_json(domain, problem))
         return

@@ -9,9 +9,7 @@ that does not parse is left untouched and gets the located error `gisdsl check` 
 from __future__ import annotations
 
 import difflib
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 import attrs
@@ -19,6 +17,7 @@ import click
 
 from gisdsl.cli.output import EXIT_BAD_INPUT, guarded, json_option, print_diagnostics, print_json
 from gisdsl.diagnostics import Diagnostic, GisError, SourcePosition, plural
+from gisdsl.files import write_file
 
 EXIT_WOULD_CHANGE = 1
 STDIN = "-"
@@ -55,24 +54,6 @@ def read_gis(path: str) -> bytes:
         from gisdsl.parse import parse_file
 
         parse_file(path)  # raises the located io error (missing, a folder, no permission)
-        raise
-
-
-def write_atomically(path: str, text: str) -> None:
-    """Replace the file in one step (a temporary file beside it, then a rename), keeping its
-    permissions: an interrupted `fmt` never leaves half a file."""
-    target = Path(path)
-    mode = target.stat().st_mode & 0o7777
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as out:
-            out.write(text)
-            out.flush()
-            os.fsync(out.fileno())
-        os.chmod(tmp, mode)
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
         raise
 
 
@@ -125,7 +106,7 @@ def format_file(path: str, write: bool, show_diff: bool) -> Formatted:
         if path == STDIN and write:
             done.text = after
         elif write and data != after.encode("utf-8"):  # a BOM alone is a change too
-            write_atomically(path, after)
+            write_file(path, after)  # whole or not at all, keeping its permissions
     except GisError as exc:
         done.diagnostics, done.sources = list(exc.diagnostics), getattr(exc, "sources", None)
         return done

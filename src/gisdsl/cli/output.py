@@ -124,11 +124,19 @@ def guarded(func: Callable) -> Callable:
             if not getattr(exc, "filename", None):
                 raise
             reason = exc.strerror or type(exc).__name__
-            fail(f"cannot use `{exc.filename}`: {reason}",
-                 hint="check that the folder exists and that you may write there",
-                 as_json=as_json)
+            fail(f"cannot use `{exc.filename}`: {reason}", hint=io_hint(exc), as_json=as_json)
 
     return wrapper
+
+
+def io_hint(exc: OSError) -> str:
+    """What to do about a file that cannot be written, by why."""
+    if exc.errno in (errno.ENOSPC, errno.EDQUOT):
+        return ("the disk is full: free some space or write somewhere else; a file that was "
+                "there is left as it was (gisdsl replaces a file only once it is whole)")
+    if exc.errno == errno.EROFS:
+        return "the file system is read-only: write somewhere else"
+    return "check that the folder exists and that you may write there"
 
 
 def _cannot_create_in(folder: Path) -> str | None:

@@ -14,9 +14,11 @@ from pathlib import Path
 import click
 from rich.table import Table
 
+from gisdsl.cli.output import (check_writable, clock_option, console, fail, guarded, io_hint,
+                               json_option, load_site, memory_option, print_diagnostics,
+                               print_json)
 from gisdsl.diagnostics import plural
-from gisdsl.cli.output import (check_writable, clock_option, console, fail, guarded, json_option,
-                               load_site, memory_option, print_diagnostics, print_json)
+from gisdsl.files import replacing, write_file
 
 EXIT_NO_PLAN = 1
 # what matplotlib writes here (no .jpg: it needs Pillow; the same set as `gisdsl graph`
@@ -44,7 +46,13 @@ def _write_output(path: str, write, as_json: bool) -> None:
         Path(path).expanduser().parent.mkdir(parents=True, exist_ok=True)
         write(Path(path).expanduser())
     except OSError as exc:
-        fail(f"cannot write {path}: {exc.strerror or exc}", as_json=as_json)
+        fail(f"cannot write {path}: {exc.strerror or exc}", hint=io_hint(exc), as_json=as_json)
+
+
+def _draw_whole(draw, plan, path: Path, **options) -> None:
+    """A chart drawn beside its file, then put in its place (`gisdsl.files`)."""
+    with replacing(path) as (tmp,):
+        draw(plan, tmp, **options)
 
 
 def _check_pddl(path: str, text: str, kind: str, as_json: bool) -> None:
@@ -205,14 +213,14 @@ def plan(file, domain_path, problem_path, planner, timeout, seed, time_scale, an
                     time_scale=time_scale if needs_whole else None)
     result = run_task(task)
     if plan_out and result.plan is not None:
-        _write_output(plan_out, lambda p: p.write_text(result.plan.to_text()), as_json)
+        _write_output(plan_out, lambda p: write_file(p, result.plan.to_text()), as_json)
     drawn = None
     if gantt_path and result.plan is not None and result.plan.actions:
         from gisdsl.planners.gantt import draw_gantt
 
         title = f"{name}\n{result.planner}, makespan {result.makespan:.3f}"
-        _write_output(gantt_path, lambda p: draw_gantt(result.plan, p, families=families,
-                                                       title=title), as_json)
+        _write_output(gantt_path, lambda p: _draw_whole(draw_gantt, result.plan, p,
+                                                        families=families, title=title), as_json)
         drawn = Path(gantt_path).expanduser()
     if as_json:
         print_json({"ok": result.solved, "source": source, "result": result.as_json(),

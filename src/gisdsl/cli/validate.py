@@ -4,6 +4,7 @@ results file holds."""
 
 from __future__ import annotations
 
+import errno
 import os
 import shlex
 import sqlite3
@@ -13,8 +14,9 @@ from pathlib import Path
 import click
 
 from gisdsl.cli.output import (check_writable, clock_option, console, executor_option, fail,
-                               guarded, int_list, invoked_program, json_option, load_site,
-                               memory_option, print_json, scheduler_option)
+                               guarded, int_list, invoked_program, io_hint, json_option,
+                               load_site, memory_option, print_json, scheduler_option)
+from gisdsl.files import replacing
 
 EXIT_INTERRUPTED = 130
 
@@ -87,7 +89,8 @@ def _cannot_write(path: str, exc: OSError, option: str, as_json: bool) -> None:
     hints = {"--report": "give --report a folder you can write to (it is created if missing)",
              "--csv": "give --csv a file in a folder that exists and you can write to, or "
                       "--csv - for the standard output"}
-    fail(f"cannot write {path}: {_reason(exc)}", hint=hints[option], as_json=as_json)
+    hint = io_hint(exc) if exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EROFS) else hints[option]
+    fail(f"cannot write {path}: {_reason(exc)}", hint=hint, as_json=as_json)
 
 
 def save_report(report, report_dir: str | None, as_json: bool, write=None):
@@ -376,16 +379,18 @@ def _export_csv(store, campaigns, csv_file: str, as_json: bool) -> None:
     """The runs of the campaigns as one CSV table (one header), into a file or stdout (-)."""
     from gisdsl.campaign.store import write_csv
 
-    try:
-        stream = sys.stdout if csv_file == "-" else open(csv_file, "w", newline="")
-    except OSError as exc:
-        _cannot_write(csv_file, exc, "--csv", as_json)
-    try:
-        written = sum(write_csv(store.runs(c.id), stream, c.id, header=(n == 0))
-                      for n, c in enumerate(campaigns))
-    finally:
-        if stream is not sys.stdout:
-            stream.close()
+    def write(stream) -> int:
+        return sum(write_csv(store.runs(c.id), stream, c.id, header=(n == 0))
+                   for n, c in enumerate(campaigns))
+
+    if csv_file == "-":
+        written = write(sys.stdout)
+    else:
+        try:  # the whole table, or the file as it was
+            with replacing(csv_file) as (tmp,), open(tmp, "w", newline="") as stream:
+                written = write(stream)
+        except OSError as exc:
+            _cannot_write(csv_file, exc, "--csv", as_json)
     if csv_file != "-" and not as_json:
         click.echo(f"{written} runs written to {csv_file}", err=True)
 

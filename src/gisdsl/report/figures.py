@@ -15,6 +15,7 @@ matplotlib.use("Agg")
 
 from matplotlib.figure import Figure  # noqa: E402 - after choosing the backend
 
+from gisdsl.files import replacing  # noqa: E402
 from gisdsl.report.qoi import Summary  # noqa: E402
 
 LEGEND_COLUMNS = 7  # one row for the seven planners gisdsl knows; more wrap (column by column)
@@ -60,7 +61,8 @@ def qoi_figure(summary: Summary) -> Figure:
 def save_png(fig: Figure, path: str | Path) -> Path:
     """A PNG that depends on the figure only: no software version, no date."""
     path = Path(path)
-    fig.savefig(path, format="png", metadata={"Software": None})
+    with replacing(path) as (tmp,):
+        fig.savefig(tmp, format="png", metadata={"Software": None})
     return path
 
 

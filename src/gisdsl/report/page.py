@@ -16,6 +16,7 @@ from typing import Any, Sequence
 import attrs
 import jinja2
 
+from gisdsl.files import write_files
 from gisdsl.report.figures import write_qoi_figure
 from gisdsl.report.qoi import (VIRTUAL_BEST, RunLike, Summary, Verdict, runs_for_width,
                                summarise, verdict)
@@ -315,8 +316,7 @@ def write_report(report: Report, folder: str | Path) -> dict[str, Path]:
     figure = write_qoi_figure(report.summary, folder / FIGURE)
     env = _templates()
     ctx = _context(report)
-    html = folder / "index.html"
-    html.write_text(env.get_template("report.html.j2").render(**ctx), encoding="utf-8")
-    md = folder / "report.md"
-    md.write_text(env.get_template("report.md.j2").render(**ctx), encoding="utf-8")
+    html, md = folder / "index.html", folder / "report.md"
+    write_files({html: env.get_template("report.html.j2").render(**ctx),
+                 md: env.get_template("report.md.j2").render(**ctx)})
     return {"html": html, "markdown": md, "figure": figure}

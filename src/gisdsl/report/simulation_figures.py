@@ -17,6 +17,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
+from gisdsl.files import replacing
 from gisdsl.report.figures import save_png
 from gisdsl.report.simulation import PlannerSummary
 
@@ -160,5 +161,6 @@ def write_gantt(trace: Any, agents: Sequence[str], path: str | Path, title: str 
     fig = gantt_figure(trace, agents, title)
     if path.suffix.lower() == ".png":
         return save_png(fig, path)
-    fig.savefig(path)
+    with replacing(path) as (tmp,):
+        fig.savefig(tmp)
     return path

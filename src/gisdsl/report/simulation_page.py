@@ -12,6 +12,7 @@ import attrs
 
 from collections import Counter
 
+from gisdsl.files import write_files
 from gisdsl.report.page import _short, _templates
 from gisdsl.report.simulation import (PlannerSummary, SimRunLike, gantt_choice,
                                       simulation_grids, summarise_simulation)
@@ -169,8 +170,7 @@ def write_simulation_report(report: SimulationReport, folder: str | Path) -> dic
            "rates_figure": RATES_FIGURE, "ratio_figure": RATIO_FIGURE,
            "gantt_figure": GANTT_FIGURE if gantt is not None else None,
            "markdown_table": markdown_table}
-    html = folder / "index.html"
-    html.write_text(env.get_template("simulate.html.j2").render(**ctx), encoding="utf-8")
-    md = folder / "report.md"
-    md.write_text(env.get_template("simulate.md.j2").render(**ctx), encoding="utf-8")
+    html, md = folder / "index.html", folder / "report.md"
+    write_files({html: env.get_template("simulate.html.j2").render(**ctx),
+                 md: env.get_template("simulate.md.j2").render(**ctx)})
     return {"html": html, "markdown": md, **paths}
