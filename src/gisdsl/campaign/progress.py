@@ -27,8 +27,8 @@ class BarProgress:
         self.planners = planners
         self.console = console or Console(file=sys.stderr)
         self.bar = Progress(
-            TextColumn(f"[bold]{doing}"), BarColumn(), MofNCompleteColumn(),
-            TextColumn(f"{success}: {{task.fields[solved]}}"),
+            TextColumn(doing, style="bold", markup=False), BarColumn(), MofNCompleteColumn(),
+            TextColumn(f"{success}: {{task.fields[solved]}}", markup=False),
             TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
             console=self.console, transient=False, refresh_per_second=4)
         self.task = None

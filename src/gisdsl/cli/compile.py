@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import click
+from rich.text import Text
 
 from gisdsl.cli.output import check_writable, console, guarded, json_option, load_site, print_json
 from gisdsl.emit.pddl import compile_scenario
@@ -40,9 +41,10 @@ def compile_command(file: str, out_dir: str | None, time_scale: int | None,
         print_json(compiled.as_json(domain, problem))
         return
     out = console()
-    out.print(f"compiled [bold]{compiled.scenario}[/bold]: {len(compiled.actions)} durative "
-              f"actions, {compiled.init_facts} facts in the initial state"
-              + (f", time scale {time_scale}" if time_scale else ""))
+    out.print(Text.assemble("compiled ", (compiled.scenario, "bold"),
+                            f": {len(compiled.actions)} durative actions, {compiled.init_facts} "
+                            "facts in the initial state"
+                            + (f", time scale {time_scale}" if time_scale else "")))
     out.print(f"  domain   {domain}")
     out.print(f"  problem  {problem}")
 

@@ -36,9 +36,10 @@ class _Stages:
         if self.live:
             from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
-            self.progress = Progress(SpinnerColumn(), TextColumn("[bold]{task.fields[name]}[/]"),
-                                     TextColumn("{task.description}"), TimeElapsedColumn(),
-                                     console=self.err, transient=False)
+            self.progress = Progress(SpinnerColumn(),
+                                     TextColumn("{task.fields[name]}", style="bold", markup=False),
+                                     TextColumn("{task.description}", markup=False),
+                                     TimeElapsedColumn(), console=self.err, transient=False)
             self.progress.__enter__()
         return self
 

@@ -48,11 +48,16 @@ class _Console(Console):
 
 
 def console(stderr: bool = False) -> Console:
-    """Rich on a terminal; plain text, no colour, no wrapping when piped into a file."""
+    """Rich on a terminal; plain text, no colour, no wrapping when piped into a file.
+
+    Every string is printed as it is: no console markup, no emoji codes. So a path, a title
+    or a name a user wrote (`out[/]`, `[red]`, `:smile:`) is never read as a style, which
+    crashed on `[/]` and dropped `[red]`. A command styles its own words with `style=` or a
+    `rich.text.Text`; tables and their titles are plain text the same way."""
     stream = sys.stderr if stderr else sys.stdout
     tty = stream.isatty()
     return _Console(file=stream, force_terminal=tty, no_color=not tty, soft_wrap=not tty,
-                    highlight=False, width=None if tty else 120)
+                    highlight=False, markup=False, emoji=False, width=None if tty else 120)
 
 
 def invoked_program() -> list[str]:

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import click
 from rich.table import Table
+from rich.text import Text
 
 from gisdsl.cli.output import (check_writable, clock_option, console, fail, guarded, io_hint,
                                json_option, load_site, memory_option, print_diagnostics,
@@ -125,13 +126,15 @@ def print_result(result, families=None) -> None:
     head = f"{result.planner} {result.version}".strip()
     if result.status.is_solved:
         val = {True: f"valid ({result.validator})", None: "not validated"}.get(result.val_ok, "?")
-        out.print(f"{head}: [bold green]solved[/] in {timing(result)}, makespan "
-                  f"{result.makespan:.3f}, {plural(result.n_actions, 'action')} (of them "
-                  f"{plural(result.n_updates, 'activation')}){_joins(result.plan)}; plan {val}"
-                  + (f"; time scale {result.time_scale}" if result.time_scale else ""))
+        out.print(Text.assemble(
+            f"{head}: ", ("solved", "bold green"), f" in {timing(result)}, makespan "
+            f"{result.makespan:.3f}, {plural(result.n_actions, 'action')} (of them "
+            f"{plural(result.n_updates, 'activation')}){_joins(result.plan)}; plan {val}"
+            + (f"; time scale {result.time_scale}" if result.time_scale else "")))
     else:
-        out.print(f"{head}: [bold red]{result.status.value}[/] after {timing(result)}"
-                  + (f": {result.message}" if result.message else ""))
+        out.print(Text.assemble(f"{head}: ", (result.status.value, "bold red"),
+                                f" after {timing(result)}"
+                                + (f": {result.message}" if result.message else "")))
     if result.plan is None or not result.plan.actions:
         return
     table = Table(show_header=True, header_style="bold", box=None)
@@ -307,7 +310,7 @@ def planners(ctx: click.Context, as_json: bool) -> None:
     table.add_column("where / why not", overflow="fold")
     for info in infos:
         name = info["name"] + (" (default)" if info["name"] == DEFAULT_PLANNER else "")
-        table.add_row(name, "[green]yes[/]" if info["available"] else "[red]no[/]",
+        table.add_row(name, Text("yes", "green") if info["available"] else Text("no", "red"),
                       info["version"] or "-", _capabilities(info["capabilities"]), info["reason"])
     out.print(table)
     if problems:

@@ -47,12 +47,12 @@ def print_simulation(report, out, paths=None, gantt=None) -> None:
     for grid in report.grids:
         print_grid(out, grid)
     out.print()
-    out.print(f"[bold]{report.headline}[/bold]")
+    out.print(report.headline, style="bold")
     if report.errors_note:
-        out.print(f"[yellow]{report.errors_note}[/yellow]")
+        out.print(report.errors_note, style="yellow")
     if not report.complete:
-        out.print(f"[yellow]{report.stored} of {report.total} runs stored: the tables cover "
-                  "only those.[/yellow]")
+        out.print(f"{report.stored} of {report.total} runs stored: the tables cover only those.",
+                  style="yellow")
     if report.gantt is not None and (paths or gantt):
         out.print(f"Gantt chart: {report.gantt.title}")
     if gantt:

@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 import click
+from rich.text import Text
 
 from gisdsl.diagnostics import plural
 from gisdsl.cli.output import (check_writable, console, fail, guarded, int_list, json_option,
@@ -146,7 +147,7 @@ def print_count(counted, out) -> None:
     table.add_row("total", f"{sum(counted.counts.values()):,}", f"{counted.total:,}", style="bold")
     out.print(table)
     for note in counted.notes:
-        out.print(f"[yellow]note: {note}[/yellow]")
+        out.print(f"note: {note}", style="yellow")
     if counted.sample:
         out.print(f"sample: {counted.sample:,} of {counted.total:,} situations, drawn uniformly "
                   f"(seed {counted.seed})")
@@ -171,21 +172,21 @@ def _print_unclosed(counted, out) -> None:
               "are parent-closed (the exact method's sets)")
     for sub, lacking in unclosed[:10]:
         out.print(f"    {_steps(sub, order)}")
-        out.print(f"      [red]{_lacking(lacking)}[/red]")
+        out.print(f"      {_lacking(lacking)}", style="red")
 
 
 def _print_comparison(c, order, start, out) -> None:
     from gisdsl.situations.stepsets import VIRTUAL_ROOT
 
     out.print()
-    out.print(f"[bold]n_ps = {c.nps}[/bold]: paper {c.paper:,} pairs, exact {c.exact:,}, "
-              f"{c.common:,} in both")
+    out.print(Text.assemble((f"n_ps = {c.nps}", "bold"), f": paper {c.paper:,} pairs, exact "
+                            f"{c.exact:,}, {c.common:,} in both"))
     if c.unreachable:
         out.print(f"  {len(c.unreachable):,} pairs of the published method hold a step without "
                   "all its parents (no execution reaches them):")
         for pair, lacking in c.unreachable[:10]:
             out.print(f"    D = {_steps(pair.done, order)}  F \\ D = {_steps(pair.todo, order)}")
-            out.print(f"      [red]{_lacking(lacking)}[/red]")
+            out.print(f"      {_lacking(lacking)}", style="red")
         if len(c.unreachable) > 10:
             out.print(f"    ... and {len(c.unreachable) - 10:,} more (--json lists them all)")
     if c.missed:
@@ -197,7 +198,7 @@ def _print_comparison(c, order, start, out) -> None:
         if len(c.missed) > 10:
             out.print(f"    ... and {len(c.missed) - 10:,} more (--json lists them all)")
     if not c.unreachable and not c.missed:
-        out.print("  [green]the two methods agree[/green]")
+        out.print("  the two methods agree", style="green")
 
 
 @click.command("graph")
@@ -228,10 +229,11 @@ def graph(file: str, out_file: str | None, precedence: str | None, as_json: bool
         return
     out = console()
     levels = max(depth.values(), default=-1) + 1
-    out.print(f"[bold]{g.graph.get('name') or file}[/bold]: {plural(g.number_of_nodes(), 'step')}, "
-              f"{plural(g.number_of_edges(), 'edge')}, {plural(levels, 'level')}"
-              + (f" (0 to {levels - 1})" if levels > 1 else "")
-              + (f"; precedence read as {g.graph['precedence']}" if g.graph.get("precedence") else ""))
+    out.print(Text.assemble(
+        (str(g.graph.get("name") or file), "bold"),
+        f": {plural(g.number_of_nodes(), 'step')}, {plural(g.number_of_edges(), 'edge')}, "
+        f"{plural(levels, 'level')}" + (f" (0 to {levels - 1})" if levels > 1 else "")
+        + (f"; precedence read as {g.graph['precedence']}" if g.graph.get("precedence") else "")))
     for d in range(max(depth.values(), default=-1) + 1):
         layer = [v for v in order if depth[v] == d]
         out.print(f"  {d}: " + ", ".join(f"{v[0]}.{v[1]}" for v in layer))

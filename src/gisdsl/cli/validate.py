@@ -138,17 +138,16 @@ def print_report(report, out, report_paths=None) -> None:
         for line in report.sample.lines:
             out.print(line)
     out.print()
-    style = "bold green" if report.verdict.meets else "bold red"
-    out.print(f"[{style}]{report.verdict.text}[/{style}]")
+    out.print(report.verdict.text, style="bold green" if report.verdict.meets else "bold red")
     if report.empty_note:
         out.print(report.empty_note)
     if report.unsolved_note:
-        out.print(f"[yellow]{report.unsolved_note}[/yellow]", markup=True)
+        out.print(report.unsolved_note, style="yellow")
     if report.limit and (report.limit.count or report.limit.starved):
-        out.print(f"[yellow]{report.limit.text}[/yellow]", markup=True)
+        out.print(report.limit.text, style="yellow")
     if not report.complete:
-        out.print(f"[yellow]{report.stored} of {report.total} runs stored: the table covers "
-                  "only those.[/yellow]")
+        out.print(f"{report.stored} of {report.total} runs stored: the table covers only those.",
+                  style="yellow")
     if report_paths:
         out.print(f"report: {report_paths['html']}")
 

@@ -163,7 +163,7 @@ def natural_width(table: Table) -> int:
     """The width a table takes when nothing limits it."""
     from rich.console import Console
 
-    probe = Console(width=100_000, file=_Null())
+    probe = Console(width=100_000, file=_Null(), markup=False, emoji=False)  # as it prints
     return probe.measure(table).maximum
 
 
