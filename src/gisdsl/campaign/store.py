@@ -155,19 +155,42 @@ class CampaignInfo:
 
 
 class Store:
-    """One results file. Open it with `Store(path)`; close it (or use `with`)."""
+    """One results file. Open it with `Store(path)`; close it (or use `with`).
 
-    def __init__(self, path: str | Path):
+    `Store(path, readonly=True)` only reads (what `gisdsl results` does): the file is
+    opened read-only, so a file on a read-only file system, or one the user may not write,
+    can be read, and nothing in it ever changes. When its folder takes no new files either
+    (a WAL file needs its `-shm` beside it), it is opened as immutable. A file of an older
+    schema is upgraded in a copy in memory, never in place."""
+
+    def __init__(self, path: str | Path, readonly: bool = False):
         self.path = Path(path)
-        if str(path) != ":memory:":
-            self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.db = sqlite3.connect(self.path, timeout=30.0, isolation_level=None)
-        self.db.execute("PRAGMA journal_mode=WAL")
-        # In WAL mode NORMAL survives a killed process (only a power cut may lose the last
-        # commits), and it keeps a commit per run cheap.
-        self.db.execute("PRAGMA synchronous=NORMAL")
+        self.readonly = readonly
+        if readonly:
+            self.db = _open_readonly(self.path)
+            if self._current():
+                return
+            memory = sqlite3.connect(":memory:", isolation_level=None)
+            self.db.backup(memory)
+            self.db.close()
+            self.db = memory
+        else:
+            if str(path) != ":memory:":
+                self.path.parent.mkdir(parents=True, exist_ok=True)
+            self.db = sqlite3.connect(self.path, timeout=30.0, isolation_level=None)
+            self.db.execute("PRAGMA journal_mode=WAL")
+            # In WAL mode NORMAL survives a killed process (only a power cut may lose the
+            # last commits), and it keeps a commit per run cheap.
+            self.db.execute("PRAGMA synchronous=NORMAL")
         self.db.executescript(_SCHEMA)
         self._upgrade()
+
+    def _current(self) -> bool:
+        """The file has this version's tables and schema: nothing to add for reading."""
+        tables = {row[0] for row in self.db.execute(
+            "SELECT name FROM sqlite_master WHERE type = 'table'")}
+        version = self.db.execute("PRAGMA user_version").fetchone()[0]
+        return {"campaign", "run"} <= tables and version >= SCHEMA_VERSION
 
     def _upgrade(self) -> None:
         """Bring a file of an older schema up to this one, in one transaction: a second
@@ -290,6 +313,28 @@ class Store:
     def _count(self, table: str, parent: str, ident: str) -> int:
         return self.db.execute(f"SELECT COUNT(*) FROM {table} WHERE {parent} = ?",
                                (ident,)).fetchone()[0]
+
+
+def _open_readonly(path: Path) -> sqlite3.Connection:
+    """A connection that only reads `path`: `mode=ro`, or `immutable=1` when SQLite cannot
+    open it so (a WAL file in a folder that takes no `-shm` file: a read-only file system)."""
+    if not path.is_file():
+        raise sqlite3.OperationalError(f"no such file: {path}")
+    uri = path.absolute().as_uri()  # percent-encoded: a `?` or `#` in the path stays a path
+    try:
+        return _read_once(sqlite3.connect(f"{uri}?mode=ro", uri=True, isolation_level=None))
+    except sqlite3.OperationalError:
+        return _read_once(sqlite3.connect(f"{uri}?immutable=1", uri=True, isolation_level=None))
+
+
+def _read_once(db: sqlite3.Connection) -> sqlite3.Connection:
+    """SQLite opens a file lazily: its first read tells whether it can."""
+    try:
+        db.execute("SELECT COUNT(*) FROM sqlite_master").fetchone()
+    except sqlite3.Error:
+        db.close()
+        raise
+    return db
 
 
 def write_csv(runs: Iterable[Run], out: IO[str], campaign: str | None = None,

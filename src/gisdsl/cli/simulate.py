@@ -14,7 +14,7 @@ from gisdsl.cli.output import (clock_option, console, executor_option, fail, gua
                                json_option, load_site, memory_option, print_json,
                                scheduler_option)
 from gisdsl.cli.validate import (check_run_options, open_store, print_grid, resume_command,
-                                 run_resumably, save_report)
+                                 run_resumably, save_report, store_errors)
 
 if TYPE_CHECKING:
     from pathlib import Path
@@ -131,7 +131,8 @@ def simulate(file: str, planners: str | None, runs: int, seed: int, nps_text: st
 
     runner = make_executor(executor, jobs, scheduler)
     resume = resume_command(file, config, db, executor, scheduler, command="simulate")
-    with open_store(db, as_json, kind=SimulationStore) as store:
+    with open_store(db, as_json, kind=SimulationStore) as store, \
+            store_errors(db, as_json, resume):
         if not as_json and not quiet:
             already = store.sim_count(simulation.id) if store.simulation(simulation.id) else 0
             _print_plan_of_work(simulation, site.scenario, config, already, runner, db,

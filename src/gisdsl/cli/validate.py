@@ -4,6 +4,7 @@ results file holds."""
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import os
 import shlex
@@ -56,9 +57,57 @@ def _reason(exc: BaseException) -> str:
         type(exc).__name__
 
 
-def open_store(db: str, as_json: bool, hint: str | None = None, kind=None):
-    """The results file (a `kind` of store: the campaign's by default), or exit 2 when it
-    is not one (a folder, not SQLite, read-only)."""
+def store_trouble(db: str, exc: BaseException, resume: str | None = None) -> tuple[str, str]:
+    """What is wrong with a results file that failed, and what to do, by SQLite's error
+    (a damaged file is not a full disk): the message and the hint."""
+    reason = _reason(exc)
+    name = getattr(exc, "sqlite_errorname", "") or ""
+    again = f" Resume with: {resume}" if resume else ""
+    if _damaged(db, name):
+        return (f"the results file {db} is damaged: {reason}",
+                "gisdsl cannot read it: restore it from a copy, or start a new one (validate "
+                f"--db NEW.sqlite); `sqlite3 {db} .recover` may save the runs it still holds")
+    if name.startswith("SQLITE_FULL") or getattr(exc, "errno", None) == errno.ENOSPC:
+        return (f"cannot write {db}: {reason}", "the disk is full: free some space, or give "
+                f"--db a file on another disk; what was stored stays there.{again}")
+    if name.startswith(("SQLITE_READONLY", "SQLITE_CANTOPEN", "SQLITE_PERM")) or getattr(
+            exc, "errno", None) in (errno.EROFS, errno.EACCES, errno.EPERM):
+        return (f"cannot write {db}: {reason}", "give --db a file you can write to (a "
+                f"folder that takes new files); what was stored stays there.{again}")
+    return (f"cannot use {db}: {reason}", "check the file and the disk it is on; what was "
+            f"stored stays there.{again}")
+
+
+def _damaged(db: str, errorname: str) -> bool:
+    """An SQLite file whose pages do not read back; a file that is no SQLite at all (no
+    SQLite header: a text file given by mistake) is not "damaged"."""
+    if errorname.startswith("SQLITE_CORRUPT"):
+        return True
+    if not errorname.startswith("SQLITE_NOTADB"):
+        return False
+    try:
+        with open(db, "rb") as f:
+            return f.read(16) == b"SQLite format 3\x00"
+    except OSError:
+        return False
+
+
+@contextlib.contextmanager
+def store_errors(db: str, as_json: bool, resume: str | None = None):
+    """A results file that fails while it is read or written ends the command with exit 2,
+    saying what is wrong with it: never an internal error."""
+    try:
+        yield
+    except sqlite3.Error as exc:
+        message, hint = store_trouble(db, exc, resume)
+        fail(message, hint=hint, as_json=as_json)
+
+
+def open_store(db: str, as_json: bool, hint: str | None = None, kind=None,
+               readonly: bool = False):
+    """The results file (a `kind` of store: the campaign's by default; `readonly`: only
+    read, as `results` does), or exit 2 when it is not one (a folder, not SQLite, damaged,
+    read-only)."""
     from gisdsl.campaign.store import Store
 
     kind = kind or Store
@@ -71,8 +120,10 @@ def open_store(db: str, as_json: bool, hint: str | None = None, kind=None):
              hint=hint or "give --db a file name in a folder (missing folders are created)",
              as_json=as_json)
     try:
-        return kind(db)
+        return kind(db, readonly=True) if readonly else kind(db)
     except (sqlite3.Error, OSError) as exc:
+        if _damaged(db, getattr(exc, "sqlite_errorname", "") or ""):
+            fail(*store_trouble(db, exc), as_json=as_json)
         fail(f"cannot use {db} as a results file: {_reason(exc)}",
              hint=hint or "give --db a new file name, or a results file gisdsl wrote",
              as_json=as_json)
@@ -189,9 +240,8 @@ def run_resumably(run, stored, total: int, db: str, resume: str, as_json: bool):
     except BrokenPipeError:  # the progress's reader went away: gisdsl.cli.main ends it
         raise
     except (sqlite3.Error, OSError) as exc:
-        fail(f"cannot write {db}: {_reason(exc)}", hint="free some space or give --db a "
-             f"file you can write to; what was stored stays there. Resume with: {resume}",
-             as_json=as_json)
+        message, hint = store_trouble(db, exc, resume)
+        fail(message, hint=hint, as_json=as_json)
     except KeyboardInterrupt:
         click.echo(f"\ninterrupted: {stored()} of {total} runs are stored in {db}. "
                    f"Resume with:\n  {resume}", err=True)
@@ -253,7 +303,7 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
     _check_population(campaign, len(site.scenario.steps), file, as_json)
     runner = make_executor(executor, jobs, scheduler)
     resume = resume_command(file, campaign.config, db, executor, scheduler)
-    with open_store(db, as_json) as store:
+    with open_store(db, as_json) as store, store_errors(db, as_json, resume):
         if not as_json and not quiet:
             _announce(campaign, store, runner, db, left_out)
         progress = progress_for(chosen, enabled=not quiet, stream=sys.stderr)
@@ -330,7 +380,8 @@ def results(db: str, ident: str | None, csv_file: str | None, report_dir: str | 
     if report_dir:
         writable_folder(report_dir, as_json)
     with open_store(db, as_json, hint="`gisdsl results` reads a file that `gisdsl validate "
-                    "--db FILE` wrote; check the path") as store:
+                    "--db FILE` wrote; check the path", readonly=True) as store, \
+            store_errors(db, as_json):
         campaigns = store.campaigns()
         chosen = _chosen_campaign(store, campaigns, ident, db, report_dir, as_json)
         if csv_file:
