@@ -141,3 +141,97 @@ def test_the_compilers_problem_model_is_the_problem_its_printed_text_reads_as():
     assert read_problem(compile_problem(site)) == model
     assert Fact("process_step_todo", ("item1", "step1")) in model.state()
     assert domain_schema(domain_outline(site)) == read_domain(compile_domain(site))
+
+
+# ---- nesting, and the lean reading ------------------------------------------------------------
+
+def _nested_goal(depth: int) -> str:
+    """A problem whose goal is `depth` lists deep (`(not (not ... (p))))`)."""
+    inner = "(p)"
+    for _ in range(depth - 1):
+        inner = f"(not {inner})"
+    return f"(define (problem x)\n  (:domain d)\n  (:init)\n  (:goal {inner}))\n"
+
+
+def test_a_goal_nested_500_deep_is_an_error_at_the_list_too_deep():
+    """Issue 22: a RecursionError; now a located bad-pddl before anything recurses."""
+    with pytest.raises(GisError) as caught:
+        read_problem(_nested_goal(500), "deep.pddl")
+    d = caught.value.diagnostics[0]
+    assert d.code == "bad-pddl" and "nested more than 100 deep" in d.message
+    # define, :goal and 98 lists of the goal are allowed: the 99th list of the goal is not
+    assert (d.pos.line, d.pos.column) == (4, 10 + 5 * 98)
+
+
+def test_a_goal_nested_as_deep_as_allowed_reads_and_prints_back():
+    read_problem(_nested_goal(98))
+    problem = read_problem(_nested_goal(97))  # printed inside an `and`: one list deeper
+    assert read_problem(print_problem(problem)) == problem
+
+
+def test_plan_on_a_hand_written_problem_nested_500_deep_exits_2_located(tmp_path):
+    from click.testing import CliRunner
+
+    from gisdsl.cli import cli
+
+    problem = tmp_path / "deep.pddl"
+    problem.write_text(_nested_goal(500))
+    result = CliRunner().invoke(cli, ["plan", "--domain", str(GOLDEN / (
+        "examples__product_a.reference.domain.pddl")), "--problem", str(problem)])
+    assert result.exit_code == 2, result.output
+    assert f"{problem}:4:500: " in result.output and "nested more than 100 deep" in result.output
+
+
+PDDL_BITS = st.sampled_from(["(", ")", " ", "\n", "\t", ";c(", "at", "Robot1", "é", "?x",
+                             "-", "0.5", "(a b)", "\r\n"])
+
+
+def _as_written(forms):
+    return [_as_written(f) if isinstance(f, list) else (type(f).__name__ == "Comment", str(f))
+            for f in forms]
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(PDDL_BITS, max_size=30).map("".join), st.booleans())
+def test_the_lean_reading_reads_what_the_located_one_reads_and_fails_where_it_fails(text,
+                                                                                  comments):
+    def read(located: bool):
+        try:
+            return _as_written(read_sexpr(text, "f.pddl", comments, located=located))
+        except GisError as exc:
+            d = exc.diagnostics[0]
+            return (d.pos.line, d.pos.column, d.message)
+
+    assert read(False) == read(True)
+
+
+def test_the_lean_reading_gives_one_object_per_symbol_and_places_every_list():
+    forms = read_sexpr("(at Robot1 p1)\n  (AT robot1 (p2))", located=False)
+    assert forms == [["at", "robot1", "p1"], ["at", "robot1", ["p2"]]]
+    assert forms[0][0] is forms[1][0] and forms[0][1] is forms[1][1]
+    assert [(f.line, f.col) for f in (forms[0], forms[1], forms[1][2])] == [(1, 1), (2, 3), (2, 14)]
+
+
+def test_an_error_at_a_symbol_of_a_lean_reading_points_at_the_symbol():
+    text = "(define (problem p) (:domain d)\n  (:init (at a b) stray (q))\n  (:goal (and)))"
+    assert _error(read_problem, text).startswith("2:19 ")
+
+
+def test_reading_a_large_problem_takes_memory_of_a_few_times_its_size():
+    """Issue 22: a 30 MB problem took 3.4 GB (about 50 bytes a byte read, an object with a
+    dict per symbol); the lean reading takes about 5 (bench/reader.py). Counted by
+    tracemalloc, so the same on every machine."""
+    import tracemalloc
+
+    facts = "\n".join(f"    (thing_placeable item{i} pallet{i % 40}_agentpose{i % 7})"
+                      for i in range(20000))
+    text = (f"; a hand-written problem\n(define (problem big)\n  (:domain d)\n  (:objects a)\n"
+            f"  (:init\n    ; constants\n{facts}\n  )\n  (:goal (and (p a))))\n")
+    tracemalloc.start()
+    try:
+        problem = read_problem(text, "big.pddl")
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert problem.n_init_facts == 20000
+    assert peak < 10 * len(text), f"{peak / len(text):.1f} bytes a byte read"

@@ -1,116 +1,27 @@
-"""The one reader of PDDL: s-expressions, then domains and problems as `emit.document` models.
+"""The one reader of PDDL: s-expressions (`emit.sexpr`), then domains and problems as
+`emit.document` models.
 
 PDDL is case-insensitive (symbols are read in lower case) and `;` starts a comment. Errors
-are `GisError`s (code `bad-pddl`) that say what is wrong and where (uri:line:col).
+are `GisError`s (code `bad-pddl`) that say what is wrong and where (uri:line:col). The forms
+are read lean (plain symbols); when an error is to point at a symbol, the file is read again
+with every place (`_read_again_located`), so the error is as precise as ever.
 """
 
 from __future__ import annotations
 
 import re
 
-from gisdsl.diagnostics import Collector, GisError, SourcePosition
 from gisdsl.emit.document import (END, OVER_ALL, START, And, Comparison, Domain, DurativeAction,
                                   Fact, Fluent, Not, NumericEffect, NumericFact, Operation,
                                   Parameter, Predicate, Problem, Raw, Section, Timed)
+from gisdsl.emit.sexpr import (MAX_DEPTH, Comment, Symbols, Unlocated, fail as _fail,
+                               pddl_error, plain, read_sexpr)
 
-_TOKEN = re.compile(r"[^\S\n]+|\n|;[^\n]*|\(|\)|[^\s();]+")
 _SCALE_COMMENT = re.compile(r"^;\s*gisdsl\s+time-scale\s+(\d+)\s*$")
 _HEADER_COMMENT = re.compile(r"^;\s*gisdsl\s+\S+:\s?(.*)$")
 COMPARISONS = ("=", "<", "<=", ">", ">=")
 NUMERIC_EFFECTS = ("increase", "decrease", "assign", "scale-up", "scale-down")
 ARITHMETIC = ("+", "-", "*", "/")
-
-
-class _Atom(str):
-    """A symbol with the line and column it was read at, so that errors can point at it."""
-
-    line: int
-    col: int
-
-
-class _List(list):
-    """A list with the line and column of its `(`."""
-
-    line: int
-    col: int
-
-
-class Comment(str):
-    """A `;` comment, kept (with `comments=True`) for the titles and headers it carries."""
-
-    line: int
-    col: int
-
-
-def read_sexpr(text: str, uri: str = "<string>", comments: bool = False) -> list:
-    """Every top-level s-expression of a PDDL text, as nested lists of lower-case symbols
-    (with `comments`, also the `;` comments, as `Comment`s where they stand).
-
-    Unbalanced parentheses are errors that say where the offending list opened.
-    """
-    stack: list[list] = [_List()]
-    line, line_start = 1, 0
-    for m in _TOKEN.finditer(text):
-        tok = m.group()
-        first = tok[0]
-        if first == "\n":
-            line, line_start = line + 1, m.end()
-            continue
-        if first.isspace():
-            continue
-        col = m.start() - line_start + 1
-        if first == ";":
-            if comments:
-                stack[-1].append(_located(Comment(tok), line, col))
-        elif tok == "(":
-            stack.append(_located(_List(), line, col))
-        elif tok == ")":
-            if len(stack) == 1:
-                raise pddl_error(uri, line, col, "unbalanced `)`: no list is open here",
-                                 hint="remove this `)` or open its list")
-            done = stack.pop()
-            stack[-1].append(done)
-        else:
-            stack[-1].append(_located(_Atom(tok.lower()), line, col))
-    if len(stack) > 1:
-        opened = stack[-1]
-        raise pddl_error(uri, opened.line, opened.col, "unbalanced `(`: this list is never closed",
-                         hint="add the missing `)`")
-    return stack[0]
-
-
-def _located(obj, line: int, col: int):
-    obj.line, obj.col = line, col
-    return obj
-
-
-def pddl_error(uri: str, line: int, col: int, message: str, hint: str | None = None) -> GisError:
-    problems = Collector()
-    problems.error("bad-pddl", message, SourcePosition(uri, line, col), hint=hint)
-    return GisError(problems.diagnostics)
-
-
-def _where(expr, fallback=None) -> tuple[int, int]:
-    for e in (expr, fallback):
-        if hasattr(e, "line"):
-            return e.line, e.col
-        if isinstance(e, list):
-            for sub in e:
-                if hasattr(sub, "line"):
-                    return sub.line, sub.col
-    return 1, 1
-
-
-def _fail(uri: str, at, message: str, hint: str | None = None):
-    line, col = _where(at)
-    raise pddl_error(uri, line, col, message, hint)
-
-
-def plain(expr):
-    """An s-expression without its comments, as nested tuples of plain strings."""
-    if isinstance(expr, list):
-        return tuple(plain(e) for e in expr if not isinstance(e, Comment))
-    return str(expr)
 
 
 def _number(token) -> float | None:
@@ -224,9 +135,9 @@ def expression(sx, uri: str):
     """A condition, an effect or a goal, typed where the model knows it; `Raw` otherwise."""
     if not isinstance(sx, list):
         _fail(uri, sx, f"expected a fact or a list here, found `{sx}`")
-    sx = [x for x in sx if not isinstance(x, Comment)]
+    written, sx = sx, [x for x in sx if not isinstance(x, Comment)]
     if not sx:
-        _fail(uri, sx, "an empty list `()` is not a fact")
+        _fail(uri, written, "an empty list `()` is not a fact")
     head = sx[0]
     if isinstance(head, list):
         return Raw(plain(sx))
@@ -252,6 +163,8 @@ def expression(sx, uri: str):
 
 def init_fact(sx, uri: str):
     """An initial fact: an atom, a numeric value `(= (f a b) v)`, or `Raw` (a timed literal)."""
+    if type(sx) is Symbols and sx and sx[0] != "=" and sx[0] != "not":
+        return tuple.__new__(Fact, sx)  # an atom, read lean: the common case, made quick
     if isinstance(sx, list) and len(sx) == 3 and sx[0] == "=" and isinstance(sx[1], list):
         value = _number(sx[2])
         fluent = numeric(sx[1], uri)
@@ -266,9 +179,21 @@ def init_fact(sx, uri: str):
 
 # ---- problems ------------------------------------------------------------------------------
 
-def read_problem(text: str, uri: str = "<string>") -> Problem:
+def _read_again_located(read):
+    """`read(text, uri)` on forms read lean; when an error is to point at a symbol, the
+    forms are read again with every place, and the same reading raises it located."""
+    def reader(text: str, uri: str = "<string>"):
+        try:
+            return read(read_sexpr(text, uri, comments=True, located=False), uri)
+        except Unlocated:
+            return read(read_sexpr(text, uri, comments=True, located=True), uri)
+
+    reader.__name__, reader.__doc__ = read.__name__.lstrip("_"), read.__doc__
+    return reader
+
+
+def _problem(forms: list, uri: str) -> Problem:
     """The problem of a PDDL problem file (its `;` titles inside `:init` become sections)."""
-    forms = read_sexpr(text, uri, comments=True)
     define = _define(forms, "problem", uri)
     parts = _sections(define, uri)
     domain = parts.get(":domain")
@@ -295,6 +220,9 @@ def _conjuncts(expr) -> tuple:
     return expr.parts if isinstance(expr, And) else (expr,)
 
 
+read_problem = _read_again_located(_problem)
+
+
 def _init_sections(items: list, uri: str) -> tuple[Section, ...]:
     sections: list[Section] = []
     title, facts = None, []
@@ -312,10 +240,9 @@ def _init_sections(items: list, uri: str) -> tuple[Section, ...]:
 
 # ---- domains -------------------------------------------------------------------------------
 
-def read_domain(text: str, uri: str = "<string>") -> Domain:
+def _domain(forms: list, uri: str) -> Domain:
     """The domain of a PDDL domain file: requirements, types, predicates, functions and the
     durative actions typed; other sections kept as `Raw` in `extra`."""
-    forms = read_sexpr(text, uri, comments=True)
     define = _define(forms, "domain", uri)
     _, scale = header(forms)
     fields: dict = {"requirements": (), "types": (), "predicates": (), "functions": ()}
@@ -341,6 +268,9 @@ def read_domain(text: str, uri: str = "<string>") -> Domain:
     first = next((f for f in forms if isinstance(f, Comment)), None)
     return Domain(name=str(define[1][1]), actions=tuple(actions), extra=tuple(extra),
                   time_scale=scale, comment=first[1:].strip() if first else None, **fields)
+
+
+read_domain = _read_again_located(_domain)
 
 
 def _declarations(items: list, uri: str) -> tuple[Predicate, ...]:
@@ -405,4 +335,4 @@ def _show(sx) -> str:
 
 
 __all__ = ["read_sexpr", "read_problem", "read_domain", "pddl_error", "plain", "Comment",
-           "typed_list", "expression", "numeric", "init_fact", "durative_action"]
+           "MAX_DEPTH", "typed_list", "expression", "numeric", "init_fact", "durative_action"]
