@@ -76,6 +76,20 @@ DOMAIN_NAMES = frozenset(
 )
 # Names a user may not give: the PDDL keywords and the domain's names.
 RESERVED_NAMES = PDDL_KEYWORDS | DOMAIN_NAMES
+# The lexer of POPF and OPTIC (an older VAL's) reads `at start` and `at end` with nothing
+# required after them, so the fact `(at end1 p1)` of a problem reads as the keyword `at end`
+# and `1` (VAL today wants a space or a `(` after the keyword). Agents, things and the poses
+# of benches (`<bench>_itempose1`) are written right after `at`: none of them may start so.
+AT_KEYWORDS = ("start", "end")
+AT_ARGUMENT_KINDS = frozenset({"robot", "human", "agent", "bench", "item", "tool", "thing"})
+
+
+def at_keyword_in(name: str, kind: str) -> str | None:
+    """The keyword `at start` or `at end` that POPF and OPTIC would read at the start of the
+    name of a `kind` (written after `at` in the problem), or None."""
+    if kind in AT_ARGUMENT_KINDS:
+        return next((f"at {k}" for k in AT_KEYWORDS if name.startswith(k)), None)
+    return None
 
 
 @attrs.frozen

@@ -19,7 +19,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 from gisdsl import planners
 from gisdsl.check import load_text
 from gisdsl.diagnostics import GisError
-from gisdsl.model import DOMAIN_NAMES, PDDL_KEYWORDS, RESERVED_NAMES
+from gisdsl.model import DOMAIN_NAMES, PDDL_KEYWORDS, RESERVED_NAMES, at_keyword_in
 from gisdsl.planners import PlanTask, run_task
 from gisdsl.planners.forms import compile_for
 from gisdsl.planners.validate import val_binary
@@ -65,31 +65,38 @@ KEYWORDS = sorted({w for words in LEXER_WORDS.values() for w in words.split() if
 CANDIDATES = sorted({_name(w) for words in LEXER_WORDS.values() for w in words.split()}
                     | {_name(w) for w in COLON_WORDS} | {f"{w}1" for w in KEYWORDS}
                     | {f"my_{w}" for w in KEYWORDS})
-SLOTS = ("scenario", "robot", "item", "step", "action")
+SLOTS = ("scenario", "robot", "bench", "item", "step", "action")
+KIND = {"robot": "robot", "bench": "bench", "item": "item"}  # the slots `at` is written before
+
+
+def reserved(name: str, slot: str) -> bool:
+    """What check refuses: a keyword or a name of the domain anywhere, and in the problem's
+    `(at NAME ...)` facts a name that starts like POPF's and OPTIC's `at start` or `at end`."""
+    return name in RESERVED_NAMES or at_keyword_in(name, KIND.get(slot, slot)) is not None
 
 
 def site_text(names: dict[str, str]) -> str:
     """A site of one robot, one item and two steps; one name in each slot."""
-    n = {"scenario": "tiny", "robot": "robot1", "item": "part", "step": "step1",
-         "action": "check", **names}
+    n = {"scenario": "tiny", "robot": "robot1", "bench": "bench", "item": "part",
+         "step": "step1", "action": "check", **names}
     return "\n".join([
         f"scenario {n['scenario']}",
         f"robot {n['robot']}",
         "room hall {",
         "    itemsbench pallet { agentposes 1 itemposes 1 }",
-        "    workbench bench { agentposes 1 itemposes 1 }",
+        f"    workbench {n['bench']} {{ agentposes 1 itemposes 1 }}",
         "}",
         f"item {n['item']} stored pallet",
         f"action {n['action']} from manipulate duration 1",
         f"process {{ {n['item']} {{",
-        f"    {n['step']} connect at bench.itempose1",
-        f"    s2 {n['action']} with nothing at bench",
+        f"    {n['step']} connect at {n['bench']}.itempose1",
+        f"    s2 {n['action']} with nothing at {n['bench']}",
         "} }",
         "",
     ])
 
 
-SLOT_LINE = {"scenario": 1, "robot": 2, "item": 7, "step": 10, "action": 8}
+SLOT_LINE = {"scenario": 1, "robot": 2, "bench": 5, "item": 7, "step": 10, "action": 8}
 
 
 def refusals(text: str) -> dict[int, set[str]]:
@@ -115,10 +122,41 @@ def test_every_bare_keyword_of_the_readers_lexers_is_refused_at_the_name(slot):
 
 @pytest.mark.parametrize("slot", SLOTS)
 def test_a_near_miss_of_a_keyword_checks(slot):
-    """`at_most_once`, `strips`, `number1`, `my_within`: no reader takes them for keywords."""
+    """`at_most_once`, `strips`, `number1`, `my_within`: no reader takes them for keywords
+    (`end1` only where `at` never comes before it: a step, an action, the scenario)."""
     for word in CANDIDATES:
-        if word not in RESERVED_NAMES:
+        if not reserved(word, slot):
             assert refusals(site_text({slot: word})) == {}, word
+
+
+@pytest.mark.parametrize("slot", ["robot", "bench", "item"])
+def test_a_name_after_at_that_starts_like_at_end_is_refused_for_popf_and_optic(slot):
+    """Found by the property below once OPTIC was installed: POPF's and OPTIC's lexer reads
+    `(at end1 p1)` as the keyword `at end` and `1`, and refuses the problem."""
+    for name in ("end1", "end_effector", "starter", "start"):
+        lines = refusals(site_text({slot: name}))
+        assert lines == {SLOT_LINE[slot]: {"reserved-name"}}, name
+    with pytest.raises(GisError) as info:
+        load_text(site_text({slot: "end_effector"}), "site.gis")
+    d = info.value.diagnostics[0]
+    assert d.message == (f"`end_effector` cannot name {'an' if slot == 'item' else 'a'} {slot}: "
+                         "POPF and OPTIC read "
+                         "`(at end_effector` in the problem as their keyword `at end`")
+    assert "`my_end_effector`" in d.hint
+
+
+def test_the_editors_rename_refuses_what_check_refuses():
+    from gisdsl.lsp.index import SymbolIndex
+    from gisdsl.lsp.rename import RenameRefused, rename_edits
+
+    text = site_text({})
+    site = load_text(text, "site.gis")
+    index = SymbolIndex(site.scenario, text, site.kinds)
+    robot, step = text.index("robot1"), text.index("step1")
+    for new in ("number", "end1"):
+        with pytest.raises(RenameRefused, match="reserved|POPF and OPTIC"):
+            rename_edits(index, robot, new)
+    assert rename_edits(index, step, "end1")  # `at` never comes before a step
 
 
 def test_a_reserved_keyword_is_refused_with_what_it_is_and_a_rename():
@@ -160,18 +198,19 @@ def val_parser():
 @settings(max_examples=8, deadline=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 @given(st.lists(st.sampled_from(CANDIDATES), min_size=len(SLOTS), max_size=len(SLOTS),
-                unique=True))
+                unique=True).filter(lambda names: "pallet" not in names))
 def test_reserved_names_are_refused_and_every_other_name_reads_in_val_and_every_planner(
         val_parser, tmp_path_factory, drawn):
-    """One site per example holds five drawn names: `check` refuses exactly the reserved
+    """One site per example holds six drawn names: `check` refuses exactly the reserved
     ones, at their lines; renamed as the hint says (`my_number`), the site compiles, and VAL
     and every installed planner read it (each solves it, and VAL accepts the plan). CPU
-    time limits the planners, so a busy machine does not decide."""
+    time limits the planners (each needs well under a second of it), so a busy machine
+    does not decide."""
     names = dict(zip(SLOTS, drawn))
-    reserved = {SLOT_LINE[slot]: {"reserved-name"} for slot, name in names.items()
-                if name in RESERVED_NAMES}
-    assert refusals(site_text(names)) == reserved
-    renamed = {slot: f"my_{name}" if name in RESERVED_NAMES else name
+    refused = {SLOT_LINE[slot]: {"reserved-name"} for slot, name in names.items()
+               if reserved(name, slot)}
+    assert refusals(site_text(names)) == refused
+    renamed = {slot: f"my_{name}" if reserved(name, slot) else name
                for slot, name in names.items()}
     site = load_text(site_text(renamed), "site.gis")
     folder = tmp_path_factory.mktemp("val")
@@ -179,7 +218,7 @@ def test_reserved_names_are_refused_and_every_other_name_reads_in_val_and_every_
         backend = planners.get_backend(name)
         pddl = compile_for(site, backend.capabilities)
         assert val_errors(pddl.domain, pddl.problem, folder) is None, (name, renamed)
-        result = run_task(PlanTask(name, pddl.domain, pddl.problem, timeout=120, clock="cpu",
+        result = run_task(PlanTask(name, pddl.domain, pddl.problem, timeout=30, clock="cpu",
                                    scaled_domain=pddl.scaled_domain,
                                    scaled_problem=pddl.scaled_problem,
                                    time_scale=pddl.form.time_scale))

@@ -9,7 +9,7 @@ from gisdsl.check.context import Context
 from gisdsl.check.report import article
 from gisdsl.diagnostics import SourcePosition
 from gisdsl.model import (JOIN_ACTION, JOIN_RULE, PDDL_KEYWORDS, PRECEDENCE_RULE, RESERVED_NAMES,
-                          UPDATE_ACTION, ActionKind, ProcessStep)
+                          UPDATE_ACTION, ActionKind, ProcessStep, at_keyword_in)
 
 # Predicates a derived action NAME creates (`process_step_NAME`) that the domain already has
 # (besides the generated ones below).
@@ -79,8 +79,15 @@ class NameChecks(Context):
                 why = ("VAL and the planners read it as a PDDL keyword"
                        if name in PDDL_KEYWORDS else "PDDL or the domain already uses it")
                 self.r.error("reserved-name", f"`{name}` is a reserved name: {why}, so it cannot "
-                             f"name {article(kind_word)}", pos,
-                             hint=f"rename it, e.g. `{name}1` or `my_{name}`")
+                             f"name {article(kind_word)}", pos, hint="rename it, e.g. " + (
+                                 f"`{name}1` or " if not at_keyword_in(f"{name}1", kind_word)
+                                 else "") + f"`my_{name}`")
+            elif at_keyword_in(name, kind_word):
+                keyword = at_keyword_in(name, kind_word)
+                self.r.error("reserved-name", f"`{name}` cannot name {article(kind_word)}: POPF "
+                             f"and OPTIC read `(at {name}` in the problem as their keyword "
+                             f"`{keyword}`", pos, hint=f"rename it, e.g. `my_{name}`: the name "
+                             "of an agent, bench or thing may not start with `start` or `end`")
             elif name.startswith("_"):
                 self.r.warning("pddl-name", f"`{name}` starts with `_`, which many PDDL planners "
                                "do not accept in a name", pos,

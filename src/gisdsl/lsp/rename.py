@@ -18,7 +18,7 @@ import re
 
 from gisdsl.lsp.index import NAME, Key, Occurrence, SymbolIndex
 from gisdsl.model import (JOIN_ACTION, JOIN_RULE, PRECEDENCE_RULE, RESERVED_NAMES,
-                          UPDATE_ACTION)
+                          UPDATE_ACTION, at_keyword_in)
 from gisdsl.parse.grammar import keywords
 
 _GENERATED = (UPDATE_ACTION, JOIN_ACTION, PRECEDENCE_RULE, JOIN_RULE)
@@ -138,6 +138,10 @@ def _check_name(name: str, what: str) -> None:
     if name in RESERVED_NAMES or any(g.matches(name) for g in _GENERATED):
         raise RenameRefused(f"`{name}` is a reserved name: PDDL or the domain uses it, so it "
                             f"cannot name {what}")
+    keyword = at_keyword_in(name, what.rsplit(" ", 1)[-1])  # as check refuses it (names.py)
+    if keyword:
+        raise RenameRefused(f"`{name}` cannot name {what}: POPF and OPTIC read `(at {name}` "
+                            f"as their keyword `{keyword}`")
 
 
 def _check_clashes(index: SymbolIndex, renamed: dict[Key, str]) -> None:
