@@ -29,7 +29,7 @@ class SourcePosition:
 
 
 UNKNOWN_POSITION = SourcePosition("<unknown>", 0, 0)
-_PRINTABLE = re.compile(r"[\x00-\x08\x0b-\x1f\x7f]")
+_PRINTABLE = re.compile(r"[\x00-\x08\x0b-\x1f\x7f-\x9f\u2028\u2029]")
 
 
 @attrs.frozen
@@ -107,11 +107,20 @@ def did_you_mean(name: str, candidates: Iterable[str]) -> str | None:
     return best[0] if best else None
 
 
+def source_lines(text: str) -> list[str]:
+    """The lines of a source as the parser counts them: split at `\\n` alone. (The parser
+    reads `\\r\\n` and `\\r` as `\\n`: `parse.source.normalise_line_ends`.) A form feed,
+    a vertical tab or a Unicode line separator is a character of its line, as in the LSP's
+    positions, never a line break: `str.splitlines` would break there and show the wrong
+    line under the right line number."""
+    return text.split("\n")
+
+
 @functools.lru_cache(maxsize=8)
 def _lines(text: str) -> list[str]:
     """The lines of a source, split once however many diagnostics it has (splitting per
     diagnostic made 20,000 warnings on one file take minutes); a str caches its own hash."""
-    return text.splitlines()
+    return source_lines(text)
 
 
 def render(diagnostic: Diagnostic, sources: dict[str, str] | None = None) -> str:

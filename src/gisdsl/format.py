@@ -39,7 +39,7 @@ import attrs
 from lark import Lark, Token, Tree
 
 from gisdsl.diagnostics import Diagnostic, GisError, SourcePosition
-from gisdsl.parse import grammar_text, parse_text
+from gisdsl.parse import grammar_text, normalise_line_ends, parse_text
 
 INDENT = "    "
 WIDTH = 100  # a block is put on one line only when the line fits in this many columns
@@ -94,6 +94,7 @@ def format_text(text: str | bytes, uri: str = "<string>") -> str:
         text = bytes(text).decode("utf-8-sig")
     if text.startswith("\ufeff"):
         text = text[1:]
+    text = normalise_line_ends(text)  # as the parser reads it
     lark, comments = _parser()
     with _lock:
         comments.sink = []

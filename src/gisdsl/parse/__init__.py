@@ -18,11 +18,11 @@ from gisdsl.codes import codes_of
 from gisdsl.diagnostics import GisError
 from gisdsl.parse.grammar import GRAMMAR_FILE, grammar_text, parser
 from gisdsl.parse.limits import LIMITS, MAX_BOUND, MAX_BYTES, MAX_DECIMALS, MAX_DURATION, MAX_NAMES
-from gisdsl.parse.source import parse_file, parse_text, read_source
+from gisdsl.parse.source import normalise_line_ends, parse_file, parse_text, read_source
 
 # The codes of the diagnostics this package raises (gisdsl.codes has every stage's).
 PARSE_CODES = codes_of("parse")
 
-__all__ = ["parse_text", "parse_file", "read_source", "parser", "grammar_text", "PARSE_CODES",
+__all__ = ["parse_text", "parse_file", "read_source", "normalise_line_ends", "parser", "grammar_text", "PARSE_CODES",
            "MAX_NAMES", "MAX_BYTES", "MAX_BOUND", "MAX_DURATION", "MAX_DECIMALS", "LIMITS",
            "GisError", "GRAMMAR_FILE"]

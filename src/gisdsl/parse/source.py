@@ -17,6 +17,13 @@ from gisdsl.parse.located import error, line_col, with_sources
 from gisdsl.parse.syntax import syntax_diagnostic
 
 
+def normalise_line_ends(text: str) -> str:
+    """`\\r\\n` (Windows) and a lone `\\r` (old Mac OS) as `\\n`: the one line break the parser,
+    the positions of every diagnostic and the lines they show (`diagnostics.source_lines`)
+    know. Done once, where a text is read; a line keeps its columns (a `\\r` ends a line)."""
+    return text.replace("\r\n", "\n").replace("\r", "\n") if "\r" in text else text
+
+
 def parse_text(text: str | bytes, uri: str = "<string>") -> Scenario:
     """Parse the text of a `.gis` file; `uri` is the name diagnostics show."""
     if isinstance(text, (bytes, bytearray)):
@@ -27,6 +34,7 @@ def parse_text(text: str | bytes, uri: str = "<string>") -> Scenario:
                          f"got {type(text).__name__}")
         if text.startswith("\ufeff"):
             text = text[1:]
+        text = normalise_line_ends(text)
         nul = text.find("\x00")
         if nul >= 0:
             line, column = line_col(text, nul)
@@ -81,17 +89,17 @@ def read_source(path: str | Path) -> str:
         data = Path(path).read_bytes()
     except OSError:
         return ""
-    return data.decode("utf-8-sig", errors="replace")
+    return normalise_line_ends(data.decode("utf-8-sig", errors="replace"))
 
 
 def decode(data: bytes, uri: str) -> str:
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
-        shown = data.decode("utf-8-sig", errors="replace")
+        shown = normalise_line_ends(data.decode("utf-8-sig", errors="replace"))
         start = exc.start + (3 if data.startswith(b"\xef\xbb\xbf") else 0)
-        line = data.count(b"\n", 0, start) + 1
-        column = len(data[data.rfind(b"\n", 0, start) + 1:start].decode("utf-8", errors="replace")) + 1
+        before = normalise_line_ends(data[:start].decode("utf-8-sig", errors="replace"))
+        line, column = before.count("\n") + 1, len(before) - (before.rfind("\n") + 1) + 1
         raise error(uri, shown, "encoding",
                      f"the file is not UTF-8 text: byte 0x{data[start]:02x} cannot be decoded",
                      SourcePosition(uri, line, column, line, column + 1),
