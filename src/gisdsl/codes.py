@@ -56,6 +56,8 @@ CODES: dict[str, Code] = _codes(
     Code("duplicate-name", "error",
          "two declarations, or two generated PDDL objects, with one name", ("check",)),
     Code("reserved-name", "error", "a name that PDDL or the domain already uses", ("check",)),
+    Code("long-name", "error", "a name longer than the 100 characters the PDDL names and file "
+         "names made from it can take", ("check",)),
     Code("cycle", "error", "a step that depends on itself", ("check",)),
     Code("no-agent-for-thing", "error", "a thing that no agent with hands may handle", ("check",)),
     Code("agent-may-not-handle", "error",

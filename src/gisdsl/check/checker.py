@@ -29,6 +29,7 @@ class _Checker(SizeChecks, NameChecks, ThingChecks, ProcessChecks, ExecutionChec
         if not self.size():
             return  # a site too large to write is refused at once, before the other checks
         self.declarations()
+        self.name_lengths()
         self.reserved_and_pddl_names()
         self.object_collisions()
         self.generated_name_clashes()

@@ -8,6 +8,7 @@ import re
 from gisdsl.check.context import Context
 from gisdsl.check.report import article
 from gisdsl.diagnostics import SourcePosition
+from gisdsl.parse.limits import MAX_NAME_LENGTH
 from gisdsl.model import (JOIN_ACTION, JOIN_RULE, PDDL_KEYWORDS, PRECEDENCE_RULE, RESERVED_NAMES,
                           UPDATE_ACTION, ActionKind, ProcessStep, at_keyword_in)
 
@@ -62,7 +63,8 @@ class NameChecks(Context):
                              related=[("the first one", seen_actions[a.name].pos)])
             seen_actions.setdefault(a.name, a)
 
-    def reserved_and_pddl_names(self) -> None:
+    def _named(self) -> list[tuple[str, str, SourcePosition]]:
+        """(kind, name, where) of every name the file declares, a step name once."""
         s = self.s
         named: list[tuple[str, str, SourcePosition]] = [("scenario", s.name, s.pos)]
         named += [(a.kind, a.name, a.pos) for a in s.agents]
@@ -74,7 +76,26 @@ class NameChecks(Context):
             if st.name not in steps_seen:
                 steps_seen.add(st.name)
                 named.append(("step", st.name, st.pos))
-        for kind_word, name, pos in named:
+        return named
+
+    def name_lengths(self) -> None:
+        """A name makes PDDL names (`NAME_thingpose10000`, `process_step_NAME`) and, for the
+        scenario, the folder `build/NAME/`: at most MAX_NAME_LENGTH characters keeps every
+        one of them within the 255 bytes a file name (NAME_MAX) and the name buffers of
+        FF-based planners (LPG-td) take. Told once per place (a range is one)."""
+        told = set()
+        for kind_word, name, pos in self._named() + [("derived action", a.name, a.pos)
+                                                     for a in self.s.actions]:
+            if len(name) <= MAX_NAME_LENGTH or (pos.line, pos.column) in told:
+                continue
+            told.add((pos.line, pos.column))
+            self.r.error("long-name", f"the name of {article(kind_word)} is {len(name):,} "
+                         f"characters long (`{name[:24]}...`): gisdsl takes names of at most "
+                         f"{MAX_NAME_LENGTH}", pos, hint="shorten it: PDDL names and file names "
+                         "are made from it (`build/NAME/`, `NAME_thingpose1`)")
+
+    def reserved_and_pddl_names(self) -> None:
+        for kind_word, name, pos in self._named():
             if name in RESERVED_NAMES:
                 why = ("VAL and the planners read it as a PDDL keyword"
                        if name in PDDL_KEYWORDS else "PDDL or the domain already uses it")
@@ -92,7 +113,7 @@ class NameChecks(Context):
                 self.r.warning("pddl-name", f"`{name}` starts with `_`, which many PDDL planners "
                                "do not accept in a name", pos,
                                hint=f"rename it, e.g. `x{name}`")
-        for a in s.actions:
+        for a in self.s.actions:
             if _taken_kind_name(a.name):
                 self.r.error("reserved-name", f"`{a.name}` cannot name a derived action: "
                              f"{_why_taken(a.name)}", a.pos,

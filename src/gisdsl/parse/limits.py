@@ -14,6 +14,12 @@ from gisdsl.diagnostics import Collector, SourcePosition
 # would otherwise expand to a hundred million names before any check could say so.
 MAX_NAMES = 10_000
 
+# A name of a site makes PDDL names (`NAME_thingpose10000`: 15 characters more) and, for the
+# scenario, the folder `build/NAME/`; 100 characters keeps every one within the 255 bytes of
+# a file name (NAME_MAX) and of an FF-based planner's name buffer (LPG-td). `check` says so
+# (`long-name`); docs/language.md (Limits).
+MAX_NAME_LENGTH = 100
+
 # Lark's pure-Python LALR reads about 0.3 MB a second; a site of thousands of steps is a few
 # hundred kB, so a larger file is a mistake (a log, a dump) and gets an error, not a minute's wait.
 MAX_BYTES = 4_000_000
