@@ -121,3 +121,15 @@ def test_compile_on_a_terminal_prints_the_folder_as_written(odd):
     code, out = on_a_terminal("compile", PRODUCT_A, "-o", odd / "out", cwd=odd)
     assert code == 0, out
     assert f"  problem  {odd}/out/problem.pddl" in out.replace("\r", "").splitlines()
+
+
+def test_a_gantt_chart_titled_with_a_file_name_holding_dollars_is_drawn_as_written(tmp_path):
+    """The chart's title is the problem file's name: `$\\frac$` made matplotlib's mathtext
+    raise (an internal error) before the figures drew every text as written."""
+    fixtures = ROOT / "tests" / "planners" / "fixtures"
+    problem = tmp_path / "p$\\frac$.pddl"
+    problem.write_text((fixtures / "gpp-tiny.pddl").read_text())
+    code, out = invoke("plan", "--domain", fixtures / "gpp-domain.pddl", "--problem", problem,
+                       "--gantt", tmp_path / "plan.png")
+    assert code == 0, out
+    assert (tmp_path / "plan.png").stat().st_size > 1000

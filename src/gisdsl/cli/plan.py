@@ -51,8 +51,11 @@ def _write_output(path: str, write, as_json: bool) -> None:
 
 
 def _draw_whole(draw, plan, path: Path, **options) -> None:
-    """A chart drawn beside its file, then put in its place (`gisdsl.files`)."""
-    with replacing(path) as (tmp,):
+    """A chart drawn beside its file, then put in its place (`gisdsl.files`); its texts (a
+    file's name in the title) as written, never as mathtext."""
+    from gisdsl.report.figures import plain_text
+
+    with replacing(path) as (tmp,), plain_text():
         draw(plan, tmp, **options)
 
 

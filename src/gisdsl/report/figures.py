@@ -58,6 +58,13 @@ def qoi_figure(summary: Summary) -> Figure:
     return fig
 
 
+def plain_text():
+    """Every text of the figures made inside is drawn as written: a `$` in a name (of a
+    planner, of a hand-written problem file) is not matplotlib's mathtext, which raised on a
+    `$...$` that is no formula. (A text takes the setting when it is made.)"""
+    return matplotlib.rc_context({"text.parse_math": False})
+
+
 def save_png(fig: Figure, path: str | Path) -> Path:
     """A PNG that depends on the figure only: no software version, no date."""
     path = Path(path)
@@ -67,4 +74,5 @@ def save_png(fig: Figure, path: str | Path) -> Path:
 
 
 def write_qoi_figure(summary: Summary, path: str | Path) -> Path:
-    return save_png(qoi_figure(summary), path)
+    with plain_text():
+        return save_png(qoi_figure(summary), path)

@@ -18,7 +18,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from gisdsl.files import replacing
-from gisdsl.report.figures import save_png
+from gisdsl.report.figures import plain_text, save_png
 from gisdsl.report.simulation import PlannerSummary
 
 FAILED = "#d62728"
@@ -147,18 +147,21 @@ def gantt_figure(trace: Any, agents: Sequence[str], title: str = "") -> Figure:
 
 
 def write_rates_figure(summaries: Sequence[PlannerSummary], path: str | Path) -> Path:
-    return save_png(rates_figure(summaries), path)
+    with plain_text():
+        return save_png(rates_figure(summaries), path)
 
 
 def write_ratio_figure(summaries: Sequence[PlannerSummary], path: str | Path) -> Path:
-    return save_png(ratio_figure(summaries), path)
+    with plain_text():
+        return save_png(ratio_figure(summaries), path)
 
 
 def write_gantt(trace: Any, agents: Sequence[str], path: str | Path, title: str = "") -> Path:
     """The chart in the format of the file's suffix (png, svg or pdf); a PNG without the
     metadata that changes between runs."""
     path = Path(path)
-    fig = gantt_figure(trace, agents, title)
+    with plain_text():
+        fig = gantt_figure(trace, agents, title)
     if path.suffix.lower() == ".png":
         return save_png(fig, path)
     with replacing(path) as (tmp,):
