@@ -27,7 +27,8 @@ from gisdsl.campaign.sites import choose_planners
 from gisdsl.campaign.store import Run, Store, write_csv
 from gisdsl.cli import output
 from gisdsl.campaign.run import VALIDATE_OPTIONS
-from gisdsl.cli.validate import resume_command
+from gisdsl.cli.runs import resume_command
+from gisdsl.planners.install import recipe_names
 
 ROOT = Path(__file__).resolve().parents[2]
 SITE = ROOT / "examples" / "product_a.gis"
@@ -48,7 +49,7 @@ PRAGMA user_version=1;
 
 
 def test_a_wall_clock_campaign_keeps_the_id_it_had_before_the_clock_existed():
-    config = CampaignConfig(("kairos", "lpg"), (4, 6), 250, 1, 10.0, 60, None)
+    config = CampaignConfig(("kairos", "lpg"), (4, 6), 250, 1, 10.0, 60, None, gpp="published")
     before = json.dumps({"model": "m", "config": {
         "planners": ["kairos", "lpg"], "nps": [4, 6], "scenes": 250, "seed": 1, "timeout": 10.0,
         "sample": 60, "memory_mb": None}, "gisdsl": __version__}, sort_keys=True)
@@ -89,6 +90,9 @@ def test_the_resume_command_is_built_from_every_field_of_the_configuration(monke
         "--planners", "kairos,lpg", "--nps", "4,6", "--scenes", "3", "--seed", "5",
         "--timeout", "2.5", "--sample", "10", "--memory", "512", "--clock", "cpu"]
     assert "--clock" not in attrs.evolve(config, clock="wall").argv()
+    strata = attrs.evolve(config, sample=None, sample_per_nps=20)
+    assert strata.argv()[-4:] == ["--clock", "cpu", "--sample-per-nps", "20"]
+    assert "--sample" not in strata.argv() and "--sample-per-nps" not in config.argv()
     monkeypatch.setattr(sys, "argv", [".venv/bin/gisdsl", "validate"])
     assert resume_command("s.gis", config, "r.sqlite", "local", None).startswith(
         ".venv/bin/gisdsl validate s.gis --planners kairos,lpg")
@@ -108,9 +112,10 @@ def test_planners_all_runs_every_available_planner_and_names_the_others(planners
         f.write('[planners.missing]\ncommand = ["/nonexistent/planner", "{domain}"]\n')
     planners.reset()
     chosen, left_out = choose_planners(("all",), with_left_out=True)
-    known = planners.backends()
-    assert chosen == tuple(n for n, b in known.items() if b.available()[0])
-    assert "escaper" in chosen and [n for n, _ in left_out] == ["missing"]
+    # a fresh machine (tests/conftest.py): the venv's planners, none of the study's installed
+    assert chosen == ("kairos", "lpg", "aries", "escaper")
+    assert [n for n, _ in left_out] == [*recipe_names(), "missing"]
+    assert all("not installed" in why for n, why in left_out if n != "missing")
     with pytest.raises(ValueError, match="stands alone"):
         choose_planners(("all", "kairos"))
 
@@ -140,24 +145,30 @@ def test_a_planner_that_escapes_its_session_leaves_nothing_behind(command, plann
 
 
 _NAMES = st.from_regex(r"[a-z][a-z0-9_-]{0,8}", fullmatch=True)
+_COUNTS = st.integers(1, 10**6)
+# every situation, a uniform sample, or a stratified one (the two samples exclude each other)
+_SAMPLES = st.sampled_from([(None, None)]) | st.tuples(_COUNTS, st.none()) | st.tuples(st.none(), _COUNTS)
 CONFIGS = st.builds(
-    CampaignConfig.of,
+    lambda sampling, **fields: CampaignConfig.of(**fields, sample=sampling[0],
+                                                 sample_per_nps=sampling[1]),
     planners=st.lists(_NAMES, min_size=1, max_size=4, unique=True),
     nps=st.lists(st.integers(1, 40), min_size=1, max_size=6),
     scenes=st.integers(1, 10_000), seed=st.integers(-2**40, 2**40),
     timeout=st.floats(0.1, 1e6, allow_nan=False, allow_infinity=False),
-    sample=st.none() | st.integers(1, 10**6), memory_mb=st.none() | st.integers(16, 10**6),
-    clock=st.sampled_from(output.CLOCKS))
+    sampling=_SAMPLES, memory_mb=st.none() | st.integers(16, 10**6),
+    clock=st.sampled_from(output.CLOCKS), gpp=st.sampled_from(("floor", "published")))
 
 
 @given(CONFIGS)
 @settings(max_examples=200, deadline=None)
 def test_the_options_of_a_configuration_parsed_by_validate_give_the_configuration_again(config):
-    from gisdsl.cli.validate import _names, config_from_options, validate
+    from gisdsl.cli.runs import planner_names
+    from gisdsl.cli.validate import config_from_options, validate
 
     params = validate.make_context("validate", ["site.gis", *config.argv()]).params
-    again = config_from_options(_names(params["planners"]), params["nps_text"], params["scenes"],
-                                params["seed"], params["timeout"], params["sample"],
-                                params["memory_mb"], params["clock"])
+    again = config_from_options(planner_names(params["planners"]), params["nps_text"],
+                                params["scenes"], params["seed"], params["timeout"], params["sample"],
+                                params["memory_mb"], params["clock"], params["sample_per_nps"],
+                                params["gpp"])
     assert again == config
     assert campaign_id("model", again) == campaign_id("model", config)

@@ -24,6 +24,8 @@ from gisdsl.planners import PlanTask, run_task
 from gisdsl.planners.forms import compile_for
 from gisdsl.planners.validate import val_binary
 
+from conftest import required_planners
+
 # The words each reader's lexer turns into a keyword token, as written there (a `:` dropped).
 LEXER_WORDS = {
     # VAL, libraries/VAL/src/Parser/pddl+.l (and POPF's and OPTIC's src/VALfiles/parsing)
@@ -200,7 +202,7 @@ def val_parser():
 @given(st.lists(st.sampled_from(CANDIDATES), min_size=len(SLOTS), max_size=len(SLOTS),
                 unique=True).filter(lambda names: "pallet" not in names))
 def test_reserved_names_are_refused_and_every_other_name_reads_in_val_and_every_planner(
-        val_parser, tmp_path_factory, drawn):
+        val_parser, tmp_path_factory, study_planner, drawn):
     """One site per example holds six drawn names: `check` refuses exactly the reserved
     ones, at their lines; renamed as the hint says (`my_number`), the site compiles, and VAL
     and every installed planner read it (each solves it, and VAL accepts the plan). CPU
@@ -214,7 +216,9 @@ def test_reserved_names_are_refused_and_every_other_name_reads_in_val_and_every_
                for slot, name in names.items()}
     site = load_text(site_text(renamed), "site.gis")
     folder = tmp_path_factory.mktemp("val")
-    for name in installed_planners():
+    for name in required_planners():  # missing and required (CI): fails, not skipped
+        study_planner(name)
+    for name in installed_planners():  # the venv's and this machine's installed ones
         backend = planners.get_backend(name)
         pddl = compile_for(site, backend.capabilities)
         assert val_errors(pddl.domain, pddl.problem, folder) is None, (name, renamed)

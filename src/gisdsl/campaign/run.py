@@ -1,4 +1,4 @@
-"""A campaign: every situation of a site (or a uniform sample of them) planned by every
+"""A campaign: every situation of a site (or a sample of them) planned by every
 planner of a portfolio, each run stored as soon as it is done.
 
 The domain is compiled once; each situation's problem is written once and shipped, as text,
@@ -21,6 +21,7 @@ import attrs
 from gisdsl import __version__
 from gisdsl.campaign.executors import Reply
 from gisdsl.campaign.store import CampaignInfo, Run, Store
+from gisdsl.vocabulary import FLOOR, PUBLISHED
 
 PUBLISHED_NPS = (4, 6, 8, 10, 12)
 PUBLISHED_SCENES = 250
@@ -41,15 +42,34 @@ class CampaignConfig:
     sample: int | None = None
     memory_mb: int | None = None
     clock: str = "wall"  # what the timeout limits: the wall clock or the CPU time
+    sample_per_nps: int | None = attrs.field(default=None)  # K situations at each n_ps
+    gpp: str = FLOOR  # the domain: floor-sound, or as published (docs/gpp-domain.md)
+
+    @sample_per_nps.validator
+    def _one_way_of_sampling(self, _attribute, value) -> None:
+        if value is not None and self.sample is not None:
+            raise ValueError("a campaign samples all n_ps together (sample) or each n_ps "
+                             "on its own (sample_per_nps), not both")
+
+    @property
+    def published(self) -> bool:
+        return self.gpp == PUBLISHED
 
     def as_json(self) -> dict:
         """The configuration as stored and hashed. The clock is written only when it is not
-        the wall clock, so that every campaign id from before the clock existed holds."""
+        the wall clock, the stratified sample only when there is one, and the domain only
+        when it is the floor-sound one, so that every campaign id from before any of them
+        existed holds (those campaigns ran on the domain as published, whose PDDL, and so
+        model hash, is unchanged)."""
         data = {"planners": list(self.planners), "nps": list(self.nps), "scenes": self.scenes,
                 "seed": self.seed, "timeout": self.timeout, "sample": self.sample,
                 "memory_mb": self.memory_mb}
         if self.clock != "wall":
             data["clock"] = self.clock
+        if self.sample_per_nps is not None:
+            data["sample_per_nps"] = self.sample_per_nps
+        if not self.published:
+            data["gpp"] = self.gpp
         return data
 
     @classmethod
@@ -57,16 +77,18 @@ class CampaignConfig:
         return cls(planners=tuple(data["planners"]), nps=tuple(data["nps"]),
                    scenes=data["scenes"], seed=data["seed"], timeout=data["timeout"],
                    sample=data.get("sample"), memory_mb=data.get("memory_mb"),
-                   clock=data.get("clock", "wall"))
+                   clock=data.get("clock", "wall"), sample_per_nps=data.get("sample_per_nps"),
+                   gpp=data.get("gpp", PUBLISHED))
 
     @classmethod
     def of(cls, planners: Sequence[str], nps: Iterable[int], scenes: int, seed: int,
            timeout: float, sample: int | None = None, memory_mb: int | None = None,
-           clock: str = "wall") -> "CampaignConfig":
+           clock: str = "wall", sample_per_nps: int | None = None,
+           gpp: str = FLOOR) -> "CampaignConfig":
         """The configuration asked for, in its one written form (n_ps sorted, each once; the
         timeout a float), so that the same request always has the same campaign id."""
         return cls(tuple(planners), tuple(sorted(dict.fromkeys(nps))), scenes, seed,
-                   float(timeout), sample, memory_mb, clock)
+                   float(timeout), sample, memory_mb, clock, sample_per_nps, gpp)
 
     def argv(self) -> list[str]:
         """The options of `gisdsl validate` that ask for this configuration again (the
@@ -76,7 +98,11 @@ class CampaignConfig:
         missing = {f.name for f in attrs.fields(type(self))} - set(VALIDATE_OPTIONS)
         if missing:  # pragma: no cover - a field added without its option
             raise KeyError(f"no validate option for {', '.join(sorted(missing))}")
-        return command_arguments(self.as_json(), VALIDATE_OPTIONS)
+        data = self.as_json()  # the domain: only when it is not the command's default
+        data.pop("gpp", None)
+        if self.published:
+            data["gpp"] = PUBLISHED
+        return command_arguments(data, VALIDATE_OPTIONS)
 
 
 # The option of `gisdsl validate` that sets each field of a CampaignConfig, and how a value
@@ -85,6 +111,7 @@ VALIDATE_OPTIONS: dict[str, tuple[str, Callable[[Any], str]]] = {
     "planners": ("--planners", ",".join), "nps": ("--nps", lambda v: ",".join(map(str, v))),
     "scenes": ("--scenes", str), "seed": ("--seed", str), "timeout": ("--timeout", repr),
     "sample": ("--sample", str), "memory_mb": ("--memory", str), "clock": ("--clock", str),
+    "sample_per_nps": ("--sample-per-nps", str), "gpp": ("--gpp", str),
 }
 
 
@@ -225,30 +252,21 @@ class RunStats:
         return self.wall_time / (self.task_time / self.jobs)
 
 
-def __getattr__(name: str):
-    """`Variant`, the form of the PDDL a planner reads (`planners.forms.Form`, chosen by
-    `form_for`), imported on use: `gisdsl results` reads campaigns without the planners."""
-    if name == "Variant":
-        from gisdsl.planners.forms import Form
-
-        return Form
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
 class Campaign:
     """One site, one configuration: its id, its runs, and how to plan the ones not stored.
 
-    `variants` says which planners read another form of the PDDL than the reference one
-    (partial joins for LPG-td, whole-number durations for Aries); `domains` holds each
-    form's domain, keyed by (max_join, time_scale), the reference form at (None, None).
-    A planner's plan is validated against its own unscaled form. `make_task` builds the
-    picklable task a worker hands to the solve function.
+    `forms` says which planners read another form of the PDDL than the reference one
+    (`planners.forms.Form`: partial joins for LPG-td, whole-number durations for Aries);
+    `domains` holds each form's domain, keyed by the form, a pair (max_join, time_scale),
+    the reference form at (None, None). A planner's plan is validated against its own
+    unscaled form. `make_task` builds the picklable task a worker hands to the solve
+    function.
     """
 
     def __init__(self, source: Source, domain: str, main_problem: str, config: CampaignConfig,
                  make_task: Callable[..., Any], site: str = "", path: str = "",
                  domains: Mapping[tuple[int | None, int | None], str] | None = None,
-                 variants: Mapping[str, "Variant"] | None = None):
+                 forms: Mapping[str, Any] | None = None):
         self.source = source
         self.domain = domain
         self.config = config
@@ -256,7 +274,7 @@ class Campaign:
         self.site = site
         self.path = path
         self.domains = {(None, None): domain, **(domains or {})}
-        self.variants = dict(variants or {})
+        self.forms = dict(forms or {})
         self.model_hash = model_hash(domain, main_problem)
         self.id = campaign_id(self.model_hash, config)
         self._total: int | None = None
@@ -281,31 +299,32 @@ class Campaign:
                             population_by_nps=by_nps() if by_nps else None)
 
     def tasks(self, skip: set[tuple[str, str]] = frozenset()) -> Iterator[tuple[RunKey, Any]]:
-        """A task per (situation, planner) not in `skip`; each form of a problem is written
-        once, and only when a planner still needs it."""
+        """A task per (situation, planner) not in `skip`, with the texts of the planner's
+        form (`planners.forms.texts_for`); each form of a problem is written once, and only
+        when a planner still needs it."""
+        from gisdsl.planners.forms import Form, texts_for
+
         for situation in self.source.situations():
             planners = [p for p in self.config.planners if (situation.id, p) not in skip]
             if not planners:
                 continue
-            problems: dict[tuple[int | None, int | None], str] = {}
+            problems: dict[Form, str] = {}
 
-            def problem(max_join: int | None, time_scale: int | None) -> str:
-                if (max_join, time_scale) not in problems:
-                    problems[(max_join, time_scale)] = self.source.problem(
-                        situation, time_scale, max_join)
-                return problems[(max_join, time_scale)]
+            def problem(form: Form) -> str:
+                if form not in problems:
+                    problems[form] = self.source.problem(situation, form.time_scale,
+                                                         form.max_join)
+                return problems[form]
 
             seed = run_seed(self.config.seed, situation.id)
             for planner in planners:
-                form = self.variants.get(planner)  # None: the reference form
-                join, scale = (form.max_join, form.time_scale) if form else (None, None)
+                pddl = texts_for(self.forms.get(planner, Form()),
+                                 self.domains.__getitem__, problem)
                 key = RunKey(situation.id, situation.n_ps, situation.scene, planner, seed)
                 yield key, self.make_task(
-                    planner=planner, domain=self.domains[(join, None)],
-                    problem=problem(join, None),
-                    scaled_domain=self.domains[(join, scale)] if scale else None,
-                    scaled_problem=problem(join, scale) if scale else None,
-                    time_scale=scale, timeout=self.config.timeout, seed=seed,
+                    planner=planner, domain=pddl.domain, problem=pddl.problem,
+                    scaled_domain=pddl.scaled_domain, scaled_problem=pddl.scaled_problem,
+                    time_scale=pddl.form.time_scale, timeout=self.config.timeout, seed=seed,
                     memory_mb=self.config.memory_mb, clock=self.config.clock,
                     label=situation.id)
 
@@ -422,8 +441,6 @@ def run_from_reply(key: RunKey, reply: Reply) -> Run:
                plan=plan if plan is None or isinstance(plan, str) else plan.to_text(),
                message=message)
 
-
-run_from_outcome = run_from_reply  # its name before Outcome became Reply
 
 
 # what a run takes from a SolveResult as it is: every field of Run but the key and these

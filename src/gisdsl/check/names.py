@@ -8,9 +8,9 @@ import re
 from gisdsl.check.context import Context
 from gisdsl.check.report import article
 from gisdsl.diagnostics import SourcePosition
+from gisdsl.model import PDDL_KEYWORDS, RESERVED_NAMES, ActionKind, ProcessStep, at_keyword_in
 from gisdsl.parse.limits import MAX_NAME_LENGTH
-from gisdsl.model import (JOIN_ACTION, JOIN_RULE, PDDL_KEYWORDS, PRECEDENCE_RULE, RESERVED_NAMES,
-                          UPDATE_ACTION, ActionKind, ProcessStep, at_keyword_in)
+from gisdsl.vocabulary import JOIN_ACTION, JOIN_RULE, PRECEDENCE_RULE, UPDATE_ACTION
 
 # Predicates a derived action NAME creates (`process_step_NAME`) that the domain already has
 # (besides the generated ones below).

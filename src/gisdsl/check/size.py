@@ -66,10 +66,28 @@ class SizeChecks(Context):
         add("agents", hands + 2 * len(s.agents) + agentposes + thingposes + hands,
             "facts of the agents, their hands and the scene", s.pos)
         add("todo", sum(not st.parents for st in s.steps), "start steps to do", s.pos)
+        self._floor_facts(add, thingposes)
         if s.travel is not None:
             add("travel", agentposes * (agentposes - 1),
                 f"travel times between every two of the {agentposes:,} agent poses", s.travel.pos)
         return {k: tuple(v) for k, v in groups.items()}
+
+    def _floor_facts(self, add, thingposes: int) -> None:
+        """The floor-sound domain's facts (`emit.pddl._floor_facts`): the kind of each thing
+        pose, the thing poses no loose thing lies on in the main scene, the steps whose
+        activation has not fired."""
+        s = self.s
+        fetched = {st.item for st in s.steps if self.family(st) == "fetch"}
+        loose = 0
+        for t in s.things:
+            in_scene = t.at is not None or (
+                not (t.kind == "item" and t.name in fetched)
+                and any(s.bench[n].poses(t.pose_kind) for n in t.stored if n in s.bench))
+            loose += in_scene and not t.fixed
+        add("agents", 2 * thingposes - loose, "facts of the agents, their hands and the scene",
+            s.pos)
+        add("waiting", sum(bool(st.parents) for st in s.steps), "steps waiting for their parents",
+            s.pos)
 
     def configurations(self, st: ProcessStep) -> int:
         """How many configuration facts `emit.pddl.configuration` writes for a step, from

@@ -15,9 +15,9 @@ import click
 from rich.table import Table
 from rich.text import Text
 
-from gisdsl.cli.output import (check_writable, clock_option, console, fail, guarded, io_hint,
-                               json_option, load_site, memory_option, print_diagnostics,
-                               print_json)
+from gisdsl.cli.output import (check_writable, clock_option, console, fail, gpp_option, guarded,
+                               io_hint, json_option, load_site, memory_option, print_diagnostics,
+                               print_json, seed_option, timeout_option)
 from gisdsl.diagnostics import plural
 from gisdsl.files import replacing, write_file
 
@@ -88,7 +88,8 @@ def _read(path: str, what: str, as_json: bool) -> str:
     raise AssertionError  # pragma: no cover - fail() exits
 
 
-def _compile(file: str, capabilities, time_scale: int | None, as_json: bool):
+def _compile(file: str, capabilities, time_scale: int | None, as_json: bool,
+             published: bool = False):
     """(the site compiled in the planner's form, the family of each action name (the Gantt
     chart and the table need no guess from a site's plan), the scenario's name and title)
     of a .gis file."""
@@ -98,16 +99,18 @@ def _compile(file: str, capabilities, time_scale: int | None, as_json: bool):
 
     site = load_site(file, as_json)
     scenario = site.scenario
-    compiled = compile_for(site, capabilities, time_scale)
+    compiled = compile_for(site, capabilities, time_scale, published=published)
     name = scenario.name + (f" - {scenario.title}" if scenario.title else "")
     return compiled, site.families, name
 
 
 def _agent_and_args(action, families) -> tuple[str, list[str]]:
-    from gisdsl.planners.gantt import action_family, agents_of
+    from gisdsl.vocabulary import Role, family_of
 
-    agents = agents_of(action, action_family(action, families))
-    return ", ".join(agents), list(action.args[len(agents):])
+    family = family_of(action.name, families, len(action.args))
+    agent_at = family.positions(Role.AGENT)
+    return (", ".join(family.agents(action.args)),
+            [a for k, a in enumerate(action.args) if k not in agent_at])
 
 
 def timing(result) -> str:
@@ -125,19 +128,24 @@ def _joins(plan) -> str:
 
 
 def print_result(result, families=None) -> None:
+    from gisdsl.planners.results import Status
+
     out = console()
     head = f"{result.planner} {result.version}".strip()
     if result.status.is_solved:
         val = {True: f"valid ({result.validator})", None: "not validated"}.get(result.val_ok, "?")
+        val += ", floor check passed" if result.floor_ok else ""
         out.print(Text.assemble(
             f"{head}: ", ("solved", "bold green"), f" in {timing(result)}, makespan "
             f"{result.makespan:.3f}, {plural(result.n_actions, 'action')} (of them "
             f"{plural(result.n_updates, 'activation')}){_joins(result.plan)}; plan {val}"
             + (f"; time scale {result.time_scale}" if result.time_scale else "")))
     else:
+        limit = (f" (limit {result.memory_mb} MiB)" if result.status is Status.MEMORY
+                 and result.memory_mb else "")
         out.print(Text.assemble(f"{head}: ", (result.status.value, "bold red"),
                                 f" after {timing(result)}"
-                                + (f": {result.message}" if result.message else "")))
+                                + (f": {result.message}" if result.message else "") + limit))
     if result.plan is None or not result.plan.actions:
         return
     table = Table(show_header=True, header_style="bold", box=None)
@@ -173,9 +181,8 @@ def _check_inputs(file, domain_path, problem_path, as_json: bool) -> None:
 @click.option("--domain", "domain_path", type=click.Path(), help="A hand-written PDDL domain.")
 @click.option("--problem", "problem_path", type=click.Path(), help="A hand-written PDDL problem.")
 @click.option("--planner", default="kairos", show_default=True, help="A backend of `gisdsl planners`.")
-@click.option("--timeout", type=click.FloatRange(min=0.1), default=10.0, show_default=True,
-              help="Seconds for the planner (a hard kill follows shortly after).")
-@click.option("--seed", type=int, default=1, show_default=True, help="Random seed for the planner.")
+@timeout_option
+@seed_option
 @click.option("--time-scale", type=click.IntRange(min=1), default=None,
               help="Scale for planners that take whole-number durations only (default: the "
                    "smallest power of ten that makes every duration whole).")
@@ -183,6 +190,7 @@ def _check_inputs(file, domain_path, problem_path, as_json: bool) -> None:
               help="Let an anytime planner improve its plan until the timeout (default: first plan).")
 @memory_option
 @clock_option
+@gpp_option
 @click.option("--gantt", "gantt_path", type=click.Path(dir_okay=False),
               help="Draw the plan as a Gantt chart: a .png, .svg or .pdf file.")
 @click.option("--output", "-o", "plan_out", type=click.Path(dir_okay=False),
@@ -190,7 +198,7 @@ def _check_inputs(file, domain_path, problem_path, as_json: bool) -> None:
 @json_option
 @guarded
 def plan(file, domain_path, problem_path, planner, timeout, seed, time_scale, anytime,
-         memory_mb, clock, gantt_path, plan_out, as_json) -> None:
+         memory_mb, clock, gpp, gantt_path, plan_out, as_json) -> None:
     """Solve FILE.gis (or --domain D --problem P) with a planner and check the plan with VAL."""
     from gisdsl.planners import PlanTask, run_task
 
@@ -201,7 +209,8 @@ def plan(file, domain_path, problem_path, planner, timeout, seed, time_scale, an
     needs_whole = backend.capabilities.whole_durations
     families, scaled = None, None
     if file:
-        compiled, families, name = _compile(file, backend.capabilities, time_scale, as_json)
+        compiled, families, name = _compile(file, backend.capabilities, time_scale, as_json,
+                                            gpp == "published")
         domain, problem = compiled.domain, compiled.problem
         if compiled.form.time_scale is not None:
             scaled = (compiled.scaled_domain, compiled.scaled_problem)
@@ -216,7 +225,8 @@ def plan(file, domain_path, problem_path, planner, timeout, seed, time_scale, an
     task = PlanTask(planner, domain, problem, timeout=timeout, seed=seed, memory_mb=memory_mb,
                     anytime=anytime, clock=clock, scaled_domain=scaled[0] if scaled else None,
                     scaled_problem=scaled[1] if scaled else None,
-                    time_scale=time_scale if needs_whole else None)
+                    time_scale=time_scale if needs_whole else None,
+                    families=tuple(sorted(families.items())) if families is not None else None)
     result = run_task(task)
     if plan_out and result.plan is not None:
         _write_output(plan_out, lambda p: write_file(p, result.plan.to_text()), as_json)
@@ -240,7 +250,8 @@ def plan(file, domain_path, problem_path, planner, timeout, seed, time_scale, an
 
 
 def _backend(planner: str, clock: str, anytime: bool, as_json: bool):
-    """The backend named, once it is known to exist and to take the clock asked for."""
+    """The backend named, once it is known to exist and to take the settings asked for (the
+    rules are run_task's: `planners.task.settings_refused`)."""
     from gisdsl.planners import UnknownPlanner, get_backend
 
     try:
@@ -252,13 +263,11 @@ def _backend(planner: str, clock: str, anytime: bool, as_json: bool):
         fail(str(exc), hint="`gisdsl planners` lists them" + (
             f"; plugins that failed to load may have brought it: {broken} (`gisdsl plugins` "
             f"says why)" if broken else ""), as_json=as_json)
-    if clock == "cpu" and anytime:
-        fail("--anytime and --clock cpu do not go together: an anytime planner stops itself by "
-             "its own clock to print its best plan", hint="use --clock wall with --anytime",
-             as_json=as_json)
-    if clock == "cpu" and not getattr(backend, "cpu_clock", False):
-        fail(f"the {planner} backend cannot limit the CPU time of its processes",
-             hint="use --clock wall", as_json=as_json)
+    from gisdsl.planners.task import PlanTask, settings_refused
+
+    refused = settings_refused(PlanTask(planner, "", "", anytime=anytime, clock=clock), backend)
+    if refused is not None:  # what run_task would refuse is bad input here, told at once
+        fail(refused, as_json=as_json)
     return backend
 
 

@@ -23,7 +23,9 @@ from gisdsl.emit.reader import read_domain, read_problem
 from gisdsl.emit.scene import Scene, main_scene
 from gisdsl.emit.scale import smallest_scale
 from gisdsl.emit.transform import NotWhole, literal_durations, scale_outline, scale_problem
-from gisdsl.model import DEFAULT_DURATIONS, NOTHING, ActionKind, ProcessStep, Scenario
+from gisdsl.model import NOTHING, ActionKind, ProcessStep, Scenario
+from gisdsl import vocabulary
+from gisdsl.vocabulary import DEFAULT_DURATIONS
 
 StepKey = tuple[str, str]
 
@@ -99,10 +101,12 @@ def requirements(scenario: Scenario) -> list[str]:
     return req
 
 
-def domain_actions(site: Site, max_join: int | None = None) -> list[str]:
+def domain_actions(site: Site, max_join: int | None = None,
+                   published: bool = False) -> list[str]:
     """The durative actions of the site's domain, in the order the domain declares them."""
     scenario = require_site(site, "domain_actions").scenario
-    generic = ["navigate", "grasp", "release", "fetch", "discard", "connect"]
+    families = vocabulary.FAMILIES if published else vocabulary.FLOOR_FAMILIES
+    generic = [f.name for f in families if not f.derivable]
     return (generic + [k.name for k in used_kinds(site)]
             + [f"update_type{k}" for k in update_arities(scenario, max_join)]
             + [f"join_type{k}" for k in join_arities(scenario, max_join)])
@@ -115,10 +119,12 @@ def init_facts(problem: str) -> list[str]:
     return [fact_text(f) for f in read_problem(problem).init_facts()]
 
 
-def domain_outline(site: Site, max_join: int | None = None) -> DomainOutline:
+def domain_outline(site: Site, max_join: int | None = None,
+                   published: bool = False) -> DomainOutline:
     """The site's domain: the eight generic actions, one copy per derived action, and
     `update_typeK` for exactly the arities the process uses (with `max_join`, also the
-    `join_typeJ` actions of the partial joins; see `Join`)."""
+    `join_typeJ` actions of the partial joins; see `Join`). Floor-sound unless `published`
+    (docs/gpp-domain.md, "Floor soundness")."""
     scenario = require_site(site, "compile_domain").scenario
     joins.check_max_join(max_join)
     all_kinds = used_kinds(site)
@@ -129,7 +135,7 @@ def domain_outline(site: Site, max_join: int | None = None) -> DomainOutline:
         collaborations=tuple(k for k in all_kinds if k.family == "collaborate"),
         update_arities=tuple(update_arities(scenario)),
         travel=scenario.travel is not None,
-        durations=tuple(durations(site).items())), max_join)
+        durations=tuple(durations(site).items()), published=published), max_join)
 
 
 def print_outline(outline: DomainOutline) -> str:
@@ -139,7 +145,18 @@ def print_outline(outline: DomainOutline) -> str:
         time_scale=outline.time_scale, requirements=outline.requirements,
         manipulations=outline.manipulations, collaborations=outline.collaborations,
         update_arities=outline.update_arities, join_arities=outline.join_arities,
-        travel=outline.travel, durations={n: number(v) for n, v in outline.durations})
+        travel=outline.travel, durations={n: number(v) for n, v in outline.durations},
+        family=vocabulary.BY_NAME, activation=vocabulary.activation,
+        floor=not outline.published, releases=_releases(outline.published))
+
+
+def _releases(published: bool) -> list[tuple]:
+    """The put-down actions: `release` of any thing as published; in the floor-sound domain
+    `release` of an item on an item pose and `release_tool` of a tool on a tool pose."""
+    if published:
+        return [(vocabulary.RELEASE, vocabulary.RELEASE.signature, None)]
+    return [(vocabulary.RELEASE, vocabulary.RELEASE_ITEM_SIGNATURE, "item_pose"),
+            (vocabulary.RELEASE_TOOL, vocabulary.RELEASE_TOOL.signature, "tool_pose")]
 
 
 @lru_cache(maxsize=16)
@@ -165,9 +182,11 @@ def site_time_scale(site: Site) -> int | None:
 
 
 def compile_domain(site: Site, time_scale: int | None = None,
-                   max_join: int | None = None) -> str:
-    """The domain of the site, in the form of `time_scale` and `max_join`."""
-    return print_outline(_scaled(scale_outline, domain_outline(site, max_join), time_scale))
+                   max_join: int | None = None, published: bool = False) -> str:
+    """The domain of the site, in the form of `time_scale` and `max_join`; the floor-sound
+    domain unless `published`."""
+    return print_outline(_scaled(scale_outline, domain_outline(site, max_join, published),
+                                 time_scale))
 
 
 def _scaled(transform, model, time_scale: int | None):
@@ -299,28 +318,32 @@ class Compiled:
 def compile_problem(site: Site, scene: Scene | None = None,
                     done: Iterable[StepKey] = (), goal: Iterable[StepKey] | None = None,
                     time_scale: int | None = None, name: str | None = None,
-                    description: str | None = None, max_join: int | None = None) -> str:
+                    description: str | None = None, max_join: int | None = None,
+                    published: bool = False) -> str:
     """A problem of the site: constants, a scene, the done steps, the todo frontier and a goal.
 
-    Defaults give the main problem: the main scene, nothing done, every step to finish.
+    Defaults give the main problem: the main scene, nothing done, every step to finish, for
+    the floor-sound domain (`published`: for the domain as published).
     """
     return problem_and_facts(site, scene, done, goal, time_scale, name, description,
-                             max_join)[0]
+                             max_join, published)[0]
 
 
 def problem_and_facts(site: Site, scene: Scene | None = None, done: Iterable[StepKey] = (),
                       goal: Iterable[StepKey] | None = None, time_scale: int | None = None,
                       name: str | None = None, description: str | None = None,
-                      max_join: int | None = None) -> tuple[str, int]:
+                      max_join: int | None = None,
+                      published: bool = False) -> tuple[str, int]:
     """`compile_problem` and the number of facts of its initial state, read from the model."""
-    problem = problem_model(site, scene, done, goal, name, description, max_join)
+    problem = problem_model(site, scene, done, goal, name, description, max_join, published)
     problem = _scaled(scale_problem, problem, time_scale)
     return print_problem(problem), problem.n_init_facts
 
 
 def problem_model(site: Site, scene: Scene | None = None, done: Iterable[StepKey] = (),
                   goal: Iterable[StepKey] | None = None, name: str | None = None,
-                  description: str | None = None, max_join: int | None = None) -> Problem:
+                  description: str | None = None, max_join: int | None = None,
+                  published: bool = False) -> Problem:
     """The problem as data (unscaled; see `transform.scale_problem`). Facts are plain tuples
     (which are `Fact`s) or, in the big constant sections, the text of the atom (a site of
     1000 items has 200,000 of them; see `document.Section`)."""
@@ -331,8 +354,11 @@ def problem_model(site: Site, scene: Scene | None = None, done: Iterable[StepKey
     order = {s.key: n for n, s in enumerate(scenario.steps)}
     goal_keys = sorted(set(goal_keys), key=lambda k: order.get(k, len(order)))
     scene = scene if scene is not None else main_scene(site)
-    init = [*_constants(site, done), *_scene_facts(site, scene, done),
+    connected = connected_items(site, done)  # read by the constants, the scene and the floor
+    init = [*_constants(site, connected), *_scene_facts(site, scene, connected),
             *_status(scenario, done)]
+    if not published:
+        init += _floor_facts(site, scene, done, connected)
     if scenario.travel is not None:
         init.append(Section("travel times", tuple(travel_facts(scenario))))
     reference = Problem(
@@ -357,9 +383,8 @@ def _objects(scenario: Scenario) -> tuple:
     return tuple((tuple(names), kind) for names, kind in objects if names)
 
 
-def _constants(site: Site, done: frozenset[StepKey]) -> list[Section]:
+def _constants(site: Site, connected: dict[str, str]) -> list[Section]:
     scenario = site.scenario
-    connected = connected_items(site, done)
     # the big sections as the text of their atoms (tuples cost twice the time to print)
     reach = [f"(at {tp} {ap})" for b in scenario.benches for tp in b.thingpose_names
              for ap in b.agentpose_names]
@@ -385,13 +410,13 @@ def _constants(site: Site, done: frozenset[StepKey]) -> list[Section]:
     ]
 
 
-def _scene_facts(site: Site, scene: Scene, done: frozenset[StepKey]) -> list[Section]:
+def _scene_facts(site: Site, scene: Scene, connected: dict[str, str]) -> list[Section]:
     scenario = site.scenario
     agents_at = [("at", a, p) for a, p in scene.agents]
     taken = set(scene.agent_pose.values())
     free = [("free", p) for p in scenario.agentpose_names if p not in taken]
     holding = dict(scene.things)
-    holding.update(connected_items(site, done))
+    holding.update(connected)
     filled = set(holding.values())
     things_at = [("at", t.name, holding[t.name]) for t in scenario.things if t.name in holding]
     empty = [("at", NOTHING, p) for p in (*scenario.thingpose_names, *scenario.hand_names)
@@ -405,6 +430,27 @@ def _status(scenario: Scenario, done: frozenset[StepKey]) -> list[Section]:
     todo = [("process_step_todo", s.item, s.name) for s in frontier(scenario, done)]
     return [Section("process-step status: done", tuple(done_facts)),
             Section("process-step status: todo (the enabled frontier)", tuple(todo))]
+
+
+def _floor_facts(site: Site, scene: Scene, done: frozenset[StepKey],
+                 connected: dict[str, str]) -> list[Section]:
+    """What the floor-sound domain's positive conditions read (docs/gpp-domain.md, "Floor
+    soundness"): the kind of each thing pose (items are put on item poses, tools on tool
+    poses), the thing poses where no loose thing lies (empty, or holding only an assembly
+    or a fixed thing), and the steps whose activation rule has not fired (neither done nor
+    todo)."""
+    scenario = site.scenario
+    kinds = [(f"{kind}_pose", p) for b in scenario.benches for kind in ("item", "tool")
+             for p in b.poses(f"{kind}pose")]
+    loose = {pose for thing, pose in scene.things  # a fixed thing is part of the assembly
+             if thing not in connected and not scenario.thing[thing].fixed}
+    clear = [("no_loose_thing", p) for p in scenario.thingpose_names if p not in loose]
+    enabled = {s.key for s in frontier(scenario, done)}
+    waiting = [("process_step_waiting", s.item, s.name) for s in scenario.steps
+               if s.key not in done and s.key not in enabled]
+    return [Section("floor: the kind of each thing pose", tuple(kinds)),
+            Section("floor: thing poses where no loose thing lies", tuple(clear)),
+            Section("floor: steps whose activation has not fired", tuple(waiting))]
 
 
 def travel_facts(scenario: Scenario) -> list[NumericFact]:
@@ -422,9 +468,12 @@ def travel_facts(scenario: Scenario) -> list[NumericFact]:
 
 
 def compile_scenario(site: Site, time_scale: int | None = None,
-                     max_join: int | None = None) -> Compiled:
-    """The domain and the main problem of a site."""
-    problem, n_facts = problem_and_facts(site, time_scale=time_scale, max_join=max_join)
-    return Compiled(compile_domain(site, time_scale, max_join), problem, n_facts,
-                    site.scenario.name, time_scale, tuple(domain_actions(site, max_join)),
+                     max_join: int | None = None, published: bool = False) -> Compiled:
+    """The domain and the main problem of a site (for the domain as published, or by
+    default the floor-sound one)."""
+    problem, n_facts = problem_and_facts(site, time_scale=time_scale, max_join=max_join,
+                                         published=published)
+    return Compiled(compile_domain(site, time_scale, max_join, published), problem, n_facts,
+                    site.scenario.name, time_scale,
+                    tuple(domain_actions(site, max_join, published)),
                     tuple(site.warnings))
