@@ -9,6 +9,7 @@ keywords spelt with `_` (a `.gis` name cannot hold a `-`), and the requirement w
 
 from __future__ import annotations
 
+import os
 import re
 import subprocess
 from pathlib import Path
@@ -23,8 +24,6 @@ from gisdsl.model import DOMAIN_NAMES, PDDL_KEYWORDS, RESERVED_NAMES, at_keyword
 from gisdsl.planners import PlanTask, run_task
 from gisdsl.planners.forms import compile_for
 from gisdsl.planners.validate import val_binary
-
-from conftest import required_planners
 
 # The words each reader's lexer turns into a keyword token, as written there (a `:` dropped).
 LEXER_WORDS = {
@@ -216,7 +215,8 @@ def test_reserved_names_are_refused_and_every_other_name_reads_in_val_and_every_
                for slot, name in names.items()}
     site = load_text(site_text(renamed), "site.gis")
     folder = tmp_path_factory.mktemp("val")
-    for name in required_planners():  # missing and required (CI): fails, not skipped
+    required = os.environ.get("GISDSL_REQUIRE_PLANNERS", "")  # CI: missing fails, not skips
+    for name in filter(None, (n.strip() for n in required.split(","))):
         study_planner(name)
     for name in installed_planners():  # the venv's and this machine's installed ones
         backend = planners.get_backend(name)
