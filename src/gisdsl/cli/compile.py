@@ -5,10 +5,12 @@ from __future__ import annotations
 from pathlib import Path
 
 import click
+from rich.text import Text
 
 from gisdsl.cli.output import (check_writable, console, gpp_option, guarded, json_option,
                                load_site, print_json)
 from gisdsl.emit.pddl import compile_scenario
+from gisdsl.files import write_files
 
 
 @click.command("compile")
@@ -33,14 +35,18 @@ def compile_command(file: str, out_dir: str | None, time_scale: int | None,
     site = load_site(file, as_json, strict)
     compiled = compile_scenario(site, time_scale, max_join, published=gpp == "published")
     folder = Path(out_dir) if out_dir else Path("build") / compiled.scenario
-    domain, problem = compiled.write(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    domain, problem = folder / "domain.pddl", folder / "problem.pddl"
+    # both whole, or neither replaced: never a truncated problem beside its new domain
+    write_files({domain: compiled.domain, problem: compiled.problem})
     if as_json:
         print_json(compiled.as_json(domain, problem))
         return
     out = console()
-    out.print(f"compiled [bold]{compiled.scenario}[/bold]: {len(compiled.actions)} durative "
-              f"actions, {compiled.init_facts} facts in the initial state"
-              + (f", time scale {time_scale}" if time_scale else ""))
+    out.print(Text.assemble("compiled ", (compiled.scenario, "bold"),
+                            f": {len(compiled.actions)} durative actions, {compiled.init_facts} "
+                            "facts in the initial state"
+                            + (f", time scale {time_scale}" if time_scale else "")))
     out.print(f"  domain   {domain}")
     out.print(f"  problem  {problem}")
 

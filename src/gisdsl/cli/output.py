@@ -72,11 +72,16 @@ class _Console(Console):
 
 
 def console(stderr: bool = False) -> Console:
-    """Rich on a terminal; plain text, no colour, no wrapping when piped into a file."""
+    """Rich on a terminal; plain text, no colour, no wrapping when piped into a file.
+
+    Every string is printed as it is: no console markup, no emoji codes. So a path, a title
+    or a name a user wrote (`out[/]`, `[red]`, `:smile:`) is never read as a style, which
+    crashed on `[/]` and dropped `[red]`. A command styles its own words with `style=` or a
+    `rich.text.Text`; tables and their titles are plain text the same way."""
     stream = sys.stderr if stderr else sys.stdout
     tty = stream.isatty()
     return _Console(file=stream, force_terminal=tty, no_color=not tty, soft_wrap=not tty,
-                    highlight=False, width=None if tty else 120)
+                    highlight=False, markup=False, emoji=False, width=None if tty else 120)
 
 
 def invoked_program() -> list[str]:
@@ -148,11 +153,19 @@ def guarded(func: Callable) -> Callable:
             if not getattr(exc, "filename", None):
                 raise
             reason = exc.strerror or type(exc).__name__
-            fail(f"cannot use `{exc.filename}`: {reason}",
-                 hint="check that the folder exists and that you may write there",
-                 as_json=as_json)
+            fail(f"cannot use `{exc.filename}`: {reason}", hint=io_hint(exc), as_json=as_json)
 
     return wrapper
+
+
+def io_hint(exc: OSError) -> str:
+    """What to do about a file that cannot be written, by why."""
+    if exc.errno in (errno.ENOSPC, errno.EDQUOT):
+        return ("the disk is full: free some space or write somewhere else; a file that was "
+                "there is left as it was (gisdsl replaces a file only once it is whole)")
+    if exc.errno == errno.EROFS:
+        return "the file system is read-only: write somewhere else"
+    return "check that the folder exists and that you may write there"
 
 
 def _cannot_create_in(folder: Path) -> str | None:

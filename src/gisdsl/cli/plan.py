@@ -13,11 +13,13 @@ from pathlib import Path
 
 import click
 from rich.table import Table
+from rich.text import Text
 
-from gisdsl.diagnostics import plural
 from gisdsl.cli.output import (check_writable, clock_option, console, fail, gpp_option, guarded,
-                               json_option, load_site, memory_option, print_diagnostics,
+                               io_hint, json_option, load_site, memory_option, print_diagnostics,
                                print_json, seed_option, timeout_option)
+from gisdsl.diagnostics import plural
+from gisdsl.files import replacing, write_file
 
 EXIT_NO_PLAN = 1
 # what matplotlib writes here (no .jpg: it needs Pillow; the same set as `gisdsl graph`
@@ -45,7 +47,16 @@ def _write_output(path: str, write, as_json: bool) -> None:
         Path(path).expanduser().parent.mkdir(parents=True, exist_ok=True)
         write(Path(path).expanduser())
     except OSError as exc:
-        fail(f"cannot write {path}: {exc.strerror or exc}", as_json=as_json)
+        fail(f"cannot write {path}: {exc.strerror or exc}", hint=io_hint(exc), as_json=as_json)
+
+
+def _draw_whole(draw, plan, path: Path, **options) -> None:
+    """A chart drawn beside its file, then put in its place (`gisdsl.files`); its texts (a
+    file's name in the title) as written, never as mathtext."""
+    from gisdsl.report.figures import plain_text
+
+    with replacing(path) as (tmp,), plain_text():
+        draw(plan, tmp, **options)
 
 
 def _check_pddl(path: str, text: str, kind: str, as_json: bool) -> None:
@@ -124,15 +135,17 @@ def print_result(result, families=None) -> None:
     if result.status.is_solved:
         val = {True: f"valid ({result.validator})", None: "not validated"}.get(result.val_ok, "?")
         val += ", floor check passed" if result.floor_ok else ""
-        out.print(f"{head}: [bold green]solved[/] in {timing(result)}, makespan "
-                  f"{result.makespan:.3f}, {plural(result.n_actions, 'action')} (of them "
-                  f"{plural(result.n_updates, 'activation')}){_joins(result.plan)}; plan {val}"
-                  + (f"; time scale {result.time_scale}" if result.time_scale else ""))
+        out.print(Text.assemble(
+            f"{head}: ", ("solved", "bold green"), f" in {timing(result)}, makespan "
+            f"{result.makespan:.3f}, {plural(result.n_actions, 'action')} (of them "
+            f"{plural(result.n_updates, 'activation')}){_joins(result.plan)}; plan {val}"
+            + (f"; time scale {result.time_scale}" if result.time_scale else "")))
     else:
         limit = (f" (limit {result.memory_mb} MiB)" if result.status is Status.MEMORY
                  and result.memory_mb else "")
-        out.print(f"{head}: [bold red]{result.status.value}[/] after {timing(result)}"
-                  + (f": {result.message}" if result.message else "") + limit)
+        out.print(Text.assemble(f"{head}: ", (result.status.value, "bold red"),
+                                f" after {timing(result)}"
+                                + (f": {result.message}" if result.message else "") + limit))
     if result.plan is None or not result.plan.actions:
         return
     table = Table(show_header=True, header_style="bold", box=None)
@@ -216,14 +229,14 @@ def plan(file, domain_path, problem_path, planner, timeout, seed, time_scale, an
                     families=tuple(sorted(families.items())) if families is not None else None)
     result = run_task(task)
     if plan_out and result.plan is not None:
-        _write_output(plan_out, lambda p: p.write_text(result.plan.to_text()), as_json)
+        _write_output(plan_out, lambda p: write_file(p, result.plan.to_text()), as_json)
     drawn = None
     if gantt_path and result.plan is not None and result.plan.actions:
         from gisdsl.planners.gantt import draw_gantt
 
         title = f"{name}\n{result.planner}, makespan {result.makespan:.3f}"
-        _write_output(gantt_path, lambda p: draw_gantt(result.plan, p, families=families,
-                                                       title=title), as_json)
+        _write_output(gantt_path, lambda p: _draw_whole(draw_gantt, result.plan, p,
+                                                        families=families, title=title), as_json)
         drawn = Path(gantt_path).expanduser()
     if as_json:
         print_json({"ok": result.solved, "source": source, "result": result.as_json(),
@@ -309,7 +322,7 @@ def planners(ctx: click.Context, as_json: bool) -> None:
     table.add_column("where / why not", overflow="fold")
     for info in infos:
         name = info["name"] + (" (default)" if info["name"] == DEFAULT_PLANNER else "")
-        table.add_row(name, "[green]yes[/]" if info["available"] else "[red]no[/]",
+        table.add_row(name, Text("yes", "green") if info["available"] else Text("no", "red"),
                       info["version"] or "-", _capabilities(info["capabilities"]), info["reason"])
     out.print(table)
     if problems:

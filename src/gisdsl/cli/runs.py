@@ -4,6 +4,8 @@ resumable run that a Ctrl-C or a full disk ends without losing a stored run."""
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import os
 import shlex
 import sqlite3
@@ -13,7 +15,7 @@ from pathlib import Path
 import click
 
 from gisdsl.cli import EXIT_INTERRUPTED
-from gisdsl.cli.output import check_writable, fail, invoked_program
+from gisdsl.cli.output import check_writable, fail, invoked_program, io_hint
 
 
 def planner_names(value: str | None) -> tuple[str, ...] | None:
@@ -42,9 +44,56 @@ def reason(exc: BaseException) -> str:
         type(exc).__name__
 
 
-def open_store(db: str, as_json: bool, hint: str | None = None, kind=None):
-    """The results file (a `kind` of store: the campaign's by default), or exit 2 when it
-    is not one (a folder, not SQLite, read-only)."""
+def store_trouble(db: str, exc: BaseException, resume: str | None = None) -> tuple[str, str]:
+    """What is wrong with a results file that failed, and what to do, by SQLite's error
+    (a damaged file is not a full disk): the message and the hint."""
+    why = reason(exc)
+    name = getattr(exc, "sqlite_errorname", "") or ""
+    again = f" Resume with: {resume}" if resume else ""
+    if _damaged(db, name):
+        return (f"the results file {db} is damaged: {why}",
+                "gisdsl cannot read it: restore it from a copy, or start a new one (validate "
+                f"--db NEW.sqlite); `sqlite3 {db} .recover` may save the runs it still holds")
+    if name.startswith("SQLITE_FULL") or getattr(exc, "errno", None) == errno.ENOSPC:
+        return (f"cannot write {db}: {why}", "the disk is full: free some space, or give "
+                f"--db a file on another disk; what was stored stays there.{again}")
+    if name.startswith(("SQLITE_READONLY", "SQLITE_CANTOPEN", "SQLITE_PERM")) or getattr(
+            exc, "errno", None) in (errno.EROFS, errno.EACCES, errno.EPERM):
+        return (f"cannot write {db}: {why}", "give --db a file you can write to (a folder "
+                f"that takes new files); what was stored stays there.{again}")
+    return (f"cannot use {db}: {why}", "check the file and the disk it is on; what was "
+            f"stored stays there.{again}")
+
+
+def _damaged(db: str, errorname: str) -> bool:
+    """An SQLite file whose pages do not read back; a file that is no SQLite at all (no
+    SQLite header: a text file given by mistake) is not "damaged"."""
+    if errorname.startswith("SQLITE_CORRUPT"):
+        return True
+    if not errorname.startswith("SQLITE_NOTADB"):
+        return False
+    try:
+        with open(db, "rb") as f:
+            return f.read(16) == b"SQLite format 3\x00"
+    except OSError:
+        return False
+
+
+@contextlib.contextmanager
+def store_errors(db: str, as_json: bool, resume: str | None = None):
+    """A results file that fails while it is read or written ends the command with exit 2,
+    saying what is wrong with it: never an internal error."""
+    try:
+        yield
+    except sqlite3.Error as exc:
+        fail(*store_trouble(db, exc, resume), as_json=as_json)
+
+
+def open_store(db: str, as_json: bool, hint: str | None = None, kind=None,
+               readonly: bool = False):
+    """The results file (a `kind` of store: the campaign's by default; `readonly`: only
+    read, as `results` does), or exit 2 when it is not one (a folder, not SQLite, damaged,
+    read-only)."""
     from gisdsl.campaign.store import Store
 
     kind = kind or Store
@@ -57,8 +106,10 @@ def open_store(db: str, as_json: bool, hint: str | None = None, kind=None):
              hint=hint or "give --db a file name in a folder (missing folders are created)",
              as_json=as_json)
     try:
-        return kind(db)
+        return kind(db, readonly=True) if readonly else kind(db)
     except (sqlite3.Error, OSError) as exc:
+        if _damaged(db, getattr(exc, "sqlite_errorname", "") or ""):
+            fail(*store_trouble(db, exc), as_json=as_json)
         fail(f"cannot use {db} as a results file: {reason(exc)}",
              hint=hint or "give --db a new file name, or a results file gisdsl wrote",
              as_json=as_json)
@@ -75,7 +126,8 @@ def cannot_write(path: str, exc: OSError, option: str, as_json: bool) -> None:
     hints = {"--report": "give --report a folder you can write to (it is created if missing)",
              "--csv": "give --csv a file in a folder that exists and you can write to, or "
                       "--csv - for the standard output"}
-    fail(f"cannot write {path}: {reason(exc)}", hint=hints[option], as_json=as_json)
+    hint = io_hint(exc) if exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EROFS) else hints[option]
+    fail(f"cannot write {path}: {reason(exc)}", hint=hint, as_json=as_json)
 
 
 def save_report(report, report_dir: str | None, as_json: bool, write=None):
@@ -153,14 +205,13 @@ def run_resumably(run, stored, total: int, db: str, resume: str, as_json: bool):
     except BrokenPipeError:  # the progress's reader went away: gisdsl.cli.main ends it
         raise
     except (sqlite3.Error, OSError) as exc:
-        fail(f"cannot write {db}: {reason(exc)}", hint="free some space or give --db a "
-             f"file you can write to; what was stored stays there. Resume with: {resume}",
-             as_json=as_json)
+        fail(*store_trouble(db, exc, resume), as_json=as_json)
     except KeyboardInterrupt:
         click.echo(f"\ninterrupted: {stored()} of {total} runs are stored in {db}. "
                    f"Resume with:\n  {resume}", err=True)
         sys.exit(EXIT_INTERRUPTED)
 
 
-__all__ = ["resume_command", "open_store", "writable_folder", "save_report", "table_width",
-           "print_grid", "check_run_options", "run_resumably", "planner_names"]
+__all__ = ["resume_command", "open_store", "store_errors", "store_trouble", "writable_folder",
+           "save_report", "table_width", "print_grid", "check_run_options", "run_resumably",
+           "planner_names"]

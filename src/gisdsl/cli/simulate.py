@@ -16,7 +16,7 @@ from gisdsl.cli.output import (clock_option, console, db_option, executor_option
                                print_json, report_option, sample_option, scheduler_option,
                                seed_option, timeout_option)
 from gisdsl.cli.runs import (check_run_options, open_store, print_grid, resume_command,
-                             run_resumably, save_report)
+                             run_resumably, save_report, store_errors)
 
 if TYPE_CHECKING:
     from pathlib import Path
@@ -49,12 +49,12 @@ def print_simulation(report, out, paths=None, gantt=None) -> None:
     for grid in report.grids:
         print_grid(out, grid)
     out.print()
-    out.print(f"[bold]{report.headline}[/bold]")
+    out.print(report.headline, style="bold")
     if report.errors_note:
-        out.print(f"[yellow]{report.errors_note}[/yellow]")
+        out.print(report.errors_note, style="yellow")
     if not report.complete:
-        out.print(f"[yellow]{report.stored} of {report.total} runs stored: the tables cover "
-                  "only those.[/yellow]")
+        out.print(f"{report.stored} of {report.total} runs stored: the tables cover only those.",
+                  style="yellow")
     if report.gantt is not None and (paths or gantt):
         out.print(f"Gantt chart: {report.gantt.title}")
     if gantt:
@@ -128,7 +128,8 @@ def simulate(file: str, planners: str | None, runs: int, seed: int, nps_text: st
 
     runner = make_executor(executor, jobs, scheduler)
     resume = resume_command(file, config, db, executor, scheduler, command="simulate")
-    with open_store(db, as_json, kind=SimulationStore) as store:
+    with open_store(db, as_json, kind=SimulationStore) as store, \
+            store_errors(db, as_json, resume):
         if not as_json and not quiet:
             already = store.sim_count(simulation.id) if store.simulation(simulation.id) else 0
             _print_plan_of_work(simulation, site.scenario, config, already, runner, db,

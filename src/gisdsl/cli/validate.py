@@ -15,7 +15,9 @@ from gisdsl.cli.output import (clock_option, console, db_option, executor_option
                                print_json, report_option, sample_option, scheduler_option,
                                seed_option, timeout_option)
 from gisdsl.cli.runs import (cannot_write, check_run_options, open_store, print_grid,
-                             resume_command, run_resumably, save_report, writable_folder)
+                             resume_command, run_resumably, save_report, store_errors,
+                             writable_folder)
+from gisdsl.files import replacing
 
 def config_from_options(planners: tuple[str, ...], nps_text: str, scenes: int, seed: int,
                         timeout: float, sample: int | None, memory_mb: int | None, clock: str,
@@ -43,17 +45,16 @@ def print_report(report, out, report_paths=None) -> None:
         for line in report.sample.lines:
             out.print(line)
     out.print()
-    style = "bold green" if report.verdict.meets else "bold red"
-    out.print(f"[{style}]{report.verdict.text}[/{style}]")
+    out.print(report.verdict.text, style="bold green" if report.verdict.meets else "bold red")
     if report.empty_note:
         out.print(report.empty_note)
     if report.unsolved_note:
-        out.print(f"[yellow]{report.unsolved_note}[/yellow]", markup=True)
+        out.print(report.unsolved_note, style="yellow")
     if report.limit and (report.limit.count or report.limit.starved):
-        out.print(f"[yellow]{report.limit.text}[/yellow]", markup=True)
+        out.print(report.limit.text, style="yellow")
     if not report.complete:
-        out.print(f"[yellow]{report.stored} of {report.total} runs stored: the table covers "
-                  "only those.[/yellow]")
+        out.print(f"{report.stored} of {report.total} runs stored: the table covers only those.",
+                  style="yellow")
     if report_paths:
         out.print(f"report: {report_paths['html']}")
 
@@ -114,7 +115,7 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
     _check_population(campaign, len(site.scenario.steps), file, as_json)
     runner = make_executor(executor, jobs, scheduler)
     resume = resume_command(file, campaign.config, db, executor, scheduler)
-    with open_store(db, as_json) as store:
+    with open_store(db, as_json) as store, store_errors(db, as_json, resume):
         if not as_json and not quiet:
             _announce(campaign, store, runner, db, left_out)
         progress = progress_for(chosen, enabled=not quiet, stream=sys.stderr)
@@ -196,7 +197,8 @@ def results(db: str, ident: str | None, csv_file: str | None, report_dir: str | 
     if report_dir:
         writable_folder(report_dir, as_json)
     with open_store(db, as_json, hint="`gisdsl results` reads a file that `gisdsl validate "
-                    "--db FILE` wrote; check the path") as store:
+                    "--db FILE` wrote; check the path", readonly=True) as store, \
+            store_errors(db, as_json):
         campaigns = store.campaigns()
         chosen = _chosen_campaign(store, campaigns, ident, db, report_dir, as_json)
         if csv_file:
@@ -244,16 +246,18 @@ def _export_csv(store, campaigns, csv_file: str, as_json: bool) -> None:
     """The runs of the campaigns as one CSV table (one header), into a file or stdout (-)."""
     from gisdsl.campaign.store import write_csv
 
-    try:
-        stream = sys.stdout if csv_file == "-" else open(csv_file, "w", newline="")
-    except OSError as exc:
-        cannot_write(csv_file, exc, "--csv", as_json)
-    try:
-        written = sum(write_csv(store.runs(c.id), stream, c.id, header=(n == 0))
-                      for n, c in enumerate(campaigns))
-    finally:
-        if stream is not sys.stdout:
-            stream.close()
+    def write(stream) -> int:
+        return sum(write_csv(store.runs(c.id), stream, c.id, header=(n == 0))
+                   for n, c in enumerate(campaigns))
+
+    if csv_file == "-":
+        written = write(sys.stdout)
+    else:
+        try:  # the whole table, or the file as it was
+            with replacing(csv_file) as (tmp,), open(tmp, "w", newline="") as stream:
+                written = write(stream)
+        except OSError as exc:
+            cannot_write(csv_file, exc, "--csv", as_json)
     if csv_file != "-" and not as_json:
         click.echo(f"{written} runs written to {csv_file}", err=True)
 

@@ -15,6 +15,7 @@ matplotlib.use("Agg")
 
 from matplotlib.figure import Figure  # noqa: E402 - after choosing the backend
 
+from gisdsl.files import replacing  # noqa: E402
 from gisdsl.report.qoi import Summary  # noqa: E402
 
 LEGEND_COLUMNS = 7  # one row for the seven planners gisdsl knows; more wrap (column by column)
@@ -57,12 +58,21 @@ def qoi_figure(summary: Summary) -> Figure:
     return fig
 
 
+def plain_text():
+    """Every text of the figures made inside is drawn as written: a `$` in a name (of a
+    planner, of a hand-written problem file) is not matplotlib's mathtext, which raised on a
+    `$...$` that is no formula. (A text takes the setting when it is made.)"""
+    return matplotlib.rc_context({"text.parse_math": False})
+
+
 def save_png(fig: Figure, path: str | Path) -> Path:
     """A PNG that depends on the figure only: no software version, no date."""
     path = Path(path)
-    fig.savefig(path, format="png", metadata={"Software": None})
+    with replacing(path) as (tmp,):
+        fig.savefig(tmp, format="png", metadata={"Software": None})
     return path
 
 
 def write_qoi_figure(summary: Summary, path: str | Path) -> Path:
-    return save_png(qoi_figure(summary), path)
+    with plain_text():
+        return save_png(qoi_figure(summary), path)
