@@ -19,6 +19,7 @@ from gisdsl.check.things import ThingChecks
 from gisdsl.diagnostics import Diagnostic, GisError
 from gisdsl.model import ActionKind, Scenario
 from gisdsl.parse import read_source
+from gisdsl.parse.source import cycle_collection_paused
 
 
 class _Checker(SizeChecks, NameChecks, ThingChecks, ProcessChecks, ExecutionChecks,
@@ -47,7 +48,8 @@ def check(scenario: Scenario, kinds: Mapping[str, ActionKind], strict: bool = Fa
           _extra: Iterable[Diagnostic] = ()) -> list[Diagnostic]:
     """Every semantic error at once (raised as one `GisError`), else the list of warnings."""
     report = Report()
-    _Checker(scenario, dict(kinds), report).run()
+    with cycle_collection_paused():  # the pass makes many small objects, as the parse does
+        _Checker(scenario, dict(kinds), report).run()
     errors, warnings = report.split()
     if strict and warnings:
         errors += [attrs.evolve(w, severity="error",

@@ -25,10 +25,11 @@ class ProcessChecks(Context):
     def steps(self) -> nx.DiGraph | None:
         s = self.s
         keys = {st.key for st in s.steps}
-        steps_of: dict[str, list[str]] = defaultdict(list)
+        # each item's step names in file order, once (a dict: one item of 60,000 steps
+        # must not scan its list for every step)
+        steps_of: dict[str, dict[str, None]] = defaultdict(dict)
         for st in s.steps:
-            if st.name not in steps_of[st.item]:
-                steps_of[st.item].append(st.name)
+            steps_of[st.item][st.name] = None
         graph = nx.DiGraph()
         graph.add_nodes_from(keys)
         for st in s.steps:

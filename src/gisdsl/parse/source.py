@@ -4,7 +4,10 @@ bytes the file holds."""
 
 from __future__ import annotations
 
+import contextlib
+import gc
 from pathlib import Path
+from typing import Iterator
 
 from lark.exceptions import UnexpectedInput, VisitError
 
@@ -17,8 +20,28 @@ from gisdsl.parse.located import error, line_col, with_sources
 from gisdsl.parse.syntax import syntax_diagnostic
 
 
+@contextlib.contextmanager
+def cycle_collection_paused() -> Iterator[None]:
+    """Python's cycle collector paused, and restored as it was. Reading a site makes millions
+    of small objects that hold no cycles (tokens, trees, the frozen model); the collector
+    would scan them again and again as they pile up, which made a 3 MB file read in twice
+    the time, and each doubling of it a little more than twice as slow."""
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
 def parse_text(text: str | bytes, uri: str = "<string>") -> Scenario:
     """Parse the text of a `.gis` file; `uri` is the name diagnostics show."""
+    with cycle_collection_paused():
+        return _parse_text(text, uri)
+
+
+def _parse_text(text: str | bytes, uri: str) -> Scenario:
     if isinstance(text, (bytes, bytearray)):
         text = decode(bytes(text), uri)
     try:
