@@ -48,6 +48,8 @@ CODES: dict[str, Code] = _codes(
     Code("too-large", "error", "a file, a site's total (agents, things, steps, poses, "
          "references) or its initial state beyond what gisdsl compiles in reasonable time",
          ("parse", "check")),
+    Code("more-errors", "error", "the errors after the first 50, counted and not shown (at "
+         "the first of them)", ("parse", "check")),
     # ---- check: errors -------------------------------------------------------------------
     Code("wrong-kind", "error",
          "a name of another kind than the place needs (a bench where an agent belongs)", ("check",)),
@@ -113,6 +115,8 @@ CODES: dict[str, Code] = _codes(
     Code("never-applies", "warning", "an `execution` line that no action of the site can "
          "match (no such agents, no such steps, an agent that cannot do the action)",
          ("check",)),
+    Code("more-warnings", "warning", "the warnings after the first 50, counted and not shown "
+         "(at the first of them)", ("check",)),
     Code("pddl-name", "warning", "a name that is not a portable PDDL name (starts with `_`)",
          ("check",)),
     # ---- the installed plugins: warnings wherever they are shown (`check`, `plugins`,

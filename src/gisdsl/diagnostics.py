@@ -1,14 +1,17 @@
 """Located diagnostics: every message about a `.gis` file says where, what and how to fix it.
 
 Errors are collected, not raised one by one, so that a user sees every problem of a pass
-at once (as miniwdl's multi-error collector does). `GisError` carries the whole list.
+at once (as miniwdl's multi-error collector does). `GisError` carries the list, bounded as
+compilers bound theirs: the first `MAX_SHOWN` errors and warnings in full, and for the rest
+one diagnostic that counts them (`more-errors`, `more-warnings`), located at the first of
+them.
 """
 
 from __future__ import annotations
 
 import functools
 import re
-from typing import Iterable, Sequence
+from typing import Callable, Iterable, Sequence
 
 import attrs
 from rapidfuzz import process as _fuzzy
@@ -42,10 +45,17 @@ class Diagnostic:
     pos: SourcePosition | None = None
     hint: str | None = None
     related: tuple[tuple[str, SourcePosition], ...] = ()
+    # a diagnostic that stands for this many others of its severity, not shown (`bounded`)
+    omitted: int = 0
 
     @property
     def is_error(self) -> bool:
         return self.severity == "error"
+
+    @property
+    def counted(self) -> int:
+        """How many diagnostics this one is in a total: itself, or those it stands for."""
+        return self.omitted or 1
 
     def as_json(self) -> dict:
         out: dict = {"severity": self.severity, "code": self.code, "message": self.message}
@@ -58,11 +68,57 @@ class Diagnostic:
                 {"note": note, "file": p.uri, "line": p.line, "column": p.column}
                 for note, p in self.related
             ]
+        if self.omitted:
+            out["omitted"] = self.omitted
         return out
 
 
+# A pass reports this many errors, and this many warnings, in full; one more diagnostic
+# counts the rest. 100,000 errors of one misspelt range would otherwise take minutes to word
+# (each with its did-you-mean) and scroll every useful one off the screen.
+MAX_SHOWN = 50
+_MORE_HINT = ("fix the ones above and check again: one mistake (a misspelt name, a range "
+              "written wrong) often makes many")
+
+
+def more_diagnostic(severity: str, omitted: int, pos: SourcePosition | None,
+                    limit: int = MAX_SHOWN) -> Diagnostic:
+    """The diagnostic that stands for `omitted` others of a severity, from `pos` (the first
+    of them) on."""
+    def message(word: str) -> str:
+        return (f"... and {plural(omitted, 'more ' + word)} from here on "
+                f"({omitted + limit:,} in all; the first {limit:,} are shown)")
+
+    if severity == "error":
+        return Diagnostic("error", "more-errors", message("error"), pos, _MORE_HINT,
+                          omitted=omitted)
+    return Diagnostic("warning", "more-warnings", message("warning"), pos, _MORE_HINT,
+                      omitted=omitted)
+
+
+def bounded(diagnostics: Iterable[Diagnostic], limit: int = MAX_SHOWN) -> list[Diagnostic]:
+    """The first `limit` errors and the first `limit` warnings, in their order; the rest of
+    each severity counted by one `more_diagnostic` placed after the last one kept."""
+    kept: list[Diagnostic] = []
+    shown: dict[str, int] = {}
+    left: dict[str, list] = {}  # severity -> [count, position of the first left out]
+    for d in diagnostics:
+        n = shown.get(d.severity, 0)
+        if n < limit:
+            shown[d.severity] = n + 1
+            kept.append(d)
+        else:
+            entry = left.setdefault(d.severity, [0, d.pos])
+            entry[0] += d.counted
+    for severity, (count, pos) in left.items():
+        last = max(i for i, d in enumerate(kept) if d.severity == severity)
+        kept.insert(last + 1, more_diagnostic(severity, count, pos, limit))
+    return kept
+
+
 class GisError(Exception):
-    """Raised when a pass found errors; the diagnostics list holds every one of them."""
+    """Raised when a pass found errors; the diagnostics list holds them, bounded (`bounded`:
+    the first `MAX_SHOWN` of each severity, and one that counts the rest)."""
 
     def __init__(self, diagnostics: Sequence[Diagnostic]):
         self.diagnostics = list(diagnostics)
@@ -90,7 +146,7 @@ class Collector:
 
     def raise_if_errors(self) -> None:
         if self.errors:
-            raise GisError(self.diagnostics)
+            raise GisError(bounded(self.diagnostics))
 
 
 def plural(n: int, word: str) -> str:
@@ -100,11 +156,26 @@ def plural(n: int, word: str) -> str:
 
 def did_you_mean(name: str, candidates: Iterable[str]) -> str | None:
     """The closest known name, for 'unknown bench `palet1`; did you mean `pallet1`?'."""
-    choices = sorted(set(candidates))
-    if not choices:
-        return None
-    best = _fuzzy.extractOne(name, choices, score_cutoff=60)
-    return best[0] if best else None
+    return NearestName(candidates)(name)
+
+
+class NearestName:
+    """`did_you_mean` against one set of names, prepared once (sorted, each once) for the
+    many unknown names a file may have, and remembered per name."""
+
+    def __init__(self, candidates: Iterable[str]):
+        self.choices = sorted(set(candidates))
+        self._found: dict[str, str | None] = {}
+
+    def __call__(self, name: str) -> str | None:
+        if name not in self._found:
+            best = (_fuzzy.extractOne(name, self.choices, score_cutoff=60)
+                    if self.choices else None)
+            self._found[name] = best[0] if best else None
+        return self._found[name]
+
+
+Suggestion = Callable[[], str]  # the words a message ends in, worked out only when shown
 
 
 @functools.lru_cache(maxsize=8)

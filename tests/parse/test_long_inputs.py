@@ -6,11 +6,20 @@ how many diagnostics are carried), never through a clock."""
 from __future__ import annotations
 
 import gc
+import json
 
 import attrs
+import pytest
+from click.testing import CliRunner
 
+import gisdsl.check.context
+import gisdsl.check.execution
+import gisdsl.check.process
+import gisdsl.diagnostics
 import gisdsl.parse.build
-from gisdsl.check import check
+from gisdsl.check import check, load_text
+from gisdsl.cli import cli
+from gisdsl.diagnostics import MAX_SHOWN, GisError
 from gisdsl.parse import parse_text
 
 from parse_support import KINDS
@@ -76,3 +85,141 @@ def test_a_file_is_read_with_the_cycle_collector_paused_and_restored(monkeypatch
         assert not gc.isenabled()  # a caller that paused it keeps it paused
     finally:
         gc.enable()
+
+
+# ---- diagnostics are bounded, and so is the work of wording them -------------------------
+
+def unknown_items(n: int) -> str:
+    """A step block over a range of `n` items no line declares: n unknown names."""
+    return (f"scenario many\n{ROOM}process {{ prat[1..{n}] {{ s1 manipulate with nothing "
+            "at work } }\n")
+
+
+def test_a_check_carries_the_first_errors_in_full_and_counts_the_rest_in_one():
+    """200 unknown names: 50 errors with their did-you-mean, then one `more-errors` at the
+    first of the others that stands for the 150 (a compiler's `... and 150 more errors`)."""
+    with pytest.raises(GisError) as info:
+        load_text(unknown_items(200), "many.gis", kinds=KINDS)
+    shown = info.value.diagnostics
+    assert [d.code for d in shown] == ["unknown-name"] * MAX_SHOWN + ["more-errors"]
+    assert shown[0].message == "unknown item `prat1`; did you mean `part`?"
+    more = shown[-1]
+    assert more.omitted == 150 and more.counted == 150
+    assert (more.pos.line, more.pos.column) == (shown[0].pos.line, shown[0].pos.column)
+    assert more.message == "... and 150 more errors from here on (200 in all; the first 50 are shown)"
+    assert more.as_json()["omitted"] == 150
+
+
+def test_did_you_mean_is_worked_out_only_for_the_errors_shown(monkeypatch):
+    """100,000 unknown names against 10,000 items once took minutes of fuzzy matching (a
+    sorted copy of the candidates and a search per name); now only the shown ones search."""
+    calls = []
+    original = gisdsl.diagnostics._fuzzy.extractOne
+
+    def extract_one(*args, **kwargs):
+        calls.append(args[0])
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(gisdsl.diagnostics._fuzzy, "extractOne", extract_one)
+    with pytest.raises(GisError):
+        load_text(unknown_items(2_000), "many.gis", kinds=KINDS)
+    assert len(calls) == MAX_SHOWN
+
+
+def test_the_candidates_of_a_suggestion_are_prepared_once_per_set(monkeypatch):
+    """Each set of known names is sorted once, however many names are looked up in it."""
+    made = []
+    original = gisdsl.check.context.NearestName
+
+    def nearest(candidates):
+        made.append(1)
+        return original(candidates)
+
+    monkeypatch.setattr(gisdsl.check.context, "NearestName", nearest)
+    with pytest.raises(GisError):
+        load_text(unknown_items(300), "many.gis", kinds=KINDS)
+    assert len(made) == 1
+
+
+def test_the_command_prints_the_first_errors_then_how_many_more_and_the_total(tmp_path):
+    path = tmp_path / "many.gis"
+    path.write_text(unknown_items(200))
+    result = CliRunner().invoke(cli, ["check", str(path)])
+    assert result.exit_code == 2
+    lines = result.output.splitlines()
+    assert lines[-1] == "200 errors"
+    assert sum(": error: unknown item" in line for line in lines) == MAX_SHOWN
+    assert any(line.endswith("error: ... and 150 more errors from here on (200 in all; the "
+                             "first 50 are shown)") for line in lines)
+    data = json.loads(CliRunner().invoke(cli, ["check", str(path), "--json"]).output)
+    assert len(data["diagnostics"]) == MAX_SHOWN + 1
+    assert sum(d.get("omitted", 1) for d in data["diagnostics"]) == 200
+
+
+def test_the_warnings_of_a_site_that_checks_are_bounded_too(tmp_path):
+    """A site that checks with 80 warnings: 50 and one that counts 30; the total says 80."""
+    text = f"scenario many\n{ROOM}item spare[1..80]\nprocess {{ part {{ s1 manipulate at work }} }}\n"
+    site = load_text(text, "many.gis", kinds=KINDS)
+    assert len(site.warnings) == MAX_SHOWN + 1 and site.warnings[-1].omitted == 30
+    path = tmp_path / "many.gis"
+    path.write_text(text)
+    result = CliRunner().invoke(cli, ["check", str(path)])
+    assert result.exit_code == 0 and "\n80 warnings\n" in result.output
+
+
+def test_strict_bounds_the_warnings_it_turns_into_errors():
+    text = f"scenario many\n{ROOM}item spare[1..80]\nprocess {{ part {{ s1 manipulate at work }} }}\n"
+    with pytest.raises(GisError) as info:
+        load_text(text, "many.gis", strict=True, kinds=KINDS)
+    shown = info.value.diagnostics
+    assert [d.severity for d in shown] == ["error"] * (MAX_SHOWN + 1)
+    assert shown[-1].code == "more-errors" and shown[-1].omitted == 30
+
+
+def test_the_errors_of_the_parse_are_bounded_the_same_way():
+    """The builder reports in file order; past 50 one `more-errors` counts the rest."""
+    lines = "\n".join(f"item b{k}_[2..1]" for k in range(70))
+    with pytest.raises(GisError) as info:
+        parse_text(f"scenario many\n{lines}\n", "many.gis")
+    shown = info.value.diagnostics
+    assert [d.code for d in shown] == ["bad-range"] * MAX_SHOWN + ["more-errors"]
+    assert shown[-1].omitted == 20 and shown[-1].pos.line == 2 + MAX_SHOWN
+
+
+def test_unknown_steps_of_a_long_item_list_its_steps_once(monkeypatch):
+    """Every `after part.sX` that misses lists the item's steps in its hint: once per item,
+    not once per reference (each listing is as long as the item)."""
+    listings = []
+    original = gisdsl.check.process.listed
+
+    def listed(names, *args):
+        listings.append(1)
+        return original(names, *args)
+
+    monkeypatch.setattr(gisdsl.check.process, "listed", listed)
+    steps = "\n".join(f"  s{k} manipulate with nothing at work" for k in range(1, 301))
+    misses = "\n".join(f"  t{k} manipulate with nothing at work after part.x{k}"
+                       for k in range(1, 301))
+    text = f"scenario long\n{ROOM}process {{ part {{\n{steps}\n{misses}\n}} }}\n"
+    with pytest.raises(GisError):
+        load_text(text, "long.gis", kinds=KINDS)
+    assert len(listings) == 1
+
+
+def test_who_can_do_an_action_is_worked_out_once_for_all_its_fail_lines(monkeypatch):
+    """140,000 `fail grasp` lines once walked every thing (or step) of the site per line."""
+    walks = []
+    original = gisdsl.check.execution.ExecutionChecks._performers_of
+
+    def performers_of(self, action):
+        walks.append(action)
+        return original(self, action)
+
+    monkeypatch.setattr(gisdsl.check.execution.ExecutionChecks, "_performers_of", performers_of)
+    fails = "\n".join(["  fail grasp 0.1"] * 300 + ["  fail manipulate 0.1"] * 300)
+    text = (f"scenario fails\n{ROOM}process {{ part {{ s1 manipulate at work }} }}\n"
+            f"execution {{\n{fails}\n}}\n")
+    with pytest.raises(GisError) as info:
+        load_text(text, "fails.gis", kinds=KINDS)
+    assert sorted(walks) == ["grasp", "manipulate"]
+    assert sum(d.counted for d in info.value.diagnostics if d.is_error) == 598

@@ -66,4 +66,5 @@ def test_every_warning_code_but_plugin_problems_has_a_warn_fixture():
 
 
 def test_error_codes_of_parse_and_check_do_not_overlap_in_meaning():
-    assert not (set(PARSE_CODES) & set(ERROR_CODES)) - {"unknown-name", "too-large"}
+    # (`more-errors` counts the errors past the first 50 of either pass)
+    assert not (set(PARSE_CODES) & set(ERROR_CODES)) - {"unknown-name", "too-large", "more-errors"}

@@ -7,8 +7,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Iterable, Mapping
 
-import attrs
-
 from gisdsl.check.execution import ExecutionChecks
 from gisdsl.check.lifecycle import LifecycleChecks
 from gisdsl.check.names import NameChecks
@@ -50,12 +48,7 @@ def check(scenario: Scenario, kinds: Mapping[str, ActionKind], strict: bool = Fa
     report = Report()
     with cycle_collection_paused():  # the pass makes many small objects, as the parse does
         _Checker(scenario, dict(kinds), report).run()
-    errors, warnings = report.split()
-    if strict and warnings:
-        errors += [attrs.evolve(w, severity="error",
-                                hint=(w.hint + " " if w.hint else "") + "(an error with --strict)")
-                   for w in warnings]
-        warnings = []
+    errors, warnings = report.split(strict)
     warnings += list(_extra)  # problems of the installed plugins, not of the file
     if errors:
         exc = GisError(errors + warnings)

@@ -6,9 +6,14 @@ from __future__ import annotations
 from typing import Iterable
 
 from gisdsl.check.report import Report, article, listed, plural_word, pose_count_of
-from gisdsl.diagnostics import SourcePosition, did_you_mean, plural
+from gisdsl.diagnostics import NearestName, SourcePosition, plural
 from gisdsl.model import (DERIVABLE_FAMILIES, NOTHING, ActionKind, PoseRef, ProcessStep,
                           Scenario, Thing)
+
+def meant(guess: str | None, shown: str | None = None) -> str:
+    """The end of an unknown-name message: `; did you mean `pallet1`?`, or nothing."""
+    return f"; did you mean `{shown or guess}`?" if guess else ""
+
 
 class Context:
     """The state of one check of a site, and the lookups the families of checks use."""
@@ -23,7 +28,7 @@ class Context:
         # Built once, used by every diagnostic: a site with 5,000 misspelt references must
         # not scan every declaration (or fuzzy-match them) 5,000 times.
         self._known: dict[tuple, list[str]] = {}
-        self._guesses: dict[tuple, str | None] = {}
+        self._nearest: dict[object, NearestName] = {}
         self._hints: dict[tuple, str] = {}
         self.workbenches = {b.name for b in scenario.benches if b.kind == "workbench"}
         self.handy_names = frozenset(a.name for a in scenario.agents if a.hands > 0)
@@ -58,10 +63,10 @@ class Context:
                          pos, hint=self._candidates_hint(want, what), subject=subject,
                          related=[(f"{kind_word} `{name}` is declared here", found[1].pos)])
             return None
-        guess = self.guess(name, self.known(want, allow_nothing), key=(want, allow_nothing))
-        meant = f"; did you mean `{guess}`?" if guess else ""
-        self.r.error("unknown-name", f"unknown {what} `{name}`{meant}", pos,
-                     hint=self._candidates_hint(want, what, allow_nothing), subject=subject)
+        key = (want, allow_nothing)
+        self.r.error("unknown-name", f"unknown {what} `{name}`", pos,
+                     hint=self._candidates_hint(want, what, allow_nothing), subject=subject,
+                     suggest=lambda: meant(self.guess(name, self.known(*key), key=key)))
         return None
 
     def known(self, want: tuple[str, ...], allow_nothing: bool = False) -> list[str]:
@@ -76,11 +81,12 @@ class Context:
         return names
 
     def guess(self, name: str, candidates: Iterable[str], key: object) -> str | None:
-        """`did_you_mean`, once per distinct (name, candidate set): `key` names the set."""
-        memo = (name, key)
-        if memo not in self._guesses:
-            self._guesses[memo] = did_you_mean(name, candidates)
-        return self._guesses[memo]
+        """`did_you_mean`, with the candidates prepared once per set (`key` names the set)
+        and each name looked for once in it."""
+        nearest = self._nearest.get(key)
+        if nearest is None:
+            nearest = self._nearest[key] = NearestName(candidates)
+        return nearest(name)
 
     def _candidates_hint(self, want, what, allow_nothing=False) -> str:
         key = (want, what, allow_nothing)

@@ -8,7 +8,7 @@ import re
 
 from rapidfuzz.distance import OSA
 
-from gisdsl.check.context import Context
+from gisdsl.check.context import Context, meant
 from gisdsl.check.report import article, listed
 from gisdsl.diagnostics import SourcePosition
 from gisdsl.model import (AGENT_KINDS, BOOKKEEPING_ACTIONS, FAILABLE_ACTIONS, NOTHING,
@@ -31,6 +31,7 @@ class ExecutionChecks(Context):
         block = self.s.execution
         if block is None:
             return
+        self._performers: dict[str, set[str]] = {}
         seen: dict[str, Noise] = {}
         for noise in block.noise:
             self.noise_line(noise, seen)
@@ -75,22 +76,32 @@ class ExecutionChecks(Context):
             self.r.error("wrong-kind", f"`{name}` is an agent kind, not an agent: {where} "
                          "names agents", pos, hint=fix)
             return False
-        agents = [a.name for a in self.s.agents]
         found = self.declared.get(name)
         if found is not None:
             self.r.error("wrong-kind", f"`{name}` is {article(found[0])}, not an agent", pos,
-                         hint=_agents_hint(agents, kinds_too),
+                         hint=self.agents_hint(kinds_too),
                          related=[(f"{found[0]} `{name}` is declared here", found[1].pos)])
             return False
-        guess = self.guess(name, agents, key="agents")
-        kind = self.guess(name, AGENT_KINDS, key="agent kinds") if kinds_too else None
-        if kind is not None and (guess is None or _closer(name, kind, guess)):
-            guess = kind
-        meant = f"; did you mean `{guess}`?" if guess else ""
+
+        def suggest() -> str:
+            guess = self.guess(name, self.s.agent, key="agents")
+            kind = self.guess(name, AGENT_KINDS, key="agent kinds") if kinds_too else None
+            if kind is not None and (guess is None or _closer(name, kind, guess)):
+                guess = kind
+            return meant(guess)
+
         what = "agent or agent kind" if kinds_too else "agent"
-        self.r.error("unknown-name", f"unknown {what} `{name}` in {where}{meant}", pos,
-                     hint=_agents_hint(agents, kinds_too))
+        self.r.error("unknown-name", f"unknown {what} `{name}` in {where}", pos,
+                     hint=self.agents_hint(kinds_too), suggest=suggest)
         return False
+
+    def agents_hint(self, kinds_too: bool) -> str:
+        """The agents of the site, listed once per check (not once per unknown name)."""
+        hint = self._hints.get(("agents", kinds_too))
+        if hint is None:
+            hint = self._hints[("agents", kinds_too)] = _agents_hint(list(self.s.agent),
+                                                                     kinds_too)
+        return hint
 
     # ---- fail -------------------------------------------------------------------------------
     def fail_line(self, rate: FailureRate, taken: dict[tuple[str, str | None], FailureRate]
@@ -149,20 +160,29 @@ class ExecutionChecks(Context):
                          hint="remove the line: " + " and ".join(BOOKKEEPING_ACTIONS)
                               + " are never noisy and never fail")
             return False
-        candidates = list(FAILABLE_ACTIONS) + sorted(self.kinds)
-        guess = self.guess(action, candidates, key="failable")
-        meant = f"; did you mean `{guess}`?" if guess else ""
-        kinds = sorted(k for k in self.kinds if k not in FAILABLE_ACTIONS)
-        self.r.error("unknown-name", f"unknown action `{action}` in `fail`{meant}", pos,
-                     hint="`fail` names a GPP action (" + ", ".join(FAILABLE_ACTIONS) + ")"
-                          + (f" or an action kind of the site ({listed(kinds, 8)})" if kinds
-                             else " or an action kind the site may use"))
+        hint = self._hints.get("failable")
+        if hint is None:
+            kinds = sorted(k for k in self.kinds if k not in FAILABLE_ACTIONS)
+            hint = self._hints["failable"] = (
+                "`fail` names a GPP action (" + ", ".join(FAILABLE_ACTIONS) + ")"
+                + (f" or an action kind of the site ({listed(kinds, 8)})" if kinds
+                   else " or an action kind the site may use"))
+        candidates = (*FAILABLE_ACTIONS, *self.kinds)
+        self.r.error("unknown-name", f"unknown action `{action}` in `fail`", pos, hint=hint,
+                     suggest=lambda: meant(self.guess(action, candidates, key="failable")))
         return False
 
     # ---- who can do an action -------------------------------------------------------------
     def performers(self, action: str) -> set[str]:
         """The agents that can ever perform the action in this site (an over-estimate: the
-        agents of every step of the action that may handle what it holds)."""
+        agents of every step of the action that may handle what it holds); worked out once
+        per action, however many `fail` lines name it."""
+        found = self._performers.get(action)
+        if found is None:
+            found = self._performers[action] = self._performers_of(action)
+        return found
+
+    def _performers_of(self, action: str) -> set[str]:
         s = self.s
         if action == "navigate":
             return {a.name for a in s.agents}

@@ -8,10 +8,10 @@ from collections import defaultdict
 import networkx as nx
 from rapidfuzz.distance import OSA
 
-from gisdsl.check.context import Context
+from gisdsl.check.context import Context, meant
 from gisdsl.check.report import article, listed, ref_position
-from gisdsl.diagnostics import SourcePosition, did_you_mean
-from gisdsl.model import DEFAULT_DURATIONS, NOTHING, ProcessStep, Thing
+from gisdsl.diagnostics import SourcePosition
+from gisdsl.model import DEFAULT_DURATIONS, NOTHING, ProcessStep, StepRef, Thing
 
 CLAUSES = ("at", "with", "by", "after")
 # The clauses each family takes.
@@ -44,12 +44,7 @@ class ProcessChecks(Context):
                 if parent.item not in steps_of and self.declared.get(parent.item, ("",))[0] != "item":
                     self.lookup(parent.item, ("item",), parent.pos, "item", subject=subject)
                     continue
-                names = steps_of.get(parent.item, [])
-                guess = did_you_mean(parent.step, names)
-                meant = f"; did you mean `{parent.item}.{guess}`?" if guess else ""
-                has = f"has the steps {listed(names)}" if names else "has no steps"
-                self.r.error("unknown-name", f"unknown step `{parent}`{meant}", parent.pos,
-                             hint=f"`{parent.item}` {has}", subject=subject)
+                self.unknown_step(parent, steps_of.get(parent.item, {}), subject)
         if nx.is_directed_acyclic_graph(graph):
             return graph  # (the components below are for saying where a cycle is)
         cyclic = False
@@ -76,6 +71,22 @@ class ProcessChecks(Context):
                          merge="cycle" + implicit,
                          related=[(f"`{i}.{n}`", s.step[(i, n)].pos) for i, n in path[:-1]])
         return None if cyclic else graph
+
+    def unknown_step(self, parent: StepRef, names: dict[str, None], subject: str) -> None:
+        """An `after` reference to a step its item does not have; the item's steps listed
+        and searched once per item, however many references miss."""
+        item = parent.item
+        hint = self._hints.get(("steps of", item))
+        if hint is None:
+            has = f"has the steps {listed(names)}" if names else "has no steps"
+            hint = self._hints[("steps of", item)] = f"`{item}` {has}"
+
+        def suggest() -> str:
+            guess = self.guess(parent.step, names, key=("steps of", item))
+            return meant(guess, f"{item}.{guess}")
+
+        self.r.error("unknown-name", f"unknown step `{parent}`", parent.pos, hint=hint,
+                     subject=subject, suggest=suggest)
 
     def step_action(self, st: ProcessStep) -> None:
         subject = str(st)
@@ -190,12 +201,11 @@ class ProcessChecks(Context):
         family = "collaborate" if pair else "manipulate"
         shaped = [k for k, v in self.kinds.items()
                   if (v.family == "collaborate") == pair and self.family_ok(v)]
-        guess = self.guess(st.action, shaped, key=("kinds", pair))
-        meant = f"; did you mean `{guess}`?" if guess else ""
         why = (" (two agents, tools or places: a collaboration, `with T1, T2 by A1, A2 at P1, "
                "P2`)" if pair else "")
         self.r.error("undefined-action", f"action `{st.action}` is not defined: no installed "
-                     f"plugin provides it and no `action` line derives it{meant}", pos,
+                     f"plugin provides it and no `action` line derives it", pos,
+                     suggest=lambda: meant(self.guess(st.action, shaped, key=("kinds", pair))),
                      hint=f"define it with `action {st.action} from {family} duration 1`{why}, "
                           "or install the plugin that provides it (`gisdsl plugins` lists "
                           "them); docs/language.md (Action lines) has the syntax",
@@ -254,9 +264,8 @@ class ProcessChecks(Context):
                              hint="keep one entry", related=[("the first one", seen[name])])
             seen.setdefault(name, pos)
             if name not in valid:
-                guess = did_you_mean(name, valid)
-                meant = f"; did you mean `{guess}`?" if guess else ""
-                self.r.error("unknown-name", f"unknown action `{name}` in `durations`{meant}", pos,
+                self.r.error("unknown-name", f"unknown action `{name}` in `durations`", pos,
+                             suggest=lambda name=name: meant(self.guess(name, valid, "durations")),
                              hint=f"durations name the generic actions ({', '.join(DEFAULT_DURATIONS)})"
                                   " or an action kind")
             if value <= 0:

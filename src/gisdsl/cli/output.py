@@ -15,7 +15,7 @@ from typing import Any, Callable
 import click
 from rich.console import Console
 
-from gisdsl.diagnostics import Diagnostic, GisError, render
+from gisdsl.diagnostics import Diagnostic, GisError, plural, render
 
 EXIT_BAD_INPUT = 2
 # shared by `plan` and `validate`, so that the two say the same (one unit, one clock)
@@ -74,14 +74,15 @@ def print_diagnostics(diagnostics: list[Diagnostic], sources: dict[str, str] | N
     stream = stream or sys.stderr
     for d in diagnostics:
         print(render(d, sources), file=stream)
-    errors = sum(d.is_error for d in diagnostics)
-    warnings = len(diagnostics) - errors
+    # the totals count what a `more-errors` (`more-warnings`) diagnostic stands for
+    errors = sum(d.counted for d in diagnostics if d.is_error)
+    warnings = sum(d.counted for d in diagnostics) - errors
     if errors or warnings:
         parts = []
         if errors:
-            parts.append(f"{errors} error{'s' * (errors != 1)}")
+            parts.append(plural(errors, "error"))
         if warnings:
-            parts.append(f"{warnings} warning{'s' * (warnings != 1)}")
+            parts.append(plural(warnings, "warning"))
         print(", ".join(parts), file=stream)
 
 
