@@ -13,6 +13,7 @@ PDDL get the situations of their problems too.
 
 from __future__ import annotations
 
+import heapq
 import re
 from pathlib import Path
 from typing import Iterable, Iterator
@@ -229,9 +230,28 @@ def _check_acyclic(graph: nx.DiGraph, uri: str, hint: str | None = None) -> None
 # ---- shape ------------------------------------------------------------------------------
 
 def topological_order(graph: nx.DiGraph) -> list[StepKey]:
-    """A topological order that keeps the order of the file wherever the edges allow it."""
-    index = {v: i for i, v in enumerate(graph)}
-    return list(nx.lexicographical_topological_sort(graph, key=index.__getitem__))
+    """A topological order that keeps the order of the file wherever the edges allow it: of
+    the steps whose parents are all placed, the first in the graph's order comes next (what
+    networkx's lexicographical sort gives, on ints, without its key calls: 100,000 steps in
+    a fraction of a second). A cycle is networkx's `NetworkXUnfeasible`, as before."""
+    vertices = list(graph)
+    index = {v: i for i, v in enumerate(vertices)}
+    succ = graph.succ
+    left = [graph.in_degree(v) for v in vertices]
+    ready = [i for i, n in enumerate(left) if n == 0]
+    heapq.heapify(ready)
+    order = []
+    while ready:
+        i = heapq.heappop(ready)
+        order.append(vertices[i])
+        for w in succ[vertices[i]]:
+            j = index[w]
+            left[j] -= 1
+            if not left[j]:
+                heapq.heappush(ready, j)
+    if len(order) < len(vertices):
+        raise nx.NetworkXUnfeasible("Graph contains a cycle or graph changed during iteration")
+    return order
 
 
 def depths(graph: nx.DiGraph) -> dict[StepKey, int]:
@@ -243,12 +263,16 @@ def depths(graph: nx.DiGraph) -> dict[StepKey, int]:
 
 
 def ancestors_closure(graph: nx.DiGraph, steps: Iterable[StepKey]) -> frozenset[StepKey]:
-    """The steps with all their ancestors: the smallest parent-closed set holding them."""
-    out = set()
-    for v in steps:
-        if v not in out:
-            out.add(v)
-            out |= nx.ancestors(graph, v)
+    """The steps with all their ancestors: the smallest parent-closed set holding them (one
+    walk up from all of them, each step visited once)."""
+    out = set(steps)
+    todo = list(out)
+    pred = graph.pred
+    while todo:
+        for p in pred[todo.pop()]:
+            if p not in out:
+                out.add(p)
+                todo.append(p)
     return frozenset(out)
 
 
@@ -280,6 +304,8 @@ def free_graph(graph: nx.DiGraph) -> nx.DiGraph:
     """The part of a graph that situations may still choose from: the steps the problem has to
     finish (with their ancestors) that are not done yet. For a model this is the whole graph."""
     keep = ancestors_closure(graph, graph.graph.get("finish") or graph) - set(graph.graph.get("done", ()))
+    if len(keep) == graph.number_of_nodes():
+        return graph  # a model's: nothing to cut (a copy of 100,000 steps took seconds)
     sub = graph.subgraph([v for v in graph if v in keep]).copy()
     sub.graph.update(graph.graph)
     return sub

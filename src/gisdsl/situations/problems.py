@@ -16,6 +16,7 @@ import hashlib
 import io
 import json
 import random
+import sys
 from pathlib import Path
 from typing import Callable, Iterable, Iterator, Mapping, Sequence
 
@@ -26,7 +27,8 @@ from gisdsl.check.site import Site, require_site
 from gisdsl.model import Scenario
 from gisdsl.situations.graph import free_graph, step_text
 from gisdsl.situations.scenes import SceneSet
-from gisdsl.situations.stepsets import PairTable, StepPair, paper_pairs, paper_subgraphs, pairs as _pairs
+from gisdsl.situations.stepsets import (PairTable, StepPair, distinct_ranks, paper_pairs,
+                                        paper_subgraphs, pairs as _pairs)
 
 StepKey = tuple[str, str]
 METHODS = ("exact", "paper")
@@ -101,8 +103,9 @@ class SituationSet:
 
     @property
     def table(self) -> PairTable:
+        """The counts up to the largest n_ps asked for (a higher one is never counted)."""
         if self._table is None:
-            self._table = PairTable(self.free)
+            self._table = PairTable(self.free, max(self.nps, default=0))
         return self._table
 
     def _lift(self, pair: StepPair) -> StepPair:
@@ -133,10 +136,10 @@ class SituationSet:
         for pair in source:
             yield self._lift(pair)
 
-    def _pair_at(self, nps: int, rank: int) -> StepPair:
+    def _pairs_at(self, nps: int, ranks: Sequence[int]) -> list[StepPair]:
         if self.method == "paper":
-            return self._lift(self._paper_pairs(nps)[rank])
-        return self._lift(self.table.unrank(nps, rank))
+            return [self._lift(self._paper_pairs(nps)[r]) for r in ranks]
+        return [self._lift(p) for p in self.table.pairs_at(nps, ranks)] if ranks else []
 
     def __iter__(self) -> Iterator[Situation]:
         """Every situation: for each n_ps, each pair, each scene."""
@@ -157,16 +160,19 @@ class SituationSet:
             return list(self)
         rng = random.Random(f"gisdsl-situations:{seed}")
         blocks = [(n, self.pair_count(n)) for n in self.nps]
-        out = []
-        for rank in sorted(rng.sample(range(total), k)):
+        wanted: list[tuple[int, int, int]] = []  # (n_ps, pair rank, scene), in rank order
+        for rank in sorted(distinct_ranks(rng, total, k)):
             for nps, count in blocks:
                 block = count * self.scenes
                 if rank < block:
-                    pair_rank, scene = divmod(rank, self.scenes)
-                    out.append(Situation.of(scene, self._pair_at(nps, pair_rank)))
+                    wanted.append((nps, *divmod(rank, self.scenes)))
                     break
                 rank -= block
-        return out
+        pairs = {}
+        for nps in self.nps:  # each n_ps's pairs unranked together, in one walk of the steps
+            ranks = sorted({r for n, r, _ in wanted if n == nps})
+            pairs.update(zip(((nps, r) for r in ranks), self._pairs_at(nps, ranks)))
+        return [Situation.of(scene, pairs[(nps, r)]) for nps, r, scene in wanted]
 
 
 def situations(graph: nx.DiGraph, nps: Iterable[int], scenes: int, method: str = "exact") -> Iterator[Situation]:
@@ -245,6 +251,17 @@ def write_situations(site: Site, situations: Iterable[Situation],
     return _write_manifest(directory, scenario.name, domain, rows, scenes, meta, paths)
 
 
+def _json_text(data: Mapping[str, object]) -> str:
+    """The manifest's JSON, its counts exact however many digits they have (Python refuses
+    to print an int of more than 4,300 digits unless asked; a population can have 10,000)."""
+    limit = sys.get_int_max_str_digits()
+    sys.set_int_max_str_digits(0)
+    try:
+        return json.dumps(data, indent=1)
+    finally:
+        sys.set_int_max_str_digits(limit)
+
+
 def _write_manifest(directory: Path, site: str, domain: Path | None, rows: list[dict], scenes: dict,
                     meta: Mapping[str, object] | None, paths: list[Path]) -> Written:
     buffer = io.StringIO()
@@ -262,7 +279,7 @@ def _write_manifest(directory: Path, site: str, domain: Path | None, rows: list[
         "situations": [{k: row[k] for k in MANIFEST_FIELDS} for row in rows],
     }
     manifest_json = directory / "manifest.json"
-    manifest_json.write_text(json.dumps(manifest, indent=1) + "\n", encoding="utf-8")
+    manifest_json.write_text(_json_text(manifest) + "\n", encoding="utf-8")
     return Written(directory, domain, tuple(paths), manifest_csv, manifest_json)
 
 

@@ -28,7 +28,8 @@ from typing import Iterator
 
 import networkx as nx
 
-from gisdsl.situations.stepsets.counting import PairTable, count_pairs, pair_counts, sample_pairs
+from gisdsl.situations.stepsets.counting import (PairTable, count_pairs, distinct_ranks, pair_counts,
+                                                 sample_pairs)
 from gisdsl.situations.stepsets.exact import exact_pairs, ideals
 from gisdsl.situations.stepsets.paper import (VIRTUAL_ROOT, Comparison, TooManySubgraphs,
                                               bfs_vertices, compare_methods, paper_pairs,
@@ -48,5 +49,5 @@ def pairs(graph: nx.DiGraph, nps: int, method: str = "exact") -> Iterator[StepPa
 
 __all__ = ["StepPair", "Poset", "ideals", "exact_pairs", "VIRTUAL_ROOT", "TooManySubgraphs",
            "published_start", "bfs_vertices", "paper_subgraphs", "paper_pairs", "Comparison",
-           "unclosed_subgraphs", "compare_methods", "PairTable", "pair_counts", "count_pairs",
+           "unclosed_subgraphs", "compare_methods", "PairTable", "pair_counts", "count_pairs", "distinct_ranks",
            "sample_pairs", "pairs"]

@@ -46,9 +46,20 @@ class Poset:
         self.keys: list = topological_order(graph)
         self.index = {v: i for i, v in enumerate(self.keys)}
         self.n = len(self.keys)
-        self.parents = [self.mask(graph.predecessors(v)) for v in self.keys]
-        self.children = [self.mask(graph.successors(v)) for v in self.keys]
+        self.parent_lists = [[self.index[u] for u in graph.predecessors(v)] for v in self.keys]
+        self.child_lists = [[self.index[w] for w in graph.successors(v)] for v in self.keys]
         self.all = (1 << self.n) - 1
+
+    # The bit sets of each vertex's parents and children, made when a search needs them: a
+    # vertex's set is as wide as its place in the order, so all of them together are
+    # quadratic in the steps (1.2 GB for 100,000), which counting does without.
+    @cached_property
+    def parents(self) -> list[int]:
+        return [_mask_of(ps) for ps in self.parent_lists]
+
+    @cached_property
+    def children(self) -> list[int]:
+        return [_mask_of(cs) for cs in self.child_lists]
 
     def mask(self, vertices: Iterable) -> int:
         m = 0
@@ -72,6 +83,13 @@ class Poset:
 
     def closed(self, mask: int) -> bool:
         return all(self.parents[i] & ~mask == 0 for i in _bits(mask))
+
+
+def _mask_of(indices: Iterable[int]) -> int:
+    m = 0
+    for i in indices:
+        m |= 1 << i
+    return m
 
 
 def _bits(mask: int) -> Iterator[int]:
