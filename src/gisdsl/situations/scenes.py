@@ -26,22 +26,24 @@ every run and on every machine.
 from __future__ import annotations
 
 import functools
-import math
 import random
-from typing import Iterable, Iterator, Mapping, Sequence
+from typing import Iterable
 
 import attrs
 
 from gisdsl.check.site import Site, require_site
 from gisdsl.diagnostics import Collector
-from gisdsl.emit.scene import Scene, allowed_agentposes, allowed_thingposes, match
+from gisdsl.emit.scene import Scene, allowed_agentposes, allowed_thingposes
 from gisdsl.model import Thing
 from gisdsl.situations.graph import process_graph, topological_order
+from gisdsl.situations.placements import (Groups, all_placements, count_placements,
+                                          placeable, random_placement)
 
 StepKey = tuple[str, str]
 
-RETRIES = 50  # draws tried per scene index before deciding that no new distinct scene is left
-ENUMERATE_LIMIT = 100_000  # below this many distinct scenes, a short site's scenes are listed
+# draws tried per scene index before deciding that no new distinct scene is left, when the
+# number of distinct scenes is not known (a site too tangled to count them)
+RETRIES = 50
 
 
 def _rng(seed: int | str, *parts: object) -> random.Random:
@@ -50,141 +52,58 @@ def _rng(seed: int | str, *parts: object) -> random.Random:
 
 # ---- what a scene has to place --------------------------------------------------------
 
+@functools.lru_cache(maxsize=16)  # by identity: a site is built once, by `check.load`
+def allowed_placements(site: Site) -> tuple[dict[str, tuple[str, ...]], dict[str, tuple[str, ...]]]:
+    """(agent -> allowed agent poses, thing -> allowed thing poses) of a draw, the things
+    those of `drawn_things`. Agents with the same `starts`, and things stored alike, share
+    one tuple (read only): 10,000 items on one pallet of 10,000 poses are 10,000 names, not
+    10^8."""
+    scenario, fetched = site.scenario, site.fetched
+    by_starts: dict[tuple[str, ...], tuple[str, ...]] = {}
+    agents = {}
+    for a in scenario.agents:
+        if a.starts not in by_starts:
+            by_starts[a.starts] = allowed_agentposes(scenario, a.name)
+        agents[a.name] = by_starts[a.starts]
+    by_storage: dict[tuple, tuple[str, ...]] = {}  # what allowed_thingposes depends on
+    things = {}
+    for t in scenario.things:
+        if t.kind == "item" and t.name in fetched:
+            continue
+        key = (t.kind, t.stored, t.at, t.fixed)
+        if key not in by_storage:
+            by_storage[key] = allowed_thingposes(scenario, t)
+        if by_storage[key]:
+            things[t.name] = by_storage[key]
+    return agents, things
+
+
 def drawn_things(site: Site) -> tuple[Thing, ...]:
     """The things a draw places: every tool and item except those brought in by a fetch step
     and those with no allowed pose (no `stored`, no `at`: `check` warns `thing-nowhere`),
     which stand nowhere, as in the main scene, until D puts them somewhere."""
-    scenario, fetched = site.scenario, site.fetched
-    return tuple(t for t in scenario.things
-                 if not (t.kind == "item" and t.name in fetched) and allowed_thingposes(scenario, t))
-
-
-def allowed_placements(site: Site) -> tuple[dict[str, tuple[str, ...]], dict[str, tuple[str, ...]]]:
-    """(agent -> allowed agent poses, thing -> allowed thing poses) of a draw."""
-    scenario = site.scenario
-    agents = {a.name: allowed_agentposes(scenario, a.name) for a in scenario.agents}
-    things = {t.name: allowed_thingposes(scenario, t) for t in drawn_things(site)}
-    return agents, things
+    _, things = allowed_placements(site)
+    return tuple(t for t in site.scenario.things if t.name in things)
 
 
 def check_feasible(site: Site) -> None:
-    """A clear error when no scene exists at all (a bipartite matching decides)."""
+    """A clear error when no scene exists at all (a flow over the groups of poses decides)."""
     scenario = site.scenario
     agents, things = allowed_placements(site)
     problems = Collector()
-    if match(agents) is None:
+    if not placeable(agents):
         problems.error(
             "no-scene", f"no scene exists: the {len(agents)} agents cannot stand on distinct "
             "agent poses of their `starts` benches",
             scenario.agents[0].pos if scenario.agents else None,
             hint="add agent poses, or widen the agents' `starts` lists")
-    if match(things) is None:
-        crowded = [t for t in drawn_things(site)]
+    if not placeable(things):
+        crowded = drawn_things(site)
         problems.error(
             "no-scene", f"no scene exists: the {len(things)} things do not fit on distinct "
             "poses of the benches they are stored at", crowded[0].pos if crowded else None,
             hint="add item or tool poses to those benches, or store the things on more benches")
     problems.raise_if_errors()
-
-
-# ---- counting and listing placements --------------------------------------------------
-
-def _components(allowed: Mapping[str, Sequence[str]]) -> list[list[str]]:
-    """Keys that compete for poses, directly or through others (union-find over keys and poses)."""
-    parent: dict[tuple[str, str], tuple[str, str]] = {}
-
-    def find(x: tuple[str, str]) -> tuple[str, str]:
-        while parent.setdefault(x, x) != x:
-            parent[x] = parent[parent[x]]
-            x = parent[x]
-        return x
-
-    for key, poses in allowed.items():
-        for pose in poses:
-            parent[find(("key", key))] = find(("pose", pose))
-    groups: dict[tuple[str, str], list[str]] = {}
-    for key in allowed:
-        groups.setdefault(find(("key", key)), []).append(key)
-    return list(groups.values())
-
-
-def count_placements(allowed: Mapping[str, Sequence[str]], limit: int = 200_000) -> int | None:
-    """How many ways to put every key on one allowed pose, no two on one pose; None when a
-    component is too tangled to count within `limit` states (then the number is large)."""
-    total = 1
-    for keys in _components(allowed):
-        sets = {frozenset(allowed[k]) for k in keys}
-        if len(sets) == 1:  # the usual case: things stored on the same benches
-            total *= math.perm(len(next(iter(sets))), len(keys))
-            continue
-        states = {frozenset(): 1}
-        for k in sorted(keys, key=lambda k: len(allowed[k])):
-            new: dict[frozenset, int] = {}
-            for used, ways in states.items():
-                for pose in allowed[k]:
-                    if pose not in used:
-                        nxt = used | {pose}
-                        new[nxt] = new.get(nxt, 0) + ways
-            states = new
-            if len(states) > limit:
-                return None
-        total *= sum(states.values())
-    return total
-
-
-def all_placements(allowed: Mapping[str, Sequence[str]]) -> Iterator[dict[str, str]]:
-    """Every placement, in a fixed order (backtracking over the keys in order)."""
-    keys = list(allowed)
-
-    def place(j: int, used: frozenset, chosen: dict) -> Iterator[dict[str, str]]:
-        if j == len(keys):
-            yield dict(chosen)
-            return
-        for pose in allowed[keys[j]]:
-            if pose not in used:
-                chosen[keys[j]] = pose
-                yield from place(j + 1, used | {pose}, chosen)
-                del chosen[keys[j]]
-
-    yield from place(0, frozenset(), {})
-
-
-def random_placement(allowed: Mapping[str, Sequence[str]], rng: random.Random,
-                     taken: Iterable[str] = ()) -> dict[str, str] | None:
-    """Each key, in a random order, on a pose drawn uniformly among its allowed poses still
-    free; keys with a single allowed pose go first. When the draw paints itself into a corner
-    it is redrawn, and after a few failures each choice is checked by a matching (slower, but
-    never stuck); None only when no placement exists at all."""
-    taken = set(taken)
-    keys = list(allowed)
-    for _ in range(8):
-        order = keys[:]
-        rng.shuffle(order)
-        order.sort(key=lambda k: len(allowed[k]) > 1)
-        used, placed = set(taken), {}
-        for k in order:
-            free = [p for p in allowed[k] if p not in used]
-            if not free:
-                break
-            placed[k] = rng.choice(free)
-            used.add(placed[k])
-        else:
-            return {k: placed[k] for k in keys}
-    if match(allowed, taken) is None:
-        return None
-    used, placed = set(taken), {}
-    order = keys[:]
-    rng.shuffle(order)
-    for j, k in enumerate(order):
-        rest = {r: allowed[r] for r in order[j + 1:]}
-        free = [p for p in allowed[k] if p not in used]
-        rng.shuffle(free)
-        for p in free:
-            if match(rest, used | {p}) is not None:
-                placed[k] = p
-                used.add(p)
-                break
-    return {k: placed[k] for k in keys}
 
 
 # ---- draws ------------------------------------------------------------------------------
@@ -202,24 +121,40 @@ class SceneDraw:
         return Scene(agents=self.agents, things=self.things)
 
 
-@attrs.frozen
+@attrs.frozen(eq=False)
 class SceneSet:
     """The scenes of a campaign: `draws[k]` is scene k; `distinct` is how many distinct scenes
-    the site has (None when too many to count), `requested` how many were asked for."""
+    the site has (None when too many to count), `requested` how many were asked for.
+
+    The draws are made when first asked for: how many scenes there are is known without
+    them whenever `distinct` is (`min(requested, distinct)`), so a count draws nothing."""
 
     site: Site = attrs.field(repr=False)
-    draws: tuple[SceneDraw, ...]
     seed: int | str
     requested: int
     distinct: int | None
+    _drawn: list = attrs.field(factory=list, init=False, repr=False)
+
+    @property
+    def draws(self) -> tuple[SceneDraw, ...]:
+        if not self._drawn:
+            self._drawn.append(_draw(self.site, self.requested, self.seed, self.distinct))
+        return self._drawn[0]
+
+    @property
+    def drawn(self) -> bool:
+        """Whether the draws were made (a count alone never makes them)."""
+        return bool(self._drawn)
 
     def __len__(self) -> int:
+        if self.distinct is not None:
+            return min(self.requested, self.distinct)
         return len(self.draws)
 
     @property
     def short(self) -> bool:
         """Fewer distinct scenes exist than were asked for."""
-        return len(self.draws) < self.requested
+        return len(self) < self.requested
 
     def scene(self, index: int, done: Iterable[StepKey] = ()) -> Scene:
         return scene_for(self.site, self.draws[index], done, self.seed)
@@ -233,43 +168,55 @@ def count_scenes(site: Site) -> int | None:
 
 
 def draw_scenes(site: Site, count: int, seed: int | str = 0) -> SceneSet:
-    """`count` distinct scenes where the site has that many, else every distinct scene.
+    """`count` distinct scenes where the site has that many, else every distinct scene; a
+    site without any scene is an error (`no-scene`) here. The draws are made when first
+    used (`SceneSet.draws`).
 
-    Scene k is drawn from its own stream (seed, k), retried with (seed, k, attempt) when it
+    Scene k is drawn from its own stream (seed, k), retried with (seed, k, attempt) while it
     repeats an earlier scene. When the site has no more distinct scenes than asked for, they
     are listed and shuffled instead of drawn, which is both faster and sure to find them all.
     """
-    scenario = require_site(site, "draw_scenes").scenario
+    require_site(site, "draw_scenes")
     if count < 0:
         raise ValueError("the number of scenes cannot be negative")
     check_feasible(site)
+    return SceneSet(site, seed, count, count_scenes(site))
+
+
+def _draw(site: Site, count: int, seed: int | str, distinct: int | None
+          ) -> tuple[SceneDraw, ...]:
+    """The draws of `draw_scenes`: min(count, distinct) of them when `distinct` is known (a
+    repeat is retried until a new scene comes, which the count says exists), else up to
+    `count`, stopping short after RETRIES repeats in a row."""
     agents, things = allowed_placements(site)
-    agent_order = [a.name for a in scenario.agents]
-    thing_order = [t.name for t in drawn_things(site)]
-    distinct = count_scenes(site)
+    agent_order = list(agents)
+    thing_order = list(things)
+    agent_groups, thing_groups = Groups(agents), Groups(things)  # once for every draw
 
     def record(index: int, placed_agents: dict, placed_things: dict) -> SceneDraw:
         return SceneDraw(index, tuple((a, placed_agents[a]) for a in agent_order),
                          tuple((t, placed_things[t]) for t in thing_order))
 
-    draws: list[SceneDraw] = []
-    if distinct is not None and distinct <= max(count, 0) and distinct <= ENUMERATE_LIMIT:
+    if distinct is not None and distinct <= max(count, 0):
         every = [(a, t) for a in all_placements(agents) for t in all_placements(things)]
         _rng(seed, "all").shuffle(every)
-        draws = [record(k, a, t) for k, (a, t) in enumerate(every)]
-    else:
-        seen: set[tuple] = set()
-        for k in range(count):
-            for attempt in range(RETRIES):
-                rng = _rng(seed, k) if attempt == 0 else _rng(seed, k, attempt)
-                placed = record(k, random_placement(agents, rng), random_placement(things, rng))
-                if (placed.agents, placed.things) not in seen:
-                    break
-            else:
-                break  # no new scene in RETRIES draws: stop short rather than repeat one
-            seen.add((placed.agents, placed.things))
-            draws.append(placed)
-    return SceneSet(site, tuple(draws), seed, count, distinct)
+        return tuple(record(k, a, t) for k, (a, t) in enumerate(every))
+    draws: list[SceneDraw] = []
+    seen: set[tuple] = set()
+    for k in range(count):
+        attempt = 0
+        while True:
+            rng = _rng(seed, k) if attempt == 0 else _rng(seed, k, attempt)
+            placed = record(k, random_placement(agents, rng, groups=agent_groups),
+                            random_placement(things, rng, groups=thing_groups))
+            if (placed.agents, placed.things) not in seen:
+                break
+            attempt += 1
+            if distinct is None and attempt == RETRIES:
+                return tuple(draws)  # no new scene in RETRIES draws: stop short, not repeat one
+        seen.add((placed.agents, placed.things))
+        draws.append(placed)
+    return tuple(draws)
 
 
 # ---- the scene of a situation -----------------------------------------------------------
