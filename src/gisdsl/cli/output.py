@@ -66,7 +66,15 @@ def invoked_program() -> list[str]:
 
 
 def print_json(data: Any) -> None:
-    click.echo(json.dumps(data, indent=2, sort_keys=False, default=str))
+    """The JSON of a result; its counts exact however many digits they have (Python refuses
+    to print an int of more than 4,300 digits unless asked: a count of situations can be)."""
+    limit = sys.get_int_max_str_digits()
+    sys.set_int_max_str_digits(0)
+    try:
+        text = json.dumps(data, indent=2, sort_keys=False, default=str)
+    finally:
+        sys.set_int_max_str_digits(limit)
+    click.echo(text)
 
 
 def print_diagnostics(diagnostics: list[Diagnostic], sources: dict[str, str] | None = None,

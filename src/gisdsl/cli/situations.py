@@ -132,6 +132,8 @@ def print_count(counted, out) -> None:
     """The counts as a table, then the notes, the comparison and what was written."""
     from rich.table import Table
 
+    from gisdsl.situations.count import count_text
+
     graph, scene_count = counted.graph, counted.scene_count
     title = f"{graph.graph.get('name') or counted.file}: {plural(graph.number_of_nodes(), 'step')}, " \
             f"method {counted.method}"
@@ -142,13 +144,14 @@ def print_count(counted, out) -> None:
     table.add_column("step-set pairs", justify="right")
     table.add_column(f"problems (x {plural(scene_count, 'scene')})", justify="right")
     for n, c in counted.counts.items():
-        table.add_row(str(n), f"{c:,}", f"{c * scene_count:,}")
-    table.add_row("total", f"{sum(counted.counts.values()):,}", f"{counted.total:,}", style="bold")
+        table.add_row(str(n), count_text(c), count_text(c * scene_count))
+    table.add_row("total", count_text(sum(counted.counts.values())), count_text(counted.total),
+                  style="bold")
     out.print(table)
     for note in counted.notes:
         out.print(f"[yellow]note: {note}[/yellow]")
     if counted.sample:
-        out.print(f"sample: {counted.sample:,} of {counted.total:,} situations, drawn uniformly "
+        out.print(f"sample: {counted.sample:,} of {count_text(counted.total)} situations, drawn uniformly "
                   f"(seed {counted.seed})")
     out.print(f"counted in {counted.seconds:.3f} s (the file loaded in {counted.load_seconds:.3f} s)")
     if counted.unclosed is not None:

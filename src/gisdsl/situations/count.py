@@ -31,6 +31,23 @@ SUBGRAPH_LIMIT = 300_000
 PAIRING_LIMIT = 50_000_000
 
 
+# Counts with more digits than this are shown rounded (`count_text`); --json keeps them exact.
+SHOWN_DIGITS = 24
+
+
+def count_text(n: int) -> str:
+    """A count as a table shows it: `1,234,567`; past SHOWN_DIGITS digits `≈ 1.235e+10,413`
+    (10,000 chains of ten steps have a count of 10,414 digits, which tells a reader nothing
+    and which Python will not even print by default)."""
+    if n < 10 ** SHOWN_DIGITS:
+        return f"{n:,}"
+    exponent = int((n.bit_length() - 1) * 0.30102999566398120)  # log10(2), at most 1 low
+    if n >= 10 ** (exponent + 1):
+        exponent += 1
+    mantissa = n // 10 ** (exponent - 3)  # four digits, without printing n
+    return f"≈ {mantissa // 1000}.{mantissa % 1000:03d}e+{exponent:,}"
+
+
 class Refused(ValueError):
     """A count or a write this stage will not do, with `hint`: how to ask instead."""
 
@@ -236,6 +253,6 @@ def write_counted(count: SituationCount, site: Site | None, directory: str | Pat
     return attrs.evolve(count, written=written)
 
 
-__all__ = ["SUBGRAPH_LIMIT", "PAIRING_LIMIT", "Refused", "Published", "published_method",
+__all__ = ["SUBGRAPH_LIMIT", "PAIRING_LIMIT", "SHOWN_DIGITS", "count_text", "Refused", "Published", "published_method",
            "choose_scenes", "SituationCount", "count_situations", "write_counted",
            "comparison_json"]
