@@ -46,15 +46,16 @@ def measure(shape: str, steps: int) -> dict:
     from gisdsl.check import Site, check
     from gisdsl.check.load import action_kinds_for
     from gisdsl.emit.pddl import compile_scenario
-    from gisdsl.model import DEFAULT_DURATIONS, FAMILIES, ActionKind
+    from gisdsl.model import ActionKind
     from gisdsl.parse import parse_text
+    from gisdsl.vocabulary import DEFAULT_DURATIONS, KIND_FAMILIES
 
     text = site_text(shape, steps)
     started = time.process_time()
     scenario = parse_text(text, f"{shape}.gis")
     read = time.process_time()
     # the built-in families and the file's own action line: no plugin is loaded or timed
-    builtin = {f: ActionKind(f, f, DEFAULT_DURATIONS[f]) for f in FAMILIES}
+    builtin = {f: ActionKind(f, f, DEFAULT_DURATIONS[f]) for f in KIND_FAMILIES}
     kinds, _ = action_kinds_for(scenario, builtin)
     warnings = check(scenario, kinds)
     checked = time.process_time()

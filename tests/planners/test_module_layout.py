@@ -35,13 +35,19 @@ def test_the_planner_modules_import_one_another_without_a_cycle():
 def test_hooks_holds_the_hook_specifications_and_nothing_that_loads_plugins():
     tree = ast.parse((PACKAGE / "hooks.py").read_text())
     functions = [n.name for n in tree.body if isinstance(n, ast.FunctionDef)]
-    imported = {a.name for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom))
-                for a in n.names}
-    # only the forwarder of the names that moved to gisdsl.plugins, which imports on use
-    assert functions == ["__getattr__"] and "importlib" not in imported
+    assert functions == []
     assert _imports(PACKAGE / "hooks.py", "gisdsl") == set()
     loaded = subprocess.run(
         [sys.executable, "-c", "import sys, gisdsl.hooks; print(sorted(m for m in sys.modules "
                                "if m.startswith('gisdsl')))"],
         capture_output=True, text=True, check=True).stdout
     assert loaded.strip() == "['gisdsl', 'gisdsl.hooks']"
+
+
+def test_the_plugin_manager_imports_no_plugin_the_built_ins_come_as_entry_points():
+    """The circle actions -> hooks -> plugins -> actions is gone: the manager knows no plugin
+    by name, gisdsl's own ones included (pyproject.toml declares them)."""
+    imported = _imports(PACKAGE / "plugins.py", "gisdsl")
+    assert imported == {"gisdsl", "gisdsl.diagnostics", "gisdsl.hooks", "gisdsl.model",
+                        "gisdsl.vocabulary"}
+    assert "importlib.import_module" not in (PACKAGE / "plugins.py").read_text()

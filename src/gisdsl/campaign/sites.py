@@ -4,7 +4,8 @@ stage), its domain (the emitter) and the planner tasks (the planners stage), wir
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Iterable, Sequence
+import functools
+from typing import TYPE_CHECKING, Sequence
 
 from gisdsl.campaign.run import DEFAULT_PORTFOLIO, Campaign, CampaignConfig
 
@@ -54,40 +55,14 @@ def choose_planners(names: Sequence[str] | None, with_left_out: bool = False):
     return (chosen, tuple(left_out)) if with_left_out else chosen
 
 
-def planner_forms(planners: Iterable[str], scale: int | None) -> dict:
-    """The form of the PDDL each planner reads, where it is not the reference one: partial
-    joins for a planner that reads narrow predicates only, and the time scale for one that
-    takes whole-number durations only."""
-    from gisdsl.planners import backends
-
-    from gisdsl.planners.forms import Form, form_for
-
-    known = backends()
-    forms = {}
-    for p in planners:
-        if p not in known:
-            continue
-        form = form_for(known[p].capabilities, scale)
-        if form != Form():
-            forms[p] = form
-    return forms
-
-
-def whole_number_planners(planners: Iterable[str]) -> tuple[str, ...]:
-    from gisdsl.planners import backends
-
-    known = backends()
-    return tuple(p for p in planners
-                 if p in known and getattr(known[p].capabilities, "whole_durations", False))
-
-
 class SiteSource:
     """The situations of a site for one configuration: `scenes` random scenes (fewer when
     the site has fewer distinct ones) times the step-set pairs of each n_ps, or a uniform
-    sample of `sample` of them."""
+    sample of `sample` of them, or `per_nps` of each n_ps (a stratified sample)."""
 
     def __init__(self, site: Site, nps: Sequence[int], scenes: int, seed: int,
-                 sample: int | None = None):
+                 sample: int | None = None, per_nps: int | None = None,
+                 published: bool = False):
         from gisdsl.situations.graph import process_graph
         from gisdsl.situations.problems import SituationSet
         from gisdsl.situations.scenes import draw_scenes
@@ -95,7 +70,8 @@ class SiteSource:
         self.site = site
         self.scene_set = draw_scenes(site, scenes, seed)
         self.set = SituationSet(process_graph(site.scenario), nps, len(self.scene_set))
-        self.sample, self.seed = sample, seed
+        self.sample, self.per_nps, self.seed = sample, per_nps, seed
+        self.published = published
         self._drawn = None
 
     @property
@@ -103,15 +79,32 @@ class SiteSource:
         return self.scene_set.short
 
     def situations(self):
-        if self.sample is None:
+        if self.sample is None and self.per_nps is None:
             return iter(self.set)
         if self._drawn is None:
-            self._drawn = self.set.sample(self.sample, self.seed)
+            self._drawn = (self.set.sample(self.sample, self.seed) if self.sample is not None
+                           else self.set.sample_per_nps(self.per_nps, self.seed))
         return iter(self._drawn)
 
     def count(self) -> int:
+        if self.per_nps is not None:
+            return sum(self.drawn_by_nps().values())
         size = self.set.size
         return size if self.sample is None else min(self.sample, size)
+
+    def drawn_by_nps(self) -> dict[int, int]:
+        """The situations a stratified sample plans at each n_ps: `per_nps`, or all of a
+        stratum that has fewer (nothing for another campaign)."""
+        if self.per_nps is None:
+            return {}
+        return {n: min(self.per_nps, size) for n, size in self.population_by_nps().items()}
+
+    def short_strata(self) -> dict[int, int]:
+        """The n_ps (and their sizes) with fewer situations than the stratified sample asks
+        for: all of them are planned."""
+        if self.per_nps is None:
+            return {}
+        return {n: size for n, size in self.population_by_nps().items() if size < self.per_nps}
 
     def population(self) -> int:
         return self.set.size
@@ -126,7 +119,8 @@ class SiteSource:
                 max_join: int | None = None) -> str:
         from gisdsl.situations.problems import situation_problem
 
-        return situation_problem(self.site, situation, self.scene_set, time_scale, max_join)
+        return situation_problem(self.site, situation, self.scene_set, time_scale, max_join,
+                                 self.published)
 
 
 def make_task(**fields):
@@ -137,25 +131,21 @@ def make_task(**fields):
 
 def prepare(site: Site, config: CampaignConfig | None = None, *, path: str = "",
             **options) -> Campaign:
-    """The campaign of a site for `config` (or the `CampaignConfig.of(**options)`): each
-    form of the domain compiled once (the reference one, and the forms some planners
-    need), the situations, and the task builder."""
-    from gisdsl.emit.pddl import compile_domain, compile_problem
-    from gisdsl.planners.forms import site_scale
+    """The campaign of a site for `config` (or the `CampaignConfig.of(**options)`): the form
+    of each planner's PDDL (`planners.forms`), each form of the domain compiled once, the
+    situations, and the task builder."""
+    from gisdsl.emit.pddl import compile_problem
+    from gisdsl.planners import backends
+    from gisdsl.planners.forms import domains_for, planner_forms
 
     config = config or CampaignConfig.of(**options)
-    planners, scenes, seed, sample = config.planners, config.scenes, config.seed, config.sample
-    domain = compile_domain(site)
-    main = compile_problem(site)
-    scale = site_scale(site) if whole_number_planners(planners) else None
-    forms = planner_forms(planners, scale)
-    domains = {(None, None): domain}
-    for form in forms.values():
-        for time_scale in {None, form.time_scale}:
-            key = (form.max_join, time_scale)
-            if key not in domains:
-                domains[key] = compile_domain(site, time_scale=time_scale,
-                                              max_join=form.max_join)
-    source = SiteSource(site, config.nps, scenes, seed, sample)
-    return Campaign(source, domain, main, config, make_task, site=site.scenario.name, path=str(path),
-                    domains=domains, variants=forms)
+    known = backends()
+    forms = planner_forms(site, {p: known[p].capabilities for p in config.planners if p in known})
+    domains = domains_for(site, forms.values(), config.published)
+    source = SiteSource(site, config.nps, config.scenes, config.seed, config.sample,
+                        config.sample_per_nps, config.published)
+    # every plan VAL accepts is replayed by the floor check, with the site's action kinds
+    tasks = functools.partial(make_task, families=tuple(sorted(site.families.items())))
+    return Campaign(source, domains[(None, None)], compile_problem(site, published=config.published),
+                    config, tasks, site=site.scenario.name, path=str(path), domains=domains,
+                    forms=forms)

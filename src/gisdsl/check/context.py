@@ -7,8 +7,8 @@ from typing import Iterable
 
 from gisdsl.check.report import Report, article, listed, plural_word, pose_count_of
 from gisdsl.diagnostics import NearestName, SourcePosition, plural
-from gisdsl.model import (DERIVABLE_FAMILIES, NOTHING, ActionKind, PoseRef, ProcessStep,
-                          Scenario, Thing)
+from gisdsl.model import NOTHING, ActionKind, PoseRef, ProcessStep, Scenario, Thing
+from gisdsl.vocabulary import DERIVABLE
 
 def meant(guess: str | None, shown: str | None = None) -> str:
     """The end of an unknown-name message: `; did you mean `pallet1`?`, or nothing."""
@@ -107,7 +107,7 @@ class Context:
     def family_ok(kind: ActionKind) -> bool:
         """A kind a step may use: not one an `action` line derives from a wrong family."""
         return not (kind.source == "file" and kind.derived
-                    and kind.family not in DERIVABLE_FAMILIES)
+                    and kind.family not in DERIVABLE)
 
     def pose_ref(self, ref: PoseRef, want: tuple[str | None, ...], what: str,
                  need_index: bool = False, subject: str | None = None) -> bool:

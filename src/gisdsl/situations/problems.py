@@ -144,9 +144,12 @@ class SituationSet:
     def __iter__(self) -> Iterator[Situation]:
         """Every situation: for each n_ps, each pair, each scene."""
         for nps in self.nps:
-            for pair in self.pairs(nps):
-                for scene in range(self.scenes):
-                    yield Situation.of(scene, pair)
+            yield from self._stratum(nps)
+
+    def _stratum(self, nps: int) -> Iterator[Situation]:
+        for pair in self.pairs(nps):
+            for scene in range(self.scenes):
+                yield Situation.of(scene, pair)
 
     def sample(self, k: int, seed: int | str = 0) -> list[Situation]:
         """k distinct situations drawn uniformly over every (scene, pair) of every n_ps.
@@ -155,24 +158,41 @@ class SituationSet:
         unranked into (n_ps, pair, scene) from the counts: no situation is listed to draw them.
         With k at least the size, every situation is returned.
         """
-        total = self.size
+        return self._draw(self.nps, k, f"gisdsl-situations:{seed}")
+
+    def sample_per_nps(self, k: int, seed: int | str = 0) -> list[Situation]:
+        """k distinct situations of each n_ps, drawn like `sample` over the (scene, pair) of
+        that n_ps alone (every one of a stratum that has k or fewer), n_ps after n_ps.
+
+        The published Table 1 reports per n_ps, and a uniform sample draws the rare n_ps
+        seldom (500 of the grippers' 47,500 situations have n_ps = 12). Each n_ps draws from
+        its own stream of the seed, so adding an n_ps leaves the others' draws as they were.
+        """
+        out: list[Situation] = []
+        for nps in self.nps:
+            out += self._draw((nps,), k, f"gisdsl-situations:{seed}:n_ps={nps}")
+        return out
+
+    def _draw(self, nps: Sequence[int], k: int, stream: str) -> list[Situation]:
+        """k distinct situations, uniform over the (scene, pair) of these n_ps: ranks drawn
+        from `random.Random(stream)` and unranked, so memory grows with k, not the size."""
+        blocks = [(n, self.pair_count(n) * self.scenes) for n in nps]
+        total = sum(size for _, size in blocks)
         if k >= total:
-            return list(self)
-        rng = random.Random(f"gisdsl-situations:{seed}")
-        blocks = [(n, self.pair_count(n)) for n in self.nps]
+            return [s for n in nps for s in self._stratum(n)]
+        rng = random.Random(stream)
         wanted: list[tuple[int, int, int]] = []  # (n_ps, pair rank, scene), in rank order
         for rank in sorted(distinct_ranks(rng, total, k)):
-            for nps, count in blocks:
-                block = count * self.scenes
+            for n, block in blocks:
                 if rank < block:
-                    wanted.append((nps, *divmod(rank, self.scenes)))
+                    wanted.append((n, *divmod(rank, self.scenes)))
                     break
                 rank -= block
         pairs = {}
-        for nps in self.nps:  # each n_ps's pairs unranked together, in one walk of the steps
-            ranks = sorted({r for n, r, _ in wanted if n == nps})
-            pairs.update(zip(((nps, r) for r in ranks), self._pairs_at(nps, ranks)))
-        return [Situation.of(scene, pairs[(nps, r)]) for nps, r, scene in wanted]
+        for n in nps:  # each n_ps's pairs unranked together, in one walk of the steps
+            ranks = sorted({r for m, r, _ in wanted if m == n})
+            pairs.update(zip(((n, r) for r in ranks), self._pairs_at(n, ranks)))
+        return [Situation.of(scene, pairs[(n, r)]) for n, r, scene in wanted]
 
 
 def situations(graph: nx.DiGraph, nps: Iterable[int], scenes: int, method: str = "exact") -> Iterator[Situation]:
@@ -193,16 +213,18 @@ def problem_name(scenario: Scenario, situation: Situation) -> str:
 
 
 def situation_problem(site: Site, situation: Situation, scene_set: SceneSet,
-                      time_scale: int | None = None, max_join: int | None = None) -> str:
+                      time_scale: int | None = None, max_join: int | None = None,
+                      published: bool = False) -> str:
     """The PDDL problem of one situation, against the site's one domain (compiled with the
-    same `time_scale` and `max_join`)."""
+    same `time_scale`, `max_join` and `published`)."""
     from gisdsl.emit.pddl import compile_problem  # the emitter is floor 2, like this module
 
     scenario = require_site(site, "situation_problem").scenario
     scene = scene_set.scene(situation.scene, situation.done)
     return compile_problem(
         site, scene=scene, done=situation.done, goal=situation.todo,
-        time_scale=time_scale, max_join=max_join, name=problem_name(scenario, situation),
+        time_scale=time_scale, max_join=max_join, published=published,
+        name=problem_name(scenario, situation),
         description=(f"situation {situation.id} of site `{scenario.name}`: scene {situation.scene}, "
                      f"{len(situation.done)} steps done, {situation.nps} to do"))
 
