@@ -223,3 +223,26 @@ def test_who_can_do_an_action_is_worked_out_once_for_all_its_fail_lines(monkeypa
         load_text(text, "fails.gis", kinds=KINDS)
     assert sorted(walks) == ["grasp", "manipulate"]
     assert sum(d.counted for d in info.value.diagnostics if d.is_error) == 598
+
+
+def test_checking_many_things_on_one_large_bench_never_lists_its_poses_per_thing(monkeypatch):
+    """The floor facts asked each thing whether its benches have poses of its kind by listing
+    them: 10,000 items on a pallet of 10,000 poses built 10^8 names (28 s of a 30 s check)."""
+    import gisdsl.model
+
+    built = []
+    original = gisdsl.model.Bench.poses
+
+    def poses(self, kind):
+        names = original(self, kind)
+        built.append(len(names))
+        return names
+
+    monkeypatch.setattr(gisdsl.model.Bench, "poses", poses)
+    items = 2_000
+    text = ("scenario many\nrobot r1\nroom hall { itemsbench pallet { agentposes 1 itemposes "
+            f"{items} }}\n  workbench work {{ agentposes 2 itemposes 1 }} }}\n"
+            f"item part[1..{items}] stored pallet\n"
+            f"process {{ part[1..{items}] {{ s1 manipulate with nothing at work }} }}\n")
+    load_text(text, "many.gis", kinds=KINDS)
+    assert sum(built) <= 10 * items

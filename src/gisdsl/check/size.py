@@ -4,6 +4,7 @@ refused above MAX_FACTS at the line that contributes the most."""
 from __future__ import annotations
 
 from gisdsl.check.context import Context
+from gisdsl.check.report import pose_count_of
 from gisdsl.diagnostics import SourcePosition
 from gisdsl.model import NOTHING, PoseRef, ProcessStep
 
@@ -82,7 +83,7 @@ class SizeChecks(Context):
         for t in s.things:
             in_scene = t.at is not None or (
                 not (t.kind == "item" and t.name in fetched)
-                and any(s.bench[n].poses(t.pose_kind) for n in t.stored if n in s.bench))
+                and any(pose_count_of(s.bench[n], t.pose_kind) for n in t.stored if n in s.bench))
             loose += in_scene and not t.fixed
         add("agents", 2 * thingposes - loose, "facts of the agents, their hands and the scene",
             s.pos)
