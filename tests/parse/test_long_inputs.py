@@ -246,3 +246,31 @@ def test_checking_many_things_on_one_large_bench_never_lists_its_poses_per_thing
             f"process {{ part[1..{items}] {{ s1 manipulate with nothing at work }} }}\n")
     load_text(text, "many.gis", kinds=KINDS)
     assert sum(built) <= 10 * items
+
+
+def families_asked_to_check(connects: int) -> int:
+    """How often the check asks a step's family, for one item of `connects` connect steps."""
+    lines = "\n".join(f"  c{k} connect at work.itempose1" for k in range(1, connects + 1))
+    scenario = parse_text(f"scenario connects\n{ROOM}process {{ part {{\n{lines}\n}} }}\n",
+                          "connects.gis")
+    asked = []
+    original = gisdsl.check.context.Context.family
+
+    def family(self, step):
+        asked.append(1)
+        return original(self, step)
+
+    gisdsl.check.context.Context.family = family
+    try:
+        check(scenario, KINDS)
+    finally:
+        gisdsl.check.context.Context.family = original
+    return len(asked)
+
+
+def test_what_came_before_each_step_of_a_long_item_is_asked_of_its_bit_set_not_listed():
+    """One item of n connect steps: each step's earlier connects were listed (and each asked
+    its family) to find the first: 37 million questions for 5,000 steps."""
+    small, large = families_asked_to_check(500), families_asked_to_check(2_000)
+    assert large <= 20 * 2_000
+    assert large <= 5 * small

@@ -4,6 +4,7 @@ connected twice, a thing with nowhere to be, a step nobody can do)."""
 from __future__ import annotations
 
 from collections import defaultdict
+from typing import NamedTuple
 
 import networkx as nx
 
@@ -17,16 +18,8 @@ class LifecycleChecks(Context):
 
     def lifecycle(self, graph: nx.DiGraph) -> None:
         self.things_somewhere()
-        own_before, events, bit = self.events_before(graph)
-
-        def earlier(item: str, mask: int) -> list[ProcessStep]:
-            out = []
-            while mask:
-                low = mask & -mask
-                out.append(events[item][low.bit_length() - 1])
-                mask ^= low
-            return out
-
+        before = self.events_before(graph)
+        nothing = Before(None, None, False, False, frozenset())
         for st in self.s.steps:
             family = self.family(st)
             if family is None:
@@ -34,8 +27,7 @@ class LifecycleChecks(Context):
             item = self.s.thing.get(st.item)
             if item is None or item.kind != "item":
                 continue
-            self.step_life(st, family, item, earlier(st.item, own_before.get(st.key, 0)),
-                           own_before, bit)
+            self.step_life(st, family, item, before.get(st.key, nothing))
             self.able_agents(st, family, item)
 
     def things_somewhere(self) -> None:
@@ -60,14 +52,16 @@ class LifecycleChecks(Context):
                                hint="remove `stored`/`at` from the item, or the fetch step",
                                related=[(f"item `{t.name}`", t.pos)])
 
-    def events_before(self, graph: nx.DiGraph) -> tuple[dict, dict, dict]:
-        """For each step, the connect, fetch and discard steps of its own item before it:
-        (bit set per step, the events of each item, the bit of each event).
+    def events_before(self, graph: nx.DiGraph) -> dict[tuple[str, str], Before]:
+        """For each step, what the connect, fetch and discard steps of its own item before
+        it did (`Before`).
 
         Bit sets over each item's own events, carried along the graph in topological order
         per item (one global bit set per step was quadratic: 50,000 connects made 50,000-bit
         ints). An item's entry is dropped once the order is past the item's last step, since
-        no later step can use it, and a step's sets are freed once its children have them.
+        no later step can use it, and a step's sets are freed once its children have them;
+        each step keeps only what its set says (`ItemEvents.before`), not the set, which for
+        one item of 60,000 connects was 60,000 sets of up to 60,000 bits.
         """
         s = self.s
         events: dict[str, list[ProcessStep]] = defaultdict(list)
@@ -76,11 +70,12 @@ class LifecycleChecks(Context):
             if self.family(st) in ("connect", "fetch", "discard") and st.key not in bit:
                 bit[st.key] = 1 << len(events[st.item])
                 events[st.item].append(st)
+        index = ItemEvents(events, self.family, bit)
         order = list(nx.topological_sort(graph))
         last = {key[0]: i for i, key in enumerate(order)}
         waiting = {key: graph.out_degree(key) for key in order}
         carried: dict[tuple[str, str], dict[str, int]] = {}
-        own_before: dict[tuple[str, str], int] = {}
+        before: dict[tuple[str, str], Before] = {}
         for i, key in enumerate(order):
             sets: dict[str, int] = {}
             for parent in graph.predecessors(key):
@@ -91,44 +86,40 @@ class LifecycleChecks(Context):
                 waiting[parent] -= 1
                 if not waiting[parent]:
                     del carried[parent]
-            own_before[key] = sets.get(key[0], 0)
+            before[key] = index.before(key, sets.get(key[0], 0))
             if waiting[key]:
                 carried[key] = {item: mask for item, mask in sets.items() if last[item] > i}
-        return own_before, events, bit
+        return before
 
-    def step_life(self, st: ProcessStep, family: str, item: Thing, own: list[ProcessStep],
-                  own_before: dict, bit: dict) -> None:
+    def step_life(self, st: ProcessStep, family: str, item: Thing, before: Before) -> None:
         """What the earlier steps of its item did to the item of this step."""
         s = self.s
-        connects = [a for a in own if self.family(a) == "connect"]
-        fetches = [a for a in own if self.family(a) == "fetch"]
-        discards = [a for a in own if self.family(a) == "discard"]
+        connect, discard, fetched = before.connect, before.discard, before.fetched
         subject = str(st)
 
-        if family == "connect" and connects:
+        if family == "connect" and connect:
             self.r.warning("reconnect", f"a second connect of the same item in {{subject}}: "
-                           f"its step `{connects[0].name}` already connected it, and a "
+                           f"its step `{connect.name}` already connected it, and a "
                            "connected item cannot be grasped any more", st.pos, subject=subject,
                            hint="remove one of the connect steps, or make it a manipulate step",
-                           related=[(f"`{connects[0]}`", connects[0].pos)])
-        if family == "discard" and connects:
+                           related=[(f"`{connect}`", connect.pos)])
+        if family == "discard" and connect:
             self.r.warning("connected-item", f"a discard of a connected item in {{subject}}: its "
-                           f"step `{connects[0].name}` connected it, so it cannot be grasped "
+                           f"step `{connect.name}` connected it, so it cannot be grasped "
                            "any more",
                            st.pos, subject=subject, hint="discard it before connecting it",
-                           related=[(f"`{connects[0]}`", connects[0].pos)])
-        if discards and not any(own_before[f.key] & bit[d.key] for d in discards
-                                for f in fetches):
+                           related=[(f"`{connect}`", connect.pos)])
+        if discard and not before.fetched_again:
             self.r.warning("after-discard", f"work on a discarded item in {{subject}}: its step "
-                           f"`{discards[0].name}` discarded it before", st.pos, subject=subject,
+                           f"`{discard.name}` discarded it before", st.pos, subject=subject,
                            hint="fetch the item again first, or drop the discard step",
-                           related=[(f"`{discards[0]}`", discards[0].pos)])
-        if item.name in self.fetched and family != "fetch" and not fetches \
+                           related=[(f"`{discard}`", discard.pos)])
+        if item.name in self.fetched and family != "fetch" and not fetched \
                 and not item.stored and item.at is None:
             self.r.warning("before-fetch", "the item may not be there yet for {subject}: no "
                            "fetch step of the item comes before it", st.pos, subject=subject,
                            hint="add the fetch step to its `after` list")
-        if item.fixed and family in ("connect", "discard") and not fetches:
+        if item.fixed and family in ("connect", "discard") and not fetched:
             self.r.warning("fixed-thing", "the item is `fixed`, so nobody can grasp it for "
                            "{subject}", st.pos, subject=subject,
                            hint="remove `fixed` from the item, or this step",
@@ -141,7 +132,7 @@ class LifecycleChecks(Context):
                                    f"up for {{subject}}", ref_position(st, "with", t),
                                    subject=subject, hint="remove `fixed` from the tool")
             if st.at:
-                self.item_there(st, item, connects)
+                self.item_there(st, item, connect, before.connected_at)
         for ref in st.at:
             bench = s.bench.get(ref.bench)
             if bench is not None and bench.agentposes == 0:
@@ -149,23 +140,24 @@ class LifecycleChecks(Context):
                                "no agent poses: nobody can stand there", ref.pos,
                                subject=subject, hint=f"give `{ref.bench}` `agentposes 1`")
 
-    def item_there(self, st: ProcessStep, item: Thing, connects: list[ProcessStep]) -> None:
-        """A manipulation works on an item at a thing pose of the bench it happens at."""
+    def item_there(self, st: ProcessStep, item: Thing, connect: ProcessStep | None,
+                   targets: set[str]) -> None:
+        """A manipulation works on an item at a thing pose of the bench it happens at
+        (`targets`: where the earlier connects put it; `connect`: the first of them)."""
         s = self.s
         bench_name = st.at[0].bench
         bench = s.bench.get(bench_name)
         if bench is None:
             return
         subject = str(st)
-        targets = {c.at[0].bench for c in connects if c.at}
         if targets:
             if bench_name not in targets:
                 where = ", ".join(f"`{b}`" for b in sorted(targets))
                 self.r.warning("item-not-there", f"the item is not at `{bench_name}` for {{subject}}: "
-                               f"its step `{connects[0].name}` connected it at {where}",
+                               f"its step `{connect.name}` connected it at {where}",
                                st.at[0].pos, subject=subject,
                                hint=f"do the step at {where}",
-                               related=[(f"`{connects[0]}`", connects[0].pos)])
+                               related=[(f"`{connect}`", connect.pos)])
             return
         if item.fixed:
             places = {item.at.bench} if item.at is not None else set(item.stored)
@@ -233,3 +225,52 @@ class LifecycleChecks(Context):
         self.r.warning("no-able-agent", f"no agent can do {{subject}}: {why}",
                        ref_position(st, "by", st.by[0]) if st.by else st.pos, subject=subject,
                        hint="give the agent `hands 1`, or let another agent do the step")
+
+
+class Before(NamedTuple):
+    """What a step's own item went through before it: its first connect and first discard
+    (in file order), whether a fetch came, whether a fetch came after a discard, and the
+    benches its connects put it on."""
+
+    connect: ProcessStep | None
+    discard: ProcessStep | None
+    fetched: bool
+    fetched_again: bool
+    connected_at: frozenset[str]
+
+
+class ItemEvents:
+    """The connect, fetch and discard steps of each item as bit sets over its own events (bit
+    k: `events[item][k]`), so that what came before a step is asked of its set in a few int
+    operations, not listed: an item of 5,000 connect steps listed 12.5 million earlier
+    events (and one of 60,000 would have taken half an hour)."""
+
+    def __init__(self, events: dict[str, list[ProcessStep]], family, bit: dict):
+        self.events, self.bit = events, bit
+        self.masks: dict[tuple[str, str], int] = {}  # (item, family) -> its events of it
+        self.at_bench: dict[str, dict[str, int]] = {}  # item -> bench -> its connects there
+        self.again: dict[str, int] = {}  # item -> its fetches with a discard before them
+        for item, steps in events.items():
+            for st in steps:
+                f, b = family(st), bit[st.key]
+                self.masks[(item, f)] = self.masks.get((item, f), 0) | b
+                if f == "connect" and st.at:
+                    benches = self.at_bench.setdefault(item, {})
+                    benches[st.at[0].bench] = benches.get(st.at[0].bench, 0) | b
+
+    def before(self, key: tuple[str, str], mask: int) -> Before:
+        """What the events in `mask` did to the item of step `key`. Steps come in topological
+        order, so a fetch is seen before every step whose set holds it: a fetch with a
+        discard in its own set is remembered as a fetch after a discard (the discards before
+        a fetch before a step are before the step too)."""
+        item, own = key[0], self.bit.get(key, 0)
+        if own & self.masks.get((item, "fetch"), 0) and mask & self.masks.get((item, "discard"), 0):
+            self.again[item] = self.again.get(item, 0) | own
+        return Before(self._first(item, "connect", mask), self._first(item, "discard", mask),
+                      bool(mask & self.masks.get((item, "fetch"), 0)),
+                      bool(mask & self.again.get(item, 0)),
+                      frozenset(b for b, m in self.at_bench.get(item, {}).items() if m & mask))
+
+    def _first(self, item: str, family: str, mask: int) -> ProcessStep | None:
+        found = mask & self.masks.get((item, family), 0)
+        return self.events[item][(found & -found).bit_length() - 1] if found else None
