@@ -274,3 +274,17 @@ def test_what_came_before_each_step_of_a_long_item_is_asked_of_its_bit_set_not_l
     small, large = families_asked_to_check(500), families_asked_to_check(2_000)
     assert large <= 20 * 2_000
     assert large <= 5 * small
+
+
+def test_a_long_cycle_is_named_by_its_ends_and_its_length_with_a_bounded_number_of_notes():
+    """A cycle through 20,000 steps printed a 300 kB message and 20,000 notes."""
+    lines = "\n".join(f"  s{k} manipulate with nothing at work" + (" after s300" if k == 1 else "")
+                      for k in range(1, 301))
+    with pytest.raises(GisError) as info:
+        load_text(f"scenario loop\n{ROOM}process {{ part {{\n{lines}\n}} }}\n", "loop.gis",
+                  kinds=KINDS)
+    (cycle,) = [d for d in info.value.diagnostics if d.code == "cycle"]
+    assert cycle.message == ("a step depends on itself: `part.s1 -> part.s2 -> part.s3 -> "
+                             "part.s4 -> part.s5 -> ... (300 steps in all) -> part.s297 -> "
+                             "part.s298 -> part.s299 -> part.s300 -> part.s1`")
+    assert len(cycle.related) == 10

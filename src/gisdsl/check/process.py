@@ -20,6 +20,21 @@ _ALLOWED = {"connect": ("at",), "fetch": ("by", "at"), "discard": ("at",),
             "manipulate": ("with", "by", "at"), "collaborate": ("with", "by", "at")}
 
 
+# The steps of a cycle named in its message and its notes: a cycle through 20,000 steps
+# once printed 20,000 notes and a message of 300 kB.
+CYCLE_SHOWN = 10
+
+
+def _cycle_text(path: list[tuple[str, str]]) -> str:
+    """`a.s1 -> b.s1 -> a.s1`; a long cycle by its first and last steps and its length."""
+    names = [f"{i}.{n}" for i, n in path]
+    if len(names) <= CYCLE_SHOWN + 1:
+        return " -> ".join(names)
+    half = CYCLE_SHOWN // 2
+    return (" -> ".join(names[:half]) + f" -> ... ({len(names) - 1:,} steps in all) -> "
+            + " -> ".join(names[-half:]))
+
+
 class ProcessChecks(Context):
     """The steps and the graph they make."""
 
@@ -60,7 +75,7 @@ class ProcessChecks(Context):
             sub = graph.subgraph(component)
             cycle = nx.find_cycle(sub, source=first)
             path = [cycle[0][0]] + [v for _, v in cycle]
-            text = " -> ".join(f"{i}.{n}" for i, n in path)
+            text = _cycle_text(path)
             closing = s.step[cycle[-1][1]]  # the step whose parent closes the loop
             parent_key = cycle[-1][0]
             ref = next((p for p in closing.parents if p.key == parent_key), None)
@@ -70,7 +85,8 @@ class ProcessChecks(Context):
             self.r.error("cycle", "a step depends on itself: {subject}" + implicit, pos,
                          hint="remove one of these `after` references", subject=text,
                          merge="cycle" + implicit,
-                         related=[(f"`{i}.{n}`", s.step[(i, n)].pos) for i, n in path[:-1]])
+                         related=[(f"`{i}.{n}`", s.step[(i, n)].pos)
+                                  for i, n in path[:-1][:CYCLE_SHOWN]])
         return None if cyclic else graph
 
     def unknown_step(self, parent: StepRef, names: dict[str, None], subject: str) -> None:
