@@ -7,8 +7,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Iterable, Mapping
 
-import attrs
-
 from gisdsl.check.execution import ExecutionChecks
 from gisdsl.check.lifecycle import LifecycleChecks
 from gisdsl.check.names import NameChecks
@@ -19,6 +17,7 @@ from gisdsl.check.things import ThingChecks
 from gisdsl.diagnostics import Diagnostic, GisError
 from gisdsl.model import ActionKind, Scenario
 from gisdsl.parse import read_source
+from gisdsl.parse.source import cycle_collection_paused
 
 
 class _Checker(SizeChecks, NameChecks, ThingChecks, ProcessChecks, ExecutionChecks,
@@ -48,13 +47,9 @@ def check(scenario: Scenario, kinds: Mapping[str, ActionKind], strict: bool = Fa
           _extra: Iterable[Diagnostic] = ()) -> list[Diagnostic]:
     """Every semantic error at once (raised as one `GisError`), else the list of warnings."""
     report = Report()
-    _Checker(scenario, dict(kinds), report).run()
-    errors, warnings = report.split()
-    if strict and warnings:
-        errors += [attrs.evolve(w, severity="error",
-                                hint=(w.hint + " " if w.hint else "") + "(an error with --strict)")
-                   for w in warnings]
-        warnings = []
+    with cycle_collection_paused():  # the pass makes many small objects, as the parse does
+        _Checker(scenario, dict(kinds), report).run()
+    errors, warnings = report.split(strict)
     warnings += list(_extra)  # problems of the installed plugins, not of the file
     if errors:
         exc = GisError(errors + warnings)

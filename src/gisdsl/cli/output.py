@@ -16,7 +16,7 @@ import click
 from rich.console import Console
 
 from gisdsl.cli import EXIT_INTERRUPTED
-from gisdsl.diagnostics import Diagnostic, GisError, render
+from gisdsl.diagnostics import Diagnostic, GisError, plural, render
 from gisdsl.vocabulary import FLOOR, GPP_DOMAINS
 
 EXIT_BAD_INPUT = 2
@@ -95,7 +95,15 @@ def invoked_program() -> list[str]:
 
 
 def print_json(data: Any) -> None:
-    click.echo(json.dumps(data, indent=2, sort_keys=False, default=str))
+    """The JSON of a result; its counts exact however many digits they have (Python refuses
+    to print an int of more than 4,300 digits unless asked: a count of situations can be)."""
+    limit = sys.get_int_max_str_digits()
+    sys.set_int_max_str_digits(0)
+    try:
+        text = json.dumps(data, indent=2, sort_keys=False, default=str)
+    finally:
+        sys.set_int_max_str_digits(limit)
+    click.echo(text)
 
 
 def print_diagnostics(diagnostics: list[Diagnostic], sources: dict[str, str] | None = None,
@@ -103,14 +111,15 @@ def print_diagnostics(diagnostics: list[Diagnostic], sources: dict[str, str] | N
     stream = stream or sys.stderr
     for d in diagnostics:
         print(render(d, sources), file=stream)
-    errors = sum(d.is_error for d in diagnostics)
-    warnings = len(diagnostics) - errors
+    # the totals count what a `more-errors` (`more-warnings`) diagnostic stands for
+    errors = sum(d.counted for d in diagnostics if d.is_error)
+    warnings = sum(d.counted for d in diagnostics) - errors
     if errors or warnings:
         parts = []
         if errors:
-            parts.append(f"{errors} error{'s' * (errors != 1)}")
+            parts.append(plural(errors, "error"))
         if warnings:
-            parts.append(f"{warnings} warning{'s' * (warnings != 1)}")
+            parts.append(plural(warnings, "warning"))
         print(", ".join(parts), file=stream)
 
 
