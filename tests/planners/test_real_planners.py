@@ -104,8 +104,12 @@ def test_makespans_compare_across_planners_in_the_units_of_the_problem():
         _require(name)
     kairos = run_task(task("kairos", "gpp-pair.pddl", timeout=20))
     aries = run_task(task("aries", "gpp-pair.pddl", timeout=20))
-    # the same 7 actions; only the epsilon separation differs (0.001 and 0.1 / 10)
-    assert kairos.makespan == pytest.approx(aries.makespan, abs=0.1)
+    # the units: Aries plans on the problem scaled by 10, and its plan comes back in the
+    # problem's units (a plan left scaled would be 10 times longer). Its plan is kairos' 7
+    # actions with another epsilon separation (0.001 against 0.1 / 10) when the machine is
+    # idle; under load Aries has returned a plan one separation step longer (36.08 against
+    # 34.06), so the plans are compared within 10 %, not to the epsilon.
+    assert aries.makespan == pytest.approx(kairos.makespan, rel=0.1)
 
 
 def test_a_plan_with_one_action_moved_earlier_is_rejected_by_val():
