@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import enum
 import functools
-from typing import Iterable, Mapping, Sequence
+from typing import Mapping, Sequence
 
 import attrs
 
@@ -146,10 +146,6 @@ class Family:
         found = self.args(args, role)
         return found[0] if found else None
 
-    def binding(self, args: Sequence[str]) -> dict[str, str]:
-        """Parameter name -> argument."""
-        return {p.name: a for p, a in zip(self.parameters, args)}
-
     def agents(self, args: Sequence[str]) -> tuple[str, ...]:
         return self.args(args, Role.AGENT)
 
@@ -233,7 +229,6 @@ FLOOR_FAMILIES: tuple[Family, ...] = (NAVIGATE, GRASP, RELEASE, RELEASE_TOOL, FE
 BY_NAME: Mapping[str, Family] = {f.name: f for f in FLOOR_FAMILIES}
 MOVES = tuple(f.name for f in FAMILIES if not f.step)             # navigate, grasp, release
 HANDLING = tuple(f.name for f in FAMILIES if f.positions(Role.THING))  # grasp, release (by name)
-STEP_FAMILIES = tuple(f.name for f in FAMILIES if f.step)         # connect, fetch, ...
 DERIVABLE = tuple(f.name for f in FAMILIES if f.derivable)        # manipulate, collaborate
 BOOKKEEPING = ("update", "join")
 # The two domains gisdsl writes (docs/gpp-domain.md): the floor-sound one, the default, and
@@ -273,12 +268,7 @@ def family_of(name: str, families: Mapping[str, str] | None = None,
     return COLLABORATE if arity == COLLABORATE.arity else MANIPULATE
 
 
-def families_of(kinds: Iterable) -> dict[str, str]:
-    """Action name -> family name of action kinds (`ActionKind`s)."""
-    return {k.name: k.family for k in kinds}
-
-
 __all__ = ["FLOOR", "PUBLISHED", "GPP_DOMAINS", "GeneratedName", "UPDATE_ACTION", "JOIN_ACTION", "PRECEDENCE_RULE", "JOIN_RULE",
-           "KIND_FAMILIES", "FAILABLE", "DEFAULT_DURATIONS", "GENERIC_ACTIONS", "Role", "Parameter", "Family", "FAMILIES", "BY_NAME", "MOVES", "STEP_FAMILIES",
-           "DERIVABLE", "BOOKKEEPING", "HANDLING", "activation", "family_of", "families_of", "NAVIGATE",
+           "KIND_FAMILIES", "FAILABLE", "DEFAULT_DURATIONS", "GENERIC_ACTIONS", "Role", "Parameter", "Family", "FAMILIES", "BY_NAME", "MOVES",
+           "DERIVABLE", "BOOKKEEPING", "HANDLING", "activation", "family_of", "NAVIGATE",
            "GRASP", "RELEASE", "RELEASE_TOOL", "RELEASE_ITEM_SIGNATURE", "FLOOR_FAMILIES", "FETCH", "DISCARD", "CONNECT", "MANIPULATE", "COLLABORATE"]

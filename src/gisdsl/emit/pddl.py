@@ -299,14 +299,6 @@ class Compiled:
     actions: tuple[str, ...] = ()  # the durative actions of the domain, in its order
     warnings: tuple = ()  # the site's check warnings (Diagnostic)
 
-    def write(self, folder: Path) -> tuple[Path, Path]:
-        """`domain.pddl` and `problem.pddl` in `folder` (made if missing)."""
-        folder.mkdir(parents=True, exist_ok=True)
-        domain, problem = folder / "domain.pddl", folder / "problem.pddl"
-        domain.write_text(self.domain)
-        problem.write_text(self.problem)
-        return domain, problem
-
     def as_json(self, domain: Path, problem: Path) -> dict:
         """The `compile --json` record of the files written."""
         return {"ok": True, "scenario": self.scenario, "domain": str(domain),

@@ -128,7 +128,6 @@ class Floor:
         self.busy: dict[str, PlanAction] = {}
         for thing, pose in self._read(facts, types):
             self._place(thing, pose)
-        self.thing_at = {t: p for p, t in self.loose.items()}
         self._check_state()
 
     def _read(self, facts: Iterable[tuple], types: Mapping[str, str]) -> list[tuple[str, str]]:
@@ -270,7 +269,6 @@ class Floor:
             raise Broken("nothing-from-under", f"{agent} takes {thing} from under the "
                          f"assembly of {', '.join(self.assembly[pose])} at {site_word(pose)}")
         del self.loose[pose]
-        self.thing_at.pop(thing, None)
         self.holding[hand] = thing  # taken at the start: no one else may take it
 
     def _start_release(self, family: Family, args) -> None:
@@ -290,7 +288,6 @@ class Floor:
         self._right_kind(thing, pose)
         del self.holding[hand]
         self.loose[pose] = thing
-        self.thing_at[thing] = pose
 
     _start_release_tool = _start_release  # the floor-sound domain's release of a tool
 
