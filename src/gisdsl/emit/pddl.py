@@ -375,6 +375,11 @@ def _objects(scenario: Scenario) -> tuple:
     return tuple((tuple(names), kind) for names, kind in objects if names)
 
 
+def object_types(scenario: Scenario) -> dict[str, str]:
+    """Each object of the site's problems with its PDDL type, as `:objects` declares them."""
+    return {name: kind for names, kind in _objects(scenario) for name in names}
+
+
 def _constants(site: Site, connected: dict[str, str]) -> list[Section]:
     scenario = site.scenario
     # the big sections as the text of their atoms (tuples cost twice the time to print)

@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Iterable, Mapping
 import attrs
 
 from gisdsl.check.site import Site
+from gisdsl.emit.pddl import object_types
 from gisdsl.model import NOTHING
 from gisdsl.planners.floor import INVARIANT, Floor
 
@@ -158,18 +159,8 @@ def inconsistencies(state: State, site: Site) -> list[str]:
             if ("thing_moveable", step.item) in state.facts:
                 out.append(f"{step.item} is connected ({step}) but still moveable")
     out += [f"{what} (the floor: {INVARIANT[code].text})"
-            for code, what in Floor(state.facts, _object_types(scenario)).broken]
+            for code, what in Floor(state.facts, object_types(scenario)).broken]
     return out
-
-
-def _object_types(scenario) -> dict[str, str]:
-    """The PDDL type of each object of the site, as the floor check reads them."""
-    types = {a.name: a.kind for a in scenario.agents}
-    types.update({p: "agentpose" for p in scenario.agentpose_names})
-    types.update({p: "thingpose" for p in (*scenario.thingpose_names, *scenario.hand_names)})
-    types.update({t.name: t.kind for t in scenario.things})
-    types[NOTHING] = "no_thing"
-    return types
 
 
 def _may_be_nowhere(site: Site, done: frozenset) -> set[str]:
