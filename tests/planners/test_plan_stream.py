@@ -216,3 +216,27 @@ def test_anytime_under_the_cpu_clock_is_an_error_result_of_run_task(tiny):
     result = run_task(tiny("kairos", anytime=True, clock="cpu"))
     assert result.status is Status.ERROR and result.returncode is None
     assert "--clock wall" in result.message and "anytime" in result.message
+
+
+def test_kairos_anytime_plans_are_timed_when_kairos_found_them_not_at_its_kill():
+    """Anytime, kairos writes each better plan to `plan.K` at once; its standard output,
+    a file here, reached gisdsl only at the kill (10 of 12 improving plans were timed at
+    the limit). On gpp-small it finds 57.012 and then 46.011, both long before 10 s."""
+    fixtures = Path(__file__).parent / "fixtures"
+    result = run_task(PlanTask("kairos", (fixtures / "gpp-domain.pddl").read_text(),
+                               (fixtures / "gpp-small.pddl").read_text(), timeout=10,
+                               anytime=True))
+    assert result.solved and result.val_ok
+    assert makespans(result) == sorted(makespans(result), reverse=True)
+    assert len(result.plans) >= 2 and result.makespan < result.plans[0].makespan
+    found = [p.time for p in result.plans]
+    assert found == sorted(found) and found[-1] < 10  # the kill comes at 10 s and after
+
+
+def test_kairos_plan_files_are_read_in_the_order_written(tmp_path):
+    from gisdsl.planners.kairos import _plan_files
+
+    for k in (1, 2, 10, 9):
+        (tmp_path / f"plan.{k}").write_text("")
+    (tmp_path / "plan.txt").write_text("")
+    assert [p.name for p in _plan_files(tmp_path)] == ["plan.1", "plan.2", "plan.9", "plan.10"]

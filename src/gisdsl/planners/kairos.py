@@ -1,6 +1,11 @@
 """The `kairos` backend, gisdsl's default planner: the native binary of kairos-planner,
 `kairos DOMAIN PROBLEM --timeout S --no-anytime --threads 1 --seed N` (measured on GPP
-problems, see docs/planners.md)."""
+problems, see docs/planners.md).
+
+Anytime, kairos writes each better plan to a file of its own (`--output plan`: `plan.1`,
+`plan.2`, ...) the moment it finds it, which is the plan stream then: its standard output,
+a file to gisdsl, is written only when kairos flushes it, so most improving plans were read
+at the kill, and timed there."""
 
 from __future__ import annotations
 
@@ -11,11 +16,13 @@ import subprocess
 import sys
 from pathlib import Path
 
-from gisdsl.planners.interface import Capabilities, ProcessBackend
+from gisdsl.planners.interface import STDOUT, Capabilities, PlanFiles, ProcessBackend
 from gisdsl.planners.isolate import Finished
 from gisdsl.planners.packaged import CachedLookup, dist_version, executable_file, first_line
 from gisdsl.planners.plans import FoundPlan, Plan
 from gisdsl.planners.results import Reading, Status
+
+PLAN_FILE = "plan"  # anytime: --output plan, one file per improving plan
 
 KAIROS_EXIT = {
     10: (Status.UNSOLVABLE, "kairos proved that no plan exists"),
@@ -77,16 +84,21 @@ class KairosBackend(CachedLookup, ProcessBackend):
         argv = [self.executable(), str(domain), str(problem), "--timeout", f"{timeout:g}",
                 "--anytime" if anytime else "--no-anytime", "--threads", str(self.threads),
                 "--seed", str(seed)]
+        if anytime:
+            argv += ["--output", str(Path(workdir) / PLAN_FILE)]
         if memory_mb:
             argv += ["--memory", str(int(memory_mb))]
         return argv
+
+    def plan_source(self, workdir: Path, anytime: bool):
+        return PlanFiles(_plan_files) if anytime else STDOUT
 
     def interpret(self, run: Finished, workdir, timeout, anytime) -> Reading:
         plans = self.plans(run, workdir, anytime)
         if run.returncode == 0:
             if plans:
                 return Reading(Status.SOLVED, plans)
-            if re.search(r"^;\s*makespan\s*=\s*0", run.stdout, re.MULTILINE):  # nothing to do
+            if _nothing_to_do(run.stdout, workdir):
                 return Reading(Status.SOLVED, (FoundPlan(Plan(()), run.wall_time),))
             return Reading(Status.ERROR, message="kairos exited 0 without a plan")
         status, message = KAIROS_EXIT.get(run.returncode, (Status.CRASHED, "kairos failed"))
@@ -94,6 +106,19 @@ class KairosBackend(CachedLookup, ProcessBackend):
         # at its own timeout (anytime) the best plan so far still counts: `kept_plans`
         return Reading(status, message=f"{message} (exit {run.returncode})"
                        + (f": {detail}" if detail else ""))
+
+
+def _plan_files(workdir: Path) -> list[Path]:
+    """`plan.K`, in the order kairos wrote them (each better than the one before)."""
+    numbered = [(int(p.suffix[1:]), p) for p in Path(workdir).glob(PLAN_FILE + ".*")
+                if p.suffix[1:].isdigit()]
+    return [p for _, p in sorted(numbered)]
+
+
+def _nothing_to_do(stdout: str, workdir) -> bool:
+    """kairos' plan of no action (the goal holds at the start): `; makespan = 0`."""
+    texts = [stdout] + [p.read_text(errors="replace")[:4096] for p in _plan_files(workdir)[:1]]
+    return any(re.search(r"^;\s*makespan\s*=\s*0", t, re.MULTILINE) for t in texts)
 
 
 def _kairos_reason(stderr: str) -> str:
