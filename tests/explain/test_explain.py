@@ -43,9 +43,25 @@ CAUSES = {
     # agent roles and reach (issue 18): the cause in the words of `reaches` and `does`
     "unreached_shelf": ("item1.step1", ["taking item1 needs arm1 at shelf1",
                                         "arm1 reaches only workbench1, not shelf1"]),
-    "may_not_grasp": ("item1.step1", ["taking item1 needs arm1 allowed to grasp",
-                                      "the `does` of arm1 leaves it out"]),
 }
+
+
+def test_explain_words_a_does_that_leaves_out_grasp_on_a_site_check_refuses():
+    """`check` now refuses a connect whose one agent may not grasp (`may-not-do`); explain,
+    given the parsed site, still says why in the words of `does`."""
+    from gisdsl.check import Site
+    from gisdsl.diagnostics import GisError
+
+    with pytest.raises(GisError) as refused:
+        load(ROOT / "tests" / "explain" / "fixtures" / "may_not_grasp.gis")
+    assert [d.code for d in refused.value.diagnostics] == ["may-not-do"]
+    scenario, kinds = refused.value.parsed
+    for published in (False, True):
+        found = explain_problem(Site.of(scenario, kinds, []), published=published)
+        (root,) = found.roots
+        assert root.step == "item1.step1"
+        assert "taking item1 needs arm1 allowed to grasp" in root.message
+        assert "the `does` of arm1 leaves it out" in root.message
 
 
 def invoke(*args: str):

@@ -47,11 +47,12 @@ class RoleChecks(Context):
             for name in role:
                 a = self.s.agent.get(name)
                 if a is not None:
-                    self._by_agent(st, a, bench)
+                    self._by_agent(st, a, bench, _held_by(st, family, i))
         if not st.by and self.s.restricted_agents:
             self._someone(st, family, places)
 
-    def _by_agent(self, st: ProcessStep, a: Agent, bench: str | None) -> None:
+    def _by_agent(self, st: ProcessStep, a: Agent, bench: str | None,
+                  held: str | None) -> None:
         subject = str(st)
         pos = ref_position(st, "by", a.name)
         if not a.may_do(st.action):
@@ -59,6 +60,10 @@ class RoleChecks(Context):
                          f"{_its_does(a)}", pos, subject=subject,
                          hint=f"let another agent do it, or add `{st.action}` to what "
                               f"`{a.name}` does")
+        elif held is not None and not a.may_do("grasp"):
+            self.r.error("may-not-do", f"`{a.name}` may not grasp, and {{subject}} needs it to "
+                         f"hold `{held}`: {_its_does(a)}", pos, subject=subject,
+                         hint=f"let another agent do it, or add `grasp` to what `{a.name}` does")
         elif not self._reaches(a, bench):
             where = f"`{bench}`" if bench is not None else "any bench with agent poses"
             self.r.error("out-of-reach", f"`{a.name}` cannot reach {where} for {{subject}}: "
@@ -88,6 +93,14 @@ class RoleChecks(Context):
                          hint=f"add `{st.action}` to what an agent does, or give the step "
                               "`by` an agent that does it")
             return
+        held = [t for t in (_held_by(st, family, k) for k in range(needs)) if t is not None]
+        if held and sum(a.may_do("grasp") for a in doers) < (needs if len(held) == needs else 1):
+            self.r.error("no-agent-may-do", f"no agent may both {_do(st.action)} and grasp "
+                         f"{listed(held)} ({{subject}}): {listed(a.name for a in doers)} may not "
+                         "grasp (`does`)", pos, subject=subject,
+                         hint=f"add `grasp` to what one of them does, or give the step `by` an "
+                              "agent that does both")
+            return
         for k in range(needs):
             bench = places[min(k, len(places) - 1)]
             if not any(self._reaches(a, bench) for a in doers):
@@ -115,6 +128,18 @@ class RoleChecks(Context):
         if bench is None:
             return any(self.s.bench[b].agentposes for b in a.reaches if b in self.s.bench)
         return bench in a.reaches
+
+
+def _held_by(st: ProcessStep, family: str, role: int) -> str | None:
+    """What the agent of a step's `role` must hold as it starts, so must have grasped: a
+    connect's or a discard's item, a manipulation's tool, a collaborator's tool."""
+    if family in ("connect", "discard"):
+        return st.item if role == 0 else None
+    if family in ("manipulate", "collaborate"):
+        tools = list(st.with_)
+        tool = tools[min(role, len(tools) - 1)] if tools else NOTHING
+        return None if tool == NOTHING else tool
+    return None
 
 
 def _do(kind: str) -> str:
