@@ -1,7 +1,7 @@
 """The exported behaviour tree executed: the py_trees tree of each plan ticked on the
 simulator's floor, in `simulate_run`'s loop in the dispatcher's place.
 
-The floor is the simulator's own (`simulate.dispatch._Floor`): its event queue, its state,
+The floor is the simulator's own (`simulate.dispatch.Floor`): its event queue, its state,
 its noise and failure draws, its rules for starting an action (its agents free, its
 at-start conditions holding, nothing started after a failure) and for ending one. One thing
 is taken from it: it no longer decides when an action is ready. The tree does: an `Act`
@@ -24,14 +24,14 @@ from gisdsl.export.pytrees import BEGUN, DONE, FAILED, IDLE, RUNNING, build_tree
 from gisdsl.order.partial import partial_order
 from gisdsl.order.plan_order import EVENT_NAMES, Dependency
 from gisdsl.planners.plans import PlanAction
-from gisdsl.simulate.dispatch import Outcome, _Floor
+from gisdsl.simulate.dispatch import Outcome, Floor
 from gisdsl.simulate.failures import Draw
 from gisdsl.simulate.state import GroundAction, State
 
 _TICK = 2  # a wake-up: after the starts of its instant
 
 
-class TreeFloor(_Floor):
+class TreeFloor(Floor):
     """The simulator's floor, with readiness left to the tree (`pytrees.Floor`)."""
 
     __slots__ = ("now", "events", "begun", "wakes")

@@ -75,7 +75,7 @@ def dispatch(state: State, plan: Sequence[PlanAction], ground: Sequence[GroundAc
              order: Sequence[Sequence[Dependency]], draws: Sequence[Draw], origin: float,
              plan_index: int = 0) -> Outcome:
     """Execute `plan` from `state` (changed in place) starting at time `origin`."""
-    floor = _Floor(state, plan, ground, order, draws, origin, plan_index)
+    floor = Floor(state, plan, ground, order, draws, origin, plan_index)
     queue, pop, start, end = floor.queue, heapq.heappop, floor.start, floor.end
     while queue:
         now, kind, _, k = pop(queue)
@@ -86,7 +86,7 @@ def dispatch(state: State, plan: Sequence[PlanAction], ground: Sequence[GroundAc
     return floor.outcome()
 
 
-class _Floor:
+class Floor:
     """The floor while one plan executes: the event queue, what each action waits for,
     the busy agents, the running actions. One object, so that each kind of event is its own
     short method; slots keep its attribute reads about as fast as the closures it replaced
@@ -207,4 +207,4 @@ class _Floor:
                        () if self.failed else never, last, tuple(self.violations))
 
 
-__all__ = ["Outcome", "dispatch"]
+__all__ = ["Outcome", "Floor", "dispatch"]

@@ -151,10 +151,10 @@ def simulate_run(site: Site, planner: str = "kairos",
         raise ValueError(f"replan is one of {', '.join(REPLAN_MODES)}, not {replan!r}")
     execution = scenario.execution if execution is None else execution
     prepared = prepare(site, planner, time_scale, scene, done, goal, published)
-    caller = _Caller(planner, prepared, seed, timeout, clock, memory_mb, planner_seed,
+    caller = PlannerCalls(planner, prepared, seed, timeout, clock, memory_mb, planner_seed,
                      keep_problems, tuple(sorted(site.families.items())), plan_time,
                      roles_of(scenario))
-    floor = _Run(prepared, random.Random(seed), execution, scenario, overrun,
+    floor = FloorRun(prepared, random.Random(seed), execution, scenario, overrun,
                  dispatcher or dispatch)
     if replan == SMOOTH:
         from gisdsl.simulate.smooth_run import smooth_run
@@ -189,7 +189,7 @@ def simulate_run(site: Site, planner: str = "kairos",
 
 
 @attrs.frozen
-class _Caller:
+class PlannerCalls:
     """One run's planner calls: every call (the first plan and each re-plan) is made as
     `gisdsl plan` makes it, under the same limits, and recorded the same way."""
 
@@ -243,7 +243,7 @@ class _Caller:
 
 
 @attrs.frozen
-class _Run:
+class FloorRun:
     """What a run's plans are executed with: the problem's grounder, the run's one `rng`
     (drawn in plan order as each plan arrives) and the execution model."""
 
@@ -297,5 +297,5 @@ def _replan_text(prepared: Prepared, state: State, horizon: int | None, number: 
     return print_problem(problem)
 
 
-__all__ = ["simulate_run", "prepare", "Prepared", "BLOCKING", "SMOOTH", "REPLAN_MODES",
-           "FLOOR_TIME"]
+__all__ = ["simulate_run", "prepare", "Prepared", "PlannerCalls", "FloorRun", "BLOCKING",
+           "SMOOTH", "REPLAN_MODES", "FLOOR_TIME"]

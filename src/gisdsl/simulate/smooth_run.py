@@ -25,10 +25,10 @@ from gisdsl.simulate.trace import Trace
 
 if TYPE_CHECKING:
     from gisdsl.planners.results import SolveResult
-    from gisdsl.simulate.run import _Caller, _Run
+    from gisdsl.simulate.run import PlannerCalls, FloorRun
 
 
-def smooth_run(caller: "_Caller", run: "_Run", first: "SolveResult | None",
+def smooth_run(caller: "PlannerCalls", run: "FloorRun", first: "SolveResult | None",
                horizon: int | None, max_replans: int) -> Trace:
     """Simulate one run with smooth re-planning (see the module docstring)."""
     from gisdsl.simulate.run import _END_OF, _replan_text
