@@ -115,6 +115,25 @@ class RoleChecks(Context):
                                   "the `reaches` of one of them" if bench else
                                   "give a bench they reach agent poses")
                 return
+        if needs == 2:
+            self._two_reach(st, doers, places, pos)
+
+    def _two_reach(self, st: ProcessStep, doers: list[Agent], places: list[str | None],
+                   pos) -> None:
+        """A collaboration needs two agents, one at each role's bench: each bench reached
+        by someone is not enough when the one agent reaching both is the only one."""
+        first, second = places[0], places[min(1, len(places) - 1)]
+        if any(a is not b and self._reaches(a, first) and self._reaches(b, second)
+               for a in doers for b in doers):
+            return
+        reach = sorted({a.name for a in doers
+                        if self._reaches(a, first) or self._reaches(a, second)})
+        where = listed(dict.fromkeys(b for b in (first, second) if b is not None)) or "its benches"
+        self.r.error("no-agent-reaches", f"no two agents that may {_do(st.action)} reach "
+                     f"{where} ({{subject}}): only {listed(reach)} {'does' if len(reach) == 1 else 'do'}",
+                     pos, subject=str(st),
+                     hint="add the bench to the `reaches` of a second agent that does "
+                          f"`{st.action}`, or give the step `by` two agents")
 
     def _places(self, st: ProcessStep, family: str) -> list[str | None]:
         """The bench of each role (None: any bench): a connect's target, else its `at`."""
