@@ -18,7 +18,8 @@ from test_properties import KINDS, SETTINGS, sites
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
-@pytest.mark.parametrize("example", ["product_a", "custom_grippers"])
+@pytest.mark.parametrize("example", ["product_a", "custom_grippers", "kitting_cell",
+                                     "unsolvable/unreached_shelf"])
 def test_the_counted_and_the_estimated_facts_of_each_example_are_its_facts(example):
     site = load(EXAMPLES / f"{example}.gis")
     compiled = compile_scenario(site)

@@ -3,6 +3,7 @@ refused above MAX_FACTS at the line that contributes the most."""
 
 from __future__ import annotations
 
+from gisdsl.check.alternatives import alternatives, role_atoms, uses_roles
 from gisdsl.check.context import Context
 from gisdsl.check.report import pose_count_of
 from gisdsl.diagnostics import SourcePosition
@@ -60,14 +61,18 @@ class SizeChecks(Context):
                 + (not t.fixed),
                 "facts of the things declared here (where each may be put down, who may "
                 "handle it)", t.pos)
+        roles = uses_roles(s, self.family)
         for st in s.steps:
-            add(("step", st.pos), self.configurations(st) + bool(st.parents),
+            add(("step", st.pos), self.configurations(st, roles) + bool(st.parents),
                 f"configurations of the steps of this line ({st} and every item of its block)",
                 st.pos)
         add("agents", hands + 2 * len(s.agents) + agentposes + thingposes + hands,
             "facts of the agents, their hands and the scene", s.pos)
         add("todo", sum(not st.parents for st in s.steps), "start steps to do", s.pos)
         self._floor_facts(add, thingposes)
+        if roles:
+            add("roles", len(role_atoms(s, self.family)),
+                "facts of the roles (who may do what, and where it can go)", s.pos)
         if s.travel is not None:
             add("travel", agentposes * (agentposes - 1),
                 f"travel times between every two of the {agentposes:,} agent poses", s.travel.pos)
@@ -90,12 +95,21 @@ class SizeChecks(Context):
         add("waiting", sum(bool(st.parents) for st in s.steps), "steps waiting for their parents",
             s.pos)
 
-    def configurations(self, st: ProcessStep) -> int:
+    def configurations(self, st: ProcessStep, roles: bool = False) -> int:
         """How many configuration facts `emit.pddl.configuration` writes for a step, from
-        counts and `for` lists (no agent list per step)."""
+        counts and `for` lists (no agent list per step). On a site with roles, a `does` or a
+        `reaches` leaves agents and poses out: they are counted one by one
+        (`check.alternatives`, which emit writes), unless the count from the numbers, which
+        is never below it, is already past the limit (then that one stands)."""
         family = self.family(st)
         if family is None:
             return 0
+        counted = self._configurations(st, family)
+        if not roles or counted > MAX_FACTS:
+            return counted
+        return sum(1 for _ in alternatives(self.s, family, st))
+
+    def _configurations(self, st: ProcessStep, family: str) -> int:
         if family == "connect":
             return sum(r.kind is not None and r.index is not None for r in st.at)
         where = [self._agentposes(r) for r in st.at] or [("all",)]

@@ -44,6 +44,9 @@ class SiteSummary:
                 for name, count in used.items()
             },
             "start_steps": [str(st) for st in scenario.start_steps],
+            "roles": {a.name: {"does": list(a.does), "does_not": list(a.does_not),
+                               "reaches": list(a.reaches)}
+                      for a in scenario.restricted_agents},
         }
 
 

@@ -35,7 +35,18 @@ def _rows(info: dict) -> list[tuple[str, str]]:
         ("process steps", str(info["steps"])),
         ("action kinds", kinds),
         ("start steps", f"{len(starts)}: {shown}" if starts else "0"),
-    ]
+    ] + ([("roles", _roles(info["roles"]))] if info.get("roles") else [])
+
+
+def _roles(roles: dict) -> str:
+    """`agv1 (does navigate, grasp, release), station_arm (does not navigate; reaches
+    station)`: each agent with a `does` or a `reaches`, as the file says it."""
+    def clauses(r: dict) -> str:
+        said = ([f"does {', '.join(r['does'])}"] if r["does"] else []) + (
+            [f"does not {', '.join(r['does_not'])}"] if r["does_not"] else []) + (
+            [f"reaches {', '.join(r['reaches'])}"] if r["reaches"] else [])
+        return "; ".join(said)
+    return ", ".join(f"{name} ({clauses(r)})" for name, r in roles.items())
 
 
 def print_summary(info: dict) -> None:

@@ -19,8 +19,8 @@ from gisdsl.emit.document import Domain, DomainOutline, Fluent, NumericFact, Pro
 from gisdsl.emit.domain import build_domain
 from gisdsl.emit.printer import print_domain, print_problem
 from gisdsl.emit.reader import read_problem
-from gisdsl.emit.roles import agents_for_step as _agents, reach_of as _reach, role_facts, \
-    uses_roles
+from gisdsl.check.alternatives import alternatives
+from gisdsl.emit.roles import role_facts, uses_roles
 from gisdsl.emit.scene import Scene, main_scene
 from gisdsl.emit.scale import smallest_scale
 from gisdsl.emit.transform import NotWhole, literal_durations, scale_outline, scale_problem
@@ -178,52 +178,13 @@ def _scaled(transform, model, time_scale: int | None):
 
 # ---- configuration facts ---------------------------------------------------------------------
 
-def _agentposes(scenario: Scenario, step: ProcessStep, index: int = 0) -> tuple[str, ...]:
-    if not step.at:
-        return scenario.agentpose_names
-    ref = step.at[min(index, len(step.at) - 1)]
-    return scenario.agentposes_at(ref)
-
-
 def configuration(site: Site, step: ProcessStep) -> list[str]:
     """One configuration fact for each alternative of a step (who, with what, where), as the
-    text of the atom: the largest section of a big site, written at the speed of f-strings."""
-    scenario = site.scenario
+    text of the atom: the largest section of a big site."""
     kind = site.kind_of(step)
-    family = kind.family
-    pred = kind.configuration_predicate
-    i, s = step.item, step.name
-    if family == "connect":
-        return [f"({pred} {i} {s} {ref.pose_name})" for ref in step.at if ref.pose_name]
-    poses = _agentposes(scenario, step)
-    reach = _reach(scenario)
-    if family == "fetch":
-        return [f"({pred} {i} {s} {a} {p})" for a in _agents(scenario, step, [i])
-                for p in reach(a, poses)]
-    if family == "discard":
-        return [f"({pred} {i} {s} {p})" for p in poses]
-    if family == "manipulate":
-        tools = step.with_ or (NOTHING,)
-        return [f"({pred} {i} {s} {t} {a} {p})" for t in tools
-                for a in _agents(scenario, step, [t, i]) for p in reach(a, poses)]
-    # collaborate: two agents, two poses, two things
-    t1, t2 = (list(step.with_) + [NOTHING, NOTHING])[:2] if len(step.with_) != 1 else (step.with_[0],) * 2
-    if step.by_roles:  # a role with alternatives: every pair of two different agents
-        first, second = (tuple(a for a in role if scenario.agent[a].may_do(step.action))
-                         for role in step.by_roles[:2])
-        pairs = [(a1, a2) for a1 in first for a2 in second if a1 != a2]
-    elif len(step.by) >= 2:
-        pairs = [(step.by[0], step.by[1])]
-    else:
-        anyone = attrs.evolve(step, by=())
-        first = _agents(scenario, anyone, [t1, i])
-        second = _agents(scenario, anyone, [t2, i])
-        pairs = [(a1, a2) for a1 in first for a2 in second if a1 != a2]
-        if len(step.by) == 1:
-            pairs = [p for p in pairs if step.by[0] in p]
-    second_poses = _agentposes(scenario, step, 1)
-    return [f"({pred} {i} {s} {a1} {a2} {p1} {p2} {t1} {t2})" for a1, a2 in pairs
-            for p1 in reach(a1, poses) for p2 in reach(a2, second_poses) if p1 != p2]
+    head = f"({kind.configuration_predicate} {step.item} {step.name} "
+    return [head + " ".join(args) + ")"
+            for args in alternatives(site.scenario, kind.family, step)]
 
 
 def activation(step: ProcessStep, max_join: int | None = None) -> list[tuple[str, ...]]:
