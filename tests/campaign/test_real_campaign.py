@@ -106,8 +106,12 @@ def test_ctrl_c_keeps_what_is_stored_and_prints_the_command_that_resumes(tmp_pat
     script = Path(sys.executable).parent / "gisdsl"
     if not script.is_file():
         pytest.skip("no gisdsl script beside the interpreter")
+    # Ctrl-C as a terminal delivers it: a suite started in the background (`make test &`)
+    # runs with SIGINT ignored, which its children inherit, and then the campaign rightly
+    # ignores the signal and finishes (exit 0: the flake this test had)
     proc = subprocess.Popen([str(script)] + validate(db, *KAIROS), cwd=tmp_path,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 60
     while count(db) < 10 and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.02)

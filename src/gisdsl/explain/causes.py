@@ -131,7 +131,7 @@ class Causes:
         return f"{item}.{step} done", f"{item}.{step} is never ready to do"
 
     def _static(self, blocked: Blocked, cond: Fact, values: dict) -> tuple[str, str]:
-        # the roles' facts (issue 18, emit/roles.py), in the words of `reaches` and `does`
+        # the roles' facts (issue 18, check/alternatives.py), in the words of `reaches` and `does`
         if cond[0] == "may_reach":
             who, poses = self._one(cond[1], values), values.get(cond[2]) or [cond[2]]
             bench = self.words.benches(poses)
@@ -320,7 +320,7 @@ class Causes:
         return f"({blocked.condition[0]} {' '.join(args)})"
 
 
-# the roles' static facts (emit/roles.py) of an action an agent's `does` may leave out
+# the roles' static facts (check/alternatives.py) of an action an agent's `does` may leave out
 _MAY = {"may_navigate": "navigate", "may_grasp": "grasp", "may_release": "release"}
 
 
