@@ -159,3 +159,42 @@ def test_a_pid_seen_in_a_run_and_reused_by_a_stranger_is_not_taken_for_the_run()
              50_003: _Proc(7, 7, 7, False, 1.0, 0.0),                 # reused by a stranger
              50_004: _Proc(me, 50_004, 50_004, False, 1.0, 0.0)}      # escaped to us
     assert tree.members(table) == {50_001, 50_002, 50_004}
+
+
+def test_stop_runs_kills_the_runs_of_the_threads_named_and_the_ones_they_start_after(tmp_path):
+    """What the portfolio does on Ctrl-C: its threads' planners die at once, and a planner
+    such a thread starts afterwards is killed as it starts; another thread's run is left."""
+    import threading
+
+    from gisdsl.planners.isolate import release, stop_runs
+
+    sleeper = [sys.executable, "-c", "import time; time.sleep(600)"]
+    finished: dict[str, object] = {}
+    started = threading.Event()
+
+    def member(name: str, runs: int) -> None:
+        started.set()
+        for n in range(runs):
+            (tmp_path / f"{name}{n}").mkdir()
+            finished[f"{name}{n}"] = run_isolated(sleeper, tmp_path / f"{name}{n}", limit=600)
+
+    stopped = threading.Thread(target=member, args=("stopped", 2))
+    other = threading.Thread(target=member, args=("other", 1))
+    stopped.start()
+    other.start()
+    started.wait()
+    while not (tmp_path / "stopped0" / ".stdout").exists():
+        time.sleep(0.02)
+    try:
+        stop_runs([stopped.ident])
+        stopped.join(60)
+        assert not stopped.is_alive()
+        assert finished["stopped0"].returncode == -9 and finished["stopped1"].returncode == -9
+        assert not finished["stopped0"].killed_at_limit
+        assert other.is_alive() and "other0" not in finished
+    finally:
+        release([stopped.ident])
+        stop_runs([other.ident])
+        other.join(60)
+        release([other.ident])
+    assert finished["other0"].returncode == -9

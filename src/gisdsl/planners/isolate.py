@@ -36,9 +36,13 @@ import sys
 import threading
 import time
 from pathlib import Path
-from typing import Callable, Mapping, Sequence
+from typing import Callable, Iterable, Mapping, Sequence
 
 import attrs
+
+from gisdsl.planners.processes import ProcInfo as _Proc
+from gisdsl.planners.processes import proc_table as _proc_table
+from gisdsl.planners.processes import rusage_cpu as _rusage_cpu
 
 TAIL_CHARS = 2000
 OUTPUT_KEPT = 8 << 20  # bytes of each output stream a finished run keeps (its end)
@@ -129,63 +133,27 @@ def become_subreaper() -> bool:
     return _subreaper_state
 
 
-_TICK = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
-
-
-@attrs.frozen
-class _Proc:
-    ppid: int
-    pgid: int
-    sid: int
-    zombie: bool
-    cpu: float  # own user + system time
-    waited: float  # user + system time of the children it has reaped
-
-
-def _read_stat(pid: int) -> _Proc | None:
-    """One process's parent, group, session, state and CPU times; None when it is gone."""
-    try:
-        fd = os.open(f"/proc/{pid}/stat", os.O_RDONLY)
-    except OSError:
-        return None
-    try:
-        stat = os.read(fd, 4096)
-    except OSError:
-        return None
-    finally:
-        os.close(fd)
-    fields = stat[stat.rfind(b")") + 2:].split()  # after "pid (comm) "
-    if len(fields) < 15:
-        return None
-    try:
-        return _Proc(int(fields[1]), int(fields[2]), int(fields[3]), fields[0] in (b"Z", b"X"),
-                     (int(fields[11]) + int(fields[12])) / _TICK,
-                     (int(fields[13]) + int(fields[14])) / _TICK)
-    except ValueError:  # pragma: no cover - a malformed line
-        return None
-
-
-def _proc_table(pids=None) -> dict[int, _Proc]:
-    """The processes `pids` (default: every process of /proc) that exist (empty off Linux)."""
-    if pids is None:
-        try:
-            pids = [int(name) for name in os.listdir("/proc") if name.isdigit()]
-        except OSError:  # pragma: no cover - not Linux
-            return {}
-    table = {}
-    for pid in pids:
-        info = _read_stat(pid)
-        if info is not None:
-            table[pid] = info
-    return table
-
-
-def _rusage_cpu(usage) -> float:
-    return usage.ru_utime + usage.ru_stime
-
-
 _runs_lock = threading.Lock()
 _active: dict[int, "_Tree"] = {}  # leader pid -> the run's tree, for every run in progress
+_stopped: set[int] = set()  # threads whose runs are stopped (`stop_runs`)
+
+
+def stop_runs(threads: Iterable[int]) -> None:
+    """Kill every run in progress that one of `threads` started, and every run they start
+    until `release`: what a caller of several runs at once (the portfolio's threads) does
+    when it is interrupted, since a signal reaches only the main thread. Each run's own
+    thread then sees its leader die and ends the rest of its tree as at a limit."""
+    with _runs_lock:
+        _stopped.update(threads)
+        trees = [t for t in _active.values() if t.thread in _stopped]
+    for tree in trees:
+        tree.kill()
+
+
+def release(threads: Iterable[int]) -> None:
+    """Forget stopped threads once they have ended (a thread id is reused)."""
+    with _runs_lock:
+        _stopped.difference_update(threads)
 
 
 class _Tree:
@@ -195,6 +163,7 @@ class _Tree:
     def __init__(self, leader: int):
         self.leader = leader
         self.me = os.getpid()
+        self.thread = threading.get_ident()  # the thread that watches it (`stop_runs`)
         self.seen: set[int] = {leader}
         self.reaped_cpu = 0.0  # wait4 times of the direct children reaped so far
         # own + waited time of each live member at the last look; a member reaped here
@@ -289,6 +258,17 @@ class _Tree:
                 os.kill(pid, sig)
             except (ProcessLookupError, PermissionError):
                 pass
+
+    def kill(self) -> None:
+        """SIGKILL the run's group and what of it is known to be in its group or session,
+        from another thread than the one that watches it: nothing is reaped here."""
+        try:
+            known = tuple(self.seen)
+        except RuntimeError:  # pragma: no cover - grown by its thread meanwhile
+            known = (self.leader,)
+        table = _proc_table(known)
+        self.signal_all({p for p, info in table.items()
+                         if self.leader in (info.pgid, info.sid)}, signal.SIGKILL)
 
     def surely_over(self) -> bool:
         """Nothing of the run can be left, known without reading /proc: the leader is reaped,
@@ -387,6 +367,9 @@ def run_isolated(argv: Sequence[str], cwd: str | os.PathLike, limit: float,
                 preexec_fn=preexec, close_fds=True)
             tree = _Tree(proc.pid)
             _active[proc.pid] = tree
+            stopped = tree.thread in _stopped
+        if stopped:  # started after its caller was interrupted: ended at once
+            tree.kill()
         stopped_by = None
         fd = None
         try:
@@ -479,5 +462,5 @@ def _end(proc: subprocess.Popen, tree: "_Tree", fd: int | None, stopped_by: str 
                 pass
 
 
-__all__ = ["Finished", "run_isolated", "grace_for", "cpu_backstop", "tail", "become_subreaper",
+__all__ = ["Finished", "run_isolated", "stop_runs", "release", "grace_for", "cpu_backstop", "tail", "become_subreaper",
            "CLOCKS", "OUTPUT_KEPT"]

@@ -24,6 +24,7 @@ C / W cores from the scheduler, the share a single planner's run gets there.
 from __future__ import annotations
 
 import os
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from typing import Callable, Sequence
@@ -192,12 +193,26 @@ def _cores(jobs: int | None) -> list[int] | None:
 
 def _run_members(tasks: list, run_member: Callable, jobs: int | None,
                  started: float) -> list[SolveResult]:
-    """Every member's result, its plans timed on the portfolio's clock; all started at once."""
+    """Every member's result, its plans timed on the portfolio's clock; all started at once.
+    Interrupted (Ctrl-C, or a campaign worker's SIGTERM), it kills every member's planner
+    at once (`isolate.stop_runs`: the signal reaches only this thread) before it passes the
+    interruption on, instead of waiting for them until the deadline."""
+    from gisdsl.planners.isolate import release, stop_runs
+
     cores = _cores(jobs)
+    watching: set[int] = set()  # the threads of the members started
+    lock = threading.Lock()
+    stopping = False
 
     def one(task) -> SolveResult:
         if isinstance(task, SolveResult):
             return task
+        with lock:
+            if stopping:
+                return SolveResult(planner=task.planner, status=Status.ERROR,
+                                   message="interrupted before it started", seed=task.seed,
+                                   timeout=task.timeout, clock=task.clock)
+            watching.add(threading.get_ident())
         if cores is not None:
             os.sched_setaffinity(0, cores)  # this thread; its planner inherits it
         offset = time.monotonic() - started
@@ -209,9 +224,18 @@ def _run_members(tasks: list, run_member: Callable, jobs: int | None,
                                timeout=task.timeout, clock=task.clock)
         return _shifted(result, offset)
 
-    with ThreadPoolExecutor(max_workers=len(tasks),
-                            thread_name_prefix="gisdsl-portfolio") as pool:
-        return list(pool.map(one, tasks))
+    pool = ThreadPoolExecutor(max_workers=len(tasks), thread_name_prefix="gisdsl-portfolio")
+    try:
+        futures = [pool.submit(one, task) for task in tasks]
+        return [f.result() for f in futures]
+    except BaseException:
+        with lock:
+            stopping = True
+        stop_runs(watching)
+        raise
+    finally:
+        pool.shutdown(wait=True)
+        release(watching)
 
 
 def _shifted(result: SolveResult, offset: float) -> SolveResult:

@@ -1,0 +1,76 @@
+"""Ctrl-C on a running portfolio: every member's planner is killed at once (they run in
+threads, which the signal does not reach), and `plan` exits 130 as every command does.
+
+Real planners (kairos, LPG, Aries) in a real `gisdsl plan` process, interrupted with
+SIGINT once its members have started; the deadline is far beyond the test's bounds, so
+a portfolio that waited for its members would fail here."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from gisdsl.planners.processes import proc_table
+
+ROOT = Path(__file__).resolve().parents[2]
+SITE = ROOT / "examples" / "grippers_extended.gis"
+GISDSL = [sys.executable, "-c", "from gisdsl.cli import main; main()"]
+DEADLINE = 600  # the portfolio's timeout: no bound of this test comes near it
+
+
+def planner_sessions(pid: int) -> dict[int, int]:
+    """The processes below `pid` that run in a session of their own (the planners: every
+    run gets a new session), each with its session id."""
+    table = proc_table()
+    below, stack = set(), [pid]
+    while stack:
+        parent = stack.pop()
+        for child, info in table.items():
+            if info.ppid == parent and child not in below:
+                below.add(child)
+                stack.append(child)
+    own = table[pid].sid if pid in table else None
+    return {p: table[p].sid for p in below if table[p].sid != own and not table[p].zombie}
+
+
+def alive_of(sessions: dict[int, int]) -> list[int]:
+    """The processes of `sessions` that still exist in the same session (a pid reused by a
+    stranger is not one of them) and are not zombies."""
+    table = proc_table(list(sessions))
+    return [p for p, sid in sessions.items()
+            if p in table and table[p].sid == sid and not table[p].zombie]
+
+
+@pytest.mark.slow
+def test_ctrl_c_kills_every_member_of_a_running_portfolio_and_exits_130(tmp_path):
+    proc = subprocess.Popen(GISDSL + ["plan", str(SITE), "--planners", "kairos,lpg,aries",
+                                      "--anytime", "--timeout", str(DEADLINE)],
+                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    seen: dict[int, int] = {}
+    try:
+        bound = time.monotonic() + 120
+        while proc.poll() is None and time.monotonic() < bound:
+            seen.update(planner_sessions(proc.pid))
+            if len({sid for sid in seen.values()}) >= 3 and alive_of(seen):
+                break
+            time.sleep(0.05)
+        assert proc.poll() is None, "the portfolio ended before it was interrupted"
+        assert len(set(seen.values())) >= 3, f"not every member started: {seen}"
+        time.sleep(1.0)  # the members well under way
+        seen.update(planner_sessions(proc.pid))
+        assert alive_of(seen), "no member was running when interrupted"
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err
+    assert alive_of(seen) == []
