@@ -199,7 +199,8 @@ def test_validate_all_leaves_the_portfolio_out_and_a_portfolio_run_carries_its_m
     campaign = prepare(load(str(GRIPPERS)), planners=(PORTFOLIO, "kairos"), sample=1,
                        nps=(4,), scenes=2, timeout=1, seed=1)
     tasks = {key.planner: task for key, task in campaign.tasks()}
-    assert [Form(*f) for f, _ in tasks[PORTFOLIO].domains] == [Form(max_join=3)]
+    resolved = "portfolio:" + "+".join(default_members())
+    assert [Form(*f) for f, _ in tasks[resolved].domains] == [Form(max_join=3)]
     assert tasks["kairos"].domains == ()
 
 
@@ -210,7 +211,87 @@ def test_the_simulator_plans_with_the_portfolio_on_its_members_domains():
     assert [Form(*f) for f, _ in prepared.domains] == [Form(max_join=3)]
 
 
+def test_portfolio_colon_names_its_members_as_one_planner_name():
+    backend = get_backend("portfolio:lpg+kairos+lpg")
+    assert backend.name == "portfolio:lpg+kairos" and backend.members == ("lpg", "kairos")
+    assert backend.available() == (True, "members: lpg, kairos")
+    assert list(backend.member_capabilities()) == ["lpg", "kairos"]
+    assert get_backend(PORTFOLIO).members == ()
+
+
+@pytest.mark.parametrize("command", [["plan", str(PRODUCT_A), "--planner"],
+                                     ["validate", str(PRODUCT_A), "--planners"],
+                                     ["simulate", str(PRODUCT_A), "--planners"]])
+@pytest.mark.parametrize("name, said", [("portfolio:kairos+lpgg", "did you mean `lpg`"),
+                                        ("portfolio:kairos+portfolio", "member of a portfolio"),
+                                        ("portfolio:", "name its members after the colon")])
+def test_every_command_refuses_a_portfolio_of_bad_members_as_bad_input(command, name, said,
+                                                                       tmp_path):
+    result = CliRunner().invoke(cli, [*command, name, "--json"] + (
+        ["--db", str(tmp_path / "r.sqlite")] if command[0] != "plan" else []))
+    assert result.exit_code == 2, result.output
+    assert said in json.loads(result.output)["diagnostics"][0]["message"]
+
+
+def test_a_campaign_stores_and_hashes_the_portfolio_as_the_members_it_runs_here(monkeypatch):
+    """Two machines with other planners installed run other portfolios: other ids; a
+    campaign without the portfolio keeps its id."""
+    from gisdsl.campaign.sites import prepare
+    from gisdsl.planners import portfolio
+
+    site = load(str(GRIPPERS))
+    options = dict(sample=1, nps=(4,), scenes=2, timeout=1, seed=1)
+    here = prepare(site, planners=(PORTFOLIO,), **options)
+    named = prepare(site, planners=("portfolio:" + "+".join(default_members()),), **options)
+    assert here.config.planners == named.config.planners and here.id == named.id
+    assert here.config.planners == ("portfolio:" + "+".join(default_members()),)
+    kairos = prepare(site, planners=("kairos",), **options)
+    monkeypatch.setattr(portfolio, "default_members", lambda numeric_fluents=False: ["kairos"])
+    elsewhere = prepare(site, planners=(PORTFOLIO,), **options)
+    assert elsewhere.config.planners == ("portfolio:kairos",) and elsewhere.id != here.id
+    assert prepare(site, planners=("kairos",), **options).id == kairos.id
+
+
+def test_a_portfolios_members_decide_the_forms_its_campaign_and_simulator_tasks_carry():
+    from gisdsl.campaign.sites import prepare
+    from gisdsl.simulate.run import prepare as prepare_simulator
+
+    site = load(str(GRIPPERS))
+    campaign = prepare(site, planners=("portfolio:kairos+lpg", "portfolio:kairos+aries"),
+                       sample=1, nps=(4,), scenes=2, timeout=1, seed=1)
+    tasks = {key.planner: task for key, task in campaign.tasks()}
+    assert [Form(*f) for f, _ in tasks["portfolio:kairos+lpg"].domains] == [Form(max_join=3)]
+    assert tasks["portfolio:kairos+aries"].domains == ()  # Aries: the reference, scaled
+    assert [Form(*f) for f, _ in prepare_simulator(site, "portfolio:kairos+lpg").domains] \
+        == [Form(max_join=3)]
+    assert prepare_simulator(site, "portfolio:kairos+aries").domains == ()
+
+
 # ---- the real planners ------------------------------------------------------------------
+
+@pytest.mark.slow
+def test_a_real_portfolio_named_by_its_members_runs_only_them_in_plan_and_validate(tmp_path):
+    result = CliRunner().invoke(cli, ["plan", str(PRODUCT_A), "--planner",
+                                      "portfolio:kairos+aries", "--timeout", "5", "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    assert data["result"]["planner"] == "portfolio:kairos+aries"
+    assert [m["planner"] for m in data["members"]] == ["kairos", "aries"]
+    db = tmp_path / "r.sqlite"
+    result = CliRunner().invoke(cli, ["validate", str(PRODUCT_A), "--planners",
+                                      "kairos,portfolio:kairos+aries", "--nps", "1",
+                                      "--sample", "2", "--timeout", "5", "--db", str(db), "--quiet",
+                                      "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    assert "--planners kairos,portfolio:kairos+aries" in data["resume"]
+    listed = json.loads(CliRunner().invoke(cli, ["results", str(db), "--json"]).output)
+    assert listed["campaigns"][0]["config"]["planners"] == ["kairos", "portfolio:kairos+aries"]
+    runs = json.loads(CliRunner().invoke(cli, ["results", str(db), "--campaign",
+                                               data["campaign"], "--json"]).output)["runs"]
+    assert sorted({r["planner"] for r in runs}) == ["kairos", "portfolio:kairos+aries"]
+
+
 
 @pytest.mark.slow
 def test_a_real_portfolio_of_kairos_lpg_and_aries_returns_a_valid_plan_and_lists_each_member():

@@ -7,6 +7,8 @@ from __future__ import annotations
 import functools
 from typing import TYPE_CHECKING, Sequence
 
+import attrs
+
 from gisdsl.campaign.run import DEFAULT_PORTFOLIO, Campaign, CampaignConfig
 
 if TYPE_CHECKING:
@@ -46,19 +48,40 @@ def choose_planners(names: Sequence[str] | None, with_left_out: bool = False):
             raise ValueError(f"none of the default planners ({', '.join(DEFAULT_PORTFOLIO)}) "
                              "is available here")
     else:
-        for name in names:
-            if name not in known:
-                from gisdsl.diagnostics import did_you_mean
-
-                guess = did_you_mean(name, known)
-                raise ValueError(f"unknown planner {name!r}"
-                                 + (f" (did you mean {guess!r}?)" if guess else "")
-                                 + f"; known: {', '.join(sorted(known))}")
-            ok, reason = known[name].available()
-            if not ok:
-                raise ValueError(f"planner {name!r} is not available here: {reason}")
-        chosen = tuple(names)
+        chosen = tuple(dict.fromkeys(_named(name, known) for name in names))
     return (chosen, tuple(left_out)) if with_left_out else chosen
+
+
+def _named(name: str, known) -> str:
+    """The planner `name` in its one written form (a portfolio's members each once), once
+    it is known and available here; ValueError otherwise."""
+    from gisdsl.planners import UnknownPlanner, get_backend
+
+    try:
+        backend = get_backend(name)
+    except UnknownPlanner as exc:
+        if exc.reason:
+            raise ValueError(str(exc)) from None
+        from gisdsl.diagnostics import did_you_mean
+
+        guess = did_you_mean(name, known)
+        raise ValueError(f"unknown planner {name!r}"
+                         + (f" (did you mean {guess!r}?)" if guess else "")
+                         + f"; known: {', '.join(sorted(known))}") from None
+    ok, reason = backend.available()
+    if not ok:
+        raise ValueError(f"planner {name!r} is not available here: {reason}")
+    return backend.name
+
+
+def resolved(planners: Sequence[str], site: Site) -> tuple[str, ...]:
+    """The planners of a campaign or a simulation as stored and hashed: `portfolio` as the
+    members it runs on this site here (`portfolio.resolved_name`), each planner once."""
+    from gisdsl.emit.pddl import domain_model
+    from gisdsl.planners.portfolio import resolved_name
+
+    numeric = domain_model(site).numeric_fluents
+    return tuple(dict.fromkeys(resolved_name(p, numeric) for p in planners))
 
 
 class SiteSource:
@@ -129,6 +152,16 @@ class SiteSource:
                                  self.published)
 
 
+def _exists(name: str) -> bool:
+    from gisdsl.planners import UnknownPlanner, get_backend
+
+    try:
+        get_backend(name)
+    except UnknownPlanner:
+        return False
+    return True
+
+
 def make_task(domains: dict[str, tuple] | None = None, **fields):
     """A run's task; a composite planner's (the portfolio's) also carries the site's domain
     in its members' forms (`domains`, by planner)."""
@@ -143,11 +176,12 @@ def prepare(site: Site, config: CampaignConfig | None = None, *, path: str = "",
     of each planner's PDDL (`planners.forms`), each form of the domain compiled once, the
     situations, and the task builder."""
     from gisdsl.emit.pddl import compile_problem, domain_model
-    from gisdsl.planners import backends
+    from gisdsl.planners import get_backend
     from gisdsl.planners.forms import domains_for, planner_forms, task_domains
 
     config = config or CampaignConfig.of(**options)
-    known = backends()
+    config = attrs.evolve(config, planners=resolved(config.planners, site))
+    known = {p: get_backend(p) for p in config.planners if _exists(p)}
     forms = planner_forms(site, {p: known[p].capabilities for p in config.planners if p in known})
     domains = domains_for(site, forms.values(), config.published)
     source = SiteSource(site, config.nps, config.scenes, config.seed, config.sample,

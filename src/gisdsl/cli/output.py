@@ -48,7 +48,8 @@ planners_option = click.option("--planners", help="Comma-separated planners, or 
                                                   "available one [default: the available ones "
                                                   "among kairos, lpg, aries]; `plan` runs them "
                                                   "at once, as one portfolio (without it, "
-                                                  "--planner).")
+                                                  "--planner). `portfolio:A+B` is one planner: "
+                                                  "A and B at once.")
 memory_option = click.option("--memory", "memory_mb", type=click.IntRange(min=16), default=None,
                              help=MEMORY_HELP)
 clock_option = click.option("--clock", type=click.Choice(CLOCKS), default="wall",

@@ -184,7 +184,8 @@ def _check_inputs(file, domain_path, problem_path, as_json: bool) -> None:
 @click.option("--domain", "domain_path", type=click.Path(), help="A hand-written PDDL domain.")
 @click.option("--problem", "problem_path", type=click.Path(), help="A hand-written PDDL problem.")
 @click.option("--planner", default="kairos", show_default=True,
-              help="A backend of `gisdsl planners`; `portfolio`: every installed one at once.")
+              help="A backend of `gisdsl planners`; `portfolio`: every installed one at once; "
+                   "`portfolio:A+B`: A and B at once.")
 @planners_option
 @click.option("--jobs", type=click.IntRange(min=1), default=None,
               help="Cores a portfolio's planners share [default: the cores].")
@@ -213,7 +214,7 @@ def plan(file, domain_path, problem_path, planner, planners, jobs, timeout, seed
          explain, as_json) -> None:
     """Solve FILE.gis (or --domain D --problem P) with a planner and check the plan with VAL."""
     from gisdsl.planners import run_task
-    from gisdsl.planners.portfolio import PORTFOLIO
+    from gisdsl.planners.interface import Composite
 
     _check_inputs(file, domain_path, problem_path, as_json)
     planner, members = _portfolio(planner, planners, as_json)
@@ -221,9 +222,10 @@ def plan(file, domain_path, problem_path, planner, planners, jobs, timeout, seed
         fail("--explain needs FILE.gis: it says why in the site's words",
              hint="gisdsl plan FILE.gis --explain, or gisdsl explain FILE.gis", as_json=as_json)
     backend = _backend(planner, clock, anytime, as_json)
-    if jobs is not None and not members and planner != PORTFOLIO:
+    if jobs is not None and not isinstance(backend, Composite):
         fail(f"--jobs is the cores a portfolio's planners share; {planner} alone runs on one",
-             hint="give --planner portfolio or --planners A,B with --jobs", as_json=as_json)
+             hint="give --planner portfolio, --planner portfolio:A+B or --planners A,B with "
+                  "--jobs", as_json=as_json)
     _check_output(plan_out, "plan", as_json)
     _check_output(gantt_path, "Gantt chart", as_json, GANTT_SUFFIXES)
     task, families, name, source = _task(file, domain_path, problem_path, backend, as_json,
@@ -312,7 +314,8 @@ def _portfolio(planner: str, members_text: str | None, as_json: bool
         return planner, ()
     if planner not in (PORTFOLIO, "kairos"):
         fail(f"--planners names a portfolio's planners; it does not go with --planner {planner}",
-             hint="give --planner portfolio, or leave --planner out", as_json=as_json)
+             hint="give --planner portfolio, or leave --planner out (--planners A,B is "
+                  "--planner portfolio:A+B)", as_json=as_json)
     names = tuple(dict.fromkeys(n.strip() for n in members_text.split(",") if n.strip()))
     if names == ("all",):
         return PORTFOLIO, ()

@@ -141,6 +141,7 @@ def simulate(file: str, planners: str | None, runs: int, seed: int, nps_text: st
     _check_starts(simulation, site.scenario, nps, sample, as_json)
 
     runner = make_executor(executor, jobs, scheduler)
+    config = simulation.config  # a portfolio as its members (`campaign.sites.resolved`)
     resume = resume_command(file, config, db, executor, scheduler, command="simulate")
     with open_store(db, as_json, kind=SimulationStore) as store, \
             store_errors(db, as_json, resume):
@@ -148,7 +149,7 @@ def simulate(file: str, planners: str | None, runs: int, seed: int, nps_text: st
             already = store.sim_count(simulation.id) if store.simulation(simulation.id) else 0
             _print_plan_of_work(simulation, site.scenario, config, already, runner, db,
                                 left_out)
-        progress = progress_for(chosen, enabled=not quiet, stream=sys.stderr,
+        progress = progress_for(config.planners, enabled=not quiet, stream=sys.stderr,
                                 doing="simulating", success="completed")
         stats = run_resumably(lambda: simulation.run(store, runner, progress=progress),
                               lambda: store.sim_count(simulation.id), simulation.total, db,

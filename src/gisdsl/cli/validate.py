@@ -137,7 +137,8 @@ def validate(file: str, planners: str | None, nps_text: str, scenes: int, seed: 
     with open_store(db, as_json) as store, store_errors(db, as_json, resume):
         if not as_json and not quiet:
             _announce(campaign, store, runner, db, left_out)
-        progress = progress_for(chosen, enabled=not quiet, stream=sys.stderr)
+        progress = progress_for(campaign.config.planners, enabled=not quiet,
+                                stream=sys.stderr)
         stats = run_resumably(lambda: campaign.run(store, runner, progress=progress),
                               lambda: store.count(campaign.id), campaign.total, db, resume,
                               as_json)

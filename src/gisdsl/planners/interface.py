@@ -16,7 +16,7 @@ import contextvars
 import os
 import time
 from pathlib import Path
-from typing import Iterator, Protocol, runtime_checkable
+from typing import Iterator, Protocol, Sequence, runtime_checkable
 
 import attrs
 
@@ -327,6 +327,11 @@ class Composite(Backend):
     @abc.abstractmethod
     def run(self, task, run_member) -> SolveResult:
         """The task's result: the best valid plan of the members, with `members` set."""
+
+    def with_members(self, members: Sequence[str]) -> "Composite":
+        """The composite of these members, named `NAME:A+B` (`registry.get_backend` reads
+        the name); ValueError when they cannot be its members."""
+        raise ValueError(f"{self.name} takes no members")
 
     def solve(self, domain_path, problem_path, timeout, seed, workdir, *, anytime=False,
               memory_mb=None) -> SolveResult:

@@ -2,7 +2,10 @@
 valid plan any of them found.
 
 `portfolio` is a planner name like the built-in ones (registered by `builtin`), so `plan`,
-`validate` and `simulate` take it. It is a `Composite`: `run_task` hands it the whole task,
+`validate` and `simulate` take it; `portfolio:kairos+lpg` names its members, the same way
+in every command (`registry.get_backend` reads it; `plan --planners kairos,lpg` is the same
+portfolio). A campaign stores and hashes `portfolio` as the members it resolves to here
+(`resolved_name`). It is a `Composite`: `run_task` hands it the whole task,
 and it runs each member through `run_task` again, in a thread of its own (the planner runs
 in its own process group; the thread only watches it), all started together with the
 task's timeout. Each member plans on its own form of the PDDL (`forms.member_texts`: the
@@ -90,14 +93,37 @@ def default_members(numeric_fluents: bool = False) -> list[str]:
             and (b.capabilities.numeric_fluents or not numeric_fluents)]
 
 
-class PortfolioBackend(Composite):
-    """Every installed planner (or the task's `members`) at once; the best valid plan."""
+def portfolio_name(members: Sequence[str] = ()) -> str:
+    """The planner name of a portfolio of these members (`portfolio:kairos+lpg`), or
+    `portfolio` for the default one."""
+    from gisdsl.planners.registry import MEMBER_SEP, MEMBERS_SEP
 
-    name = PORTFOLIO
+    return PORTFOLIO + (MEMBERS_SEP + MEMBER_SEP.join(members) if members else "")
+
+
+def resolved_name(name: str, numeric_fluents: bool = False) -> str:
+    """`portfolio` as the members it runs here (`portfolio:kairos+lpg+aries`, what a
+    campaign stores and hashes, so that machines with other planners installed do not
+    share a campaign id); any other name as it is."""
+    members = default_members(numeric_fluents) if name == PORTFOLIO else ()
+    return portfolio_name(members) if members else name
+
+
+class PortfolioBackend(Composite):
+    """Every installed planner (or the members named, or the task's `members`) at once;
+    the best valid plan."""
+
     capabilities = Capabilities(anytime=True, numeric_fluents=True)
     description = ("every installed planner at once, each in its own PDDL form, anytime where "
-                   "it can; the best valid plan (plan --planners a,b,c names the members)")
+                   "it can; the best valid plan (portfolio:a+b+c names the members)")
     cpu_clock = True
+
+    def __init__(self, members: Sequence[str] = ()):
+        self.members = tuple(members)
+
+    @property
+    def name(self) -> str:
+        return portfolio_name(self.members)
 
     @property
     def version(self) -> str:
@@ -105,33 +131,64 @@ class PortfolioBackend(Composite):
 
         return __version__
 
+    def with_members(self, members: Sequence[str]) -> "PortfolioBackend":
+        """The portfolio of these single planners, each once, in the order given."""
+        from gisdsl.diagnostics import did_you_mean
+        from gisdsl.planners.registry import backends
+
+        names = tuple(dict.fromkeys(m.strip() for m in members if m.strip()))
+        if not names:
+            raise ValueError("name its members after the colon, e.g. portfolio:kairos+lpg")
+        known = backends()
+        for name in names:
+            if name not in known:
+                guess = did_you_mean(name, known)
+                raise ValueError(f"it has an unknown member `{name}`" + (
+                    f" (did you mean `{guess}`?)" if guess else ""))
+            if isinstance(known[name], Composite):
+                raise ValueError("a portfolio cannot be a member of a portfolio: name single "
+                                 "planners")
+        return PortfolioBackend(names)
+
     def available(self) -> tuple[bool, str]:
+        from gisdsl.planners.registry import backends
+
+        if self.members:
+            known = backends()
+            for name in self.members:
+                ok, reason = known[name].available()
+                if not ok:
+                    return False, f"its member {name} is not available: {reason}"
+            return True, "members: " + ", ".join(self.members)
         members = default_members()
         if not members:
             return False, "no planner is available to run in it"
         return True, "members: " + ", ".join(members)
 
     def member_capabilities(self, names: Sequence[str] = ()) -> dict[str, Capabilities]:
-        """The capabilities of the members named (default: every available planner), for
-        `forms.member_domains`; unknown names are left to `run` to report."""
+        """The capabilities of the members named (default: its own, or every available
+        planner), for `forms.member_domains`; unknown names are left to `run` to report."""
         from gisdsl.planners.registry import backends
 
         known = backends()
-        return {n: known[n].capabilities for n in (names or default_members()) if n in known}
+        return {n: known[n].capabilities
+                for n in (names or self.members or default_members()) if n in known}
 
     def run(self, task, run_member: Callable) -> SolveResult:
         from gisdsl.planners.task import uses_numeric_fluents
 
-        names = task.members or tuple(default_members(uses_numeric_fluents(task.domain)))
+        names = (task.members or self.members
+                 or tuple(default_members(uses_numeric_fluents(task.domain))))
+        name = portfolio_name(task.members) if task.members else self.name
         if not names:
-            return SolveResult(planner=self.name, status=Status.UNAVAILABLE,
+            return SolveResult(planner=name, status=Status.UNAVAILABLE,
                                message="no planner is available to run in the portfolio",
                                seed=task.seed, timeout=task.timeout, clock=task.clock)
-        tasks = [_member_task(task, name) for name in names]
+        tasks = [_member_task(task, member) for member in names]
         _warm_up(tasks)
         started = time.monotonic()
         results = _run_members(tasks, run_member, task.jobs, started)
-        return combined(task, results, time.monotonic() - started)
+        return combined(task, results, time.monotonic() - started, name)
 
 
 def _member_task(task, name: str):
@@ -264,8 +321,10 @@ def winner(results: Sequence[SolveResult]) -> SolveResult | None:
     return min(solved, key=key)
 
 
-def combined(task, results: Sequence[SolveResult], wall_time: float) -> SolveResult:
-    """The portfolio's result from its members' (see the module docstring)."""
+def combined(task, results: Sequence[SolveResult], wall_time: float,
+             name: str = PORTFOLIO) -> SolveResult:
+    """The portfolio's result (its planner `name`) from its members' (see the module
+    docstring)."""
     best = winner(results)
     if best is None:
         closest = min(results, key=lambda r: _CLOSEST.index(r.status))
@@ -277,7 +336,7 @@ def combined(task, results: Sequence[SolveResult], wall_time: float) -> SolveRes
     cpu = [r.cpu_time for r in results if r.cpu_time is not None]
     keep = chosen if chosen.plan is not None else None
     return SolveResult(
-        planner=PORTFOLIO, status=status, plan=keep.plan if keep else None, plans=tuple(log),
+        planner=name, status=status, plan=keep.plan if keep else None, plans=tuple(log),
         wall_time=wall_time, cpu_time=sum(cpu) if cpu else None,
         anytime=any(r.anytime for r in results), val_ok=keep.val_ok if keep else None,
         val_reason=keep.val_reason if keep else None,
@@ -312,5 +371,5 @@ def _short(message: str, chars: int = 120) -> str:
     return line if len(line) <= chars else line[:chars - 1] + "…"
 
 
-__all__ = ["PORTFOLIO", "PortfolioBackend", "Candidate", "candidates", "improvement_log",
+__all__ = ["PORTFOLIO", "PortfolioBackend", "portfolio_name", "resolved_name", "Candidate", "candidates", "improvement_log",
            "default_members", "winner", "combined"]

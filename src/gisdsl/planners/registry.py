@@ -12,7 +12,7 @@ import attrs
 
 from gisdsl.diagnostics import Diagnostic, did_you_mean
 from gisdsl.planners.command import _load_config, config_path, config_problems
-from gisdsl.planners.interface import Capabilities, PlannerBackend, protocol_members
+from gisdsl.planners.interface import Capabilities, Composite, PlannerBackend, protocol_members
 from gisdsl.plugins import Refused, Registration, collect, plugin_manager
 
 DEFAULT_PLANNER = "kairos"
@@ -107,14 +107,18 @@ class UnknownPlanner(KeyError):
     """A name no backend has. `broken` are the planner-broken problems of the moment: the
     planner may be missing because its plugin (or gisdsl's own module) failed to load."""
 
-    def __init__(self, name: str, known: Sequence[str], broken: Sequence[Diagnostic] = ()):
+    def __init__(self, name: str, known: Sequence[str], broken: Sequence[Diagnostic] = (),
+                 reason: str | None = None):
         self.name = name
         self.known = tuple(known)
         self.suggestion = did_you_mean(name, known)
         self.broken = tuple(broken)
+        self.reason = reason  # why a composite's name (`portfolio:A+B`) names no planner
         super().__init__(name)
 
     def __str__(self) -> str:
+        if self.reason:
+            return f"`{self.name}` names no planner: {self.reason}"
         msg = f"unknown planner `{self.name}`"
         if self.suggestion:
             msg += f"; did you mean `{self.suggestion}`?"
@@ -123,8 +127,19 @@ class UnknownPlanner(KeyError):
         return msg
 
 
+MEMBERS_SEP, MEMBER_SEP = ":", "+"  # `portfolio:kairos+lpg`: a composite and its members
+
+
 def get_backend(name: str) -> PlannerBackend:
+    """The backend of that name; `NAME:A+B` is the composite NAME (the portfolio) of the
+    members A and B, a planner name like any other."""
     found = backends()
+    base, sep, members = name.partition(MEMBERS_SEP)
+    if sep and isinstance(found.get(base), Composite):
+        try:
+            return found[base].with_members(members.split(MEMBER_SEP))
+        except ValueError as exc:
+            raise UnknownPlanner(name, sorted(found), reason=str(exc)) from None
     if name not in found:
         broken = [d for d in planner_problems() if d.code == "planner-broken"]
         raise UnknownPlanner(name, sorted(found), broken)
@@ -132,4 +147,4 @@ def get_backend(name: str) -> PlannerBackend:
 
 
 __all__ = ["DEFAULT_PLANNER", "PLANNERS_GROUP", "PLANNER_BACKENDS", "backends", "planner_problems", "planner_registry", "reset",
-           "UnknownPlanner", "get_backend"]
+           "UnknownPlanner", "get_backend", "MEMBERS_SEP", "MEMBER_SEP"]

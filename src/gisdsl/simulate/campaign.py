@@ -306,8 +306,12 @@ def starts_of(site: Site, config: SimulationConfig) -> tuple[tuple[Start, ...], 
 
 
 def prepare_simulation(site: Site, config: SimulationConfig, path: str = "") -> Simulation:
+    """The simulation of a site for `config`, its planners as stored and hashed (`portfolio`
+    as the members it runs here: `campaign.sites.resolved`)."""
+    from gisdsl.campaign.sites import resolved
     from gisdsl.emit.pddl import compile_domain, compile_problem
 
+    config = attrs.evolve(config, planners=resolved(config.planners, site))
     published = config.gpp == PUBLISHED
     model = simulation_hash(compile_domain(site, published=published),
                             compile_problem(site, published=published), site.scenario)
