@@ -269,3 +269,11 @@ def test_a_report_from_a_results_file_is_the_same_bytes_each_time_it_is_written(
     assert set(a) == {"html", "markdown", "figure", "coverage", "anytime", "paired"}
     for kind in a:
         assert a[kind].read_bytes() == b[kind].read_bytes(), kind
+
+
+def test_the_virtual_best_is_told_as_the_campaigns_planners_not_as_the_portfolio_planner(tmp_path):
+    """`portfolio` is a planner's name now: the virtual best, the best of each planner's
+    own run, must not be called by it."""
+    md = write_report(report(target=0.9), tmp_path)["markdown"].read_text()
+    assert "virtual best: solved by at least one of the campaign's planners" in md
+    assert "of the portfolio" not in md and "in parallel" not in md

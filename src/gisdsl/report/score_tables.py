@@ -29,7 +29,8 @@ def score_grids(scores: Scores) -> tuple[Grid, ...]:
         Grid(COVERAGE_TITLE, _head(scores),
              rows(lambda c: f"{c.coverage}/{c.runs}" if c.runs else "–"),
              "solved: VAL and the floor check accepted the plan; virtual best: solved by "
-             "one planner of the portfolio", "solved/runs", "n_ps"),
+             "at least one of the campaign's planners, each in its own run", "solved/runs",
+             "n_ps"),
         Grid(QUALITY_TITLE, _head(scores), rows(lambda c: num(c.quality, 2) if c.runs else "–"),
              "C: a solved run's makespan; C*: the best valid makespan known for its "
              "situation, from any planner in any campaign of the results file on the same "

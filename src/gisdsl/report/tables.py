@@ -61,7 +61,8 @@ def solved_grid(summary: Summary) -> Grid:
     rows = tuple((p, *(solved_cell(summary.cell(p, n)) for n in (*summary.nps, None)))
                  for p in summary.rows)
     return Grid("QoI 1: % solved [Wilson 95 % interval]", _head(summary), rows,
-                "virtual best: solved by at least one planner of the portfolio",
+                "virtual best: solved by at least one of the campaign's planners, each in "
+                "its own run",
                 "% solved [95 %]", "n_ps")
 
 

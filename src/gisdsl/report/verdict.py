@@ -207,7 +207,7 @@ class Verdict:
             return ""
         said = {MEETS: "would meet it", FAILS: "would fail it too",
                 NOT_SHOWN: "is not shown to meet or fail it either"}[p.outcome]
-        return (f" Running every planner in parallel (the virtual best) {said} (weakest: "
+        return (f" The best of every planner's own run (the virtual best) {said} (weakest: "
                 f"{_interval(p.worst)}).")
 
     def as_json(self) -> dict:
