@@ -12,6 +12,7 @@ import os
 import threading
 from pathlib import Path
 
+import attrs
 import pytest
 from click.testing import CliRunner
 from hypothesis import given, settings
@@ -209,6 +210,18 @@ def test_the_simulator_plans_with_the_portfolio_on_its_members_domains():
 
     prepared = prepare(load(str(GRIPPERS)), PORTFOLIO)
     assert [Form(*f) for f, _ in prepared.domains] == [Form(max_join=3)]
+
+
+def test_the_portfolios_improvement_log_keeps_each_plans_own_verdicts():
+    """What a campaign stores per plan (found_plan): VAL's verdict and the floor check's
+    as the member's run judged them, not one in the other's place."""
+    member = solved("kairos", (0.5, 40, True))
+    member = attrs.evolve(member, plans=(attrs.evolve(member.plans[0], val_ok=True,
+                                                      floor_ok=False, valid=False),
+                                         FoundPlan(plan_of(30), 0.9, True, True, True)))
+    result = portfolio_of({"kairos": member}, members=("kairos",))
+    assert [(f.valid, f.val_ok, f.floor_ok) for f in result.plans] == [(True, True, True)]
+    assert result.plans[0].time >= 0.9
 
 
 def test_portfolio_colon_names_its_members_as_one_planner_name():

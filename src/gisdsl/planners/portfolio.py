@@ -331,7 +331,7 @@ def combined(task, results: Sequence[SolveResult], wall_time: float,
         chosen, status = closest, closest.status
     else:
         chosen, status = best, Status.SOLVED
-    log = [FoundPlan(_plan_of(results, c), c.time, c.valid, c.floor_ok)
+    log = [_found_of(results, c)
            for c in improvement_log(SolveResult(PORTFOLIO, Status.SOLVED, members=results))]
     cpu = [r.cpu_time for r in results if r.cpu_time is not None]
     keep = chosen if chosen.plan is not None else None
@@ -347,9 +347,10 @@ def combined(task, results: Sequence[SolveResult], wall_time: float,
         version=PortfolioBackend().version)
 
 
-def _plan_of(results: Sequence[SolveResult], c: Candidate):
+def _found_of(results: Sequence[SolveResult], c: Candidate) -> FoundPlan:
+    """The member's own plan of a candidate, with every verdict (VAL's, the floor check's)."""
     member = next(r for r in results if r.planner == c.planner)
-    return next(f.plan for f in member.plans if f.time == c.time and f.makespan == c.makespan)
+    return next(f for f in member.plans if f.time == c.time and f.makespan == c.makespan)
 
 
 def _message(best: SolveResult | None, results: Sequence[SolveResult]) -> str:
