@@ -159,3 +159,42 @@ def test_an_n_ps_past_the_process_is_exit_2_with_the_range_the_site_has(tmp_path
     assert result.exit_code == 2
     assert "its process has 4 steps, so n_ps is from 1 to 4" in result.output
     assert "--nps 1,2,3,4" in result.output
+
+
+def test_found_csv_exports_every_improving_plan_of_each_run_beside_the_runs_csv(tmp_path):
+    """The table found_plan as CSV: one row per plan of a run's stream, in the order found,
+    with its campaign, situation and planner; a run without a stream has no row."""
+    import csv
+
+    from gisdsl.campaign.store import FoundPlanRow
+
+    path = tmp_path / "results.sqlite"
+    config = {"planners": ["portfolio:kairos+lpg", "aries"], "nps": [4], "scenes": 1,
+              "seed": 1, "timeout": 10.0, "sample": None, "memory_mb": None}
+    with Store(path) as store:
+        store.open_campaign(CampaignInfo(IDS[0], "grippers", "g.gis", "0" * 64, config, 2,
+                                         "2024-01-01T00:00:00", 2))
+        store.add(IDS[0], Run("4-0", 4, 0, "portfolio:kairos+lpg", 1, "solved", 3.0, 40.0, 9),
+                  (FoundPlanRow("4-0", "portfolio:kairos+lpg", 0, 0.5, 55.0, 11, True, False,
+                                False),
+                   FoundPlanRow("4-0", "portfolio:kairos+lpg", 1, 2.25, 40.0, 9, True, True,
+                                True)))
+        store.add(IDS[0], Run("4-0", 4, 0, "aries", 1, "timeout", 10.0))
+    plans, runs = tmp_path / "plans.csv", tmp_path / "runs.csv"
+    result = invoke("results", str(path), "--found-csv", str(plans), "--csv", str(runs))
+    assert result.exit_code == 0, result.output
+    assert "2 plans written to" in result.output and "2 runs written to" in result.output
+    rows = list(csv.reader(plans.open(newline="")))
+    assert rows == [["campaign", "situation", "planner", "rank", "time", "makespan",
+                     "n_actions", "val_ok", "floor_ok", "valid"],
+                    [IDS[0], "4-0", "portfolio:kairos+lpg", "0", "0.5", "55.0", "11", "True",
+                     "False", "False"],
+                    [IDS[0], "4-0", "portfolio:kairos+lpg", "1", "2.25", "40.0", "9", "True",
+                     "True", "True"]]
+    again = invoke("results", str(path), "--campaign", IDS[0], "--found-csv", "-")
+    assert again.exit_code == 0 and again.output == plans.read_text()
+
+
+def test_both_csv_tables_on_the_standard_output_is_bad_input(db):
+    result = invoke("results", str(db), "--csv", "-", "--found-csv", "-")
+    assert result.exit_code == 2 and "write one of them into a file" in result.output

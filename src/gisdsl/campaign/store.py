@@ -445,6 +445,23 @@ def write_csv(runs: Iterable[Run], out: IO[str], campaign: str | None = None,
     return n
 
 
+def write_found_csv(found: Iterable[FoundPlanRow], out: IO[str], campaign: str | None = None,
+                    header: bool = True) -> int:
+    """The plan streams as CSV (the table found_plan: every improving plan of a run, in the
+    order found, with the run's situation and planner), written as `write_csv` writes the
+    runs; returns how many were written."""
+    writer = csv.writer(out, lineterminator="\n")
+    first = ("campaign",) if campaign is not None else ()
+    if header:
+        writer.writerow(first + FOUND_COLUMNS)
+    n = 0
+    for row in found:
+        writer.writerow(((campaign,) if campaign is not None else ()) + tuple(
+            "" if v is None else v for v in (getattr(row, c) for c in FOUND_COLUMNS)))
+        n += 1
+    return n
+
+
 def iter_runs(path: str | Path, campaign: str) -> Iterator[Run]:
     with Store(path) as store:
         yield from store.runs(campaign)

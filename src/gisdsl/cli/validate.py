@@ -200,16 +200,23 @@ def _announce(campaign, store, runner, db: str, left_out) -> None:
 @click.option("--campaign", "ident", default=None, help="A campaign id (or a unique prefix).")
 @click.option("--csv", "csv_file", type=click.Path(dir_okay=False), default=None,
               help="Write the runs as CSV into FILE ('-' for the standard output).")
+@click.option("--found-csv", "found_file", type=click.Path(dir_okay=False), default=None,
+              help="Write every improving plan of each run (when found, makespan, actions, "
+                   "what VAL and the floor check said) as CSV into FILE ('-' for the "
+                   "standard output).")
 @report_option
 @click.option("--target", type=click.FloatRange(0, 1), default=0.9, show_default=True,
               help="The share of problems that must be solved.")
 @json_option
 @guarded
-def results(db: str, ident: str | None, csv_file: str | None, report_dir: str | None,
-            target: float, as_json: bool) -> None:
+def results(db: str, ident: str | None, csv_file: str | None, found_file: str | None,
+            report_dir: str | None, target: float, as_json: bool) -> None:
     """List the campaigns of a results file, or show and export one campaign's runs."""
     from gisdsl.report.page import report_for
 
+    if csv_file == "-" and found_file == "-":
+        fail("--csv - and --found-csv - would mix two tables on the standard output",
+             hint="write one of them into a file", as_json=as_json)
     if not Path(db).is_file():
         fail(f"no such results file: {db}",
              hint=f"run `gisdsl validate SITE.gis --db {db}` first, or check the path",
@@ -223,6 +230,9 @@ def results(db: str, ident: str | None, csv_file: str | None, report_dir: str | 
         chosen = _chosen_campaign(store, campaigns, ident, db, report_dir, as_json)
         if csv_file:
             _export_csv(store, [chosen] if chosen else campaigns, csv_file, as_json)
+        if found_file:
+            _export_csv(store, [chosen] if chosen else campaigns, found_file, as_json,
+                        found=True)
         if chosen is None:
             from gisdsl.simulate.store import simulations_in
 
@@ -230,7 +240,7 @@ def results(db: str, ident: str | None, csv_file: str | None, report_dir: str | 
             if as_json:
                 print_json({"ok": True, "db": db, "campaigns": [c.as_json() for c in campaigns],
                             "simulations": [s.as_json() for s in simulations]})
-            elif csv_file != "-":
+            elif "-" not in (csv_file, found_file):
                 if campaigns or not simulations:
                     print_grid(console(), campaigns_grid(db, campaigns))
                 if simulations:
@@ -243,7 +253,7 @@ def results(db: str, ident: str | None, csv_file: str | None, report_dir: str | 
     if as_json:
         print_json({"ok": True, "db": db, **report.as_json(),
                     "runs": [r.as_json() for r in runs]})
-    elif csv_file != "-":
+    elif "-" not in (csv_file, found_file):
         out = console()
         out.print(f"campaign {chosen.id}: {chosen.site} ({chosen.source}), "
                   f"{chosen.stored} of {chosen.total} runs")
@@ -269,12 +279,19 @@ def _chosen_campaign(store, campaigns, ident: str | None, db: str, report_dir: s
     return chosen
 
 
-def _export_csv(store, campaigns, csv_file: str, as_json: bool) -> None:
-    """The runs of the campaigns as one CSV table (one header), into a file or stdout (-)."""
-    from gisdsl.campaign.store import write_csv
+def _export_csv(store, campaigns, csv_file: str, as_json: bool, found: bool = False) -> None:
+    """The runs of the campaigns (`found`: their improving plans, the table found_plan) as
+    one CSV table (one header), into a file or stdout (-)."""
+    from gisdsl.campaign.store import write_csv, write_found_csv
+
+    def rows(campaign):
+        if found:
+            return [p for plans in store.found_plans(campaign.id).values() for p in plans]
+        return store.runs(campaign.id)
 
     def write(stream) -> int:
-        return sum(write_csv(store.runs(c.id), stream, c.id, header=(n == 0))
+        table = write_found_csv if found else write_csv
+        return sum(table(rows(c), stream, c.id, header=(n == 0))
                    for n, c in enumerate(campaigns))
 
     if csv_file == "-":
@@ -284,9 +301,9 @@ def _export_csv(store, campaigns, csv_file: str, as_json: bool) -> None:
             with replacing(csv_file) as (tmp,), open(tmp, "w", newline="") as stream:
                 written = write(stream)
         except OSError as exc:
-            cannot_write(csv_file, exc, "--csv", as_json)
+            cannot_write(csv_file, exc, "--found-csv" if found else "--csv", as_json)
     if csv_file != "-" and not as_json:
-        click.echo(f"{written} runs written to {csv_file}", err=True)
+        click.echo(f"{written} {'plans' if found else 'runs'} written to {csv_file}", err=True)
 
 
 def sample_text(config: dict) -> str:
