@@ -265,6 +265,17 @@ def test_a_campaign_stores_and_hashes_the_portfolio_as_the_members_it_runs_here(
     assert prepare(site, planners=("kairos",), **options).id == kairos.id
 
 
+def test_a_simulation_stores_and_hashes_the_portfolio_as_the_members_it_runs_here():
+    from gisdsl.simulate.campaign import SimulationConfig, prepare_simulation
+
+    site = load(str(PRODUCT_A))
+    here = prepare_simulation(site, SimulationConfig(("kairos", PORTFOLIO)))
+    named = "portfolio:" + "+".join(default_members())
+    assert here.config.planners == ("kairos", named)
+    assert here.id == prepare_simulation(site, SimulationConfig(("kairos", named))).id
+    assert "--planners kairos," + named in " ".join(here.config.argv())
+
+
 def test_a_portfolios_members_decide_the_forms_its_campaign_and_simulator_tasks_carry():
     from gisdsl.campaign.sites import prepare
     from gisdsl.simulate.run import prepare as prepare_simulator
