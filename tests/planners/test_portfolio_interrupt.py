@@ -1,5 +1,6 @@
-"""Ctrl-C on a running portfolio: every member's planner is killed at once (they run in
-threads, which the signal does not reach), and `plan` exits 130 as every command does.
+"""Ctrl-C (or SIGTERM) on a running portfolio: every member's planner is killed at once
+(they run in threads, which the signal does not reach), and `plan` exits 130 as every
+command does.
 
 Real planners (kairos, LPG, Aries) in a real `gisdsl plan` process, interrupted with
 SIGINT once its members have started; the deadline is far beyond the test's bounds, so
@@ -47,7 +48,9 @@ def alive_of(sessions: dict[int, int]) -> list[int]:
 
 
 @pytest.mark.slow
-def test_ctrl_c_kills_every_member_of_a_running_portfolio_and_exits_130(tmp_path):
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["ctrl-c", "sigterm"])
+def test_ctrl_c_or_sigterm_kills_every_member_of_a_running_portfolio_and_exits_130(tmp_path,
+                                                                                   sig):
     proc = subprocess.Popen(GISDSL + ["plan", str(SITE), "--planners", "kairos,lpg,aries",
                                       "--anytime", "--timeout", str(DEADLINE)],
                             cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
@@ -65,7 +68,7 @@ def test_ctrl_c_kills_every_member_of_a_running_portfolio_and_exits_130(tmp_path
         time.sleep(1.0)  # the members well under way
         seen.update(planner_sessions(proc.pid))
         assert alive_of(seen), "no member was running when interrupted"
-        proc.send_signal(signal.SIGINT)
+        proc.send_signal(sig)
         _, err = proc.communicate(timeout=60)
     finally:
         if proc.poll() is None:
@@ -74,3 +77,49 @@ def test_ctrl_c_kills_every_member_of_a_running_portfolio_and_exits_130(tmp_path
     assert proc.returncode == 130, err
     assert "interrupted" in err and "Traceback" not in err
     assert alive_of(seen) == []
+
+
+def stored(db: Path) -> int:
+    import sqlite3
+
+    if not db.exists():
+        return 0
+    try:
+        with sqlite3.connect(db, timeout=5) as con:
+            return con.execute("SELECT COUNT(*) FROM run").fetchone()[0]
+    except sqlite3.OperationalError:  # not created yet
+        return 0
+
+
+@pytest.mark.slow
+def test_ctrl_c_on_a_campaign_of_a_portfolio_kills_its_members_and_keeps_the_stored_runs(tmp_path):
+    """kairos's runs are stored at once; each portfolio run (LPG anytime: the whole
+    deadline) is running when Ctrl-C comes. The workers end, and the members with them."""
+    db = tmp_path / "r.sqlite"
+    proc = subprocess.Popen(GISDSL + ["validate", str(ROOT / "examples" / "product_a.gis"),
+                                      "--planners", "kairos,portfolio:kairos+lpg", "--nps",
+                                      "1", "--scenes", "2", "--timeout", str(DEADLINE),
+                                      "--jobs", "2", "--db", str(db), "--quiet"],
+                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    seen: dict[int, int] = {}
+    try:
+        bound = time.monotonic() + 120
+        while proc.poll() is None and time.monotonic() < bound:
+            seen.update(planner_sessions(proc.pid))
+            if stored(db) >= 1 and len(alive_of(seen)) >= 2:
+                break
+            time.sleep(0.05)
+        assert proc.poll() is None and stored(db) >= 1, "no run stored before the Ctrl-C"
+        assert len(alive_of(seen)) >= 2, "no portfolio run was under way"
+        before = stored(db)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 130, err
+    assert "Resume with:" in err and "portfolio:kairos+lpg" in err
+    assert alive_of(seen) == []
+    assert stored(db) >= before

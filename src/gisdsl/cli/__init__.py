@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import errno
 import os
+import signal
 import sys
 from typing import Callable
 
@@ -91,8 +92,8 @@ EXIT_CODES = (
     (2, "bad input: a file with errors, check --strict with warnings, an unknown option, "
         "planner or campaign, an output path that cannot be written; planners install: a "
         "missing prerequisite or a source that does not match its pin"),
-    (130, "interrupted (Ctrl-C); validate and simulate print how to resume, and every stored "
-          "run is kept"),
+    (130, "interrupted (Ctrl-C or SIGTERM); validate and simulate print how to resume, and "
+          "every stored run is kept"),
     (141, "the output was cut: the reader of a pipe went away (`gisdsl ... | head -1`)"),
 )
 EXIT_INTERRUPTED = 130  # 128 + SIGINT
@@ -150,6 +151,7 @@ def main() -> None:
     """The console script. An unexpected failure is a bug in gisdsl: say so in one line
     (with `GISDSL_DEBUG=1` for the traceback) instead of dumping a traceback on a user.
     Output cut by a closed pipe ends quietly with 141, whenever it is noticed."""
+    _interrupt_on_sigterm()
     try:
         try:
             cli(prog_name="gisdsl", standalone_mode=True)
@@ -166,6 +168,17 @@ def main() -> None:
                    "  this is a bug in gisdsl; run again with GISDSL_DEBUG=1 for the traceback "
                    "and report it", err=True)
         sys.exit(1)
+
+
+def _interrupt_on_sigterm() -> None:
+    """SIGTERM (`kill`, `timeout`, a job scheduler) ends a command as Ctrl-C does: the
+    planners it runs are killed (a portfolio's members too), the stored runs stay, and it
+    exits 130. Python's default would end it at once and leave its planners running: each
+    has a session of its own, out of reach of a signal to this process's group."""
+    def interrupted(signum, frame):
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, interrupted)
 
 
 def _flush() -> None:
