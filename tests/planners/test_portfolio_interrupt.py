@@ -79,6 +79,17 @@ def test_ctrl_c_or_sigterm_kills_every_member_of_a_running_portfolio_and_exits_1
     assert alive_of(seen) == []
 
 
+def running_lpg(sessions: dict[int, int]) -> bool:
+    """Whether LPG, only a member of the portfolio here, runs in one of `sessions`."""
+    for pid in alive_of(sessions):
+        try:
+            if b"lpg" in Path(f"/proc/{pid}/cmdline").read_bytes():
+                return True
+        except OSError:
+            continue
+    return False
+
+
 def stored(db: Path) -> int:
     import sqlite3
 
@@ -107,11 +118,11 @@ def test_ctrl_c_on_a_campaign_of_a_portfolio_kills_its_members_and_keeps_the_sto
         bound = time.monotonic() + 120
         while proc.poll() is None and time.monotonic() < bound:
             seen.update(planner_sessions(proc.pid))
-            if stored(db) >= 1 and len(alive_of(seen)) >= 2:
+            if stored(db) >= 1 and running_lpg(seen):
                 break
             time.sleep(0.05)
         assert proc.poll() is None and stored(db) >= 1, "no run stored before the Ctrl-C"
-        assert len(alive_of(seen)) >= 2, "no portfolio run was under way"
+        assert running_lpg(seen), "no portfolio run was under way"
         before = stored(db)
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=60)
