@@ -152,14 +152,18 @@ class SiteSource:
                                  self.published)
 
 
-def _exists(name: str) -> bool:
+def _backends_of(names: Sequence[str]) -> dict:
+    """The backend of each planner named that exists here (`portfolio:A+B` included); a
+    missing one is left to its runs to report (`unavailable`)."""
     from gisdsl.planners import UnknownPlanner, get_backend
 
-    try:
-        get_backend(name)
-    except UnknownPlanner:
-        return False
-    return True
+    found = {}
+    for name in names:
+        try:
+            found[name] = get_backend(name)
+        except UnknownPlanner:
+            continue
+    return found
 
 
 def make_task(domains: dict[str, tuple] | None = None, **fields):
@@ -176,12 +180,11 @@ def prepare(site: Site, config: CampaignConfig | None = None, *, path: str = "",
     of each planner's PDDL (`planners.forms`), each form of the domain compiled once, the
     situations, and the task builder."""
     from gisdsl.emit.pddl import compile_problem, domain_model
-    from gisdsl.planners import get_backend
     from gisdsl.planners.forms import domains_for, planner_forms, task_domains
 
     config = config or CampaignConfig.of(**options)
     config = attrs.evolve(config, planners=resolved(config.planners, site))
-    known = {p: get_backend(p) for p in config.planners if _exists(p)}
+    known = _backends_of(config.planners)
     forms = planner_forms(site, {p: known[p].capabilities for p in config.planners if p in known})
     domains = domains_for(site, forms.values(), config.published)
     source = SiteSource(site, config.nps, config.scenes, config.seed, config.sample,
