@@ -2,7 +2,10 @@
 valid plan any of them found.
 
 `portfolio` is a planner name like the built-in ones (registered by `builtin`), so `plan`,
-`validate` and `simulate` take it. It is a `Composite`: `run_task` hands it the whole task,
+`validate` and `simulate` take it; `portfolio:kairos+lpg` names its members, the same way
+in every command (`registry.get_backend` reads it; `plan --planners kairos,lpg` is the same
+portfolio). A campaign stores and hashes `portfolio` as the members it resolves to here
+(`resolved_name`). It is a `Composite`: `run_task` hands it the whole task,
 and it runs each member through `run_task` again, in a thread of its own (the planner runs
 in its own process group; the thread only watches it), all started together with the
 task's timeout. Each member plans on its own form of the PDDL (`forms.member_texts`: the
@@ -24,6 +27,7 @@ C / W cores from the scheduler, the share a single planner's run gets there.
 from __future__ import annotations
 
 import os
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from typing import Callable, Sequence
@@ -89,14 +93,37 @@ def default_members(numeric_fluents: bool = False) -> list[str]:
             and (b.capabilities.numeric_fluents or not numeric_fluents)]
 
 
-class PortfolioBackend(Composite):
-    """Every installed planner (or the task's `members`) at once; the best valid plan."""
+def portfolio_name(members: Sequence[str] = ()) -> str:
+    """The planner name of a portfolio of these members (`portfolio:kairos+lpg`), or
+    `portfolio` for the default one."""
+    from gisdsl.planners.registry import MEMBER_SEP, MEMBERS_SEP
 
-    name = PORTFOLIO
+    return PORTFOLIO + (MEMBERS_SEP + MEMBER_SEP.join(members) if members else "")
+
+
+def resolved_name(name: str, numeric_fluents: bool = False) -> str:
+    """`portfolio` as the members it runs here (`portfolio:kairos+lpg+aries`, what a
+    campaign stores and hashes, so that machines with other planners installed do not
+    share a campaign id); any other name as it is."""
+    members = default_members(numeric_fluents) if name == PORTFOLIO else ()
+    return portfolio_name(members) if members else name
+
+
+class PortfolioBackend(Composite):
+    """Every installed planner (or the members named, or the task's `members`) at once;
+    the best valid plan."""
+
     capabilities = Capabilities(anytime=True, numeric_fluents=True)
     description = ("every installed planner at once, each in its own PDDL form, anytime where "
-                   "it can; the best valid plan (plan --planners a,b,c names the members)")
+                   "it can; the best valid plan (portfolio:a+b+c names the members)")
     cpu_clock = True
+
+    def __init__(self, members: Sequence[str] = ()):
+        self.members = tuple(members)
+
+    @property
+    def name(self) -> str:
+        return portfolio_name(self.members)
 
     @property
     def version(self) -> str:
@@ -104,33 +131,64 @@ class PortfolioBackend(Composite):
 
         return __version__
 
+    def with_members(self, members: Sequence[str]) -> "PortfolioBackend":
+        """The portfolio of these single planners, each once, in the order given."""
+        from gisdsl.diagnostics import did_you_mean
+        from gisdsl.planners.registry import backends
+
+        names = tuple(dict.fromkeys(m.strip() for m in members if m.strip()))
+        if not names:
+            raise ValueError("name its members after the colon, e.g. portfolio:kairos+lpg")
+        known = backends()
+        for name in names:
+            if name not in known:
+                guess = did_you_mean(name, known)
+                raise ValueError(f"it has an unknown member `{name}`" + (
+                    f" (did you mean `{guess}`?)" if guess else ""))
+            if isinstance(known[name], Composite):
+                raise ValueError("a portfolio cannot be a member of a portfolio: name single "
+                                 "planners")
+        return PortfolioBackend(names)
+
     def available(self) -> tuple[bool, str]:
+        from gisdsl.planners.registry import backends
+
+        if self.members:
+            known = backends()
+            for name in self.members:
+                ok, reason = known[name].available()
+                if not ok:
+                    return False, f"its member {name} is not available: {reason}"
+            return True, "members: " + ", ".join(self.members)
         members = default_members()
         if not members:
             return False, "no planner is available to run in it"
         return True, "members: " + ", ".join(members)
 
     def member_capabilities(self, names: Sequence[str] = ()) -> dict[str, Capabilities]:
-        """The capabilities of the members named (default: every available planner), for
-        `forms.member_domains`; unknown names are left to `run` to report."""
+        """The capabilities of the members named (default: its own, or every available
+        planner), for `forms.member_domains`; unknown names are left to `run` to report."""
         from gisdsl.planners.registry import backends
 
         known = backends()
-        return {n: known[n].capabilities for n in (names or default_members()) if n in known}
+        return {n: known[n].capabilities
+                for n in (names or self.members or default_members()) if n in known}
 
     def run(self, task, run_member: Callable) -> SolveResult:
         from gisdsl.planners.task import uses_numeric_fluents
 
-        names = task.members or tuple(default_members(uses_numeric_fluents(task.domain)))
+        names = (task.members or self.members
+                 or tuple(default_members(uses_numeric_fluents(task.domain))))
+        name = portfolio_name(task.members) if task.members else self.name
         if not names:
-            return SolveResult(planner=self.name, status=Status.UNAVAILABLE,
+            return SolveResult(planner=name, status=Status.UNAVAILABLE,
                                message="no planner is available to run in the portfolio",
                                seed=task.seed, timeout=task.timeout, clock=task.clock)
-        tasks = [_member_task(task, name) for name in names]
+        tasks = [_member_task(task, member) for member in names]
         _warm_up(tasks)
         started = time.monotonic()
         results = _run_members(tasks, run_member, task.jobs, started)
-        return combined(task, results, time.monotonic() - started)
+        return combined(task, results, time.monotonic() - started, name)
 
 
 def _member_task(task, name: str):
@@ -192,12 +250,26 @@ def _cores(jobs: int | None) -> list[int] | None:
 
 def _run_members(tasks: list, run_member: Callable, jobs: int | None,
                  started: float) -> list[SolveResult]:
-    """Every member's result, its plans timed on the portfolio's clock; all started at once."""
+    """Every member's result, its plans timed on the portfolio's clock; all started at once.
+    Interrupted (Ctrl-C, or a campaign worker's SIGTERM), it kills every member's planner
+    at once (`isolate.stop_runs`: the signal reaches only this thread) before it passes the
+    interruption on, instead of waiting for them until the deadline."""
+    from gisdsl.planners.isolate import release, stop_runs
+
     cores = _cores(jobs)
+    watching: set[int] = set()  # the threads of the members started
+    lock = threading.Lock()
+    stopping = False
 
     def one(task) -> SolveResult:
         if isinstance(task, SolveResult):
             return task
+        with lock:
+            if stopping:
+                return SolveResult(planner=task.planner, status=Status.ERROR,
+                                   message="interrupted before it started", seed=task.seed,
+                                   timeout=task.timeout, clock=task.clock)
+            watching.add(threading.get_ident())
         if cores is not None:
             os.sched_setaffinity(0, cores)  # this thread; its planner inherits it
         offset = time.monotonic() - started
@@ -209,9 +281,18 @@ def _run_members(tasks: list, run_member: Callable, jobs: int | None,
                                timeout=task.timeout, clock=task.clock)
         return _shifted(result, offset)
 
-    with ThreadPoolExecutor(max_workers=len(tasks),
-                            thread_name_prefix="gisdsl-portfolio") as pool:
-        return list(pool.map(one, tasks))
+    pool = ThreadPoolExecutor(max_workers=len(tasks), thread_name_prefix="gisdsl-portfolio")
+    try:
+        futures = [pool.submit(one, task) for task in tasks]
+        return [f.result() for f in futures]
+    except BaseException:
+        with lock:
+            stopping = True
+        stop_runs(watching)
+        raise
+    finally:
+        pool.shutdown(wait=True)
+        release(watching)
 
 
 def _shifted(result: SolveResult, offset: float) -> SolveResult:
@@ -240,20 +321,22 @@ def winner(results: Sequence[SolveResult]) -> SolveResult | None:
     return min(solved, key=key)
 
 
-def combined(task, results: Sequence[SolveResult], wall_time: float) -> SolveResult:
-    """The portfolio's result from its members' (see the module docstring)."""
+def combined(task, results: Sequence[SolveResult], wall_time: float,
+             name: str = PORTFOLIO) -> SolveResult:
+    """The portfolio's result (its planner `name`) from its members' (see the module
+    docstring)."""
     best = winner(results)
     if best is None:
         closest = min(results, key=lambda r: _CLOSEST.index(r.status))
         chosen, status = closest, closest.status
     else:
         chosen, status = best, Status.SOLVED
-    log = [FoundPlan(_plan_of(results, c), c.time, c.valid, c.floor_ok)
+    log = [_found_of(results, c)
            for c in improvement_log(SolveResult(PORTFOLIO, Status.SOLVED, members=results))]
     cpu = [r.cpu_time for r in results if r.cpu_time is not None]
     keep = chosen if chosen.plan is not None else None
     return SolveResult(
-        planner=PORTFOLIO, status=status, plan=keep.plan if keep else None, plans=tuple(log),
+        planner=name, status=status, plan=keep.plan if keep else None, plans=tuple(log),
         wall_time=wall_time, cpu_time=sum(cpu) if cpu else None,
         anytime=any(r.anytime for r in results), val_ok=keep.val_ok if keep else None,
         val_reason=keep.val_reason if keep else None,
@@ -264,9 +347,10 @@ def combined(task, results: Sequence[SolveResult], wall_time: float) -> SolveRes
         version=PortfolioBackend().version)
 
 
-def _plan_of(results: Sequence[SolveResult], c: Candidate):
+def _found_of(results: Sequence[SolveResult], c: Candidate) -> FoundPlan:
+    """The member's own plan of a candidate, with every verdict (VAL's, the floor check's)."""
     member = next(r for r in results if r.planner == c.planner)
-    return next(f.plan for f in member.plans if f.time == c.time and f.makespan == c.makespan)
+    return next(f for f in member.plans if f.time == c.time and f.makespan == c.makespan)
 
 
 def _message(best: SolveResult | None, results: Sequence[SolveResult]) -> str:
@@ -288,5 +372,5 @@ def _short(message: str, chars: int = 120) -> str:
     return line if len(line) <= chars else line[:chars - 1] + "…"
 
 
-__all__ = ["PORTFOLIO", "PortfolioBackend", "Candidate", "candidates", "improvement_log",
+__all__ = ["PORTFOLIO", "PortfolioBackend", "portfolio_name", "resolved_name", "Candidate", "candidates", "improvement_log",
            "default_members", "winner", "combined"]
