@@ -26,6 +26,14 @@ from gisdsl.planners.results import Reading, Status
 # joins (`max_arguments`) stay: they keep the join actions' parameter lists short.
 LPG_SAFE_ARITY = 8
 
+# LPG-td's default search counts, for a candidate action, its mutexes with the no-ops of
+# facts it adds itself (`mutex_and_additive_effects`); on the published site that scores
+# the navigations a plan needs as unreachable (1e7) and the local search gives up on every
+# situation. `-no_mutex_with_additive_effects` leaves those out: the main problem and the
+# situations then plan within a second (docs/planners.md, "lpg"). The search settings
+# only: every plan is still checked by VAL against the files as compiled.
+SEARCH_OPTIONS = ("-no_mutex_with_additive_effects",)
+
 
 def max_predicate_arity(domain: Domain | None) -> int:
     """The largest number of parameters of a predicate declared in the domain."""
@@ -118,7 +126,7 @@ class LpgBackend(CachedLookup, ProcessBackend):
     def command(self, domain, problem, timeout, seed, workdir, anytime, memory_mb):
         return [self.executable(), "-o", str(domain), "-f", str(problem),
                 "-n", "1000" if anytime else "1", "-seed", str(seed),
-                "-cputime", f"{timeout:g}", "-out", self.plan_file]
+                "-cputime", f"{timeout:g}", "-out", self.plan_file, *SEARCH_OPTIONS]
 
     def explain(self, reading: Reading, domain: Path, problem: Path) -> Reading:
         if reading.status is Status.CRASHED and "SIGSEGV" in reading.message:
@@ -170,5 +178,5 @@ class LpgBackend(CachedLookup, ProcessBackend):
                        f"{last_line(out)}")
 
 
-__all__ = ["LpgBackend", "LPG_SAFE_ARITY", "lpg_segfault_cause", "max_predicate_arity",
+__all__ = ["LpgBackend", "LPG_SAFE_ARITY", "SEARCH_OPTIONS", "lpg_segfault_cause", "max_predicate_arity",
            "max_action_parameters", "count_objects", "read_files"]
