@@ -70,20 +70,19 @@ def test_aries_solves_a_chain_of_four_steps_within_a_minute():
 
 
 @pytest.mark.slow
-def test_kairos_solves_a_chain_of_sixteen_steps_and_lpg_gives_up_on_it():
-    """Measured: kairos ~2.6 s; LPG-td stops after its restarts with no plan (7-11 s)."""
+def test_kairos_and_lpg_both_solve_a_chain_of_sixteen_steps():
+    """Measured: kairos ~2.6 s; LPG-td 0.4-0.5 s (seeds 1-3). With its default search LPG-td
+    gave up on this chain after its restarts on every seed; `-no_mutex_with_additive_effects`
+    (lpg.SEARCH_OPTIONS, docs/planners.md) made it plan."""
     for name in ("kairos", "lpg"):
         _require(name)
     problem = chain_problem(8)
     kairos = run_task(PlanTask("kairos", read("gpp-domain.pddl"), problem, timeout=60))
     assert kairos.status is Status.SOLVED and kairos.val_ok is True
     assert kairos.n_updates == 15 and kairos.n_actions >= 8 * 4
-    # LPG-td's search is fixed by its seed and its restarts are counted, not timed: with
-    # seed 1 it gives up on this chain every time (measured: 20-27 s on 2 busy cores, under
-    # the 60 s of CPU it may use).
     lpg = run_task(PlanTask("lpg", read("gpp-domain.pddl"), problem, timeout=60, seed=1))
-    assert lpg.status is Status.ERROR and lpg.plan is None
-    assert lpg.message == "LPG gave up after its restarts without a plan"
+    assert lpg.status is Status.SOLVED and lpg.val_ok is True, lpg.message
+    assert lpg.n_updates == 15
 
 
 @pytest.mark.slow
