@@ -27,11 +27,12 @@ from gisdsl.planners.results import Reading, Status
 LPG_SAFE_ARITY = 8
 
 # LPG-td's default search counts, for a candidate action, its mutexes with the no-ops of
-# facts it adds itself (`mutex_and_additive_effects`); on the published site that scores
-# the navigations a plan needs as unreachable (1e7) and the local search gives up on every
-# situation. `-no_mutex_with_additive_effects` leaves those out: the main problem and the
-# situations then plan within a second (docs/planners.md, "lpg"). The search settings
-# only: every plan is still checked by VAL against the files as compiled.
+# facts it adds itself (`mutex_and_additive_effects`). Every agent action of the GPP
+# deletes its agent's `not_acting` at start and adds it back at end; on the published site
+# that scores navigations a plan needs as unreachable (1e7) and the local search gives up
+# on every situation. `-no_mutex_with_additive_effects` leaves those out: the main problem
+# and the situations then plan within a second (docs/planners.md, "lpg"). The search only:
+# every plan is still checked by VAL against the files as compiled.
 SEARCH_OPTIONS = ("-no_mutex_with_additive_effects",)
 
 
