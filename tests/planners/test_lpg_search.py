@@ -2,9 +2,9 @@
 
 With its default search LPG-td found no plan on the published site (examples/
 custom_grippers.gis): it gave up after its restarts on the main problem and on every
-situation of a sample of 12. Reduced by hand, the smallest problem it gave up on is two
-connects by one agent onto one pose (tests/planners/fixtures/lpg_two_corners), 8 actions,
-which kairos plans at once. The cause is in its search, not in the PDDL: its default
+situation of a sample of 12. Reduced by hand, the smallest problem found that it gives up
+on (seeds 1-3; 8 of seeds 1-9) is two connects by one agent onto one pose, with a second,
+idle agent (tests/planners/fixtures/lpg_two_corners), 8 actions, which kairos plans at once. The cause is in its search, not in the PDDL: its default
 (`mutex_and_additive_effects`) counts a candidate action's mutexes with the no-ops of facts
 the action adds itself, which scores the navigations that plan needs as unreachable (1e7);
 `-no_mutex_with_additive_effects` leaves them out (docs/planners.md, "lpg").
