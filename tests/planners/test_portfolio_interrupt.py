@@ -47,6 +47,12 @@ def alive_of(sessions: dict[int, int]) -> list[int]:
             if p in table and table[p].sid == sid and not table[p].zombie]
 
 
+def _signals_as_a_terminal() -> None:
+    """A suite started in the background runs with SIGINT ignored, and a child inherits
+    that (then rightly ignores Ctrl-C): the child gets SIGINT as a terminal gives it."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["ctrl-c", "sigterm"])
 def test_ctrl_c_or_sigterm_kills_every_member_of_a_running_portfolio_and_exits_130(tmp_path,
@@ -54,7 +60,7 @@ def test_ctrl_c_or_sigterm_kills_every_member_of_a_running_portfolio_and_exits_1
     proc = subprocess.Popen(GISDSL + ["plan", str(SITE), "--planners", "kairos,lpg,aries",
                                       "--anytime", "--timeout", str(DEADLINE)],
                             cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
+                            text=True, preexec_fn=_signals_as_a_terminal)
     seen: dict[int, int] = {}
     try:
         bound = time.monotonic() + 120
@@ -112,7 +118,7 @@ def test_ctrl_c_on_a_campaign_of_a_portfolio_kills_its_members_and_keeps_the_sto
                                       "1", "--scenes", "2", "--timeout", str(DEADLINE),
                                       "--jobs", "2", "--db", str(db), "--quiet"],
                             cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
+                            text=True, preexec_fn=_signals_as_a_terminal)
     seen: dict[int, int] = {}
     try:
         bound = time.monotonic() + 120
