@@ -14,6 +14,7 @@ from lark.exceptions import UnexpectedInput, VisitError
 from gisdsl.diagnostics import GisError, SourcePosition
 from gisdsl.model import Scenario
 from gisdsl.parse.build import SiteBuilder
+from gisdsl.parse.fast import GaveUp, fast_tree
 from gisdsl.parse.grammar import parser
 from gisdsl.parse.limits import MAX_BYTES, check_totals
 from gisdsl.parse.located import error, line_col, with_sources
@@ -69,11 +70,7 @@ def _parse_text(text: str | bytes, uri: str) -> Scenario:
                          f"gisdsl reads .gis files up to {MAX_BYTES / 1e6:.0f} MB",
                          SourcePosition(uri, 1, 1, 1, 2),
                          hint="check that the path names a .gis source, not a log or a dump")
-        try:
-            tree = parser().parse(text)
-        except UnexpectedInput as exc:
-            raise with_sources(GisError([syntax_diagnostic(exc, text, uri)]), uri, text) from None
-        return _build(tree, uri, text)
+        return _build(read_tree(text, uri), uri, text)
     except GisError as exc:
         raise with_sources(exc, uri, text if isinstance(text, str) else "")
     except RecursionError:
@@ -83,6 +80,19 @@ def _parse_text(text: str | bytes, uri: str) -> Scenario:
         raise error(uri, text if isinstance(text, str) else "", "internal",
                      f"internal error while reading the file: {type(exc).__name__}: {exc}",
                      SourcePosition(uri, 1, 1), hint="please report this with the file") from exc
+
+
+def read_tree(text: str, uri: str):
+    """The syntax tree of the text: the fast reading (`parse.fast`), and lark's own parse
+    where that one gives up, which raises the syntax error (said in words here)."""
+    try:
+        return fast_tree(text)
+    except GaveUp:
+        pass
+    try:
+        return parser().parse(text)
+    except UnexpectedInput as exc:
+        raise with_sources(GisError([syntax_diagnostic(exc, text, uri)]), uri, text) from None
 
 
 def parse_file(path: str | Path) -> Scenario:
