@@ -26,7 +26,7 @@ from gisdsl.vocabulary import DEFAULT_DURATIONS, KIND_FAMILIES
 from gisdsl.parse.execution import ExecutionRules
 from gisdsl.parse.limits import MAX_NAMES
 from gisdsl.parse.process import ProcessRules
-from gisdsl.parse.reading import Named, RecordReader, rule
+from gisdsl.parse.reading import Named, RecordReader, with_meta, rule
 from gisdsl.parse.records import Duration, Range
 
 __all__ = ["Named", "SiteBuilder", "rule"]
@@ -62,6 +62,8 @@ class SiteBuilder(ProcessRules, ExecutionRules, RecordReader):
         if method is None:
             return lambda tree, children: self.__default__(tree.data, children, tree.meta)
         wrapper = getattr(method, "visit_wrapper", None)
+        if wrapper is with_meta:  # a `rule`: what the wrapper would do, one call less
+            return lambda tree, children: method(tree.meta, children)
         if wrapper is not None:
             return lambda tree, children: wrapper(method, name, children, tree.meta)
         return lambda tree, children: method(children)

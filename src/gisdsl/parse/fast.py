@@ -30,6 +30,10 @@ _PUNCTUATION = {"{": "LBRACE", "}": "RBRACE", ",": "COMMA", "[": "LSQB", "]": "R
                 ".": "DOT", "..": "DOTDOT"}
 
 
+# gis.lark's WS: the blanks between tokens; only `\n` breaks a line (as lark counts lines)
+_WS = "[ \t\r\n\f]+"
+
+
 class GaveUp(Exception):
     """The text is not one the fast reading takes: lark reads it (and words the error)."""
 
@@ -53,10 +57,16 @@ class _Tables:
         name = re.compile(terminals["NAME"].to_regexp())
         self.keywords = {p.value: n for n, p in terminals.items()
                          if p.type == "str" and name.fullmatch(p.value)}
-        kinds = [(k, terminals[k].to_regexp()) for k in ("WS", "COMMENT", "NAME", "NUMBER",
-                                                         "STRING")]
-        kinds.append(("P", r"\.\.|[{}\[\],.]"))
-        self.pattern = re.compile("|".join(f"(?P<{k}>{p})" for k, p in kinds))
+        if terminals["WS"].value != _WS or terminals["COMMENT"].value != "#[^\n]*":
+            raise ValueError("the fast reading cuts the text by gis.lark's WS and COMMENT")
+        # one match a token, with the blanks before it; a line break and the blanks after it
+        # are a match of their own (NL), so that the lines are counted
+        kinds = [(k, terminals[k].to_regexp()) for k in ("NAME", "NUMBER", "STRING")]
+        kinds += [("P", r"\.\.|[{}\[\],.]"), ("NL", "\n" + _WS[:-1] + "*"),
+                  ("COMMENT", "#[^\n]*")]
+        self.pattern = re.compile(_WS.replace("\n", "")[:-1] + "*(?:"
+                                  + "|".join(f"(?P<{k}>{p})" for k, p in kinds) + ")")
+        self.blanks = re.compile(_WS.replace("\n", "")[:-1] + "*")
 
 
 def _reducer(rule):
@@ -94,56 +104,62 @@ def _reducer(rule):
     return reduce
 
 
-def _placed(children):
-    """lark's `_pp_get_meta`: the first child with a place (a token, a tree not empty)."""
+def _placed(children) -> Token | None:
+    """lark's `_pp_get_meta`, as a token: the first token of the first child that has a
+    place (a token, or a tree that is not empty)."""
     for c in children:
-        if type(c) is Token or c._meta.first is not None:
+        if type(c) is Token:
             return c
+        if c._meta.first is not None:
+            return c._meta.first
+    return None
+
+
+def _placed_last(children) -> Token | None:
+    for c in reversed(children):
+        if type(c) is Token:
+            return c
+        if c._meta.last is not None:
+            return c._meta.last
     return None
 
 
 class Span:
-    """A rule's place, as `LeanPositions` gives it to a new node, read when it is asked for:
-    from the first and the last of its children (as matched) that have a place. Two slots
-    where lark's `Meta` holds 13 entries; most places of a site are never read."""
+    """A rule's place as `LeanPositions` gives it to a new node, kept as the tokens it starts
+    and ends with: a node starts where its first placed child starts, which is, all the way
+    down, a token (and the same for its end). Two slots where lark's `Meta` holds 13 entries;
+    a new node's container is the node itself, so both read the same."""
 
     __slots__ = ("first", "last")
 
     def __init__(self, children: list):
         c = children[0]
-        self.first = first = c if type(c) is Token or c._meta.first is not None \
-            else _placed(children)
-        if first is None:
-            self.last = None
-            return
+        first = c if type(c) is Token else c._meta.first
+        self.first = first = first if first is not None else _placed(children)
         c = children[-1]
-        self.last = c if type(c) is Token or c._meta.first is not None \
-            else _placed(reversed(children))
+        last = c if type(c) is Token else c._meta.last
+        self.last = last if last is not None or first is None else _placed_last(children)
 
     @property
     def empty(self) -> bool:
         return self.first is None
 
-    def _start(self, token_field: str, tree_field: str):
-        c = self.first
-        if c is None:
-            raise AttributeError(token_field)
-        return getattr(c, token_field) if type(c) is Token else getattr(c._meta, tree_field)
+    def _start(self) -> Token:
+        if self.first is None:
+            raise AttributeError("an empty place has no start")
+        return self.first
 
-    def _end(self, token_field: str, tree_field: str):
-        c = self.last
-        if c is None:
-            raise AttributeError(token_field)
-        return getattr(c, token_field) if type(c) is Token else getattr(c._meta, tree_field)
+    def _end(self) -> Token:
+        if self.last is None:
+            raise AttributeError("an empty place has no end")
+        return self.last
 
-    line = container_line = property(lambda s: s._start("line", "container_line"))
-    column = container_column = property(lambda s: s._start("column", "container_column"))
-    start_pos = container_start_pos = property(
-        lambda s: s._start("start_pos", "container_start_pos"))
-    end_line = container_end_line = property(lambda s: s._end("end_line", "container_end_line"))
-    end_column = container_end_column = property(
-        lambda s: s._end("end_column", "container_end_column"))
-    end_pos = container_end_pos = property(lambda s: s._end("end_pos", "container_end_pos"))
+    line = container_line = property(lambda s: s._start().line)
+    column = container_column = property(lambda s: s._start().column)
+    start_pos = container_start_pos = property(lambda s: s._start().start_pos)
+    end_line = container_end_line = property(lambda s: s._end().end_line)
+    end_column = container_end_column = property(lambda s: s._end().end_column)
+    end_pos = container_end_pos = property(lambda s: s._end().end_pos)
 
 
 @functools.lru_cache(maxsize=1)
@@ -170,20 +186,18 @@ def fast_tree(text: str) -> Tree:
     stack, values = [t.start], []
     line, line_start, at = 1, 0, 0
     for m in t.pattern.finditer(text):
-        start = m.start()
-        if start != at:  # a character no terminal starts
-            raise GaveUp(start)
+        if m.start() != at:  # a character no terminal starts
+            raise GaveUp(at)
         at = m.end()
         kind = m.lastgroup
-        if kind == "WS":
-            breaks = m.group().count("\n")
-            if breaks:
-                line += breaks
-                line_start = m.group().rindex("\n") + start + 1
+        if kind == "NL":
+            blank = m.group(kind)
+            line += blank.count("\n")
+            line_start = m.start(kind) + blank.rindex("\n") + 1
             continue
         if kind == "COMMENT":
             continue
-        value = m.group()
+        value, start = m.group(kind), m.start(kind)
         actions = states[stack[-1]]
         if kind == "NAME":
             kind = keywords.get(value, "NAME")
@@ -208,7 +222,7 @@ def fast_tree(text: str) -> Tree:
             actions = states[stack[-1]]
             stack.append(actions[goto])
             actions = states[stack[-1]]
-    if at != len(text):
+    if t.blanks.match(text, at).end() != len(text):
         raise GaveUp(at)
     return _finish(states, stack, values, t.end)
 

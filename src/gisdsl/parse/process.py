@@ -8,8 +8,6 @@ item's last step of the earlier blocks); an item's very first step has none.
 
 from __future__ import annotations
 
-import attrs
-
 from gisdsl.diagnostics import SourcePosition
 from gisdsl.model import ProcessStep, StepRef
 from gisdsl.parse.reading import rule
@@ -33,12 +31,14 @@ class ProcessRules:
         specs = [self.step_spec(line) for line in lines]
         out = []
         for spec in specs:
+            s = spec.step
             for item, item_pos in items:
-                parents, explicit = self.parents_of(item, spec.step.name, spec.after,
-                                                    spec.step.pos)
-                out.append(attrs.evolve(spec.step, item=item, parents=parents,
-                                        explicit_after=explicit,
-                                        ref_pos=(("item", item, item_pos), *spec.step.ref_pos)))
+                parents, explicit = self.parents_of(item, s.name, spec.after, s.pos)
+                # `attrs.evolve` of the shared step, without its lookups of every field
+                out.append(ProcessStep(
+                    item=item, name=s.name, action=s.action, with_=s.with_, by=s.by,
+                    by_roles=s.by_roles, at=s.at, parents=parents, explicit_after=explicit,
+                    pos=s.pos, ref_pos=(("item", item, item_pos), *s.ref_pos)))
         if items:
             self.step_refs([r for spec in specs for r in spec.after], items[0][0], report=True)
         return out

@@ -15,6 +15,7 @@ from lark import Token, Transformer
 
 from gisdsl.diagnostics import Collector, SourcePosition, did_you_mean
 from gisdsl.model import POSE_KINDS, PoseRef
+from gisdsl.parse.fast import Span
 from gisdsl.parse.limits import DURATION_RULE, MAX_BOUND, MAX_DECIMALS, MAX_DURATION, MAX_NAMES, \
     bounded, fill, shown
 from gisdsl.parse.records import Clause, Names, Range, Ref, StepLine
@@ -29,11 +30,11 @@ def rule(method):
     What `lark.v_args(meta=True)` does, without its wrapper object, which lark builds again
     at every lookup of the method (a quarter of the walk's time on a site of 4,000 steps):
     lark calls `method.visit_wrapper(method, data, children, meta)` when it is set."""
-    method.visit_wrapper = _with_meta
+    method.visit_wrapper = with_meta
     return method
 
 
-def _with_meta(method, _data, children, meta):
+def with_meta(method, _data, children, meta):
     return method(meta, children)
 
 
@@ -49,9 +50,16 @@ class RecordReader(Transformer):
 
     # ---- positions -----------------------------------------------------------------------
     def pos(self, node) -> SourcePosition:
-        if isinstance(node, Token):
+        kind = type(node)
+        if kind is Token:
             return SourcePosition(self.uri, node.line or 1, node.column or 1,
                                   node.end_line or node.line or 1, node.end_column or node.column or 1)
+        if kind is Span:  # the fast reading's place: its first and last token
+            first, last = node.first, node.last
+            if first is None:
+                return SourcePosition(self.uri, 1, 1)
+            return SourcePosition(self.uri, first.line, first.column, last.end_line,
+                                  last.end_column)
         meta = getattr(node, "meta", node)
         if meta is None or getattr(meta, "empty", True):
             return SourcePosition(self.uri, 1, 1)
