@@ -87,6 +87,15 @@ def test_a_file_is_read_with_the_cycle_collector_paused_and_restored(monkeypatch
         gc.enable()
 
 
+def test_what_a_read_keeps_goes_to_the_oldest_generation_unscanned():
+    """The model a read makes lives on; scanning its million objects as young ones at the
+    next allocation took a second of a site at the step limit."""
+    assert gc.isenabled()
+    scenario = parse_text(long_item(3), "long.gis")
+    assert any(o is scenario for o in gc.get_objects(generation=2))
+    assert gc.isenabled()
+
+
 # ---- diagnostics are bounded, and so is the work of wording them -------------------------
 
 def unknown_items(n: int) -> str:

@@ -6,7 +6,8 @@ or raise `GisError` with located diagnostics and `exc.sources = {uri: text}`; no
 exception leaves this package, whatever bytes the file holds. Checks that span several
 objects (unknown names, cycles, capacities) are not done here but in `gisdsl.check`.
 
-The modules: `grammar` (the Lark parser), `source` (bytes to text to model), `build` (the
+The modules: `grammar` (the Lark parser), `fast` (the fast reading of valid text: the
+tree lark builds, by lark's table in one loop), `source` (bytes to text to model), `build` (the
 `Transformer`, one method per rule) and `records` (what its lower rules build), `syntax`
 (syntax errors in words), `limits` (the ranges of numbers and the totals of a site),
 `located` (a reading error at a place).

@@ -128,7 +128,9 @@ def make_parser(lean: bool = True) -> Lark:
 @functools.lru_cache(maxsize=1)
 def parser() -> Lark:
     """The LALR parser, built once per process. It builds a plain tree (no transformer):
-    the syntax-error wording reads lark's value stack of trees and tokens."""
+    the syntax-error wording reads lark's value stack of trees and tokens. `parse_text`
+    reads a valid text by `parse.fast` (lark's table, one loop) and this parser only where
+    that one gives up."""
     return make_parser()
 
 

@@ -40,6 +40,12 @@ def cycle_collection_paused() -> Iterator[None]:
         yield
     finally:
         if was_enabled:
+            # what the read made and keeps (the model) is long-lived: it goes to the oldest
+            # generation unscanned (`freeze` then `unfreeze`), not scanned as a million young
+            # objects at the next allocation (a second of a site at the step limit); a full
+            # collection still scans it, as any old object
+            gc.freeze()
+            gc.unfreeze()
             gc.enable()
 
 
