@@ -20,7 +20,7 @@ MAX_NAMES = 10_000
 # (`long-name`); docs/language.md (Limits).
 MAX_NAME_LENGTH = 100
 
-# Lark's pure-Python LALR reads about 0.3 MB a second; a site of thousands of steps is a few
+# Reading (pure Python) takes about 2 s of CPU a MB; a site of thousands of steps is a few
 # hundred kB, so a larger file is a mistake (a log, a dump) and gets an error, not a minute's wait.
 MAX_BYTES = 4_000_000
 
