@@ -159,3 +159,15 @@ def test_a_syntax_error_is_worded_from_larks_parse():
     with pytest.raises(GisError) as caught:
         parse_text(text, "site.gis")
     assert caught.value.diagnostics[0].message.startswith("missing `}` to close")
+
+
+def test_a_terminal_the_fast_reading_does_not_cut_is_refused_when_its_tables_are_made():
+    """A new kind of token in gis.lark (here one that takes some names) must be taught to
+    the fast reading before it reads anything."""
+    from lark import Lark
+
+    from gisdsl.parse.fast import _check_terminals
+
+    with pytest.raises(ValueError, match="does not cut the terminal POSE"):
+        _check_terminals(Lark('start: NAME POSE\nNAME: /[a-z_]+/\nPOSE: /pose[0-9]+/\n',
+                              parser="lalr"), {})

@@ -57,6 +57,7 @@ class _Tables:
         name = re.compile(terminals["NAME"].to_regexp())
         self.keywords = {p.value: n for n, p in terminals.items()
                          if p.type == "str" and name.fullmatch(p.value)}
+        _check_terminals(lark, self.keywords)
         if terminals["WS"].value != _WS or terminals["COMMENT"].value != "#[^\n]*":
             raise ValueError("the fast reading cuts the text by gis.lark's WS and COMMENT")
         # one match a token, with the blanks before it; a line break and the blanks after it
@@ -67,6 +68,17 @@ class _Tables:
         self.pattern = re.compile(_WS.replace("\n", "")[:-1] + "*(?:"
                                   + "|".join(f"(?P<{k}>{p})" for k, p in kinds) + ")")
         self.blanks = re.compile(_WS.replace("\n", "")[:-1] + "*")
+
+
+def _check_terminals(lark: Lark, keywords: dict) -> None:
+    """The loop cuts the text as lark's lexer does only for the terminals it knows: a new
+    one (a pattern that takes some NAMEs, a priority) must be taught to it first."""
+    cut = {"NAME", "NUMBER", "STRING", "WS", "COMMENT", *keywords.values(),
+           *_PUNCTUATION.values()}
+    for t in lark.terminals:
+        if t.name not in cut or t.priority != 0 or (
+                t.name in _PUNCTUATION.values() and _PUNCTUATION.get(t.pattern.value) != t.name):
+            raise ValueError(f"the fast reading does not cut the terminal {t.name} ({t.pattern})")
 
 
 def _reducer(rule):
