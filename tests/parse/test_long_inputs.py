@@ -96,6 +96,17 @@ def test_what_a_read_keeps_goes_to_the_oldest_generation_unscanned():
     assert gc.isenabled()
 
 
+def test_objects_the_program_froze_stay_frozen_through_a_read():
+    keep = [object() for _ in range(3)]  # noqa: F841 (alive while frozen)
+    gc.freeze()
+    try:
+        frozen = gc.get_freeze_count()
+        parse_text(long_item(3), "long.gis")
+        assert gc.get_freeze_count() == frozen
+    finally:
+        gc.unfreeze()
+
+
 # ---- diagnostics are bounded, and so is the work of wording them -------------------------
 
 def unknown_items(n: int) -> str:

@@ -26,7 +26,7 @@ from gisdsl.vocabulary import DEFAULT_DURATIONS, KIND_FAMILIES
 from gisdsl.parse.execution import ExecutionRules
 from gisdsl.parse.limits import MAX_NAMES
 from gisdsl.parse.process import ProcessRules
-from gisdsl.parse.reading import Named, RecordReader, with_meta, rule
+from gisdsl.parse.reading import Named, RecordReader, rule, with_meta
 from gisdsl.parse.records import Duration, Range
 
 __all__ = ["Named", "SiteBuilder", "rule"]

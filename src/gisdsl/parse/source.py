@@ -43,9 +43,11 @@ def cycle_collection_paused() -> Iterator[None]:
             # what the read made and keeps (the model) is long-lived: it goes to the oldest
             # generation unscanned (`freeze` then `unfreeze`), not scanned as a million young
             # objects at the next allocation (a second of a site at the step limit); a full
-            # collection still scans it, as any old object
-            gc.freeze()
-            gc.unfreeze()
+            # collection still scans it, as any old object. Not when the program froze
+            # objects of its own: `unfreeze` would let them go too.
+            if gc.get_freeze_count() == 0:
+                gc.freeze()
+                gc.unfreeze()
             gc.enable()
 
 
