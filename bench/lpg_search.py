@@ -22,15 +22,12 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "src"))
+sys.path.insert(0, str(ROOT / "bench"))
+
+from smallest_domain import problems_of  # noqa: E402 - the same problems of each site
 
 SITES = ("examples/custom_grippers.gis", "examples/product_a.gis",
          "examples/grippers_extended.gis", "examples/language/grippers.gis")
-
-
-def problems_of(site, count: int) -> list[tuple[str, frozenset]]:
-    steps = [s.key for s in site.scenario.steps]
-    return [(f"{k}/{count} done", frozenset(steps[:len(steps) * k // count]))
-            for k in range(count)]
 
 
 def run(site, done: frozenset, seed: int, timeout: float, published: bool, options: tuple):

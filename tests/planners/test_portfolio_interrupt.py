@@ -8,6 +8,7 @@ a portfolio that waited for its members would fail here."""
 
 from __future__ import annotations
 
+import contextlib
 import signal
 import subprocess
 import sys
@@ -47,39 +48,57 @@ def alive_of(sessions: dict[int, int]) -> list[int]:
             if p in table and table[p].sid == sid and not table[p].zombie]
 
 
+def watch(proc, seen: dict[int, int], ready, bound: float = 120) -> None:
+    """Note the planners' sessions below `proc` into `seen` until `ready()` or `proc` ends
+    (or `bound` seconds pass: the test's asserts then say what was missing)."""
+    end = time.monotonic() + bound
+    while proc.poll() is None and time.monotonic() < end:
+        seen.update(planner_sessions(proc.pid))
+        if ready():
+            return
+        time.sleep(0.05)
+
+
 def _signals_as_a_terminal() -> None:
     """A suite started in the background runs with SIGINT ignored, and a child inherits
     that (then rightly ignores Ctrl-C): the child gets SIGINT as a terminal gives it."""
     signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
+@contextlib.contextmanager
+def gisdsl(args: list[str], cwd: Path):
+    """`gisdsl ARGS` running, killed on the way out if it is still running."""
+    proc = subprocess.Popen(GISDSL + args, cwd=cwd, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_signals_as_a_terminal)
+    try:
+        yield proc
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+
+
+def interrupt(proc, sig: int = signal.SIGINT) -> str:
+    """Send `sig` and wait for the command to end: what it said on stderr."""
+    proc.send_signal(sig)
+    return proc.communicate(timeout=60)[1]
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["ctrl-c", "sigterm"])
 def test_ctrl_c_or_sigterm_kills_every_member_of_a_running_portfolio_and_exits_130(tmp_path,
                                                                                    sig):
-    proc = subprocess.Popen(GISDSL + ["plan", str(SITE), "--planners", "kairos,lpg,aries",
-                                      "--anytime", "--timeout", str(DEADLINE)],
-                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, preexec_fn=_signals_as_a_terminal)
     seen: dict[int, int] = {}
-    try:
-        bound = time.monotonic() + 120
-        while proc.poll() is None and time.monotonic() < bound:
-            seen.update(planner_sessions(proc.pid))
-            if len({sid for sid in seen.values()}) >= 3 and alive_of(seen):
-                break
-            time.sleep(0.05)
+    with gisdsl(["plan", str(SITE), "--planners", "kairos,lpg,aries", "--anytime",
+                 "--timeout", str(DEADLINE)], tmp_path) as proc:
+        watch(proc, seen, lambda: len(set(seen.values())) >= 3 and alive_of(seen))
         assert proc.poll() is None, "the portfolio ended before it was interrupted"
         assert len(set(seen.values())) >= 3, f"not every member started: {seen}"
         time.sleep(1.0)  # the members well under way
         seen.update(planner_sessions(proc.pid))
         assert alive_of(seen), "no member was running when interrupted"
-        proc.send_signal(sig)
-        _, err = proc.communicate(timeout=60)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
+        err = interrupt(proc, sig)
     assert proc.returncode == 130, err
     assert "interrupted" in err and "Traceback" not in err
     assert alive_of(seen) == []
@@ -113,29 +132,15 @@ def test_ctrl_c_on_a_campaign_of_a_portfolio_kills_its_members_and_keeps_the_sto
     """kairos's runs are stored at once; each portfolio run (LPG anytime: the whole
     deadline) is running when Ctrl-C comes. The workers end, and the members with them."""
     db = tmp_path / "r.sqlite"
-    proc = subprocess.Popen(GISDSL + ["validate", str(ROOT / "examples" / "product_a.gis"),
-                                      "--planners", "kairos,portfolio:kairos+lpg", "--nps",
-                                      "1", "--scenes", "2", "--timeout", str(DEADLINE),
-                                      "--jobs", "2", "--db", str(db), "--quiet"],
-                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, preexec_fn=_signals_as_a_terminal)
     seen: dict[int, int] = {}
-    try:
-        bound = time.monotonic() + 120
-        while proc.poll() is None and time.monotonic() < bound:
-            seen.update(planner_sessions(proc.pid))
-            if stored(db) >= 1 and running_lpg(seen):
-                break
-            time.sleep(0.05)
+    with gisdsl(["validate", str(ROOT / "examples" / "product_a.gis"), "--planners",
+                 "kairos,portfolio:kairos+lpg", "--nps", "1", "--scenes", "2", "--timeout",
+                 str(DEADLINE), "--jobs", "2", "--db", str(db), "--quiet"], tmp_path) as proc:
+        watch(proc, seen, lambda: stored(db) >= 1 and running_lpg(seen))
         assert proc.poll() is None and stored(db) >= 1, "no run stored before the Ctrl-C"
         assert running_lpg(seen), "no portfolio run was under way"
         before = stored(db)
-        proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=60)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
+        err = interrupt(proc)
     assert proc.returncode == 130, err
     assert "Resume with:" in err and "portfolio:kairos+lpg" in err
     assert alive_of(seen) == []
