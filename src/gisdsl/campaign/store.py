@@ -432,17 +432,7 @@ def _read_once(db: sqlite3.Connection) -> sqlite3.Connection:
 def write_csv(runs: Iterable[Run], out: IO[str], campaign: str | None = None,
               header: bool = True) -> int:
     """The rows as CSV, one run a line, after a header; returns how many were written."""
-    writer = csv.writer(out, lineterminator="\n")
-    head = (("campaign",) if campaign is not None else ()) + RUN_COLUMNS
-    if header:
-        writer.writerow(head)
-    n = 0
-    for run in runs:
-        values = [getattr(run, c) for c in RUN_COLUMNS]
-        writer.writerow(((campaign,) if campaign is not None else ()) + tuple(
-            "" if v is None else v for v in values))
-        n += 1
-    return n
+    return _write_rows(runs, RUN_COLUMNS, out, campaign, header)
 
 
 def write_found_csv(found: Iterable[FoundPlanRow], out: IO[str], campaign: str | None = None,
@@ -450,14 +440,21 @@ def write_found_csv(found: Iterable[FoundPlanRow], out: IO[str], campaign: str |
     """The plan streams as CSV (the table found_plan: every improving plan of a run, in the
     order found, with the run's situation and planner), written as `write_csv` writes the
     runs; returns how many were written."""
+    return _write_rows(found, FOUND_COLUMNS, out, campaign, header)
+
+
+def _write_rows(rows: Iterable, columns: Sequence[str], out: IO[str], campaign: str | None,
+                header: bool) -> int:
+    """One row a line, its `columns` (None as an empty field), after the campaign's id
+    when one is given."""
     writer = csv.writer(out, lineterminator="\n")
-    first = ("campaign",) if campaign is not None else ()
+    first = (campaign,) if campaign is not None else ()
     if header:
-        writer.writerow(first + FOUND_COLUMNS)
+        writer.writerow((("campaign",) if campaign is not None else ()) + tuple(columns))
     n = 0
-    for row in found:
-        writer.writerow(((campaign,) if campaign is not None else ()) + tuple(
-            "" if v is None else v for v in (getattr(row, c) for c in FOUND_COLUMNS)))
+    for row in rows:
+        writer.writerow(first + tuple("" if v is None else v
+                                      for v in (getattr(row, c) for c in columns)))
         n += 1
     return n
 

@@ -153,14 +153,12 @@ class PortfolioBackend(Composite):
     def available(self) -> tuple[bool, str]:
         from gisdsl.planners.registry import backends
 
-        if self.members:
-            known = backends()
-            for name in self.members:
-                ok, reason = known[name].available()
-                if not ok:
-                    return False, f"its member {name} is not available: {reason}"
-            return True, "members: " + ", ".join(self.members)
-        members = default_members()
+        known = backends()
+        for name in self.members:  # named ones must each be here (the default ones are)
+            ok, reason = known[name].available()
+            if not ok:
+                return False, f"its member {name} is not available: {reason}"
+        members = self.members or default_members()
         if not members:
             return False, "no planner is available to run in it"
         return True, "members: " + ", ".join(members)
