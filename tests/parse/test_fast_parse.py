@@ -171,3 +171,22 @@ def test_a_terminal_the_fast_reading_does_not_cut_is_refused_when_its_tables_are
     with pytest.raises(ValueError, match="does not cut the terminal POSE"):
         _check_terminals(Lark('start: NAME POSE\nNAME: /[a-z_]+/\nPOSE: /pose[0-9]+/\n',
                               parser="lalr"), {})
+
+
+def test_an_item_blocks_steps_are_built_with_every_field_of_a_process_step():
+    """`item_block` builds each item's copy of a step field by field (faster than
+    `attrs.evolve` at the step limit): a field added to ProcessStep must be passed there
+    too, or every parsed step would silently get its default."""
+    import ast
+    import inspect
+    import textwrap
+
+    import attrs
+
+    from gisdsl.model import ProcessStep
+    from gisdsl.parse.process import ProcessRules
+
+    tree = ast.parse(textwrap.dedent(inspect.getsource(ProcessRules.item_block)))
+    (call,) = [n for n in ast.walk(tree) if isinstance(n, ast.Call)
+               and getattr(n.func, "id", None) == "ProcessStep"]
+    assert {k.arg for k in call.keywords} == {f.name for f in attrs.fields(ProcessStep)}
