@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import heapq
 import itertools
-from typing import Sequence
+from typing import Callable, Sequence
 
 import attrs
 
@@ -69,6 +69,43 @@ class Outcome:
     @property
     def complete(self) -> bool:
         return not self.failed and not self.blocked
+
+
+# ---- what the floor does as an action starts, runs and ends (both dispatchers) -----------
+
+def begin(state: State, busy: set, action: GroundAction, draw: Draw) -> GroundAction | None:
+    """An action starts once its agents are free and its at-start conditions hold: its
+    agents become busy and its start effects apply. Its form as it runs (the failed one when
+    its draw fails); None, and nothing changed, when it cannot start now."""
+    if busy.intersection(action.agents) or state.unmet(action.at_start):
+        return None
+    form = failed_form(action) if draw.fails else action
+    busy.update(action.agents)
+    state.apply(form.start_effects)
+    return form
+
+
+def finish(state: State, busy: set, form: GroundAction, name, now: float,
+           violations: list) -> None:
+    """An action ends: an at-end condition that does not hold is a violation (said with its
+    `name`), its end effects apply and its agents are free."""
+    unmet = state.unmet(form.at_end)
+    if unmet:
+        violations.append(f"{name} at {now:g}, at end: " + ", ".join(map(str, unmet)))
+    state.apply(form.end_effects)
+    busy.difference_update(form.agents)
+
+
+def check_over_all(state: State, watched: dict, name_of: Callable[[int], object], now: float,
+                   violations: list) -> None:
+    """The over-all conditions of the running actions `watched` (index: form), after the
+    state changed: one that does not hold is a violation, said once."""
+    for k, form in list(watched.items()):
+        unmet = state.unmet(form.over_all)
+        if unmet:
+            violations.append(f"{name_of(k)} at {now:g}, over all: "
+                              + ", ".join(map(str, unmet)))
+            del watched[k]
 
 
 def dispatch(state: State, plan: Sequence[PlanAction], ground: Sequence[GroundAction],
@@ -140,14 +177,12 @@ class Floor:
 
     def try_start(self, k: int, now: float) -> bool:
         """Start action `k` if its agents are free and its at-start conditions hold."""
-        action = self.ground[k]
-        if self.busy.intersection(action.agents) or self.state.unmet(action.at_start):
-            return False
         draw = self.draws[k]
-        form = self.forms[k] = failed_form(action) if draw.fails else action
+        form = begin(self.state, self.busy, self.ground[k], draw)
+        if form is None:
+            return False
+        self.forms[k] = form
         self.start_at[k] = now
-        self.busy.update(action.agents)
-        self.state.apply(form.start_effects)
         if form.over_all:
             self.watched[k] = form
         self.push(_t(now + _t((self.plan[k].duration or 0.0) * draw.factor)), 0, k)
@@ -169,12 +204,7 @@ class Floor:
         """Action `k` ends: its at-end effects apply, its agents are free, it is recorded."""
         form = self.forms[k]
         self.watched.pop(k, None)
-        unmet = self.state.unmet(form.at_end)
-        if unmet:
-            self.violations.append(f"{self.ground[k]} at {now:g}, at end: "
-                                   + ", ".join(map(str, unmet)))
-        self.state.apply(form.end_effects)
-        self.busy.difference_update(form.agents)
+        finish(self.state, self.busy, form, self.ground[k], now, self.violations)
         self.end_at[k] = now
         a, draw, start_at = self.plan[k], self.draws[k], self.start_at[k]
         self.records.append((start_at, k, ExecutedAction(
@@ -190,12 +220,7 @@ class Floor:
 
     def watch(self, now: float) -> None:
         """The over-all conditions of the running actions, after the state changed."""
-        for k, form in list(self.watched.items()):
-            unmet = self.state.unmet(form.over_all)
-            if unmet:
-                self.violations.append(f"{self.ground[k]} at {now:g}, over all: "
-                                       + ", ".join(map(str, unmet)))
-                del self.watched[k]  # said once
+        check_over_all(self.state, self.watched, self.ground.__getitem__, now, self.violations)
 
     def outcome(self) -> Outcome:
         """What the plan did, once the queue is empty."""
@@ -207,4 +232,4 @@ class Floor:
                        () if self.failed else never, last, tuple(self.violations))
 
 
-__all__ = ["Outcome", "Floor", "dispatch"]
+__all__ = ["Outcome", "Floor", "dispatch", "begin", "finish", "check_over_all"]

@@ -40,8 +40,8 @@ import itertools
 from typing import Sequence
 
 from gisdsl.planners.plans import PlanAction
-from gisdsl.simulate.dispatch import _t
-from gisdsl.simulate.failures import Draw, failed_form
+from gisdsl.simulate.dispatch import _t, begin, check_over_all, finish
+from gisdsl.simulate.failures import Draw
 from gisdsl.order.plan_order import END, START, Dependency
 from gisdsl.simulate.state import GroundAction, State
 from gisdsl.simulate.trace import ExecutedAction
@@ -170,12 +170,11 @@ class SmoothFloor:
         g = action.ground
         if action.cancelled:
             return True  # nothing to wait for
-        if self.busy.intersection(g.agents) or self.state.unmet(g.at_start):
+        form = begin(self.state, self.busy, g, action.draw)
+        if form is None:
             return False
-        form = action.form = failed_form(g) if action.draw.fails else g
+        action.form = form
         action.start_at = now
-        self.busy.update(g.agents)
-        self.state.apply(form.start_effects)
         if form.over_all:
             self.watched[k] = form
         self._push(_t(now + _t((action.plan.duration or 0.0) * action.draw.factor)), 0, k)
@@ -194,12 +193,7 @@ class SmoothFloor:
         action = self.actions[k]
         form = action.form
         self.watched.pop(k, None)
-        unmet = self.state.unmet(form.at_end)
-        if unmet:
-            self.violations.append(f"{action.ground} at {now:g}, at end: "
-                                   + ", ".join(map(str, unmet)))
-        self.state.apply(form.end_effects)
-        self.busy.difference_update(form.agents)
+        finish(self.state, self.busy, form, action.ground, now, self.violations)
         action.end_at = now
         if not action.draw.fails:
             self._happened(k, END, now)
@@ -208,12 +202,8 @@ class SmoothFloor:
         return action.draw.fails
 
     def _watch(self, now: float) -> None:
-        for k, form in list(self.watched.items()):
-            unmet = self.state.unmet(form.over_all)
-            if unmet:
-                self.violations.append(f"{self.actions[k].ground} at {now:g}, over all: "
-                                       + ", ".join(map(str, unmet)))
-                del self.watched[k]
+        check_over_all(self.state, self.watched, lambda k: self.actions[k].ground, now,
+                       self.violations)
 
     # -- what a failure leaves --------------------------------------------------------
 
